@@ -1,0 +1,7 @@
+"""Evaluation: deviation indices (eq. 33-34), size index (eq. 35), calibration, report."""
+
+from __future__ import annotations
+
+from .indices import Deviation, DeviationError, chi, deviation
+
+__all__ = ["Deviation", "DeviationError", "chi", "deviation"]

@@ -1,0 +1,136 @@
+"""Duty-cycle schedules: zero-order hold, CSV files, named manoeuvres."""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..models.parameters import VALVES
+
+COLUMNS: tuple[str, ...] = ("t",) + VALVES
+
+
+class ScheduleError(ValueError):
+    """A duty schedule that is malformed or holds impossible duty cycles."""
+
+
+@dataclass(frozen=True)
+class DutySchedule:
+    """Duty cycles ``duty[k] = [sl, bl, se, be]`` held from ``t[k]`` until ``t[k+1]`` [s].
+
+    Before ``t[0]`` all valves are off; after the last row its duty cycles hold.
+    """
+
+    t: np.ndarray
+    duty: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t, dtype=float)
+        duty = np.asarray(self.duty, dtype=float).reshape(-1, 4)
+        if t.ndim != 1 or t.size == 0 or t.size != duty.shape[0]:
+            raise ScheduleError("a schedule needs one time per row of four duty cycles")
+        if not np.all(np.isfinite(t)):
+            raise ScheduleError("t: times must be finite numbers")
+        if np.any(np.diff(t) <= 0.0):
+            k = int(np.argmax(np.diff(t) <= 0.0)) + 1
+            raise ScheduleError(f"t: times must increase strictly (row {k + 1}: t={t[k]!r})")
+        if t[0] < 0.0:
+            raise ScheduleError(f"t: times must be >= 0, got {t[0]!r}")
+        bad = ~(np.isfinite(duty) & (duty >= 0.0) & (duty <= 1.0))
+        if bad.any():
+            k, j = map(int, np.argwhere(bad)[0])
+            raise ScheduleError(
+                f"{VALVES[j]}: duty cycle must be a number in [0, 1] (row {k + 1}: {duty[k, j]!r})"
+            )
+        t.setflags(write=False)
+        duty.setflags(write=False)
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "duty", duty)
+
+    @property
+    def t_end(self) -> float:
+        """Time of the last row [s]."""
+        return float(self.t[-1])
+
+    def at(self, t: float) -> np.ndarray:
+        """Duty cycles in force at time ``t``."""
+        k = int(np.searchsorted(self.t, t, side="right")) - 1
+        return np.zeros(4) if k < 0 else self.duty[k]
+
+    def sample(self, t: np.ndarray) -> np.ndarray:
+        """Duty cycles in force at each of the times ``t``, shape (len(t), 4)."""
+        k = np.searchsorted(self.t, np.asarray(t), side="right") - 1
+        out = self.duty[np.clip(k, 0, None)].copy()
+        out[k < 0] = 0.0
+        return out
+
+    def segments(self, t_end: float) -> list[tuple[float, float, np.ndarray]]:
+        """(t_start, t_stop, duty) pieces covering [0, t_end]."""
+        edges = [0.0] + [float(x) for x in self.t if 0.0 < x < t_end] + [t_end]
+        return [(a, b, self.at(a)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write the schedule as ``t,sl,bl,se,be``."""
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(COLUMNS)
+            for t, row in zip(self.t, self.duty):
+                w.writerow([repr(float(t))] + [repr(float(v)) for v in row])
+
+    @classmethod
+    def from_rows(cls, rows: Sequence[Sequence[float]]) -> DutySchedule:
+        """From rows ``(t, sl, bl, se, be)``."""
+        a = np.asarray(rows, dtype=float)
+        return cls(a[:, 0], a[:, 1:5])
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> DutySchedule:
+        """Read a ``t,sl,bl,se,be`` CSV (extra columns ignored); raises ScheduleError."""
+        try:
+            with open(path, newline="") as fh:
+                reader = csv.DictReader(fh)
+                header = [h.strip() for h in (reader.fieldnames or [])]
+                missing = [c for c in COLUMNS if c not in header]
+                if missing:
+                    raise ScheduleError(f"{path}: missing column(s) {', '.join(missing)}")
+                reader.fieldnames = header
+                rows = []
+                for n, rec in enumerate(reader, start=2):
+                    try:
+                        rows.append([float(rec[c]) for c in COLUMNS])
+                    except (TypeError, ValueError):
+                        raise ScheduleError(f"{path}: line {n}: not a number in {dict(rec)}") from None
+        except OSError as exc:
+            raise ScheduleError(f"{path}: {exc.strerror}") from None
+        if not rows:
+            raise ScheduleError(f"{path}: no rows")
+        if any(math.isnan(v) for r in rows for v in r):
+            raise ScheduleError(f"{path}: NaN in the schedule")
+        return cls.from_rows(rows)
+
+
+def reference_clutch_cycle() -> DutySchedule:
+    """The public reference clutch cycle of EPC_MODEL.md (2.0 s)."""
+    return DutySchedule.from_rows(
+        [
+            (0.00, 0, 0, 0, 0),
+            (0.05, 1, 1, 0, 0),  # disengage, maximal dynamic
+            (0.30, 0, 0, 0, 0),  # hold
+            (0.55, 0, 0, 1, 1),  # fast engagement to the touch point
+            (0.62, 0, 0, 0, 0),
+            (0.70, 0, 0, 0.3, 0),  # slow clutching
+            (1.15, 0, 0, 1, 1),  # final engagement
+            (2.00, 0, 0, 1, 1),
+        ]
+    )
+
+
+MANOEUVRES: dict[str, Callable[[], DutySchedule]] = {
+    "reference_clutch_cycle": reference_clutch_cycle,
+}
+"""Named duty-cycle manoeuvres (extended by the reference-bag generator)."""

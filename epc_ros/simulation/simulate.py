@@ -1,0 +1,102 @@
+"""Offline simulation of a model over a duty schedule."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..models.base import Model
+from ..models.parameters import non_default
+from .schedule import DutySchedule
+from .solver import Stepper
+
+
+@dataclass(frozen=True)
+class Trace:
+    """A simulated (or recorded) run on a uniform or non-uniform time base.
+
+    t [s]; p_ch [Pa, absolute]; x_pst [m]; duty (len(t), 4) duty cycles in force;
+    states (len(t), n) full model state named by ``state_names``; ``conditions`` are the
+    disturbances and parameter overrides it was made under (strings, as in bag custom_data).
+    """
+
+    t: np.ndarray
+    p_ch: np.ndarray
+    x_pst: np.ndarray
+    duty: np.ndarray
+    states: np.ndarray
+    state_names: tuple[str, ...]
+    model: str
+    conditions: dict[str, str] = field(default_factory=dict)
+    wall_time: float = float("nan")
+    solver_stats: dict[str, int] = field(default_factory=dict)
+
+    def state(self, name: str) -> np.ndarray:
+        """Column ``name`` of the full state."""
+        return self.states[:, self.state_names.index(name)]
+
+
+def conditions_of(model: Model) -> dict[str, str]:
+    """The conditions a run of ``model`` was made under, as bag ``custom_data`` strings."""
+    out = {"model": model.name}
+    for name in ("U_sup", "p_sup", "T_sup", "p_amb", "T_amb"):
+        out[name] = repr(float(getattr(model.d, name)))
+    out.update({k: repr(v) for k, v in non_default(model.p).items()})
+    return out
+
+
+def simulate(
+    model: Model,
+    schedule: DutySchedule,
+    t_end: float | None = None,
+    *,
+    dt_out: float = 1e-3,
+    rtol: float = 1e-4,
+    h_max: float = 5e-3,
+    x0: np.ndarray | None = None,
+) -> Trace:
+    """Simulate ``model`` under ``schedule`` from 0 to ``t_end`` (default: last row).
+
+    Outputs on the grid ``0, dt_out, ...`` (dense output of the solver, no step-size
+    coupling to the grid); schedule rows are hit exactly as step boundaries.
+    """
+    t_end = schedule.t_end if t_end is None else float(t_end)
+    if not t_end > 0.0:
+        raise ValueError(f"t_end must be > 0, got {t_end!r}")
+    if not dt_out > 0.0:
+        raise ValueError(f"dt_out must be > 0, got {dt_out!r}")
+    n_out = int(np.floor(t_end / dt_out + 1e-9)) + 1
+    t_grid = np.arange(n_out) * dt_out
+    states = np.empty((n_out, len(model.state_names)))
+    stepper = Stepper(model, x0, rtol=rtol, h_max=h_max)
+    states[0] = stepper.x
+    k = 1
+    start = time.perf_counter()
+    for a, b, u in schedule.segments(t_end):
+        while stepper.t < b:
+            step = stepper.step(b, u)
+            t1 = stepper.t
+            k_end = k
+            while k_end < n_out and t_grid[k_end] <= t1 + 1e-12:
+                k_end += 1
+            if k_end > k:
+                states[k:k_end] = step.interpolate(np.minimum(t_grid[k:k_end], t1))
+                if t_grid[k_end - 1] >= t1 - 1e-12:
+                    states[k_end - 1] = stepper.x  # exact end point (after any reset)
+                k = k_end
+    wall = time.perf_counter() - start
+    outputs = np.array([model.outputs(x) for x in states]) if n_out else np.zeros((0, 2))
+    return Trace(
+        t=t_grid,
+        p_ch=outputs[:, 0],
+        x_pst=outputs[:, 1],
+        duty=schedule.sample(t_grid),
+        states=states,
+        state_names=tuple(model.state_names),
+        model=model.name,
+        conditions=conditions_of(model),
+        wall_time=wall,
+        solver_stats={"steps": stepper.n_steps, "rejected": stepper.n_rejected, "events": stepper.n_events},
+    )
