@@ -9,19 +9,20 @@ import json
 import sys
 from pathlib import Path
 
-from ..evaluation import DeviationError, deviation
+from ..evaluation import DeviationError, deviation_of
+from ..io.bags import BagError, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..simulation import Trace
 from .common import OneLineParser, fail
 
 
 def load_trace(path: Path) -> Trace:
-    """A trace from a CSV file (bags: see epc_ros.io.bags)."""
+    """A trace from a bag directory (aligned on its first duty message) or a trace CSV."""
     if not path.exists():
         raise DeviationError(f"{path}: no such file or directory")
     if path.suffix.lower() == ".csv":
         return load_trace_csv(path)
-    raise DeviationError(f"{path}: not a trace CSV")
+    return trace_from_bag(path)
 
 
 def run(argv: list[str] | None = None) -> int:
@@ -32,8 +33,8 @@ def run(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         ref, cand = load_trace(args.reference), load_trace(args.candidate)
-        dev = deviation(ref.t, ref.p_ch, ref.x_pst, cand.t, cand.p_ch, cand.x_pst)
-    except (DeviationError, OSError, ValueError) as exc:
+        dev = deviation_of(ref, cand)
+    except (DeviationError, BagError, OSError, ValueError) as exc:
         return fail("epc-eval", exc)
     if args.json:
         print(json.dumps({"chi_p": dev.chi_p, "chi_x": dev.chi_x, "chi": dev.chi}))

@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from .indices import Deviation, DeviationError, chi, deviation
+from .indices import Deviation, DeviationError, chi, deviation, deviation_of
 
-__all__ = ["Deviation", "DeviationError", "chi", "deviation"]
+__all__ = ["Deviation", "DeviationError", "chi", "deviation", "deviation_of"]

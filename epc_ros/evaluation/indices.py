@@ -13,6 +13,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..simulation.simulate import Trace
+
 
 class DeviationError(ValueError):
     """Traces that cannot be compared (no overlap, too short, zero-mean reference)."""
@@ -83,3 +85,9 @@ def deviation(
         t_start=float(tr[0]), t_end=float(tr[-1]),
         coverage=float((tr[-1] - tr[0]) / (t_ref[-1] - t_ref[0])),
     )
+
+
+def deviation_of(reference: Trace, candidate: Trace) -> Deviation:
+    """Deviation of ``candidate`` from ``reference`` (both on aligned time bases)."""
+    return deviation(reference.t, reference.p_ch, reference.x_pst,
+                     candidate.t, candidate.p_ch, candidate.x_pst)

@@ -13,7 +13,10 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, TypeVar
+
+import yaml
 
 VALVES: tuple[str, ...] = ("sl", "bl", "se", "be")
 """Valve names: small/big load (supply -> chamber), small/big exhaust (chamber -> ambient)."""
@@ -231,3 +234,34 @@ def non_default(obj: Parameters | Disturbances) -> dict[str, float]:
         for f in dataclasses.fields(obj)
         if getattr(obj, f.name) != getattr(default, f.name)
     }
+
+
+def load_parameter_file(path: str | Path) -> dict[str, float]:
+    """Overrides (symbol -> value) from a YAML file, e.g. calibrated parameters.
+
+    Format: a mapping of EPC_MODEL.md symbols to numbers, either at the top level or under
+    ``parameters:`` (and ``disturbances:``); other top-level keys (``meta:`` ...) are ignored
+    when the sections are used. Unknown symbols are refused.
+    """
+    try:
+        doc = yaml.safe_load(Path(path).read_text())
+    except OSError as exc:
+        raise ParameterError(f"{path}: {exc.strerror}") from None
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"{path}: not YAML ({exc})") from None
+    if not isinstance(doc, dict):
+        raise ParameterError(f"{path}: expected a mapping of parameter symbols to values")
+    if "parameters" in doc or "disturbances" in doc:
+        doc = {**(doc.get("parameters") or {}), **(doc.get("disturbances") or {})}
+    split_overrides(doc)  # validates names and values
+    return {str(k): float(v) for k, v in doc.items()}
+
+
+def save_parameter_file(path: str | Path, overrides: Mapping[str, float],
+                        meta: Mapping[str, Any] | None = None) -> None:
+    """Write overrides as a YAML file :func:`load_parameter_file` reads."""
+    split_overrides(overrides)
+    doc: dict[str, Any] = {"parameters": {k: float(v) for k, v in overrides.items()}}
+    if meta:
+        doc["meta"] = dict(meta)
+    Path(path).write_text(yaml.safe_dump(doc, sort_keys=False))
