@@ -1,0 +1,94 @@
+"""What the nodes share: QoS, message helpers, start-up and signal-safe shutdown."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rcl_interfaces.msg import ParameterDescriptor
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
+
+from ..models.parameters import ParameterError
+
+QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+"""QoS of every EPC topic: reliable, keep the last 1000 (no loss at 1 kHz for a 1 s stall)."""
+
+DISTURBANCES: tuple[str, ...] = ("U_sup", "p_sup", "T_sup", "p_amb", "T_amb")
+"""Disturbance symbols that are plant parameters (EPC_MODEL.md)."""
+
+
+def describe(text: str, *, read_only: bool = False) -> ParameterDescriptor:
+    """A parameter descriptor with a description (units in the text)."""
+    return ParameterDescriptor(description=text, read_only=read_only)
+
+
+def multi_array(values: Sequence[float], label: str = "") -> Float64MultiArray:
+    """A Float64MultiArray with one dimension named ``label``."""
+    data = [float(v) for v in values]
+    dim = MultiArrayDimension(label=label, size=len(data), stride=len(data))
+    return Float64MultiArray(layout=MultiArrayLayout(dim=[dim], data_offset=0), data=data)
+
+
+class StoppableNode(Node):
+    """A node that can ask :func:`run` to stop (``self.done = True``) and finalise (``finish``)."""
+
+    done: bool = False
+
+    def finish(self) -> None:
+        """Called once after spinning ends, with the context still valid (override)."""
+
+
+def run(make_node: Callable[..., StoppableNode], args: Sequence[str] | None = None,
+        *, drain_s: float = 0.2) -> int:
+    """Spin a node until SIGINT/SIGTERM or ``node.done``; then drain queued messages for
+    ``drain_s`` [s] of quiet, call ``node.finish()`` and shut down. Returns the exit status.
+
+    rclpy's own signal handlers are off: a signal only sets a flag, so the node's context
+    stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = {"signal": 0}
+
+    def on_signal(signum: int, _frame: object) -> None:
+        stop["signal"] = signum
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    status = 0
+    node: StoppableNode | None = None
+    executor = SingleThreadedExecutor()
+    try:
+        try:
+            node = make_node()
+        except (ParameterError, ValueError) as exc:
+            print(f"{sys.argv[0]}: error: {exc}", file=sys.stderr)
+            return 2
+        executor.add_node(node)
+        while not stop["signal"] and not node.done and rclpy.ok():
+            executor.spin_once(timeout_sec=0.05)
+        quiet_since = give_up = time.monotonic()
+        give_up += 10.0 * drain_s
+        while rclpy.ok() and time.monotonic() - quiet_since < drain_s and time.monotonic() < give_up:
+            before = time.monotonic()
+            executor.spin_once(timeout_sec=0.01)
+            if time.monotonic() - before < 0.009:  # something was handled: not quiet yet
+                quiet_since = time.monotonic()
+        node.finish()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        if node is not None:
+            node.finish()
+    finally:
+        if node is not None:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown()
+        for s, h in old.items():
+            signal.signal(s, h)
+    return status

@@ -1,0 +1,182 @@
+"""``epc_evaluator``: records the EPC topics into a rosbag2 MCAP bag and scores it.
+
+Every received message is written with the node clock's time of receipt (the wall
+clock, or ``/clock`` under ``use_sim_time``), except that the outputs of one plant step
+(``/epc/state``, ``/epc/p_ch``, ``/epc/x_pst``, the n-th message of each) share the
+stamp of the first of them to arrive, so that readers can pair them by timestamp.
+The plant's conditions (``model``, disturbances, overrides from its
+``model_params_file``) are queried from its parameter services and kept up to date from
+``/parameter_events``; they go into the bag's ``custom_data``. On SIGINT/SIGTERM (or after
+``duration``) the queues are drained, the bag is finalised, and, with ``reference_bag``,
+the deviation indices are published on ``/epc/deviation`` and written with the message
+counts to the JSON report beside the bag (``<bag>.json``).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from rcl_interfaces.msg import ParameterEvent
+from rclpy.parameter import parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from std_msgs.msg import Float64, Float64MultiArray
+
+from .. import topics
+from ..evaluation import DeviationError, deviation_of
+from ..io.bags import BagError, BagWriter, trace_from_bag
+from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
+from ._common import DISTURBANCES, QOS, StoppableNode, describe, multi_array, run
+
+RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, topics.STATE, topics.P_CH, topics.X_PST)
+"""Topics recorded by default."""
+OUTPUTS: tuple[str, ...] = (topics.STATE, topics.P_CH, topics.X_PST)
+"""The plant's per-step outputs, stamped alike."""
+PLANT_PARAMETERS: tuple[str, ...] = ("model", *DISTURBANCES, "model_params_file")
+
+
+def _fmt(value: object) -> str:
+    return repr(float(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
+
+
+class EvaluatorNode(StoppableNode):
+    """Recorder (one BagWriter) and scorer (trace_from_bag + deviation_of)."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("epc_evaluator", **kwargs)
+        ro = {"read_only": True}
+        self.declare_parameter("bag", f"epc_{time.strftime('%Y%m%d_%H%M%S')}", describe("bag directory to write", **ro))
+        self.declare_parameter("overwrite", False, describe("replace an existing bag directory", **ro))
+        self.declare_parameter("topics", list(RECORDED), describe("topics to record", **ro))
+        self.declare_parameter("reference_bag", "", describe("bag to score against (empty: no scoring)", **ro))
+        self.declare_parameter("report", "", describe("JSON report path (default <bag>.json)", **ro))
+        self.declare_parameter("plant_node", "epc_plant", describe("node whose parameters are the conditions", **ro))
+        self.declare_parameter("duration", 0.0, describe(
+            "stop after this node-clock time since the first message [s] (0: at SIGINT/SIGTERM)", **ro))
+
+        self.path = Path(self.get_parameter("bag").value)
+        self.reference = self.get_parameter("reference_bag").value
+        self.report_path = Path(self.get_parameter("report").value or f"{self.path}.json")
+        self.duration = float(self.get_parameter("duration").value)
+        self.plant = self.get_parameter("plant_node").value.lstrip("/")
+        self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
+        self.counts: dict[str, int] = {}
+        self.conditions: dict[str, str] = {}
+        self.deviation: dict[str, float] | None = None
+        self._out_count = {t: 0 for t in OUTPUTS}
+        self._out_stamp: dict[int, int] = {}  # step index -> stamp [ns]
+        self._first_ns: int | None = None
+        self.state_label: str | None = None
+
+        for topic in self.get_parameter("topics").value:
+            msgtype = topics.TYPES.get(topic)
+            if msgtype is None:
+                raise ParameterError(f"topics: {topic} is not an EPC topic ({', '.join(topics.TYPES)})")
+            if topic != topics.STATE:  # the state's topic is added with its label on arrival
+                self.writer.add_topic(topic)
+            self.counts[topic] = 0
+            cls = Float64 if msgtype == topics.FLOAT64 else Float64MultiArray
+            self.create_subscription(cls, topic, lambda msg, topic=topic: self._on_message(topic, msg), QOS)
+        self.pub_deviation = self.create_publisher(Float64MultiArray, topics.DEVIATION, QOS)
+        self._params = AsyncParameterClient(self, self.plant)
+        self._query = None
+        self.create_subscription(ParameterEvent, "/parameter_events", self._on_parameter_event, 100)
+        self._query_timer = self.create_timer(0.1, self._query_plant)
+        self.get_logger().info(f"recording {', '.join(self.counts)} to {self.path}")
+
+    # ------------------------------------------------------------ recording
+    def _stamp(self, topic: str) -> int:
+        now = self.get_clock().now().nanoseconds
+        if topic not in self._out_count:
+            return now
+        k = self._out_count[topic]
+        self._out_count[topic] = k + 1
+        stamp = self._out_stamp.setdefault(k, now)
+        if all(n > k for t, n in self._out_count.items() if t in self.counts):
+            del self._out_stamp[k]
+        return stamp
+
+    def _on_message(self, topic: str, msg: Float64 | Float64MultiArray) -> None:
+        t_ns = self._stamp(topic)
+        if isinstance(msg, Float64):
+            self.writer.write(topic, t_ns, msg.data)
+        else:
+            if topic == topics.STATE and self.state_label is None:
+                self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
+                self.writer.add_topic(topic, label=self.state_label)
+            self.writer.write(topic, t_ns, msg.data)
+        self.counts[topic] += 1
+        if self._first_ns is None:
+            self._first_ns = t_ns
+        elif self.duration and (t_ns - self._first_ns) * 1e-9 >= self.duration:
+            self.done = True
+
+    # ------------------------------------------------------------ conditions
+    def _query_plant(self) -> None:
+        if self._query is not None or not self._params.services_are_ready():
+            return
+        self._query = self._params.get_parameters(list(PLANT_PARAMETERS))
+        self._query.add_done_callback(self._on_plant_parameters)
+        self._query_timer.cancel()
+
+    def _on_plant_parameters(self, future) -> None:
+        result = future.result()
+        if result is None:
+            return
+        self._set_conditions({n: parameter_value_to_python(v) for n, v in zip(PLANT_PARAMETERS, result.values)})
+
+    def _on_parameter_event(self, event: ParameterEvent) -> None:
+        if event.node.lstrip("/") != self.plant:
+            return
+        changed = {p.name: parameter_value_to_python(p.value) for p in (*event.new_parameters, *event.changed_parameters)}
+        self._set_conditions({k: v for k, v in changed.items() if k in PLANT_PARAMETERS})
+
+    def _set_conditions(self, values: dict[str, object]) -> None:
+        path = values.pop("model_params_file", None)
+        if path:
+            p_names = set(symbols(Parameters))
+            try:
+                overrides = load_parameter_file(path)
+            except ParameterError as exc:
+                self.get_logger().warning(f"conditions: {exc}")
+            else:
+                self.conditions.update({k: _fmt(v) for k, v in overrides.items() if k in p_names})
+        self.conditions.update({k: _fmt(v) for k, v in values.items() if v not in (None, "")})
+
+    # ------------------------------------------------------------ end
+    def finish(self) -> None:
+        """Finalise the bag; score it against ``reference_bag``; write the report."""
+        if self.writer is None:
+            return
+        for key, value in self.conditions.items():
+            self.writer.set_custom_data(key, value)
+        if self.state_label:
+            self.writer.set_custom_data("state_names", self.state_label)
+        self.writer.close()
+        self.writer = None
+        report: dict[str, object] = {"bag": str(self.path), "messages": self.counts,
+                                     "conditions": self.conditions, "reference_bag": self.reference or None}
+        if self.reference:
+            try:
+                dev = deviation_of(trace_from_bag(self.reference), trace_from_bag(self.path))
+            except (BagError, DeviationError) as exc:
+                report["error"] = str(exc)
+                self.get_logger().error(f"scoring against {self.reference}: {exc}")
+            else:
+                self.deviation = dev.as_dict()
+                report["deviation"] = self.deviation
+                self.pub_deviation.publish(multi_array([dev.chi_p, dev.chi_x, dev.chi], "chi_p,chi_x,chi"))
+                self.get_logger().info(f"chi_p={dev.chi_p:.4g} chi_x={dev.chi_x:.4g} chi={dev.chi:.4g}")
+        self.report_path.write_text(json.dumps(report, indent=2) + "\n")
+        self.get_logger().info(f"{sum(self.counts.values())} messages in {self.path}; report {self.report_path}")
+
+
+def main(args: Sequence[str] | None = None) -> None:
+    """Entry point of ``epc-evaluator`` / ``ros2 run epc_ros evaluator``."""
+    raise SystemExit(run(EvaluatorNode, args))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,173 @@
+"""``epc_replay``: plays a bag, a duty schedule CSV (``t,sl,bl,se,be``) or a set-point
+profile CSV (``t,x_ref``) into the graph (the ``ros2 bag play`` this environment lacks).
+
+Timed mode (default): each message at its recorded time after the start (steady wall
+clock, divided by ``rate``); optionally publishing ``/clock`` from the recording's time
+base, so a plant with ``use_sim_time`` follows it. Lockstep mode (``lockstep:=true``, for
+a plant in ``clock_mode:=sim`` + ``lockstep``): no timing of its own; on the plant's
+step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
+cycles in force at ``t_k`` and, one step ahead, the set-point ``x_ref(t_{k+1})``.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Float64
+
+from .. import topics
+from ..io.bags import BagError, first_duty_ns, read_bag
+from ..models.parameters import ParameterError
+from ..simulation import DutySchedule
+from ._common import QOS, StoppableNode, describe, run
+
+INPUTS: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF)
+"""Topics a replay publishes by default: the inputs of the plant and of the controller."""
+
+
+@dataclass(frozen=True)
+class Series:
+    """Zero-order-held values of one topic at times ``t`` [s] from the recording's start."""
+
+    t: np.ndarray
+    values: np.ndarray
+
+    def at(self, t: float) -> float | None:
+        """Value in force at ``t`` (None before the first sample)."""
+        k = int(np.searchsorted(self.t, t + 1e-12, side="right")) - 1
+        return None if k < 0 else float(self.values[k])
+
+
+def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS) -> tuple[dict[str, Series], int]:
+    """Series by topic of a bag (time 0 at its first duty message, or first message) or of
+    a duty / set-point CSV; with the recording's start time [ns] (0 for CSV files)."""
+    path = Path(path)
+    if path.is_dir():
+        bag = read_bag(path, only=only)
+        scalar = [t for t in only if t in bag.times and bag.values[t].ndim == 1]
+        if not scalar:
+            raise BagError(f"{path}: none of {', '.join(only)} in the bag")
+        try:
+            t0 = first_duty_ns(bag)
+        except BagError:
+            t0 = int(min(bag.times[t][0] for t in scalar))
+        return {t: Series((bag.times[t] - t0) * 1e-9, bag.values[t]) for t in scalar}, t0
+    with open(path, newline="") as fh:
+        header = next(csv.reader(fh), [])
+    if [h.strip() for h in header] == ["t", "x_ref"]:
+        rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        if rows.size == 0 or not np.all(np.isfinite(rows)) or np.any(np.diff(rows[:, 0]) <= 0):
+            raise ParameterError(f"{path}: t,x_ref rows must be finite with increasing t")
+        return {topics.X_REF: Series(rows[:, 0], rows[:, 1])}, 0
+    sched = DutySchedule.from_csv(path)
+    return {topics.DUTY[v]: Series(sched.t, sched.duty[:, j]) for j, v in enumerate(topics.DUTY)}, 0
+
+
+class ReplayNode(StoppableNode):
+    """Publishes a recording's input topics at their recorded timing or in lockstep."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("epc_replay", **kwargs)
+        ro = {"read_only": True}
+        self.declare_parameter("file", "", describe("bag directory, t,sl,bl,se,be CSV or t,x_ref CSV", **ro))
+        self.declare_parameter("topics", list(INPUTS), describe("topics to play (those present)", **ro))
+        self.declare_parameter("rate", 1.0, describe("playback speed factor", **ro))
+        self.declare_parameter("publish_clock", False, describe("publish /clock from the recording's time", **ro))
+        self.declare_parameter("clock_hz", 1000.0, describe("/clock publication rate [Hz, wall]", **ro))
+        self.declare_parameter("lockstep", False, describe("answer each plant step instead of timing", **ro))
+        self.declare_parameter("rate_hz", 1000.0, describe("lockstep: the plant's step rate [Hz]", **ro))
+        self.declare_parameter("wait_for_subscribers", 1, describe(
+            "timed mode: start once the first played topic has this many subscribers", **ro))
+        self.declare_parameter("start_delay", 0.5, describe("wall time from matched to start [s]", **ro))
+        self.declare_parameter("t_end", 0.0, describe("stop at this recording time [s] (0: its end)", **ro))
+        self.declare_parameter("exit_at_end", True, describe("stop the node after the last message", **ro))
+
+        path = self.get_parameter("file").value
+        if not path:
+            raise ParameterError("file: a bag directory or CSV file to play is required")
+        wanted = tuple(self.get_parameter("topics").value)
+        self.series, self.t0_ns = load_recording(path, wanted)
+        self.rate = float(self.get_parameter("rate").value)
+        if not self.rate > 0.0:
+            raise ParameterError(f"rate={self.rate!r}: must be > 0")
+        self.lockstep = bool(self.get_parameter("lockstep").value)
+        self.dt = 1.0 / float(self.get_parameter("rate_hz").value)
+        self.t_end = float(self.get_parameter("t_end").value) or max(float(s.t[-1]) for s in self.series.values())
+        self.pubs = {t: self.create_publisher(Float64, t, QOS) for t in self.series}
+        self.n_published = {t: 0 for t in self.series}
+        self._events = sorted(
+            (float(ti), topic, float(v))
+            for topic, s in self.series.items() for ti, v in zip(s.t, s.values) if ti <= self.t_end + 1e-12)
+        self._next = 0
+        self._k = 0
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._wall0: float | None = None
+        self._ready_at: float | None = None
+        self.pub_clock = (self.create_publisher(ClockMsg, topics.CLOCK, QOS)
+                          if self.get_parameter("publish_clock").value else None)
+        if self.lockstep:
+            self.create_subscription(Float64, topics.X_PST, self._on_step, QOS)
+        else:
+            hz = float(self.get_parameter("clock_hz").value)
+            self.create_timer(min(1e-3, 1.0 / hz), self._tick, clock=self._steady)
+        self.get_logger().info(
+            f"{path}: {len(self._events)} messages on {', '.join(self.series)} over {self.t_end:g} s"
+            f"{' (lockstep)' if self.lockstep else f' at rate {self.rate:g}'}")
+
+    def _publish(self, topic: str, value: float) -> None:
+        self.pubs[topic].publish(Float64(data=value))
+        self.n_published[topic] += 1
+
+    def _on_step(self, _msg: Float64) -> None:
+        """Lockstep: answer plant step k with the duties at t_k and x_ref(t_k+1)."""
+        t_k = self._k * self.dt
+        if t_k > self.t_end + 1e-12:
+            self.done = bool(self.get_parameter("exit_at_end").value)
+            return
+        for topic, s in self.series.items():
+            value = s.at(t_k + self.dt if topic == topics.X_REF else t_k)
+            if topic in topics.DUTY.values():
+                self._publish(topic, 0.0 if value is None else value)
+            elif value is not None:
+                self._publish(topic, value)
+        self._k += 1
+
+    def _tick(self) -> None:
+        """Timed mode: publish everything due by now (wall time x rate)."""
+        now = time.monotonic()
+        if self._wall0 is None:
+            first = next(iter(self.pubs))
+            n = int(self.get_parameter("wait_for_subscribers").value)
+            if self.pubs[first].get_subscription_count() < n:
+                self._ready_at = None
+                return
+            self._ready_at = self._ready_at or now
+            if now - self._ready_at < float(self.get_parameter("start_delay").value):
+                return
+            self._wall0 = now
+        t = (now - self._wall0) * self.rate
+        if self.pub_clock is not None:
+            msg = ClockMsg()
+            msg.clock.sec, msg.clock.nanosec = divmod(self.t0_ns + round(min(t, self.t_end) * 1e9), 10**9)
+            self.pub_clock.publish(msg)
+        while self._next < len(self._events) and self._events[self._next][0] <= t:
+            _, topic, value = self._events[self._next]
+            self._publish(topic, value)
+            self._next += 1
+        if t > self.t_end and self._next >= len(self._events):
+            self.done = bool(self.get_parameter("exit_at_end").value)
+
+
+def main(args: list[str] | None = None) -> None:
+    """Entry point of ``epc-replay`` / ``ros2 run epc_ros replay``."""
+    raise SystemExit(run(ReplayNode, args))
+
+
+if __name__ == "__main__":
+    main()

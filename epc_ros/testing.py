@@ -1,0 +1,227 @@
+"""Helpers for headless integration tests of the EPC nodes (pytest or plain Python).
+
+>>> with EpcGraph() as g:                                  # own context, own domain id
+...     plant = g.add(PlantNode, model="M1", clock_mode="sim", lockstep=True)
+...     g.add(ReplayNode, file="duty.csv", lockstep=True)    # answers every step
+...     probe = g.probe()                                     # records every EPC topic
+...     g.wait_for(lambda: probe.count(topics.X_PST) > 500)
+...     t, p_ch, x_pst = probe.outputs(rate_hz=1000.0)
+
+Nodes run in-process (``add``: one ``rclpy.Context``, an executor thread) or as
+subprocesses (``spawn``: ``python -m epc_ros.nodes.<name> --ros-args -p ...``), all on
+an isolated loopback domain (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``, a domain id
+from :func:`free_domain_id`). Leaving the ``with`` block stops subprocesses (SIGINT, then
+SIGKILL) and tears the context down. :func:`epc_graph` is the same as a pytest fixture.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Float64, Float64MultiArray
+
+from . import topics
+from .models.parameters import VALVES
+from .nodes._common import QOS, StoppableNode
+
+_used: set[int] = set()
+
+
+def free_domain_id(low: int = 100, high: int = 230) -> int:
+    """A domain id in [low, high] not yet used by this process (pid-seeded, random)."""
+    rng = random.Random(os.getpid() * 7919 + time.monotonic_ns())
+    while True:
+        d = rng.randint(low, high)
+        if d not in _used or len(_used) > high - low:
+            _used.add(d)
+            return d
+
+
+def ros_args(params: Mapping[str, Any]) -> list[str]:
+    """``--ros-args -p name:=value ...`` for ``params`` (bools, numbers, strings, lists)."""
+    def text(v: Any) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, float):
+            return repr(v)
+        if isinstance(v, (list, tuple)):
+            return "[" + ",".join(text(x) for x in v) + "]"
+        return str(v)
+    out = ["--ros-args"]
+    for k, v in params.items():
+        out += ["-p", f"{k}:={text(v)}"]
+    return out
+
+
+class Probe(Node):
+    """Test client: records every EPC topic (values and receipt order) and publishes inputs."""
+
+    def __init__(self, *, context: Context, name: str = "epc_probe") -> None:
+        super().__init__(name, context=context)
+        self._lock = threading.Lock()
+        self.messages: dict[str, list] = {t: [] for t in topics.TYPES}
+        for topic, msgtype in topics.TYPES.items():
+            cls = Float64 if msgtype == topics.FLOAT64 else Float64MultiArray
+            self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), QOS)
+        self.duty_pubs = {v: self.create_publisher(Float64, topics.DUTY[v], QOS) for v in VALVES}
+        self.x_ref_pub = self.create_publisher(Float64, topics.X_REF, QOS)
+        self.sent: dict[str, int] = {t: 0 for t in (*topics.DUTY.values(), topics.X_REF)}
+
+    def _on(self, topic: str, msg: Float64 | Float64MultiArray) -> None:
+        value = msg.data if isinstance(msg, Float64) else np.asarray(msg.data, float)
+        with self._lock:
+            self.messages[topic].append(value)
+
+    def count(self, topic: str) -> int:
+        """Messages received on ``topic`` so far."""
+        with self._lock:
+            return len(self.messages[topic])
+
+    def array(self, topic: str) -> np.ndarray:
+        """Values received on ``topic`` (1-D for Float64, rows for Float64MultiArray)."""
+        with self._lock:
+            vals = list(self.messages[topic])
+        if not vals:
+            return np.zeros(0)
+        return np.vstack(vals) if isinstance(vals[0], np.ndarray) else np.asarray(vals, float)
+
+    def outputs(self, rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, p_ch, x_pst) of a sim-mode plant: step k at ``t = k / rate_hz``."""
+        p, x = self.array(topics.P_CH), self.array(topics.X_PST)
+        n = min(p.size, x.size)
+        return np.arange(n) / rate_hz, p[:n], x[:n]
+
+    def publish_duty(self, sl: float, bl: float, se: float, be: float) -> None:
+        """Publish the four duty cycles once."""
+        for v, value in zip(VALVES, (sl, bl, se, be)):
+            self.duty_pubs[v].publish(Float64(data=float(value)))
+            self.sent[topics.DUTY[v]] += 1
+
+    def publish_x_ref(self, x_ref: float) -> None:
+        """Publish a position set-point [m] once."""
+        self.x_ref_pub.publish(Float64(data=float(x_ref)))
+        self.sent[topics.X_REF] += 1
+
+
+class EpcGraph:
+    """An isolated ROS 2 graph for one test: own context and domain, in-process nodes on an
+    executor thread, subprocess nodes with the same environment."""
+
+    def __init__(self, domain_id: int | None = None) -> None:
+        self.domain_id = free_domain_id() if domain_id is None else domain_id
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        self.env = {**os.environ, "ROS_DOMAIN_ID": str(self.domain_id),
+                    "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "PYTHONUNBUFFERED": "1"}
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=self.domain_id,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
+        self.nodes: list[Node] = []
+        self.processes: list[subprocess.Popen] = []
+        self._running = True
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        try:
+            while self._running and self.context.ok():
+                self.executor.spin_once(timeout_sec=0.05)
+        except Exception:  # context shut down under us
+            pass
+
+    def add(self, node_class: Callable[..., Node], **params: Any) -> Node:
+        """Create ``node_class`` in this graph's context with ``params`` as overrides."""
+        overrides = [Parameter(k, value=list(v) if isinstance(v, tuple) else v) for k, v in params.items()]
+        node = node_class(context=self.context, parameter_overrides=overrides)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def probe(self, name: str = "epc_probe") -> Probe:
+        """A :class:`Probe` on this graph."""
+        node = Probe(context=self.context, name=name)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def spawn(self, name: str, params: Mapping[str, Any] | None = None, *,
+              extra_args: Sequence[str] = (), stdout: Any = subprocess.PIPE) -> subprocess.Popen:
+        """Start node ``name`` (plant, controller, evaluator, replay) as a subprocess."""
+        cmd = [sys.executable, "-m", f"epc_ros.nodes.{name}", *ros_args(params or {}), *extra_args]
+        proc = subprocess.Popen(cmd, env=self.env, stdout=stdout, stderr=subprocess.STDOUT, text=True)
+        self.processes.append(proc)
+        return proc
+
+    @staticmethod
+    def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 15.0) -> int:
+        """Send ``sig`` to a subprocess and wait for it (SIGKILL after ``timeout`` [s])."""
+        if proc.poll() is None:
+            proc.send_signal(sig)
+            try:
+                proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        return proc.returncode
+
+    def wait_for(self, predicate: Callable[[], bool], timeout: float = 10.0, poll: float = 0.01) -> bool:
+        """Poll ``predicate`` until true or ``timeout`` [s] (wall) elapsed; returns its last value."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate():
+                return True
+            time.sleep(poll)
+        return bool(predicate())
+
+    def set_parameters(self, node_name: str, timeout: float = 10.0, **values: Any) -> list:
+        """Set parameters of node ``node_name`` through its services; the SetParametersResults."""
+        client_node = self.nodes[0] if self.nodes else self.probe()
+        client = AsyncParameterClient(client_node, node_name)
+        if not client.wait_for_services(timeout_sec=timeout):
+            raise TimeoutError(f"{node_name}: parameter services not available")
+        future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
+        if not self.wait_for(future.done, timeout):
+            raise TimeoutError(f"{node_name}: set_parameters timed out")
+        return list(future.result().results)
+
+    def close(self) -> None:
+        """Stop subprocesses, destroy in-process nodes, shut the context down."""
+        for proc in self.processes:
+            self.stop(proc)
+        self._running = False
+        self._thread.join(timeout=5.0)
+        for node in self.nodes:
+            if isinstance(node, StoppableNode):
+                node.finish()
+            self.executor.remove_node(node)
+            node.destroy_node()
+        self.executor.shutdown(timeout_sec=2.0)
+        rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> EpcGraph:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def epc_graph() -> Iterator[EpcGraph]:
+    """Pytest fixture body: ``epc_graph = pytest.fixture(epc_ros.testing.epc_graph)``."""
+    with EpcGraph() as graph:
+        yield graph
