@@ -11,8 +11,8 @@ Clock modes (parameter ``clock_mode``):
   ``t_k = k / rate_hz`` and publishes ``/clock`` (``SIM_EPOCH_NS + t_k``) before the step's
   outputs. Without ``lockstep`` a steady wall timer paces the steps at
   ``real_time_factor``; with ``lockstep`` the plant, after publishing step k, advances
-  only once it has one new message on each duty topic of ``lockstep_inputs`` (the
-  controller's answer to step k) or ``lockstep_timeout`` wall seconds have passed.
+  only once it has one new message on each topic of ``lockstep_inputs`` (duty topics by
+  valve name, ``x_ref``: the answer to step k) or ``lockstep_timeout`` wall seconds have passed.
 
 Bad duty cycles (NaN, infinite, outside [0, 1]) are rejected: the last valid value of
 that valve is held (initially 0), a warning is logged at most once per second, the
@@ -44,6 +44,7 @@ SIM_EPOCH_NS = BAG_EPOCH_NS
 """``/clock`` at t = 0 in ``sim`` mode (2026-01-01T00:00:00Z, as the generated bags)."""
 
 CLOCK_MODES = ("node", "sim")
+LOCKSTEP_TOPICS: dict[str, str] = {**topics.DUTY, "x_ref": topics.X_REF}
 
 
 def valid_duty(value: float) -> bool:
@@ -63,7 +64,8 @@ class PlantNode(StoppableNode):
             "YAML parameter overrides (epc_ros.models.parameters.load_parameter_file)", **ro))
         self.declare_parameter("clock_mode", "node", describe("node | sim (plant publishes /clock)", **ro))
         self.declare_parameter("lockstep", False, describe("sim mode: wait for the duty answer to each step", **ro))
-        self.declare_parameter("lockstep_inputs", list(VALVES), describe("valves whose duty topics answer a step", **ro))
+        self.declare_parameter("lockstep_inputs", list(VALVES), describe(
+            "inputs (valves, x_ref) that answer a step in lockstep", **ro))
         self.declare_parameter("lockstep_timeout", 1.0, describe("lockstep: wall time to wait for an answer [s]"))
         self.declare_parameter("real_time_factor", 1.0, describe("sim mode without lockstep: sim s per wall s"))
         self.declare_parameter("wait_for_subscribers", 0, describe(
@@ -80,8 +82,8 @@ class PlantNode(StoppableNode):
             raise ParameterError(f"clock_mode={self.clock_mode!r}: expected one of {', '.join(CLOCK_MODES)}")
         self.lockstep = bool(self.get_parameter("lockstep").value) and self.clock_mode == "sim"
         self.lockstep_inputs = tuple(self.get_parameter("lockstep_inputs").value)
-        if not set(self.lockstep_inputs) <= set(VALVES) or not self.lockstep_inputs:
-            raise ParameterError(f"lockstep_inputs={list(self.lockstep_inputs)!r}: expected valves of {VALVES}")
+        if not set(self.lockstep_inputs) <= set(LOCKSTEP_TOPICS) or not self.lockstep_inputs:
+            raise ParameterError(f"lockstep_inputs={list(self.lockstep_inputs)!r}: expected some of {list(LOCKSTEP_TOPICS)}")
         self.t_end = float(self.get_parameter("t_end").value)
 
         # Parameter file first: its disturbances become the disturbance parameters' defaults.
@@ -102,7 +104,7 @@ class PlantNode(StoppableNode):
         self._k = 0  # grid index in sim mode
         self._dt_ns = round(1e9 / self.rate_hz)
         self._t0_ns: int | None = None  # node mode: clock at the first tick
-        self._answered: set[int] = set()
+        self._answered: set[str] = set()
         self._published_at = 0.0  # wall (monotonic) time of the last lockstep step
         self._started = False
         self._start_ready_at: float | None = None
@@ -116,6 +118,8 @@ class PlantNode(StoppableNode):
         for j, valve in enumerate(VALVES):
             self.create_subscription(Float64, topics.DUTY[valve],
                                      lambda msg, j=j: self._on_duty(j, msg.data), QOS)
+        if self.lockstep and "x_ref" in self.lockstep_inputs:  # only counted, as an answer
+            self.create_subscription(Float64, topics.X_REF, lambda _msg: self._on_answer("x_ref"), QOS)
 
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
@@ -151,9 +155,13 @@ class PlantNode(StoppableNode):
             self.get_logger().warning(
                 f"rejected duty cycle {VALVES[j]}={value!r} (not in [0, 1]); holding {self.u[j]:g}",
                 throttle_duration_sec=1.0)
-        if self.lockstep and self._started:
-            self._answered.add(j)
-            if all(VALVES.index(v) in self._answered for v in self.lockstep_inputs):
+        self._on_answer(VALVES[j])
+
+    def _on_answer(self, name: str) -> None:
+        """Lockstep: note an answer to the current step; step once all have answered."""
+        if self.lockstep and self._started and name in self.lockstep_inputs:
+            self._answered.add(name)
+            if self._answered.issuperset(self.lockstep_inputs):
                 self._step_sim()
 
     # ------------------------------------------------------------ stepping
@@ -164,7 +172,7 @@ class PlantNode(StoppableNode):
         n = int(self.get_parameter("wait_for_subscribers").value)
         ready = self.count_subscribers(topics.X_PST) >= n
         if self.lockstep:
-            ready = ready and all(self.count_publishers(topics.DUTY[v]) >= 1 for v in self.lockstep_inputs)
+            ready = ready and all(self.count_publishers(LOCKSTEP_TOPICS[v]) >= 1 for v in self.lockstep_inputs)
         if not ready:
             self._start_ready_at = None
             return
@@ -213,7 +221,7 @@ class PlantNode(StoppableNode):
 
     def _check_timeout(self) -> None:
         if time.monotonic() - self._published_at > float(self.get_parameter("lockstep_timeout").value):
-            missing = [v for v in self.lockstep_inputs if VALVES.index(v) not in self._answered]
+            missing = [v for v in self.lockstep_inputs if v not in self._answered]
             self.get_logger().warning(
                 f"lockstep: no answer on {', '.join(missing)} within the timeout; stepping on",
                 throttle_duration_sec=1.0)
