@@ -1,0 +1,99 @@
+"""The plant node: agreement with the offline simulation, bad inputs, refused parameters."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from epc_ros import topics
+from epc_ros.models import make_model
+from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.replay import ReplayNode
+from epc_ros.simulation import Stepper, reference_clutch_cycle, simulate
+
+TOL = {"M0": 1e-2, "M1": 1e-4}
+"""Lockstep plant vs offline simulate(): max error / signal range. Both use the same
+stepper (rtol 1e-4) but end steps at different times (the plant at every 1 ms step,
+simulate at the schedule's rows); M0's stick/slip and valve events amplify that."""
+
+
+def offline_per_step(model: str, t_end: float, rate_hz: float = 1000.0) -> np.ndarray:
+    """Outputs [p_ch, x_pst] of the plant's engine driven offline exactly as the plant is:
+    one Stepper, advance_to(k / rate_hz) with the duty cycles in force at the step start."""
+    schedule = reference_clutch_cycle()
+    stepper = Stepper(make_model(model))
+    out = [stepper.model.outputs(stepper.x)]
+    for k in range(round(t_end * rate_hz)):
+        stepper.advance_to((k + 1) * round(1e9 / rate_hz) * 1e-9, schedule.at(k / rate_hz))
+        out.append(stepper.model.outputs(stepper.x))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("model,t_end", [("M0", 0.7), ("M1", 1.2)])
+def test_lockstep_outputs_match_offline_simulation(graph, duty_csv, model, t_end):
+    """Lockstep outputs equal the offline per-step run bit for bit, and simulate() within TOL."""
+    probe = graph.probe()
+    graph.add(PlantNode, model=model, clock_mode="sim", lockstep=True, t_end=t_end)
+    graph.add(ReplayNode, file=str(duty_csv), lockstep=True)
+    n = round(t_end * 1000) + 1
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) >= n, timeout=60)
+    t, p_ch, x_pst = probe.outputs(rate_hz=1000.0)
+    ref = simulate(make_model(model), reference_clutch_cycle(), t_end)
+    assert t.size == ref.t.size == n
+    assert np.ptp(ref.x_pst) > 5e-3  # the manoeuvre really moves the piston
+    np.testing.assert_array_equal(np.column_stack([p_ch, x_pst]), offline_per_step(model, t_end))
+    assert np.max(np.abs(p_ch - ref.p_ch)) <= TOL[model] * np.ptp(ref.p_ch)
+    assert np.max(np.abs(x_pst - ref.x_pst)) <= TOL[model] * np.ptp(ref.x_pst)
+    state = probe.array(topics.STATE)
+    assert state.shape == (n, len(ref.state_names))
+
+
+def test_wall_clock_plant_keeps_simulated_time(graph):
+    """In node-clock mode simulated time equals elapsed wall time at every step (no drift)."""
+    probe = graph.probe()
+    plant = graph.add(PlantNode, model="M1")
+    log: list[tuple[float, float]] = []
+    publish = plant._publish
+    plant._publish = lambda: (log.append((time.monotonic(), plant.stepper.t)), publish())
+    assert graph.wait_for(lambda: len(log) > 1500, timeout=20)
+    wall, sim = np.array(log[:1500]).T
+    assert np.all(np.diff(sim) > 0.0)
+    drift = (sim - sim[0]) - (wall - wall[0])
+    assert abs(drift[-1]) < 3e-3 and np.median(np.abs(drift)) < 1e-3  # jitter, no accumulation
+    assert probe.count(topics.X_PST) >= 1500
+
+
+def test_plant_survives_bad_duty_burst(graph):
+    """NaN, inf, 2.0 and -1 duty cycles never reach the model; the plant keeps stepping."""
+    probe = graph.probe()
+    plant = graph.add(PlantNode, model="M1")
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) > 10, timeout=10)
+    bad = [math.nan, math.inf, -math.inf, 2.0, -1.0]
+    for _ in range(40):
+        for v in bad:
+            probe.publish_duty(v, v, v, v)
+    assert graph.wait_for(lambda: plant.n_bad_duty == 40 * len(bad) * 4, timeout=10)
+    n = probe.count(topics.X_PST)
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) > n + 100, timeout=10)
+    np.testing.assert_array_equal(plant.u, np.zeros(4))
+    p_ch = probe.array(topics.P_CH)
+    assert np.all(np.isfinite(p_ch)) and abs(p_ch[-1] - 1e5) < 1.0  # still exhausted at p_amb
+    probe.publish_duty(1.0, 0.0, 0.0, 0.0)
+    assert graph.wait_for(lambda: plant.u[0] == 1.0, timeout=5)
+    assert graph.wait_for(lambda: probe.array(topics.P_CH)[-1] > 1.05e5, timeout=5)
+
+
+def test_impossible_disturbance_is_refused_with_reason(graph):
+    """p_sup=-1 is refused with a reason, the old value kept; a valid change reaches the model."""
+    plant = graph.add(PlantNode, model="M1")
+    graph.probe()
+    (res,) = graph.set_parameters("epc_plant", p_sup=-1.0)
+    assert not res.successful and "p_sup" in res.reason
+    assert plant.get_parameter("p_sup").value == 9.5e5
+    assert plant.stepper.model.d.p_sup == 9.5e5
+    (res,) = graph.set_parameters("epc_plant", p_sup=8.0e5)
+    assert res.successful
+    assert plant.stepper.model.d.p_sup == 8.0e5 and plant.conditions["p_sup"] == "800000.0"
