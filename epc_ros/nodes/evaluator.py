@@ -1,9 +1,13 @@
 """``epc_evaluator``: records the EPC topics into a rosbag2 MCAP bag and scores it.
 
-Every received message is written with the node clock's time of receipt (the wall
-clock, or ``/clock`` under ``use_sim_time``), except that the outputs of one plant step
-(``/epc/state``, ``/epc/p_ch``, ``/epc/x_pst``, the n-th message of each) share the
-stamp of the first of them to arrive, so that readers can pair them by timestamp.
+Stamps: the outputs of plant step k (the k-th message on each of ``/epc/state``,
+``/epc/p_ch``, ``/epc/x_pst``) share one stamp, so readers pair them by timestamp: under
+``use_sim_time`` the time of the k-th ``/clock`` message (the plant publishes one per
+step; exact even when the recorder lags behind), else the wall-clock receipt time of
+the first of them. Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
+(default), the stamp of the latest step received: the plant applies an input received
+after step k from t_k on, so the bag says what the model saw, as offline traces do;
+with ``stamp_inputs:=receipt`` the node clock at receipt.
 The plant's conditions (``model``, disturbances, overrides from its
 ``model_params_file``) are queried from its parameter services and kept up to date from
 ``/parameter_events``; they go into the bag's ``custom_data``. On SIGINT/SIGTERM (or after
@@ -15,6 +19,7 @@ counts to the JSON report beside the bag (``<bag>.json``).
 from __future__ import annotations
 
 import json
+from collections import deque
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,6 +27,7 @@ from pathlib import Path
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
+from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
@@ -53,6 +59,7 @@ class EvaluatorNode(StoppableNode):
         self.declare_parameter("reference_bag", "", describe("bag to score against (empty: no scoring)", **ro))
         self.declare_parameter("report", "", describe("JSON report path (default <bag>.json)", **ro))
         self.declare_parameter("plant_node", "epc_plant", describe("node whose parameters are the conditions", **ro))
+        self.declare_parameter("stamp_inputs", "step", describe("inputs stamped with: step | receipt", **ro))
         self.declare_parameter("duration", 0.0, describe(
             "stop after this node-clock time since the first message [s] (0: at SIGINT/SIGTERM)", **ro))
 
@@ -60,13 +67,20 @@ class EvaluatorNode(StoppableNode):
         self.reference = self.get_parameter("reference_bag").value
         self.report_path = Path(self.get_parameter("report").value or f"{self.path}.json")
         self.duration = float(self.get_parameter("duration").value)
+        self.stamp_inputs = self.get_parameter("stamp_inputs").value
+        if self.stamp_inputs not in ("step", "receipt"):
+            raise ParameterError(f"stamp_inputs={self.stamp_inputs!r}: expected step or receipt")
         self.plant = self.get_parameter("plant_node").value.lstrip("/")
         self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
         self.counts: dict[str, int] = {}
         self.conditions: dict[str, str] = {}
         self.deviation: dict[str, float] | None = None
+        self.sim_time = bool(self.get_parameter("use_sim_time").value)
         self._out_count = {t: 0 for t in OUTPUTS}
-        self._out_stamp: dict[int, int] = {}  # step index -> stamp [ns]
+        self._out_stamp: dict[int, int] = {}  # wall clock: step index -> stamp [ns]
+        self._clock_ns: list[int] = []  # simulated time: stamp of step k = k-th /clock
+        self._step_seen = -1  # latest step index with an output received
+        self._pending: deque[tuple[str, int, object]] = deque()
         self._first_ns: int | None = None
         self.state_label: str | None = None
 
@@ -79,6 +93,8 @@ class EvaluatorNode(StoppableNode):
             self.counts[topic] = 0
             cls = Float64 if msgtype == topics.FLOAT64 else Float64MultiArray
             self.create_subscription(cls, topic, lambda msg, topic=topic: self._on_message(topic, msg), QOS)
+        if self.sim_time:
+            self.create_subscription(ClockMsg, topics.CLOCK, self._on_clock, QOS)
         self.pub_deviation = self.create_publisher(Float64MultiArray, topics.DEVIATION, QOS)
         self._params = AsyncParameterClient(self, self.plant)
         self._query = None
@@ -87,31 +103,57 @@ class EvaluatorNode(StoppableNode):
         self.get_logger().info(f"recording {', '.join(self.counts)} to {self.path}")
 
     # ------------------------------------------------------------ recording
-    def _stamp(self, topic: str) -> int:
-        now = self.get_clock().now().nanoseconds
-        if topic not in self._out_count:
-            return now
-        k = self._out_count[topic]
-        self._out_count[topic] = k + 1
-        stamp = self._out_stamp.setdefault(k, now)
-        if all(n > k for t, n in self._out_count.items() if t in self.counts):
-            del self._out_stamp[k]
+    def _on_clock(self, msg: ClockMsg) -> None:
+        self._clock_ns.append(msg.clock.sec * 10**9 + msg.clock.nanosec)
+        self._flush()
+
+    def _step_stamp(self, k: int) -> int | None:
+        """Stamp of plant step k: the k-th /clock (simulated time) or the receipt time of
+        its first output (wall clock); None while the k-th /clock is still to come."""
+        if self.sim_time:
+            return self._clock_ns[k] if k < len(self._clock_ns) else None
+        stamp = self._out_stamp.setdefault(k, self.get_clock().now().nanoseconds)
+        if len(self._out_stamp) > 64:  # keep the recent steps only
+            del self._out_stamp[next(iter(self._out_stamp))]
         return stamp
 
     def _on_message(self, topic: str, msg: Float64 | Float64MultiArray) -> None:
-        t_ns = self._stamp(topic)
-        if isinstance(msg, Float64):
-            self.writer.write(topic, t_ns, msg.data)
+        if topic == topics.STATE and self.state_label is None:
+            self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
+            self.writer.add_topic(topic, label=self.state_label)
+        if topic in self._out_count:
+            k = self._out_count[topic]
+            self._out_count[topic] = k + 1
+            self._step_seen = max(self._step_seen, k)
         else:
-            if topic == topics.STATE and self.state_label is None:
-                self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
-                self.writer.add_topic(topic, label=self.state_label)
-            self.writer.write(topic, t_ns, msg.data)
-        self.counts[topic] += 1
-        if self._first_ns is None:
-            self._first_ns = t_ns
-        elif self.duration and (t_ns - self._first_ns) * 1e-9 >= self.duration:
-            self.done = True
+            k = -1 if self.stamp_inputs == "step" else -2  # latest step / receipt
+        self._pending.append((topic, k, msg.data))
+        self._flush()
+
+    def _flush(self, force: bool = False) -> None:
+        """Write pending messages, in arrival order, as soon as their stamps are known
+        (``force``: now, with the node clock for stamps still unknown)."""
+        while self._pending:
+            topic, k, data = self._pending[0]
+            if k >= 0:
+                t_ns = self._step_stamp(k)
+            elif k == -1 and self._step_seen >= 0:
+                t_ns = self._step_stamp(self._step_seen)
+            elif k == -1 and self.sim_time:
+                t_ns = None  # an input before the first step: wait for step 0's stamp
+            else:
+                t_ns = self.get_clock().now().nanoseconds
+            if t_ns is None and not force:
+                return
+            if t_ns is None:
+                t_ns = self.get_clock().now().nanoseconds
+            self._pending.popleft()
+            self.writer.write(topic, t_ns, data)
+            self.counts[topic] += 1
+            if self._first_ns is None:
+                self._first_ns = t_ns
+            elif self.duration and (t_ns - self._first_ns) * 1e-9 >= self.duration:
+                self.done = True
 
     # ------------------------------------------------------------ conditions
     def _query_plant(self) -> None:
@@ -150,6 +192,10 @@ class EvaluatorNode(StoppableNode):
         """Finalise the bag; score it against ``reference_bag``; write the report."""
         if self.writer is None:
             return
+        if self._pending:
+            self.get_logger().warning(f"{len(self._pending)} messages without their step's /clock: "
+                                      "stamped with the node clock")
+            self._flush(force=True)
         for key, value in self.conditions.items():
             self.writer.set_custom_data(key, value)
         if self.state_label:

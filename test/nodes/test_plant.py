@@ -36,7 +36,8 @@ def offline_per_step(model: str, t_end: float, rate_hz: float = 1000.0) -> np.nd
 def test_lockstep_outputs_match_offline_simulation(graph, duty_csv, model, t_end):
     """Lockstep outputs equal the offline per-step run bit for bit, and simulate() within TOL."""
     probe = graph.probe()
-    graph.add(PlantNode, model=model, clock_mode="sim", lockstep=True, t_end=t_end)
+    graph.add(PlantNode, model=model, clock_mode="sim", lockstep=True, t_end=t_end,
+              wait_for_subscribers=2, start_delay=0.2)  # probe and replay
     graph.add(ReplayNode, file=str(duty_csv), lockstep=True)
     n = round(t_end * 1000) + 1
     assert graph.wait_for(lambda: probe.count(topics.X_PST) >= n, timeout=60)

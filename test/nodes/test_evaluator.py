@@ -1,0 +1,78 @@
+"""The evaluator: complete bags (rosbags and mcap readers), shutdown by signal, scoring."""
+
+from __future__ import annotations
+
+import json
+import signal
+from collections import Counter
+from pathlib import Path
+
+import pytest
+from mcap_ros2.reader import read_ros2_messages
+
+from epc_ros import topics
+from epc_ros.io.bags import read_bag, trace_from_bag, write_trace_bag
+from epc_ros.models import make_model
+from epc_ros.nodes.evaluator import EvaluatorNode
+from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.replay import ReplayNode
+from epc_ros.simulation import reference_clutch_cycle, simulate
+
+
+def mcap_counts(bag: Path) -> Counter:
+    """Messages per topic of a bag's MCAP file(s), read with mcap + mcap-ros2-support."""
+    counts: Counter = Counter()
+    for f in sorted(bag.glob("*.mcap")):
+        for m in read_ros2_messages(str(f)):
+            counts[m.channel.topic] += 1
+    return counts
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig):
+    """A signalled evaluator subprocess finalises a bag holding every message published."""
+    bag = tmp_path / "run"
+    proc = graph.spawn("evaluator", {"bag": str(bag)})
+    probe = graph.probe()
+    plant = graph.add(PlantNode, model="M1", clock_mode="sim", real_time_factor=2.0,
+                      t_end=0.5, wait_for_subscribers=2, start_delay=0.3)
+    assert graph.wait_for(lambda: plant.pub_x_pst.get_subscription_count() >= 2, timeout=20)
+    for k in range(200):
+        probe.publish_duty(0.1 * (k % 10), 0.0, 0.0, 0.05)
+        probe.publish_x_ref(1e-3 * k)
+    assert graph.wait_for(lambda: plant.n_steps == 501, timeout=20)
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) == 501, timeout=5)
+    assert graph.stop(proc, sig) == 0, proc.stdout.read()
+    sent = {**probe.sent, topics.P_CH: plant.n_steps, topics.X_PST: plant.n_steps, topics.STATE: plant.n_steps}
+    recorded = read_bag(bag)
+    assert {t: v.size for t, v in recorded.times.items()} == sent
+    assert dict(mcap_counts(bag)) == sent
+    assert recorded.custom_data["model"] == "M1" and recorded.custom_data["p_sup"] == "950000.0"
+    trace = trace_from_bag(bag, align="start")  # outputs of one step share a stamp
+    assert trace.t.size == 501 and trace.states.shape == (501, 3)
+    report = json.loads(Path(f"{bag}.json").read_text())
+    assert report["messages"] == sent
+
+
+def test_evaluator_scores_against_reference_bag(graph, tmp_path, duty_csv):
+    """In lockstep, the recorded run scores chi ~ 0 against the offline bag; /epc/deviation and
+    the JSON report carry it."""
+    t_end = 0.8
+    ref = tmp_path / "ref"
+    write_trace_bag(ref, simulate(make_model("M1"), reference_clutch_cycle(), t_end))
+    bag = tmp_path / "cand"
+    probe = graph.probe()
+    evaluator = graph.add(EvaluatorNode, bag=str(bag), reference_bag=str(ref), use_sim_time=True)
+    graph.add(PlantNode, model="M1", clock_mode="sim", lockstep=True, t_end=t_end,
+              wait_for_subscribers=3, start_delay=0.3)  # probe, evaluator, replay
+    graph.add(ReplayNode, file=str(duty_csv), lockstep=True)
+    assert graph.wait_for(lambda: evaluator.counts[topics.X_PST] == 801, timeout=30)
+    graph.wait_for(lambda: evaluator.counts[topics.DUTY["be"]] == 801, timeout=5)
+    evaluator.finish()
+    assert graph.wait_for(lambda: probe.count(topics.DEVIATION) == 1, timeout=5)
+    chi_p, chi_x, chi = probe.array(topics.DEVIATION)[0]
+    assert chi < 1e-4 and chi_p < 1e-4 and chi_x < 1e-4
+    report = json.loads(Path(f"{bag}.json").read_text())
+    assert report["deviation"]["chi"] == pytest.approx(chi)
+    assert report["conditions"]["model"] == "M1"
+    assert trace_from_bag(bag).t.size == 801
