@@ -70,13 +70,16 @@ def ros_args(params: Mapping[str, Any]) -> list[str]:
 
 
 class Probe(Node):
-    """Test client: records every EPC topic (values and receipt order) and publishes inputs."""
+    """Test client: records EPC topics (values in receipt order) and publishes inputs."""
 
-    def __init__(self, *, context: Context, name: str = "epc_probe") -> None:
+    def __init__(self, *, context: Context, name: str = "epc_probe",
+                 record: Sequence[str] | None = None) -> None:
         super().__init__(name, context=context)
         self._lock = threading.Lock()
         self.messages: dict[str, list] = {t: [] for t in topics.TYPES}
         for topic, msgtype in topics.TYPES.items():
+            if record is not None and topic not in record:
+                continue
             cls = Float64 if msgtype == topics.FLOAT64 else Float64MultiArray
             self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), QOS)
         self.duty_pubs = {v: self.create_publisher(Float64, topics.DUTY[v], QOS) for v in VALVES}
@@ -153,9 +156,9 @@ class EpcGraph:
         self.executor.add_node(node)
         return node
 
-    def probe(self, name: str = "epc_probe") -> Probe:
-        """A :class:`Probe` on this graph."""
-        node = Probe(context=self.context, name=name)
+    def probe(self, name: str = "epc_probe", record: Sequence[str] | None = None) -> Probe:
+        """A :class:`Probe` on this graph recording ``record`` (default: every EPC topic)."""
+        node = Probe(context=self.context, name=name, record=record)
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
@@ -188,6 +191,11 @@ class EpcGraph:
                 return True
             time.sleep(poll)
         return bool(predicate())
+
+    def count_subscribers(self, topic: str) -> int:
+        """Subscribers of ``topic`` in the graph (as seen from this process)."""
+        node = self.nodes[0] if self.nodes else self.probe()
+        return node.count_subscribers(topic)
 
     def set_parameters(self, node_name: str, timeout: float = 10.0, **values: Any) -> list:
         """Set parameters of node ``node_name`` through its services; the SetParametersResults."""

@@ -1,10 +1,11 @@
 """``epc_evaluator``: records the EPC topics into a rosbag2 MCAP bag and scores it.
 
 Stamps: the outputs of plant step k (the k-th message on each of ``/epc/state``,
-``/epc/p_ch``, ``/epc/x_pst``) share one stamp, so readers pair them by timestamp: under
-``use_sim_time`` the time of the k-th ``/clock`` message (the plant publishes one per
-step; exact even when the recorder lags behind), else the wall-clock receipt time of
-the first of them. Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
+``/epc/p_ch``, ``/epc/x_pst``) share one stamp, so readers pair them by timestamp: with
+``stamp_outputs:=clock_count`` (default under ``use_sim_time``) the time of the k-th
+``/clock`` message (a ``clock_mode:=sim`` plant publishes one per step; exact even when
+the recorder lags behind), with ``receipt`` the node-clock time of receipt of the first
+of them. Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
 (default), the stamp of the latest step received: the plant applies an input received
 after step k from t_k on, so the bag says what the model saw, as offline traces do;
 with ``stamp_inputs:=receipt`` the node clock at receipt.
@@ -59,6 +60,9 @@ class EvaluatorNode(StoppableNode):
         self.declare_parameter("reference_bag", "", describe("bag to score against (empty: no scoring)", **ro))
         self.declare_parameter("report", "", describe("JSON report path (default <bag>.json)", **ro))
         self.declare_parameter("plant_node", "epc_plant", describe("node whose parameters are the conditions", **ro))
+        self.declare_parameter("stamp_outputs", "auto", describe(
+            "outputs stamped with: clock_count (k-th /clock, for a clock_mode:=sim plant) | receipt | "
+            "auto (clock_count under use_sim_time)", **ro))
         self.declare_parameter("stamp_inputs", "step", describe("inputs stamped with: step | receipt", **ro))
         self.declare_parameter("duration", 0.0, describe(
             "stop after this node-clock time since the first message [s] (0: at SIGINT/SIGTERM)", **ro))
@@ -75,7 +79,11 @@ class EvaluatorNode(StoppableNode):
         self.counts: dict[str, int] = {}
         self.conditions: dict[str, str] = {}
         self.deviation: dict[str, float] | None = None
-        self.sim_time = bool(self.get_parameter("use_sim_time").value)
+        mode = self.get_parameter("stamp_outputs").value
+        if mode not in ("auto", "clock_count", "receipt"):
+            raise ParameterError(f"stamp_outputs={mode!r}: expected auto, clock_count or receipt")
+        use_sim_time = bool(self.get_parameter("use_sim_time").value)
+        self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
         self._out_count = {t: 0 for t in OUTPUTS}
         self._out_stamp: dict[int, int] = {}  # wall clock: step index -> stamp [ns]
         self._clock_ns: list[int] = []  # simulated time: stamp of step k = k-th /clock

@@ -4,7 +4,9 @@ Clock modes (parameter ``clock_mode``):
 
 - ``node`` (default): a timer at ``rate_hz`` on the node clock; each tick integrates the
   model up to the clock's now (time since the first tick), so a late tick loses no
-  simulated time, it only makes the next step longer. The node clock is the wall clock,
+  simulated time, it only makes the next step longer; a duty cycle that changes
+  between ticks first integrates up to its receipt time with the old value, so inputs
+  take effect when they arrive, not at the next tick. The node clock is the wall clock,
   or ``/clock`` of another source (e.g. ``epc_replay`` with ``publish_clock``) under
   ``use_sim_time:=true``.
 - ``sim``: the plant is the time source. It steps on the fixed grid
@@ -149,6 +151,10 @@ class PlantNode(StoppableNode):
     # ------------------------------------------------------------ inputs
     def _on_duty(self, j: int, value: float) -> None:
         if valid_duty(value):
+            if value != self.u[j] and self._t0_ns is not None:
+                t = self._node_time()  # node clock: the old value holds until receipt
+                if t > self.stepper.t:
+                    self.stepper.advance_to(t, self.u)
             self.u[j] = value
         else:
             self.n_bad_duty += 1
@@ -195,16 +201,19 @@ class PlantNode(StoppableNode):
             self._publish()  # step 0 at t = 0
             self._step_timer = self.create_timer(1.0 / self.rate_hz, self._tick_paced, clock=self._steady)
 
+    def _node_time(self) -> float:
+        """Node clock mode: simulated time [s] = node clock since the first tick (<= t_end)."""
+        t = (self.get_clock().now().nanoseconds - self._t0_ns) * 1e-9
+        return min(t, self.t_end) if self.t_end else t
+
     def _tick_node(self) -> None:
         """Node clock mode: integrate up to the clock's now."""
-        now_ns = self.get_clock().now().nanoseconds
-        if now_ns == 0:  # use_sim_time and no /clock yet
-            return
         if self._t0_ns is None:
+            now_ns = self.get_clock().now().nanoseconds
+            if now_ns == 0:  # use_sim_time and no /clock yet
+                return
             self._t0_ns = now_ns
-        t = (now_ns - self._t0_ns) * 1e-9
-        if self.t_end and t > self.t_end:
-            t = self.t_end
+        t = self._node_time()
         if t > self.stepper.t or self.n_steps == 0:
             self.stepper.advance_to(t, self.u)
             self._publish()

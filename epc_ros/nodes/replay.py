@@ -2,7 +2,8 @@
 profile CSV (``t,x_ref``) into the graph (the ``ros2 bag play`` this environment lacks).
 
 Timed mode (default): each message at its recorded time after the start (steady wall
-clock, divided by ``rate``); optionally publishing ``/clock`` from the recording's time
+clock, divided by ``rate``; by default without messages that only repeat their topic's
+previous value, which changes nothing for zero-order-held inputs); optionally publishing ``/clock`` from the recording's time
 base, so a plant with ``use_sim_time`` follows it. Lockstep mode (``lockstep:=true``, for
 a plant in ``clock_mode:=sim`` + ``lockstep``): no timing of its own; on the plant's
 step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
@@ -86,6 +87,8 @@ class ReplayNode(StoppableNode):
             "timed mode: start once the first played topic has this many subscribers", **ro))
         self.declare_parameter("start_delay", 0.5, describe("wall time from matched to start [s]", **ro))
         self.declare_parameter("t_end", 0.0, describe("stop at this recording time [s] (0: its end)", **ro))
+        self.declare_parameter("skip_repeats", True, describe(
+            "timed mode: leave out a message repeating its topic's previous value (same hold)", **ro))
         self.declare_parameter("exit_at_end", True, describe("stop the node after the last message", **ro))
 
         path = self.get_parameter("file").value
@@ -101,9 +104,11 @@ class ReplayNode(StoppableNode):
         self.t_end = float(self.get_parameter("t_end").value) or max(float(s.t[-1]) for s in self.series.values())
         self.pubs = {t: self.create_publisher(Float64, t, QOS) for t in self.series}
         self.n_published = {t: 0 for t in self.series}
+        skip = bool(self.get_parameter("skip_repeats").value)
         self._events = sorted(
-            (float(ti), topic, float(v))
-            for topic, s in self.series.items() for ti, v in zip(s.t, s.values) if ti <= self.t_end + 1e-12)
+            (float(s.t[i]), topic, float(s.values[i]))
+            for topic, s in self.series.items() for i in range(s.t.size)
+            if s.t[i] <= self.t_end + 1e-12 and not (skip and i > 0 and s.values[i] == s.values[i - 1]))
         self._next = 0
         self._k = 0
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
