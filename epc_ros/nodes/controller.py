@@ -10,13 +10,16 @@ Timing: the controller answers every plant step, i.e. every pair of new ``/epc/p
 and ``/epc/x_pst`` messages, by publishing all four duty cycles once; the integrator
 uses the plant's step ``1 / rate_hz``. So it works in wall-clock runs and as a lockstep
 partner of a ``clock_mode:=sim lockstep:=true`` plant, where runs are deterministic.
-The ``/epc/x_ref`` subscription is created first, so a set-point that arrived with a
-step is used in that step.
+With ``x_ref_per_step:=true`` (lockstep closed loops) the n-th ``/epc/x_ref`` message is
+the set-point of the n-th plant step and the answer waits for it: the pairing is by
+count, not by arrival order, so the run is deterministic (``epc_replay`` in lockstep
+sends one set-point per step, one step ahead). Otherwise the latest set-point is used.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 
 import numpy as np
@@ -59,6 +62,8 @@ class ControllerNode(StoppableNode):
         self.declare_parameter("K_p", 3000.0, describe("proportional gain [1/m]"))
         self.declare_parameter("K_i", 10000.0, describe("integral gain [1/(m s)]"))
         self.declare_parameter("deadband", 5e-5, describe("position error with all valves closed [m]"))
+        self.declare_parameter("x_ref_per_step", False, describe(
+            "lockstep: the n-th /epc/x_ref message is the set-point of the n-th plant step", read_only=True))
         self.dt = 1.0 / float(self.get_parameter("rate_hz").value)
         self.law = PositionPI(*(float(self.get_parameter(g).value) for g in GAINS))
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -66,6 +71,9 @@ class ControllerNode(StoppableNode):
         self.p_ch = math.nan
         self.x_pst = math.nan
         self._new = {topics.P_CH: False, topics.X_PST: False}
+        self.per_step = bool(self.get_parameter("x_ref_per_step").value)
+        self._x_refs: deque[float] = deque()  # per-step set-points not yet used
+        self._steps_due = 0  # plant steps waiting for their set-point
         self.n_answers = 0
         self.create_subscription(Float64, topics.X_REF, self._on_x_ref, QOS)
         self.create_subscription(Float64, topics.P_CH, lambda m: self._on_output(topics.P_CH, m.data), QOS)
@@ -83,7 +91,10 @@ class ControllerNode(StoppableNode):
         return SetParametersResult(successful=True)
 
     def _on_x_ref(self, msg: Float64) -> None:
-        if math.isfinite(msg.data):
+        if self.per_step:
+            self._x_refs.append(msg.data)
+            self._answer()
+        elif math.isfinite(msg.data):
             self.x_ref = msg.data
 
     def _on_output(self, topic: str, value: float) -> None:
@@ -94,6 +105,16 @@ class ControllerNode(StoppableNode):
         self._new[topic] = True
         if all(self._new.values()):
             self._new = dict.fromkeys(self._new, False)
+            self._steps_due += 1
+            self._answer()
+
+    def _answer(self) -> None:
+        """Publish the duty cycles of every plant step whose inputs are complete."""
+        while self._steps_due and (self._x_refs or not self.per_step):
+            if self.per_step:
+                x_ref = self._x_refs.popleft()
+                self.x_ref = x_ref if math.isfinite(x_ref) else self.x_ref
+            self._steps_due -= 1
             duty = self.law.update(self.x_ref, self.x_pst, self.dt) if math.isfinite(self.x_pst) else np.zeros(4)
             for pub, value in zip(self.pubs, duty):
                 pub.publish(Float64(data=float(value)))

@@ -8,7 +8,8 @@ the recorder lags behind), with ``receipt`` the node-clock time of receipt of th
 of them. Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
 (default), the stamp of the latest step received: the plant applies an input received
 after step k from t_k on, so the bag says what the model saw, as offline traces do;
-with ``stamp_inputs:=receipt`` the node clock at receipt.
+with ``count`` the stamp of step n for the n-th message on the topic (lockstep answers:
+deterministic however the messages interleave); with ``receipt`` the node clock.
 The plant's conditions (``model``, disturbances, overrides from its
 ``model_params_file``) are queried from its parameter services and kept up to date from
 ``/parameter_events``; they go into the bag's ``custom_data``. On SIGINT/SIGTERM (or after
@@ -63,7 +64,8 @@ class EvaluatorNode(StoppableNode):
         self.declare_parameter("stamp_outputs", "auto", describe(
             "outputs stamped with: clock_count (k-th /clock, for a clock_mode:=sim plant) | receipt | "
             "auto (clock_count under use_sim_time)", **ro))
-        self.declare_parameter("stamp_inputs", "step", describe("inputs stamped with: step | receipt", **ro))
+        self.declare_parameter("stamp_inputs", "step", describe(
+            "inputs stamped with: step (latest step) | count (n-th message: step n) | receipt", **ro))
         self.declare_parameter("duration", 0.0, describe(
             "stop after this node-clock time since the first message [s] (0: at SIGINT/SIGTERM)", **ro))
 
@@ -72,8 +74,8 @@ class EvaluatorNode(StoppableNode):
         self.report_path = Path(self.get_parameter("report").value or f"{self.path}.json")
         self.duration = float(self.get_parameter("duration").value)
         self.stamp_inputs = self.get_parameter("stamp_inputs").value
-        if self.stamp_inputs not in ("step", "receipt"):
-            raise ParameterError(f"stamp_inputs={self.stamp_inputs!r}: expected step or receipt")
+        if self.stamp_inputs not in ("step", "count", "receipt"):
+            raise ParameterError(f"stamp_inputs={self.stamp_inputs!r}: expected step, count or receipt")
         self.plant = self.get_parameter("plant_node").value.lstrip("/")
         self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
         self.counts: dict[str, int] = {}
@@ -85,6 +87,7 @@ class EvaluatorNode(StoppableNode):
         use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
         self._out_count = {t: 0 for t in OUTPUTS}
+        self._in_count: dict[str, int] = {}
         self._out_stamp: dict[int, int] = {}  # wall clock: step index -> stamp [ns]
         self._clock_ns: list[int] = []  # simulated time: stamp of step k = k-th /clock
         self._step_seen = -1  # latest step index with an output received
@@ -133,6 +136,9 @@ class EvaluatorNode(StoppableNode):
             k = self._out_count[topic]
             self._out_count[topic] = k + 1
             self._step_seen = max(self._step_seen, k)
+        elif self.stamp_inputs == "count":
+            k = self._in_count.get(topic, 0)
+            self._in_count[topic] = k + 1
         else:
             k = -1 if self.stamp_inputs == "step" else -2  # latest step / receipt
         self._pending.append((topic, k, msg.data))

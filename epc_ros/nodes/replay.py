@@ -7,7 +7,9 @@ previous value, which changes nothing for zero-order-held inputs); optionally pu
 base, so a plant with ``use_sim_time`` follows it. Lockstep mode (``lockstep:=true``, for
 a plant in ``clock_mode:=sim`` + ``lockstep``): no timing of its own; on the plant's
 step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
-cycles in force at ``t_k`` and, one step ahead, the set-point ``x_ref(t_{k+1})``.
+cycles in force at ``t_k`` and, one step ahead, the set-point ``x_ref(t_{k+1})`` (at step 0
+also ``x_ref(t_0)``), so that the n-th set-point message belongs to step n (see the
+controller's ``x_ref_per_step``).
 """
 
 from __future__ import annotations
@@ -136,11 +138,13 @@ class ReplayNode(StoppableNode):
             self.done = bool(self.get_parameter("exit_at_end").value)
             return
         for topic, s in self.series.items():
-            value = s.at(t_k + self.dt if topic == topics.X_REF else t_k)
             if topic in topics.DUTY.values():
+                value = s.at(t_k)
                 self._publish(topic, 0.0 if value is None else value)
-            elif value is not None:
-                self._publish(topic, value)
+            else:  # a set-point per step, one step ahead (the first step also gets its own)
+                for t in ((t_k, t_k + self.dt) if self._k == 0 else (t_k + self.dt,)):
+                    value = s.at(t)
+                    self._publish(topic, s.values[0] if value is None else value)
         self._k += 1
 
     def _tick(self) -> None:

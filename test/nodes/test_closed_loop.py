@@ -1,0 +1,47 @@
+"""Closed loop in simulated time (plant lockstep): repeatable and tracking the set-point."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from epc_ros import topics
+from epc_ros.io.bags import read_bag, trace_from_bag
+
+MANOEUVRE = Path(__file__).resolve().parents[2] / "launch_scripts" / "manoeuvres" / "clutch_x_ref.csv"
+T_END = 0.6
+
+
+def closed_loop_run(graph, bag: Path) -> None:
+    """Plant (M1, sim, lockstep), controller (one set-point per step), x_ref replay and
+    evaluator as subprocesses; returns when the plant has published its last step."""
+    probe = graph.probe(record=[topics.X_PST])
+    ev = graph.spawn("evaluator", {"bag": str(bag), "use_sim_time": True, "stamp_inputs": "count"})
+    graph.spawn("controller", {"use_sim_time": True, "x_ref_per_step": True})
+    graph.spawn("replay", {"file": str(MANOEUVRE), "lockstep": True, "use_sim_time": True})
+    graph.spawn("plant", {"model": "M1", "clock_mode": "sim", "lockstep": True, "t_end": T_END,
+                          "wait_for_subscribers": 4, "start_delay": 0.3})  # + the probe
+    n = round(T_END * 1000) + 1
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=90)
+    graph.wait_for(lambda: False, timeout=0.3)
+    assert graph.stop(ev) == 0
+
+
+def test_closed_loop_in_simulated_time_is_repeatable(tmp_path):
+    """The same manoeuvre run twice in lockstep records identical outputs and duty cycles."""
+    from epc_ros.testing import EpcGraph
+
+    bags = [tmp_path / "run1", tmp_path / "run2"]
+    for bag in bags:
+        with EpcGraph() as graph:
+            closed_loop_run(graph, bag)
+    a, b = (read_bag(p) for p in bags)
+    for topic in (topics.P_CH, topics.X_PST, topics.STATE, *topics.DUTY.values(), topics.X_REF):
+        np.testing.assert_array_equal(a.values[topic], b.values[topic], err_msg=topic)
+        np.testing.assert_array_equal(a.times[topic], b.times[topic], err_msg=topic)
+    trace = trace_from_bag(bags[0])
+    assert trace.t.size == round(T_END * 1000) + 1
+    x_at = lambda t: trace.x_pst[np.searchsorted(trace.t, t)]  # noqa: E731
+    assert abs(x_at(0.55) - 0.010) < 1e-3  # the controller holds the 10 mm set-point
+    assert np.any(trace.duty[:, 0] > 0.0) and np.any(trace.duty[:, 2] > 0.0)  # loads and exhausts
