@@ -9,6 +9,9 @@ cycles, averaged by the power stage). Disturbances ``[U_sup, p_sup, T_sup, p_amb
 Discrete mode (frozen over a solver step), per valve ``(power stage, stop)`` then
 ``(friction, piston stop)``:
 
+- reluctance ``Rel(x) = Rel - min(x, x_lim2)/(mu0 A_arm)``: the penalty stop's penetration
+  is contact compliance, not a smaller air gap (without the clamp the magnetic force of a
+  big valve held open outgrows the stop stiffness and drives Rel(x) negative after ~2 s);
 - power stage (eq. 23): 0 PWM (m_d > 0), 1 fast demagnetisation (m_d = 0, i > 0), 2 off;
 - stop contact (eq. 24): 0 free, 1 seat contact, 2 stroke-limit contact. Contact means
   "inside the stop and the spring-damper force pushes": the stop is unilateral, it never
@@ -31,7 +34,7 @@ import numpy as np
 
 from .base import Mode, Structure, fd_jacobian
 from .orifice import signed_flow
-from .parameters import VALVES, Disturbances, Parameters
+from .parameters import VALVES, Disturbances, ParameterError, Parameters
 
 I_M_CH, I_P_CH, I_V_PST, I_X_PST = 12, 13, 14, 15
 PWM, DEMAG, OFF = 0, 1, 2
@@ -89,6 +92,12 @@ class M0:
 
     def __post_init__(self) -> None:
         p = self.p
+        for v in VALVES:
+            if p.Rel * p.mu0 * math.pi * p.valve(v, "d_arm") ** 2 / 4.0 <= p.valve(v, "x_lim2"):
+                raise ParameterError(
+                    f"Rel: the reluctance Rel(x_lim2) of valve {v} must stay > 0 "
+                    f"(Rel mu0 A_arm > x_lim2)"
+                )
         valves = tuple(
             _Valve(
                 c=p.mu0 * math.pi * p.valve(v, "d_arm") ** 2 / 4.0,
@@ -222,7 +231,7 @@ class M0:
             stop = after[2 * j + 1]
             if mode[2 * j + 1] == FREE and stop != FREE:
                 i, xa = x[r], x[r + 2]
-                Rel_x = p.Rel - xa / vd.c
+                Rel_x = p.Rel - min(xa, vd.x_lim2) / vd.c
                 F_ext = vd.N2 * i * i / (2.0 * Rel_x * Rel_x * vd.c) - vd.s * (xa + vd.x_0)
                 c, k, lim = (p.c1, p.k1, p.x_lim1) if stop == SEAT else (p.c2, p.k2, vd.x_lim2)
                 x[r + 1] = (F_ext - c * (xa - lim)) / (k + p.k)
@@ -241,14 +250,15 @@ class M0:
     def _valve(self, j: int, i: float, v: float, xa: float, m_d: float, ps: int, stop: int):
         """Valve j: (di/dt, dv/dt, coil voltage term E [V], Rel(x) [A/Vs]) for the frozen mode."""
         p, vd = self.p, self._valves[j]
-        Rel_x = p.Rel - xa / vd.c
+        g = 1.0 if xa < vd.x_lim2 else 0.0  # the air gap ends at the stroke limit
+        Rel_x = p.Rel - min(xa, vd.x_lim2) / vd.c
         if ps == PWM:
             E = self.d.U_sup * m_d - (vd.R_coil + p.r_DS) * i
         elif ps == DEMAG:
             E = self.d.U_sup - vd.R_coil * i - p.U_BR
         else:
             E = 0.0
-        di = 0.0 if ps == OFF else -v * i / (Rel_x * vd.c) + Rel_x * E / vd.N2
+        di = 0.0 if ps == OFF else -g * v * i / (Rel_x * vd.c) + Rel_x * E / vd.N2
         F_mag = vd.N2 * i * i / (2.0 * Rel_x * Rel_x * vd.c)
         if stop == SEAT:
             F_lim = p.c1 * (xa - p.x_lim1) + p.k1 * v
@@ -320,15 +330,16 @@ class M0:
             ps, stop = mode[2 * j], mode[2 * j + 1]
             _, _, E, Rel_x = self._valve(j, i, v, xa, u[j], ps, stop)
             c, N2, r = vd.c, vd.N2, 3 * j
+            g = 1.0 if xa < vd.x_lim2 else 0.0
             if ps != OFF:
                 dE_di = -(vd.R_coil + p.r_DS) if ps == PWM else -vd.R_coil
-                J[r, r] = -v / (Rel_x * c) + Rel_x * dE_di / N2
-                J[r, r + 1] = -i / (Rel_x * c)
-                J[r, r + 2] = -v * i / (Rel_x * Rel_x * c * c) - E / (c * N2)
+                J[r, r] = -g * v / (Rel_x * c) + Rel_x * dE_di / N2
+                J[r, r + 1] = -g * i / (Rel_x * c)
+                J[r, r + 2] = g * (-v * i / (Rel_x * Rel_x * c * c) - E / (c * N2))
             kc, cc = {SEAT: (p.k1, p.c1), LIMIT: (p.k2, p.c2)}.get(stop, (0.0, 0.0))
             J[r + 1, r] = N2 * i / (Rel_x * Rel_x * c) / vd.m
             J[r + 1, r + 1] = (-p.k - kc) / vd.m
-            J[r + 1, r + 2] = (N2 * i * i / (c * c * Rel_x ** 3) - vd.s - cc) / vd.m
+            J[r + 1, r + 2] = (g * N2 * i * i / (c * c * Rel_x ** 3) - vd.s - cc) / vd.m
             J[r + 2, r + 1] = 1.0
             if j < 2:
                 A_l += self._area(j, xa)

@@ -1,5 +1,12 @@
 """Compressible orifice flow (paper eq. 21-22, 26-28), bidirectional.
 
+The paper's flow function ``psi(Pi) = sqrt(Pi^(2/kappa) - Pi^((kappa+1)/kappa))`` goes like
+``sqrt(1 - Pi)`` at equal pressures: its slope is infinite there, so a chamber settling on
+the supply or ambient pressure has no Lipschitz bound and every adaptive solver ends in
+step-size underflow. Below ``1 - Pi = 1e-3`` (the laminar band of ISO 6358-3) the flow is
+taken linear in the pressure difference, continuous with the paper's function at
+``PI_LAM``; outside the band it is exactly the paper's. See docs/model_notes.md.
+
 Written in plain ``math`` on floats: the models call it a few times per right-hand side and
 numpy scalars would cost ten times as much.
 """
@@ -14,12 +21,32 @@ def pi_crit(kappa: float) -> float:
     return (2.0 / (kappa + 1.0)) ** (kappa / (kappa - 1.0))
 
 
+PI_LAM = 0.999
+"""Pressure ratio above which the flow is laminar (linear in the pressure difference)."""
+
+
+def _psi_paper(Pi: float, kappa: float) -> float:
+    return math.sqrt(max(Pi ** (2.0 / kappa) - Pi ** ((kappa + 1.0) / kappa), 0.0))
+
+
 def psi(Pi: float, kappa: float) -> float:
-    """Flow function sqrt(Pi^(2/kappa) - Pi^((kappa+1)/kappa)), choked below Pi_crit."""
+    """Flow function: choked below Pi_crit, the paper's sqrt(...) up to PI_LAM, then linear to 0."""
     Pi = max(Pi, pi_crit(kappa))
     if Pi >= 1.0:
         return 0.0
-    return math.sqrt(max(Pi ** (2.0 / kappa) - Pi ** ((kappa + 1.0) / kappa), 0.0))
+    if Pi > PI_LAM:
+        return _psi_paper(PI_LAM, kappa) * (1.0 - Pi) / (1.0 - PI_LAM)
+    return _psi_paper(Pi, kappa)
+
+
+def dpsi(Pi: float, kappa: float) -> float:
+    """d psi / d Pi (0 when choked; finite everywhere thanks to the laminar band)."""
+    if Pi <= pi_crit(kappa):
+        return 0.0
+    if Pi > PI_LAM:
+        return -_psi_paper(PI_LAM, kappa) / (1.0 - PI_LAM)
+    s = _psi_paper(Pi, kappa)
+    return ((2.0 / kappa) * Pi ** (2.0 / kappa - 1.0) - ((kappa + 1.0) / kappa) * Pi ** (1.0 / kappa)) / (2.0 * s)
 
 
 def mass_flow(A_eff: float, p_up: float, T_up: float, p_down: float, kappa: float, R: float) -> float:
@@ -44,27 +71,16 @@ def signed_flow(
 def signed_flow_derivs(
     A_eff: float, p_a: float, T_a: float, p_b: float, T_b: float, kappa: float, R: float
 ) -> tuple[float, float, float]:
-    """(mdot_ab, d mdot/d p_a, d mdot/d p_b) at fixed temperatures.
-
-    The derivative of psi is singular at Pi = 1; it is evaluated at Pi <= 1 - 1e-9 there
-    (large and finite, as an implicit solver needs it).
-    """
+    """(mdot_ab, d mdot/d p_a, d mdot/d p_b) at fixed temperatures."""
     if A_eff <= 0.0:
         return 0.0, 0.0, 0.0
     sign = 1.0
     if p_a < p_b:
         p_a, p_b, T_a, sign = p_b, p_a, T_b, -1.0
-    Pi_c = pi_crit(kappa)
     Pi = p_b / p_a
     K = A_eff * math.sqrt(2.0 * kappa / ((kappa - 1.0) * R * T_a))
-    if Pi <= Pi_c:
-        q, dq_up, dq_dn = K * p_a * psi(Pi_c, kappa), K * psi(Pi_c, kappa), 0.0
-    else:
-        Pd = min(Pi, 1.0 - 1e-9)
-        s = max(psi(Pd, kappa), 1e-30)
-        dpsi = ((2.0 / kappa) * Pd ** (2.0 / kappa - 1.0) - ((kappa + 1.0) / kappa) * Pd ** (1.0 / kappa)) / (2.0 * s)
-        q = K * p_a * psi(Pi, kappa)
-        dq_up, dq_dn = K * (psi(Pi, kappa) - Pi * dpsi), K * dpsi
+    s, ds = psi(Pi, kappa), dpsi(Pi, kappa)
+    q, dq_up, dq_dn = K * p_a * s, K * (s - Pi * ds), K * ds
     if sign > 0.0:
         return q, dq_up, dq_dn
     return -q, -dq_dn, -dq_up

@@ -1,0 +1,9 @@
+"""Suite-wide test set-up: loopback-only DDS for anything that opens a ROS 2 context."""
+
+from __future__ import annotations
+
+import os
+
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
+os.environ.setdefault("MPLBACKEND", "Agg")
