@@ -78,6 +78,9 @@ class Stepper:
         self.n_steps = 0
         self.n_rejected = 0
         self.n_events = 0
+        self._eye = np.eye(self.x.size)
+        self._fsal: tuple | None = None
+        self._last_x1: np.ndarray | None = None
 
     # ----------------------------------------------------------------- public
     def advance_to(self, t_end: float, u) -> np.ndarray:
@@ -95,7 +98,11 @@ class Stepper:
         """Take one accepted step, not beyond ``t_limit``; returns it (for dense output)."""
         model, x0, t0 = self.model, self.x, self.t
         q0 = model.mode(x0, u)
-        f0 = model.rhs(x0, u, q0)
+        fsal = self._fsal
+        if fsal is not None and fsal[0] is x0 and fsal[1] == q0 and fsal[2] is model and np.array_equal(fsal[3], u):
+            f0 = fsal[4]  # f(x1) of the last step, same mode and inputs: first same as last
+        else:
+            f0 = model.rhs(x0, u, q0)
         J = model.jac(x0, u, q0)
         n = x0.size
         remaining = t_limit - t0
@@ -111,7 +118,7 @@ class Stepper:
         for _ in range(200):
             if h <= 1e-14 * max(1.0, abs(t0)):
                 raise SolverError(f"{model.name}: step size underflow at t={t0:.9f} s")
-            x1, k1, k2, err = self._attempt(x0, u, q0, f0, J, h, n)
+            x1, k1, k2, f2, err = self._attempt(x0, u, q0, f0, J, h, n)
             if not err <= 1.0:  # also catches NaN
                 self.n_rejected += 1
                 h *= 0.25 if not math.isfinite(err) else max(0.2, 0.8 * err ** (-1.0 / 3.0))
@@ -145,6 +152,7 @@ class Stepper:
                 h, exhausted = hi_h, True  # bracket exhausted: accept the crossing as found
         else:
             raise SolverError(f"{model.name}: no acceptable step at t={t0:.9f} s")
+        self._fsal = None if x1 is not self._last_x1 else (x1, q0, model, u.copy(), f2)
         step = Step(t0, h, x0, k1, k2, x1)
         self.t = t_limit if t_limit - (t0 + h) < 1e-12 * max(1.0, abs(t_limit)) else t0 + h
         self.x = x1
@@ -163,18 +171,20 @@ class Stepper:
     # ----------------------------------------------------------------- internals
     def _attempt(self, x0, u, q0, f0, J, h, n):
         model = self.model
-        Winv = np.linalg.inv(np.eye(n) - (h * _D) * J)
+        eye = self._eye if self._eye.shape[0] == n else np.eye(n)
+        Winv = np.linalg.inv(eye - (h * _D) * J)
         k1 = Winv @ f0
         f1 = model.rhs(x0 + 0.5 * h * k1, u, q0)
         k2 = Winv @ (f1 - k1) + k1
         x1 = x0 + h * k2
         if not np.all(np.isfinite(x1)):
-            return x1, k1, k2, math.inf
+            return x1, k1, k2, None, math.inf
         f2 = model.rhs(x1, u, q0)
         k3 = Winv @ (f2 - _E32 * (k2 - f1) - 2.0 * (k1 - f0))
         scale = model.atol + self.rtol * np.maximum(np.abs(x0), np.abs(x1))
         err = float(np.max(np.abs(h / 6.0 * (k1 - 2.0 * k2 + k3)) / scale))
-        return x1, k1, k2, err
+        self._last_x1 = x1
+        return x1, k1, k2, f2, err
 
     @staticmethod
     def _secant(lo_h, lo_g, hi_h, hi_g, g0, tol) -> float:
