@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from .. import topics
@@ -27,7 +27,8 @@ _Layout = TYPESTORE.types["std_msgs/msg/MultiArrayLayout"]
 _Dim = TYPESTORE.types["std_msgs/msg/MultiArrayDimension"]
 
 BAG_EPOCH_NS = 1_767_225_600 * 10**9
-"""Start time of generated bags (2026-01-01T00:00:00Z): fixed, so regeneration is byte-stable."""
+"""Start time of generated bags (2026-01-01T00:00:00Z): fixed, so regeneration is byte-stable
+(the MCAP bytes repeat for the same bag directory name and the same rosbags/zstd versions)."""
 
 
 class BagError(ValueError):
@@ -46,17 +47,20 @@ class BagWriter:
 
     Messages are scalars (Float64 topics) or sequences (Float64MultiArray topics);
     ``close()`` finalises the bag (MCAP summary and metadata.yaml); until then the bag
-    directory is not a complete bag.
+    directory is not a complete bag. ``compress``: zstd-compressed MCAP chunks (rosbag2's
+    storage-level compression; every MCAP reader decodes them, metadata.yaml says none).
     """
 
     def __init__(self, path: str | Path, conditions: Mapping[str, str] | None = None,
-                 *, overwrite: bool = False) -> None:
+                 *, overwrite: bool = False, compress: bool = False) -> None:
         self.path = Path(path)
         if self.path.exists():
             if not overwrite:
                 raise BagError(f"{self.path}: exists (refusing to overwrite)")
             shutil.rmtree(self.path)
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        if compress:
+            self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self._writer.open()
         self._connections: dict[str, object] = {}
         self._labels: dict[str, str] = {}
@@ -166,14 +170,16 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
 
 
 def write_trace_bag(path: str | Path, trace: Trace, *, start_ns: int = BAG_EPOCH_NS,
-                    overwrite: bool = False, extra: Mapping[str, str] | None = None) -> Path:
+                    overwrite: bool = False, extra: Mapping[str, str] | None = None,
+                    compress: bool = True) -> Path:
     """Write ``trace`` as a bag: duty cycles, p_ch, x_pst and the full state per sample.
 
     At each sample time the four duty cycles come first (the inputs in force), then the
-    outputs. ``custom_data`` gets ``trace.conditions``, ``state_names`` and ``extra``.
+    outputs. ``custom_data`` gets ``trace.conditions``, ``state_names`` and ``extra``
+    (e.g. ``manoeuvre``). Chunks are zstd-compressed unless ``compress=False``.
     """
     conditions = {**trace.conditions, "state_names": ",".join(trace.state_names), **(extra or {})}
-    with BagWriter(path, conditions, overwrite=overwrite) as w:
+    with BagWriter(path, conditions, overwrite=overwrite, compress=compress) as w:
         for topic in (*topics.DUTY.values(), topics.P_CH, topics.X_PST):
             w.add_topic(topic)
         w.add_topic(topics.STATE, label=",".join(trace.state_names))
@@ -201,39 +207,76 @@ def trace_from_bag(path: str | Path, *, align: str = "duty") -> Trace:
     """The trace in a bag, time 0 at the first duty-cycle message (``align="duty"``) or
     at the first output message (``align="start"``).
 
-    p_ch and x_pst are paired by timestamp (the plant publishes both every step); the
-    duty cycles are zero-order held onto the output times; the state is included when
-    the bag has ``/epc/state`` messages at the same times.
+    The time base is that of the ``/epc/p_ch`` messages inside the span of the
+    ``/epc/x_pst`` messages; x_pst is taken at the same timestamps when it has them (the
+    plant publishes both every step) and linearly interpolated otherwise (a recorder that
+    stamps messages on receipt). The duty cycles are zero-order held onto that base; the
+    state is included when ``/epc/state`` has messages at exactly those times.
     """
+    if align not in ("duty", "start"):
+        raise ValueError(f"align must be 'duty' or 'start', got {align!r}")
     bag = read_bag(path)
     bag.require(topics.P_CH, topics.X_PST)
     t_p, t_x = bag.times[topics.P_CH], bag.times[topics.X_PST]
-    common, ip, ix = np.intersect1d(t_p, t_x, assume_unique=False, return_indices=True)
-    if common.size < 2:
-        raise BagError(f"{bag.path}: /epc/p_ch and /epc/x_pst share fewer than two timestamps")
-    t0 = first_duty_ns(bag) if align == "duty" else int(common[0])
-    t = (common - t0) * 1e-9
-    duty = np.zeros((common.size, 4))
+    p_all, x_all = bag.values[topics.P_CH], bag.values[topics.X_PST]
+    keep = (t_p >= t_x[0]) & (t_p <= t_x[-1])
+    base = t_p[keep]
+    if base.size < 2:
+        raise BagError(f"{bag.path}: /epc/p_ch and /epc/x_pst overlap in fewer than two samples")
+    if np.array_equal(base, t_x):
+        x_pst = x_all
+    else:
+        x_pst = np.interp((base - base[0]).astype(float), (t_x - base[0]).astype(float), x_all)
+    t0 = first_duty_ns(bag) if align == "duty" else int(base[0])
+    t = (base - t0) * 1e-9
+    duty = np.zeros((base.size, 4))
     for j, topic in enumerate(topics.DUTY.values()):
         if topic in bag.times:
-            k = np.searchsorted(bag.times[topic], common, side="right") - 1
+            k = np.searchsorted(bag.times[topic], base, side="right") - 1
             vals = bag.values[topic]
             duty[:, j] = np.where(k >= 0, vals[np.clip(k, 0, None)], 0.0)
     names: tuple[str, ...] = ()
-    states = np.zeros((common.size, 0))
+    states = np.zeros((base.size, 0))
     if topics.STATE in bag.times:
-        _, _, i_s = np.intersect1d(common, bag.times[topics.STATE], return_indices=True)
-        if i_s.size == common.size:
+        _, _, i_s = np.intersect1d(base, bag.times[topics.STATE], return_indices=True)
+        if i_s.size == base.size:
             states = bag.values[topics.STATE][i_s]
             label = bag.labels.get(topics.STATE) or bag.custom_data.get("state_names", "")
             names = tuple(label.split(",")) if label else tuple(f"x{k}" for k in range(states.shape[1]))
     return Trace(
         t=t,
-        p_ch=bag.values[topics.P_CH][ip],
-        x_pst=bag.values[topics.X_PST][ix],
+        p_ch=p_all[keep],
+        x_pst=x_pst,
         duty=duty,
         states=states,
         state_names=names,
         model=bag.custom_data.get("model", ""),
         conditions=dict(bag.custom_data),
     )
+
+
+def diff_bags(a: str | Path, b: str | Path, *, rtol: float = 1e-9, atol: float = 1e-12) -> list[str]:
+    """Differences between two bags' decoded contents (empty if equivalent).
+
+    Compares topics, message types, timestamps (exactly), values (within ``rtol``/``atol``,
+    to allow for last-digit differences between numpy builds) and custom_data.
+    """
+    bag_a, bag_b = read_bag(a), read_bag(b)
+    diffs: list[str] = []
+    if set(bag_a.times) != set(bag_b.times):
+        diffs.append(f"topics differ: {sorted(set(bag_a.times) ^ set(bag_b.times))}")
+    for topic in sorted(set(bag_a.times) & set(bag_b.times)):
+        ta, tb = bag_a.times[topic], bag_b.times[topic]
+        if ta.shape != tb.shape or not np.array_equal(ta, tb):
+            diffs.append(f"{topic}: timestamps differ ({ta.size} vs {tb.size} messages)")
+            continue
+        va, vb = bag_a.values[topic], bag_b.values[topic]
+        if va.shape != vb.shape or not np.allclose(va, vb, rtol=rtol, atol=atol):
+            diffs.append(f"{topic}: values differ")
+        if bag_a.labels.get(topic) != bag_b.labels.get(topic):
+            diffs.append(f"{topic}: layout labels differ")
+    ca, cb = bag_a.custom_data, bag_b.custom_data
+    for key in sorted(set(ca) | set(cb)):
+        if ca.get(key) != cb.get(key):
+            diffs.append(f"custom_data {key}: {ca.get(key)!r} vs {cb.get(key)!r}")
+    return diffs

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from .schedule import MANOEUVRES, DutySchedule, ScheduleError, reference_clutch_cycle
-from .simulate import Trace, conditions_of, simulate
+from .manoeuvres import MANOEUVRES, REFERENCE_CASES, ReferenceCase, reference_case, reference_clutch_cycle
+from .schedule import DutySchedule, ScheduleError
+from .simulate import Trace, conditions_of, overrides_from_conditions, simulate
 from .solver import SolverError, Step, Stepper
 
 __all__ = [
-    "MANOEUVRES", "DutySchedule", "ScheduleError", "SolverError", "Step", "Stepper", "Trace",
-    "conditions_of", "reference_clutch_cycle", "simulate",
+    "MANOEUVRES", "REFERENCE_CASES", "DutySchedule", "ReferenceCase", "ScheduleError", "SolverError", "Step", "Stepper", "Trace",
+    "conditions_of", "overrides_from_conditions", "reference_case", "reference_clutch_cycle", "simulate",
 ]

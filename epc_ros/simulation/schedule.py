@@ -1,10 +1,10 @@
-"""Duty-cycle schedules: zero-order hold, CSV files, named manoeuvres."""
+"""Duty-cycle schedules: zero-order hold, CSV files (named manoeuvres: :mod:`.manoeuvres`)."""
 
 from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -89,6 +89,20 @@ class DutySchedule:
         return cls(a[:, 0], a[:, 1:5])
 
     @classmethod
+    def from_samples(cls, t: np.ndarray, duty: np.ndarray, *, resolution: float = 1e-9) -> DutySchedule:
+        """The schedule behind sampled duty cycles ``duty[k]`` in force at ``t[k]`` [s]: one
+        row at the first sample and one wherever the duty cycles change (times rounded to
+        ``resolution`` [s]). Exact when every switch lies on the sample grid."""
+        t = np.asarray(t, dtype=float)
+        duty = np.asarray(duty, dtype=float).reshape(-1, 4)
+        if t.size == 0:
+            raise ScheduleError("no samples")
+        change = np.ones(t.size, dtype=bool)
+        change[1:] = np.any(duty[1:] != duty[:-1], axis=1)
+        rows_t = np.round(t[change] / resolution) * resolution
+        return cls(rows_t, duty[change])
+
+    @classmethod
     def from_csv(cls, path: str | Path) -> DutySchedule:
         """Read a ``t,sl,bl,se,be`` CSV (extra columns ignored); raises ScheduleError."""
         try:
@@ -112,25 +126,3 @@ class DutySchedule:
         if any(math.isnan(v) for r in rows for v in r):
             raise ScheduleError(f"{path}: NaN in the schedule")
         return cls.from_rows(rows)
-
-
-def reference_clutch_cycle() -> DutySchedule:
-    """The public reference clutch cycle of EPC_MODEL.md (2.0 s)."""
-    return DutySchedule.from_rows(
-        [
-            (0.00, 0, 0, 0, 0),
-            (0.05, 1, 1, 0, 0),  # disengage, maximal dynamic
-            (0.30, 0, 0, 0, 0),  # hold
-            (0.55, 0, 0, 1, 1),  # fast engagement to the touch point
-            (0.62, 0, 0, 0, 0),
-            (0.70, 0, 0, 0.3, 0),  # slow clutching
-            (1.15, 0, 0, 1, 1),  # final engagement
-            (2.00, 0, 0, 1, 1),
-        ]
-    )
-
-
-MANOEUVRES: dict[str, Callable[[], DutySchedule]] = {
-    "reference_clutch_cycle": reference_clutch_cycle,
-}
-"""Named duty-cycle manoeuvres (extended by the reference-bag generator)."""

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..models import make_model
 from ..models.base import Model
-from ..models.parameters import non_default
+from ..models.parameters import non_default, split_overrides
 from .schedule import DutySchedule
 from .solver import Stepper
 
@@ -45,6 +47,15 @@ def conditions_of(model: Model) -> dict[str, str]:
         out[name] = repr(float(getattr(model.d, name)))
     out.update({k: repr(v) for k, v in non_default(model.p).items()})
     return out
+
+
+NON_OVERRIDE_KEYS = frozenset({"model", "state_names", "manoeuvre", "case"})
+"""custom_data keys that are descriptions, not disturbance or parameter values."""
+
+
+def overrides_from_conditions(conditions: Mapping[str, str]) -> dict[str, float]:
+    """The disturbance and parameter values in ``conditions`` (inverse of :func:`conditions_of`)."""
+    return {k: float(v) for k, v in conditions.items() if k not in NON_OVERRIDE_KEYS}
 
 
 def simulate(
@@ -100,3 +111,26 @@ def simulate(
         wall_time=wall,
         solver_stats={"steps": stepper.n_steps, "rejected": stepper.n_rejected, "events": stepper.n_events},
     )
+
+
+def simulate_named(model: str, schedule: DutySchedule, overrides: Mapping[str, float] | None = None,
+                   t_end: float | None = None, **options: float) -> Trace:
+    """Simulate model ``model`` (M0, M1, M2) with ``overrides`` (disturbance or parameter
+    symbol -> value) applied to the defaults; ``options`` go to :func:`simulate`."""
+    p, d = split_overrides(overrides or {})
+    return simulate(make_model(model, p, d), schedule, t_end, **options)
+
+
+def resimulate(reference: Trace, model: str, overrides: Mapping[str, float] | None = None,
+               **options: float) -> Trace:
+    """``model`` driven like ``reference``: its duty cycles (from t = 0, the alignment
+    point), its conditions (bag custom_data) with ``overrides`` on top, its span and,
+    unless given, its sample interval."""
+    keep = reference.t >= -1e-12
+    t = reference.t[keep]
+    if t.size < 2:
+        raise ValueError("the reference has fewer than two samples from t = 0 on")
+    schedule = DutySchedule.from_samples(t, reference.duty[keep])
+    options.setdefault("dt_out", float(np.median(np.diff(t))))
+    merged = {**overrides_from_conditions(reference.conditions), **(overrides or {})}
+    return simulate_named(model, schedule, merged, float(t[-1]), **options)

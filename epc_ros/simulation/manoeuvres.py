@@ -1,0 +1,151 @@
+"""Named clutch manoeuvres (duty schedules) and the reference cases recorded as bags.
+
+:data:`MANOEUVRES` maps a name to a factory of its :class:`DutySchedule`;
+:data:`REFERENCE_CASES` lists the reference bags of ``bags/``: a manoeuvre run by M0
+under given disturbances/overrides. Duty rows are ``(t [s], sl, bl, se, be)``; every
+switching time lies on the 1 ms grid, so a 1 kHz recording holds the schedule exactly.
+PWM phases toggle a valve fully on/off (duty 0/1) as a real on/off valve is driven.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+from .schedule import DutySchedule
+
+Row = tuple[float, float, float, float, float]
+
+_OFF = (0.0, 0.0, 0.0, 0.0)
+
+
+def _on(*valves: int) -> tuple[float, float, float, float]:
+    """Duty cycles with the valves at the given indices (0 sl, 1 bl, 2 se, 3 be) fully on."""
+    return tuple(1.0 if j in valves else 0.0 for j in range(4))  # type: ignore[return-value]
+
+
+def pulse_train(t0: float, t1: float, period: float, t_on: float, *valves: int) -> list[Row]:
+    """Rows switching ``valves`` on for ``t_on`` at the start of each ``period`` in [t0, t1) [s].
+
+    Times are rounded to 1 ms; the train ends with the valves off at ``t1``.
+    """
+    rows: list[Row] = []
+    n = int(round((t1 - t0) / period))
+    for k in range(n):
+        start = round(t0 + k * period, 3)
+        rows.append((start, *_on(*valves)))
+        rows.append((round(start + t_on, 3), *_OFF))
+    return rows
+
+
+def reference_clutch_cycle() -> DutySchedule:
+    """The public reference clutch cycle of EPC_MODEL.md (2.0 s)."""
+    return DutySchedule.from_rows(
+        [
+            (0.00, 0, 0, 0, 0),
+            (0.05, 1, 1, 0, 0),  # disengage, maximal dynamic
+            (0.30, 0, 0, 0, 0),  # hold
+            (0.55, 0, 0, 1, 1),  # fast engagement to the touch point
+            (0.62, 0, 0, 0, 0),
+            (0.70, 0, 0, 0.3, 0),  # slow clutching
+            (1.15, 0, 0, 1, 1),  # final engagement
+            (2.00, 0, 0, 1, 1),
+        ]
+    )
+
+
+def steps_small() -> DutySchedule:
+    """Step of the small load valve (0.05-1.30 s), hold, step of the small exhaust valve (1.40-2.50 s)."""
+    return DutySchedule.from_rows(
+        [(0.0, *_OFF), (0.05, *_on(0)), (1.30, *_OFF), (1.40, *_on(2)), (2.50, *_on(2))]
+    )
+
+
+def steps_big() -> DutySchedule:
+    """Step of the big load valve (0.05-0.40 s), hold, step of the big exhaust valve (0.60-1.20 s)."""
+    return DutySchedule.from_rows(
+        [(0.0, *_OFF), (0.05, *_on(1)), (0.40, *_OFF), (0.60, *_on(3)), (1.20, *_on(3))]
+    )
+
+
+def pulses_small() -> DutySchedule:
+    """Pulse trains of the small valves: sl 20 ms on every 40 ms (0.05-1.25 s), hold, then
+    se 20 ms on every 40 ms (1.40-2.40 s), then se held open (2.40-2.50 s)."""
+    rows: list[Row] = [(0.0, *_OFF)]
+    rows += pulse_train(0.05, 1.25, 0.040, 0.020, 0)
+    rows += pulse_train(1.40, 2.40, 0.040, 0.020, 2)
+    rows += [(2.40, *_on(2)), (2.50, *_on(2))]
+    return DutySchedule.from_rows(rows)
+
+
+def pulses_big() -> DutySchedule:
+    """Pulse trains of the big valves: bl 15 ms on every 40 ms (0.05-0.45 s), hold, then
+    be 15 ms on every 40 ms (0.60-1.20 s), then be held open (1.20-1.50 s)."""
+    rows: list[Row] = [(0.0, *_OFF)]
+    rows += pulse_train(0.05, 0.45, 0.040, 0.015, 1)
+    rows += pulse_train(0.60, 1.20, 0.040, 0.015, 3)
+    rows += [(1.20, *_on(3)), (1.50, *_on(3))]
+    return DutySchedule.from_rows(rows)
+
+
+def slow_clutching_pwm() -> DutySchedule:
+    """The reference cycle with its slow-clutching phase as on/off PWM of se: 6 ms on
+    every 20 ms (0.70-1.00 s), then 15 ms on every 50 ms (1.00-1.40 s); final engagement."""
+    rows: list[Row] = [
+        (0.0, *_OFF), (0.05, *_on(0, 1)), (0.30, *_OFF), (0.55, *_on(2, 3)), (0.62, *_OFF),
+    ]
+    rows += pulse_train(0.70, 1.00, 0.020, 0.006, 2)
+    rows += pulse_train(1.00, 1.40, 0.050, 0.015, 2)
+    rows += [(1.40, *_on(2, 3)), (2.00, *_on(2, 3))]
+    return DutySchedule.from_rows(rows)
+
+
+MANOEUVRES: dict[str, Callable[[], DutySchedule]] = {
+    "reference_clutch_cycle": reference_clutch_cycle,
+    "steps_small": steps_small,
+    "steps_big": steps_big,
+    "pulses_small": pulses_small,
+    "pulses_big": pulses_big,
+    "slow_clutching_pwm": slow_clutching_pwm,
+}
+"""Named duty-cycle manoeuvres: name -> schedule factory."""
+
+
+@dataclass(frozen=True)
+class ReferenceCase:
+    """A reference bag: manoeuvre ``manoeuvre`` simulated by ``model`` with ``overrides``
+    (disturbance or parameter symbol -> SI value) applied to the defaults."""
+
+    name: str
+    manoeuvre: str
+    overrides: Mapping[str, float] = field(default_factory=dict)
+    model: str = "M0"
+
+    def schedule(self) -> DutySchedule:
+        """The case's duty schedule."""
+        return MANOEUVRES[self.manoeuvre]()
+
+
+REFERENCE_CASES: tuple[ReferenceCase, ...] = (
+    ReferenceCase("reference_clutch_cycle", "reference_clutch_cycle"),
+    ReferenceCase("reference_clutch_cycle_p_sup_6bar", "reference_clutch_cycle", {"p_sup": 6e5}),
+    ReferenceCase("reference_clutch_cycle_p_sup_10bar", "reference_clutch_cycle", {"p_sup": 10e5}),
+    ReferenceCase("steps_small", "steps_small"),
+    ReferenceCase("steps_big", "steps_big"),
+    ReferenceCase("pulses_small", "pulses_small"),
+    ReferenceCase("pulses_big", "pulses_big"),
+    ReferenceCase("slow_clutching_pwm", "slow_clutching_pwm"),
+)
+"""The reference bags of ``bags/`` (directory name = case name), all made with M0."""
+
+CALIBRATION_CASE = "reference_clutch_cycle"
+"""The case M1/M2 are calibrated on; the others are held out."""
+
+
+def reference_case(name: str) -> ReferenceCase:
+    """The reference case called ``name``; KeyError naming the known ones otherwise."""
+    for case in REFERENCE_CASES:
+        if case.name == name:
+            return case
+    raise KeyError(f"unknown reference case {name!r}: expected one of "
+                   + ", ".join(c.name for c in REFERENCE_CASES))
