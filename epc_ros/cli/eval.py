@@ -1,6 +1,10 @@
 """``epc-eval``: deviation indices (eq. 33-34) of a candidate trace against a reference.
 
-Inputs are rosbag2 bags (see ROS_INTERFACE.md) or trace CSV files as written by ``epc-sim``.
+Inputs are rosbag2 bags (see ROS_INTERFACE.md), aligned on their first duty-cycle message,
+or trace CSV files as written by ``epc-sim`` (t = 0 is their start). The indices cover the
+reference's span from t = 0; if the candidate covers only part of it, they cover that
+part and a one-line warning on stderr says how much (the exit status stays 0).
+Errors (missing path, not a bag, missing topics, no overlap): one line, exit status 2.
 """
 
 from __future__ import annotations
@@ -9,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from ..evaluation import DeviationError, deviation_of
+from ..evaluation import FULL_COVERAGE, DeviationError, deviation_of
 from ..io.bags import BagError, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..simulation import Trace
@@ -21,7 +25,12 @@ def load_trace(path: Path) -> Trace:
     if not path.exists():
         raise DeviationError(f"{path}: no such file or directory")
     if path.suffix.lower() == ".csv":
-        return load_trace_csv(path)
+        try:
+            return load_trace_csv(path)
+        except (KeyError, ValueError, StopIteration) as exc:
+            raise DeviationError(f"{path}: not a trace CSV with columns t,p_ch,x_pst ({exc})") from None
+    if path.is_file() and path.suffix.lower() == ".mcap":
+        path = path.parent  # the bag directory holding this MCAP file
     return trace_from_bag(path)
 
 
@@ -36,6 +45,9 @@ def run(argv: list[str] | None = None) -> int:
         dev = deviation_of(ref, cand)
     except (DeviationError, BagError, OSError, ValueError) as exc:
         return fail("epc-eval", exc)
+    if dev.coverage < FULL_COVERAGE:
+        print(f"epc-eval: warning: the candidate covers {100 * dev.coverage:.1f} % of the reference span;"
+              f" indices over {dev.t_start:.3f}-{dev.t_end:.3f} s only", file=sys.stderr)
     if args.json:
         print(json.dumps({"chi_p": dev.chi_p, "chi_x": dev.chi_x, "chi": dev.chi}))
     else:

@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from .indices import Deviation, DeviationError, chi, deviation, deviation_of
+from .indices import FULL_COVERAGE, Deviation, DeviationError, chi, deviation, deviation_of, residuals_of
 
-__all__ = ["Deviation", "DeviationError", "chi", "deviation", "deviation_of"]
+__all__ = ["FULL_COVERAGE", "Deviation", "DeviationError", "chi", "deviation", "deviation_of", "residuals_of"]

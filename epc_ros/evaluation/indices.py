@@ -4,6 +4,13 @@
 of the reference over the evaluated span; ``chi = sqrt(chi_p^2 + chi_x^2)``. The candidate
 is resampled (linear interpolation) onto the reference's time base; integrals are
 trapezoidal on that base. Outputs as published: absolute p_ch [Pa], x_pst [m].
+
+Evaluated span: the reference's samples from its alignment point t = 0 (the first
+duty-cycle message, see :func:`epc_ros.io.bags.trace_from_bag`) to its end, cut to the
+part the candidate covers. A candidate that covers only part of that span is evaluated
+on the covered part (mean and T of eq. 34 over that part too); ``Deviation.coverage``
+says how much of the span that was, and ``epc-eval`` warns when it is below
+:data:`FULL_COVERAGE`. No overlap at all raises :class:`DeviationError`.
 """
 
 from __future__ import annotations
@@ -14,6 +21,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..simulation.simulate import Trace
+
+
+FULL_COVERAGE = 0.999
+"""Coverage (evaluated span / reference span) from which a comparison counts as complete."""
 
 
 class DeviationError(ValueError):
@@ -35,14 +46,20 @@ class Deviation:
         return asdict(self)
 
 
-def _trapz(y: np.ndarray, t: np.ndarray) -> float:
-    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
+def _trapezoid_weights(t: np.ndarray) -> np.ndarray:
+    """w with ``sum(w * f) == trapezoidal integral of f`` on the grid ``t``."""
+    dt = np.diff(t)
+    w = np.zeros(t.size)
+    w[:-1] += 0.5 * dt
+    w[1:] += 0.5 * dt
+    return w
 
 
 def chi(t_ref: np.ndarray, y_ref: np.ndarray, t: np.ndarray, y: np.ndarray) -> float:
     """Eq. 34 for one output, over the overlap of both time spans (on t_ref's grid)."""
-    return _chi_on_overlap(np.asarray(t_ref, float), np.asarray(y_ref, float),
-                           np.asarray(t, float), np.asarray(y, float))[0]
+    r, _ = _residuals(np.asarray(t_ref, float), np.asarray(y_ref, float),
+                      np.asarray(t, float), np.asarray(y, float))
+    return math.sqrt(float(r @ r))
 
 
 def _overlap(t_ref: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -60,15 +77,19 @@ def _overlap(t_ref: np.ndarray, t: np.ndarray) -> np.ndarray:
     return mask
 
 
-def _chi_on_overlap(t_ref, y_ref, t, y) -> tuple[float, np.ndarray]:
+def _residuals(t_ref, y_ref, t, y) -> tuple[np.ndarray, np.ndarray]:
+    """Residuals ``r_k = sqrt(w_k / T) (y_ref_k - y_k) / mean(y_ref)`` on the overlap of
+    the reference grid with the candidate, so that ``chi_i^2 = sum r_k^2`` (eq. 34 with
+    the trapezoidal rule); and the mask of the reference samples used."""
     mask = _overlap(t_ref, t)
     tr, yr = t_ref[mask], y_ref[mask]
     yc = np.interp(tr, t, y)
+    w = _trapezoid_weights(tr)
     T = tr[-1] - tr[0]
-    mean = _trapz(yr, tr) / T
+    mean = float(w @ yr) / T
     if not math.isfinite(mean) or abs(mean) <= 1e-12 * max(1.0, float(np.max(np.abs(yr)))):
         raise DeviationError("the reference signal has zero mean: eq. 34 is undefined")
-    return math.sqrt(_trapz(((yr - yc) / mean) ** 2, tr) / T), mask
+    return np.sqrt(w / T) * (yr - yc) / mean, mask
 
 
 def deviation(
@@ -77,8 +98,9 @@ def deviation(
 ) -> Deviation:
     """chi_p, chi_x, chi of a candidate (t, p, x) against a reference (t_ref, p_ref, x_ref)."""
     t_ref, t = np.asarray(t_ref, float), np.asarray(t, float)
-    chi_p, mask = _chi_on_overlap(t_ref, np.asarray(p_ref, float), t, np.asarray(p, float))
-    chi_x, _ = _chi_on_overlap(t_ref, np.asarray(x_ref, float), t, np.asarray(x, float))
+    r_p, mask = _residuals(t_ref, np.asarray(p_ref, float), t, np.asarray(p, float))
+    r_x, _ = _residuals(t_ref, np.asarray(x_ref, float), t, np.asarray(x, float))
+    chi_p, chi_x = math.sqrt(float(r_p @ r_p)), math.sqrt(float(r_x @ r_x))
     tr = t_ref[mask]
     return Deviation(
         chi_p=chi_p, chi_x=chi_x, chi=math.hypot(chi_p, chi_x),
@@ -87,7 +109,26 @@ def deviation(
     )
 
 
+def _from_alignment(reference: Trace) -> np.ndarray:
+    keep = reference.t >= -1e-9
+    if keep.sum() < 2:
+        raise DeviationError("the reference has fewer than two samples from its first duty-cycle message on")
+    return keep
+
+
 def deviation_of(reference: Trace, candidate: Trace) -> Deviation:
-    """Deviation of ``candidate`` from ``reference`` (both on aligned time bases)."""
-    return deviation(reference.t, reference.p_ch, reference.x_pst,
+    """Deviation of ``candidate`` from ``reference`` over the reference's span from t = 0
+    (both traces aligned so that t = 0 is their first duty-cycle message)."""
+    keep = _from_alignment(reference)
+    return deviation(reference.t[keep], reference.p_ch[keep], reference.x_pst[keep],
                      candidate.t, candidate.p_ch, candidate.x_pst)
+
+
+def residuals_of(reference: Trace, candidate: Trace) -> np.ndarray:
+    """The residual vector of :func:`deviation_of`: ``sum(r**2) == chi**2`` (eq. 33), p_ch
+    part then x_pst part; what a least-squares calibration minimises."""
+    keep = _from_alignment(reference)
+    t_ref = reference.t[keep]
+    r_p, _ = _residuals(t_ref, reference.p_ch[keep], candidate.t, candidate.p_ch)
+    r_x, _ = _residuals(t_ref, reference.x_pst[keep], candidate.t, candidate.x_pst)
+    return np.concatenate([r_p, r_x])

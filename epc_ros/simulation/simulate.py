@@ -10,7 +10,7 @@ import numpy as np
 
 from ..models import make_model
 from ..models.base import Model
-from ..models.parameters import non_default, split_overrides
+from ..models.parameters import Disturbances, Parameters, non_default, split_overrides, symbols
 from .schedule import DutySchedule
 from .solver import Stepper
 
@@ -49,13 +49,11 @@ def conditions_of(model: Model) -> dict[str, str]:
     return out
 
 
-NON_OVERRIDE_KEYS = frozenset({"model", "state_names", "manoeuvre", "case"})
-"""custom_data keys that are descriptions, not disturbance or parameter values."""
-
-
 def overrides_from_conditions(conditions: Mapping[str, str]) -> dict[str, float]:
-    """The disturbance and parameter values in ``conditions`` (inverse of :func:`conditions_of`)."""
-    return {k: float(v) for k, v in conditions.items() if k not in NON_OVERRIDE_KEYS}
+    """The disturbance and parameter values in ``conditions`` (inverse of
+    :func:`conditions_of`); other keys (model, manoeuvre, state_names ...) are skipped."""
+    known = set(symbols(Parameters)) | set(symbols(Disturbances))
+    return {k: float(v) for k, v in conditions.items() if k in known}
 
 
 def simulate(

@@ -1,0 +1,57 @@
+"""``epc-report``: the simplification report (deviations, size index, Fig. 5-style plots).
+
+Re-simulates M1 and M2, uncalibrated and with the calibrated parameter files, on every
+reference bag, times the models, writes the PNGs and the Markdown report and prints the
+Markdown on stdout. Errors: one line, exit status 2.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..evaluation import DeviationError
+from ..evaluation.report import Variant, build_report, render_markdown
+from ..io.bags import BagError, trace_from_bag
+from ..models.parameters import ParameterError, load_parameter_file
+from ..simulation import SolverError
+from .calibrate import bag_dirs
+from .common import OneLineParser, fail
+
+
+def run(argv: list[str] | None = None) -> int:
+    ap = OneLineParser(prog="epc-report", description=__doc__.splitlines()[0])
+    ap.add_argument("--bags", type=Path, default=Path("bags"), help="reference bags (default bags)")
+    ap.add_argument("--calibration", type=Path, default=Path("bags/calibration"),
+                    help="directory with <model>_calibrated.yaml (default bags/calibration)")
+    ap.add_argument("--docs", type=Path, default=Path("docs"),
+                    help="writes DOCS/simplification_report.md and DOCS/img/*.png (default docs)")
+    args = ap.parse_args(argv)
+    try:
+        refs = {p.name: trace_from_bag(p) for p in bag_dirs(args.bags)}
+        if not refs:
+            raise BagError(f"{args.bags}: no bags found")
+        variants = [Variant("M0", "M0", {})]
+        calibrated: dict[str, dict[str, float]] = {}
+        for model in ("M1", "M2"):
+            variants.append(Variant(model, model, {}))
+            path = args.calibration / f"{model}_calibrated.yaml"
+            if path.is_file():
+                calibrated[f"{model} calibrated"] = load_parameter_file(path)
+                variants.append(Variant(f"{model} calibrated", model, calibrated[f"{model} calibrated"]))
+        report = build_report(refs, tuple(variants), args.docs / "img")
+        text = render_markdown(report, args.docs, calibrated)
+        (args.docs / "simplification_report.md").write_text(text + "\n")
+    except (BagError, DeviationError, ParameterError, SolverError, OSError) as exc:
+        return fail("epc-report", exc)
+    print(text)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point."""
+    sys.exit(run(argv))
+
+
+if __name__ == "__main__":
+    main()

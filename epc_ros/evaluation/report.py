@@ -1,0 +1,172 @@
+"""The simplification report: the paper's Fig. 8/9 quantities for M0, M1, M2 (uncalibrated
+and calibrated), measured here, beside the published ones; Fig. 5-style plots per bag."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..models import make_model
+from ..models.parameters import split_overrides
+from ..simulation import Trace, reference_clutch_cycle, simulate
+from ..simulation.simulate import resimulate
+from .indices import Deviation, deviation_of
+from .plots import plot_outputs
+from .size import LABELS, PAPER, QUANTITIES, WEIGHTS, SizeCounts, size_counts
+
+PAPER_DEVIATION: dict[str, float] = {"M0": 0.029, "M1": 0.0418, "M2": 0.149}
+"""The paper's total deviations chi against the measurement (Fig. 8)."""
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A model with parameter overrides (e.g. calibrated areas), labelled for tables."""
+
+    label: str
+    model: str
+    overrides: Mapping[str, float]
+
+
+@dataclass(frozen=True)
+class Report:
+    """Deviations [variant][bag], size quantities per variant and the figure paths."""
+
+    variants: tuple[Variant, ...]
+    deviations: dict[str, dict[str, Deviation]]
+    sizes: dict[str, SizeCounts]
+    figures: dict[str, Path]
+    timed_span: float
+
+
+def relative_time(variant: Variant, repeats: int = 3) -> tuple[float, float]:
+    """Best-of-``repeats`` wall-clock time per simulated time [s/s] of ``variant`` on the
+    reference clutch cycle (solver loop only), and the simulated span [s]."""
+    p, d = split_overrides(dict(variant.overrides))
+    schedule = reference_clutch_cycle()
+    best = math.inf
+    for _ in range(repeats):
+        best = min(best, simulate(make_model(variant.model, p, d), schedule).wall_time)
+    return best / schedule.t_end, schedule.t_end
+
+
+def build_report(references: Mapping[str, Trace], variants: tuple[Variant, ...],
+                 img_dir: str | Path) -> Report:
+    """Simulate every variant on every reference (name -> trace), compute the indices,
+    time the variants and plot one figure per reference into ``img_dir``."""
+    deviations: dict[str, dict[str, Deviation]] = {v.label: {} for v in variants}
+    figures: dict[str, Path] = {}
+    for name, ref in references.items():
+        traces = {"M0": ref}
+        for v in variants:
+            tr = resimulate(ref, v.model, v.overrides)
+            deviations[v.label][name] = deviation_of(ref, tr)
+            if v.label != "M0":
+                traces[v.label] = tr
+        figures[name] = plot_outputs(traces, name, Path(img_dir) / f"{name}.png")
+    sizes: dict[str, SizeCounts] = {}
+    span = math.nan
+    for v in variants:
+        rel, span = relative_time(v)
+        p, d = split_overrides(dict(v.overrides))
+        sizes[v.label] = size_counts(make_model(v.model, p, d), rel)
+    return Report(variants, deviations, sizes, figures, span)
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.2f}"
+
+
+def _num(x: float) -> str:
+    if math.isnan(x):
+        return "n/a"
+    return f"{x:.0f}" if float(x).is_integer() else f"{x:.3g}"
+
+
+def deviation_table(report: Report) -> list[str]:
+    """Markdown: chi [%] per reference bag (rows) and variant (columns); chi_p / chi_x below."""
+    labels = [v.label for v in report.variants]
+    lines = ["| reference bag | " + " | ".join(labels) + " |",
+             "|---|" + "---:|" * len(labels)]
+    bags = list(next(iter(report.deviations.values())))
+    for bag in bags:
+        cells = []
+        for lab in labels:
+            d = report.deviations[lab][bag]
+            cells.append(f"{_pct(d.chi)} ({_pct(d.chi_p)} / {_pct(d.chi_x)})")
+        lines.append(f"| {bag} | " + " | ".join(cells) + " |")
+    paper = [f"{_pct(PAPER_DEVIATION[report_model(report, lab)])}"
+             if lab in PAPER_DEVIATION else "" for lab in labels]
+    lines.append("| *paper, vs. measurement* | " + " | ".join(paper) + " |")
+    return lines
+
+
+def report_model(report: Report, label: str) -> str:
+    """The model name of variant ``label``."""
+    return next(v.model for v in report.variants if v.label == label)
+
+
+def size_table(report: Report) -> list[str]:
+    """Markdown: the eight size quantities and xi (eq. 35), ours beside the paper's."""
+    labels = [v.label for v in report.variants]
+    models = [report_model(report, lab) for lab in labels]
+    head = []
+    for lab, m in zip(labels, models):
+        head += [lab, f"paper {m}"]
+    lines = ["| quantity (weight) | " + " | ".join(head) + " |", "|---|" + "---:|" * len(head)]
+    for q, w in zip(QUANTITIES, WEIGHTS):
+        cells = []
+        for lab, m in zip(labels, models):
+            cells += [_num(getattr(report.sizes[lab], q)), _num(getattr(PAPER[m][0], q))]
+        lines.append(f"| {LABELS[q]} ({w:g}) | " + " | ".join(cells) + " |")
+    cells = []
+    for lab, m in zip(labels, models):
+        cells += [f"{report.sizes[lab].index():.1f}", f"{PAPER[m][1]:.1f} (printed; "
+                  f"{PAPER[m][0].index():.1f} from its counts)"]
+    lines.append("| **size index xi (eq. 35)** | " + " | ".join(cells) + " |")
+    return lines
+
+
+def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[str, Mapping[str, float]]) -> str:
+    """The whole report as Markdown; figure links relative to ``docs_dir``."""
+    docs_dir = Path(docs_dir)
+    out = [
+        "# Simplification report: M0, M1, M2",
+        "",
+        "Generated by `epc-report` (do not edit by hand). Reference: M0 bags in `bags/` "
+        "(`epc-make-bags`); candidates re-simulated on each bag's duty cycles and conditions.",
+        "",
+        "## Deviation indices (paper Fig. 8)",
+        "",
+        "chi (eq. 33) in % against the M0 reference bag, with (chi_p / chi_x) of eq. 34. "
+        "The paper's figures are against its measurement, ours against M0 (there is no "
+        "measurement here); M0 against its own bag checks the re-simulation (should be ~0).",
+        "",
+        *deviation_table(report),
+        "",
+    ]
+    if calibration:
+        out += ["Calibrated effective areas (assumption A6) used above:", ""]
+        for label, over in calibration.items():
+            vals = ", ".join(f"{k} = {v:.4g} m^2" for k, v in over.items())
+            out.append(f"- {label}: {vals}")
+        out.append("")
+    out += [
+        "## Size and complexity (paper Fig. 9, eq. 35)",
+        "",
+        f"Counts from each model's `structure` and `state_names`; relative computational time "
+        f"= solver wall-clock time / simulated time on the reference clutch cycle "
+        f"({report.timed_span:.1f} s simulated, best of 3, this machine). The paper's time "
+        "units are not stated and its relative degrees are not printed (n/a); its printed "
+        "xi cannot be recomputed from its printed counts, so both are given.",
+        "",
+        *size_table(report),
+        "",
+        "## Figures (paper Fig. 5 style)",
+        "",
+    ]
+    for name, path in report.figures.items():
+        rel = Path(path).resolve().relative_to(docs_dir.resolve()) if Path(path).resolve().is_relative_to(docs_dir.resolve()) else path
+        out += [f"### {name}", "", f"![{name}]({rel})", ""]
+    return "\n".join(out)
