@@ -14,7 +14,7 @@ from ..evaluation import DeviationError
 from ..evaluation.report import Variant, build_report, render_markdown
 from ..io.bags import BagError, trace_from_bag
 from ..models.parameters import ParameterError, load_parameter_file
-from ..simulation import SolverError
+from ..simulation import REFERENCE_CASES, SolverError
 from .calibrate import bag_dirs
 from .common import OneLineParser, fail
 
@@ -28,7 +28,9 @@ def run(argv: list[str] | None = None) -> int:
                     help="writes DOCS/simplification_report.md and DOCS/img/*.png (default docs)")
     args = ap.parse_args(argv)
     try:
-        refs = {p.name: trace_from_bag(p) for p in bag_dirs(args.bags)}
+        order = {c.name: k for k, c in enumerate(REFERENCE_CASES)}
+        paths = sorted(bag_dirs(args.bags), key=lambda p: (order.get(p.name, len(order)), p.name))
+        refs = {p.name: trace_from_bag(p) for p in paths}
         if not refs:
             raise BagError(f"{args.bags}: no bags found")
         variants = [Variant("M0", "M0", {})]

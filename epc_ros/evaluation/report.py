@@ -109,21 +109,20 @@ def report_model(report: Report, label: str) -> str:
 
 def size_table(report: Report) -> list[str]:
     """Markdown: the eight size quantities and xi (eq. 35), ours beside the paper's."""
-    labels = [v.label for v in report.variants]
-    models = [report_model(report, lab) for lab in labels]
-    head = []
-    for lab, m in zip(labels, models):
-        head += [lab, f"paper {m}"]
+    cols: list[tuple[str, str]] = []  # (kind, label or model): ours, then the paper's per model
+    for v in report.variants:
+        cols.append(("ours", v.label))
+        last = v is report.variants[-1] or report.variants[report.variants.index(v) + 1].model != v.model
+        if last:
+            cols.append(("paper", v.model))
+    head = [lab if kind == "ours" else f"paper {lab}" for kind, lab in cols]
     lines = ["| quantity (weight) | " + " | ".join(head) + " |", "|---|" + "---:|" * len(head)]
     for q, w in zip(QUANTITIES, WEIGHTS):
-        cells = []
-        for lab, m in zip(labels, models):
-            cells += [_num(getattr(report.sizes[lab], q)), _num(getattr(PAPER[m][0], q))]
+        cells = [_num(getattr(report.sizes[lab] if kind == "ours" else PAPER[lab][0], q)) for kind, lab in cols]
         lines.append(f"| {LABELS[q]} ({w:g}) | " + " | ".join(cells) + " |")
-    cells = []
-    for lab, m in zip(labels, models):
-        cells += [f"{report.sizes[lab].index():.1f}", f"{PAPER[m][1]:.1f} (printed; "
-                  f"{PAPER[m][0].index():.1f} from its counts)"]
+    cells = [f"{report.sizes[lab].index():.1f}" if kind == "ours"
+             else f"{PAPER[lab][1]:.1f} (printed; {PAPER[lab][0].index():.1f} from its counts)"
+             for kind, lab in cols]
     lines.append("| **size index xi (eq. 35)** | " + " | ".join(cells) + " |")
     return lines
 
