@@ -68,24 +68,28 @@ def steps_big() -> DutySchedule:
     )
 
 
+def _fill_then_drain_pulses(load: int, exhaust: int, fill: tuple[float, float],
+                            drain: tuple[float, float], period: float, t_on: float,
+                            t_end: float) -> DutySchedule:
+    """Pulse train of valve ``load`` over ``fill``, then of ``exhaust`` over ``drain``
+    (both ``t_on`` every ``period``), then ``exhaust`` held open until ``t_end`` [s]."""
+    rows: list[Row] = [(0.0, *_OFF)]
+    rows += pulse_train(*fill, period, t_on, load)
+    rows += pulse_train(*drain, period, t_on, exhaust)
+    rows += [(drain[1], *_on(exhaust)), (t_end, *_on(exhaust))]
+    return DutySchedule.from_rows(rows)
+
+
 def pulses_small() -> DutySchedule:
     """Pulse trains of the small valves: sl 20 ms on every 40 ms (0.05-1.25 s), hold, then
     se 20 ms on every 40 ms (1.40-2.40 s), then se held open (2.40-2.50 s)."""
-    rows: list[Row] = [(0.0, *_OFF)]
-    rows += pulse_train(0.05, 1.25, 0.040, 0.020, 0)
-    rows += pulse_train(1.40, 2.40, 0.040, 0.020, 2)
-    rows += [(2.40, *_on(2)), (2.50, *_on(2))]
-    return DutySchedule.from_rows(rows)
+    return _fill_then_drain_pulses(0, 2, (0.05, 1.25), (1.40, 2.40), 0.040, 0.020, 2.50)
 
 
 def pulses_big() -> DutySchedule:
     """Pulse trains of the big valves: bl 15 ms on every 40 ms (0.05-0.45 s), hold, then
     be 15 ms on every 40 ms (0.60-1.20 s), then be held open (1.20-1.50 s)."""
-    rows: list[Row] = [(0.0, *_OFF)]
-    rows += pulse_train(0.05, 0.45, 0.040, 0.015, 1)
-    rows += pulse_train(0.60, 1.20, 0.040, 0.015, 3)
-    rows += [(1.20, *_on(3)), (1.50, *_on(3))]
-    return DutySchedule.from_rows(rows)
+    return _fill_then_drain_pulses(1, 3, (0.05, 0.45), (0.60, 1.20), 0.040, 0.015, 1.50)
 
 
 def slow_clutching_pwm() -> DutySchedule:

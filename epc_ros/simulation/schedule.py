@@ -89,18 +89,18 @@ class DutySchedule:
         return cls(a[:, 0], a[:, 1:5])
 
     @classmethod
-    def from_samples(cls, t: np.ndarray, duty: np.ndarray, *, resolution: float = 1e-9) -> DutySchedule:
+    def from_samples(cls, t: np.ndarray, duty: np.ndarray, *, decimals: int = 9) -> DutySchedule:
         """The schedule behind sampled duty cycles ``duty[k]`` in force at ``t[k]`` [s]: one
         row at the first sample and one wherever the duty cycles change (times rounded to
-        ``resolution`` [s]). Exact when every switch lies on the sample grid."""
+        ``decimals`` digits, so 600 * 1e-3 becomes 0.6). Exact when every switch lies on
+        the sample grid."""
         t = np.asarray(t, dtype=float)
         duty = np.asarray(duty, dtype=float).reshape(-1, 4)
         if t.size == 0:
             raise ScheduleError("no samples")
         change = np.ones(t.size, dtype=bool)
         change[1:] = np.any(duty[1:] != duty[:-1], axis=1)
-        rows_t = np.round(t[change] / resolution) * resolution
-        return cls(rows_t, duty[change])
+        return cls(np.round(t[change], decimals), duty[change])
 
     @classmethod
     def from_csv(cls, path: str | Path) -> DutySchedule:
