@@ -1,9 +1,22 @@
-"""Suite-wide test set-up: loopback-only DDS for anything that opens a ROS 2 context."""
+"""Suite-wide set-up: loopback-only DDS for anything that opens a ROS 2 context, and
+shared fixtures (the repository root and its reference bags)."""
 
 from __future__ import annotations
 
 import os
+from pathlib import Path
+
+import pytest
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+ROOT = Path(__file__).resolve().parents[1]
+BAGS = ROOT / "bags"
+
+
+@pytest.fixture(scope="session")
+def bags_dir() -> Path:
+    """The committed reference bags."""
+    return BAGS
