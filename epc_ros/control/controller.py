@@ -1,0 +1,137 @@
+"""The M2-based position controller: reference filter, observer, linearising law, allocation."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..models.m1 import sigma_v_bounds
+from ..models.parameters import Disturbances, Parameters
+from .allocation import Pwm, allocate
+from .law import error_polynomial, lie_derivatives, linearising_sigma
+from .observer import PistonObserver
+from .params import ControllerParams
+from .reference import ReferenceFilter
+
+
+@dataclass(frozen=True)
+class ControllerState:
+    """What one update saw and decided (for logging).
+
+    x_r: filtered reference and its derivatives [m, m/s, m/s^2, m/s^3]; x_hat, v_hat, F_d_hat:
+    observer estimates [m, m/s, N]; e_int: integral of the tracking error [m s];
+    sigma_v: demand after clipping, sigma_v_raw: before [kg/s]; saturated: clipped or not.
+    """
+
+    t: float
+    x_r: np.ndarray
+    x_hat: float
+    v_hat: float
+    F_d_hat: float
+    e_int: float
+    sigma_v_raw: float
+    sigma_v: float
+    saturated: bool
+    duty: np.ndarray
+
+
+class PositionController:
+    """Tracks a set-point x_ref [m] with x_pst from the measurements p_ch [Pa] and x_pst [m].
+
+    ``p``, ``d`` are the controller's model of the plant (M2, M1's valves). Call
+    :meth:`reset` once, then :meth:`update` at every new measurement (any, even irregular,
+    sample times); it returns the four duty cycles to hold until the next call.
+    """
+
+    def __init__(
+        self, params: ControllerParams | None = None, p: Parameters | None = None, d: Disturbances | None = None
+    ) -> None:
+        self.params = params or ControllerParams()
+        self.p = p or Parameters()
+        self.d = d or Disturbances()
+        cp = self.params
+        poly = error_polynomial(cp.lambda_c, cp.pole_shape, cp.lambda_i)
+        self.coef = poly[1:]
+        self.ref = ReferenceFilter(cp.omega_ref, cp.v_ref_up, cp.v_ref_down)
+        self.obs = PistonObserver(self.p, self.d, cp.omega_obs, cp.force_order)
+        self.pwm = Pwm(cp.pwm_period) if cp.pwm_period > 0.0 else None
+        self._t: float | None = None
+        self._x_set = 0.0
+        self._p_ch = self.d.p_amb
+        self._x_meas = 0.0
+        self.e_int = 0.0
+        self.last: ControllerState | None = None
+
+    # ------------------------------------------------------------------ public
+    def reset(self, t: float, p_ch: float, x_pst: float, x_ref: float | None = None) -> None:
+        """Start at time ``t`` [s], at rest at the measured ``p_ch`` [Pa], ``x_pst`` [m].
+
+        The reference filter starts at ``x_pst`` (so a distant set-point is approached smoothly).
+        """
+        self._t = float(t)
+        self.ref.reset(x_pst)
+        self.obs.reset(x_pst)
+        self.e_int = 0.0
+        self._x_set = x_pst if x_ref is None else float(x_ref)
+        self._p_ch, self._x_meas = float(p_ch), float(x_pst)
+        if self.pwm is not None:
+            self.pwm.reset()
+        self.last = None
+
+    def update(self, t: float, p_ch: float, x_pst: float, x_ref: float) -> np.ndarray:
+        """Duty cycles ``[m_d_sl, m_d_bl, m_d_se, m_d_be]`` for measurements taken at ``t`` [s].
+
+        A non-finite measurement or set-point is ignored (the last one is held); a sample
+        time not after the previous one repeats the last decision.
+        """
+        if self._t is None:
+            self.reset(t, p_ch, x_pst)
+        t = float(t)
+        dt = t - self._t
+        if dt <= 0.0 and self.last is not None:
+            return self.last.duty.copy()
+        dt = min(max(dt, 0.0), self.params.dt_max)
+        p_old, x_old = self._p_ch, self._x_meas
+        if math.isfinite(p_ch) and math.isfinite(x_pst):
+            self._p_ch, self._x_meas = float(p_ch), float(x_pst)
+        if dt > 0.0:
+            # measurements enter as the interval's mean (first-order hold): no half-sample lag
+            self.obs.advance(0.5 * (p_old + self._p_ch), 0.5 * (x_old + self._x_meas), dt)
+            sat = self.last.saturated if self.last is not None else False
+            raw = self.last.sigma_v_raw if self.last is not None else 0.0
+            self.ref.advance(self._x_set, dt, hold_up=sat and raw > 0.0, hold_down=sat and raw < 0.0)
+        self._t = t
+        if math.isfinite(x_ref):
+            self._x_set = float(x_ref)
+        return self._decide(t, dt)
+
+    @property
+    def sigma_v(self) -> float:
+        """Last (clipped) sigma_v demand [kg/s]."""
+        return self.last.sigma_v if self.last else 0.0
+
+    # ---------------------------------------------------------------- internals
+    def _decide(self, t: float, dt: float) -> np.ndarray:
+        cp, p, d = self.params, self.p, self.d
+        r = self.ref.derivatives()
+        x_hat, v_hat, F_d = self.obs.x_pst, self.obs.v_pst, self.obs.F_d
+        a, Lf3, LgLf2 = lie_derivatives(p, d, self._p_ch, v_hat, x_hat, F_d, self.obs.dF_d)
+        e = x_hat - r[0]
+        errors = np.array([a - r[2], v_hat - r[1], e, self.e_int])
+        raw, _ = linearising_sigma(self.coef, errors, r[3], Lf3, LgLf2)
+        lo, hi = sigma_v_bounds(p, d, self._p_ch)
+        lo, hi = min(lo, 0.0), max(hi, 0.0)
+        sigma = min(max(raw, lo), hi)
+        saturated = sigma != raw
+        if cp.lambda_i > 0.0 and dt > 0.0:
+            # conditional integration: freeze while saturated in the direction e would push
+            pushes_out = (raw > hi and e < 0.0) or (raw < lo and e > 0.0)
+            if not pushes_out:
+                self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
+        duty = allocate(p, d, sigma, self._p_ch, cp.sigma_deadband)
+        if self.pwm is not None:
+            duty = self.pwm(t, duty)
+        self.last = ControllerState(t, r, x_hat, v_hat, F_d, self.e_int, raw, sigma, saturated, duty)
+        return duty.copy()

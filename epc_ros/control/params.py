@@ -1,0 +1,95 @@
+"""Controller parameters: a frozen, validated dataclass overridable by field name.
+
+The ROS controller node maps every field 1:1 to a ROS parameter of the same name.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..models.parameters import ParameterError
+
+POLE_SHAPES: tuple[str, ...] = ("triple", "butterworth")
+
+
+def _p(value: Any, unit: str, check: str, doc: str) -> Any:
+    return field(default=value, metadata={"unit": unit, "check": check, "doc": doc})
+
+
+_CHECKS = {
+    "pos": (lambda v: v > 0, "must be > 0"),
+    "nonneg": (lambda v: v >= 0, "must be >= 0"),
+}
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Parameters of :class:`~epc_ros.control.controller.PositionController` (SI units)."""
+
+    lambda_c: float = _p(50.0, "rad/s", "pos", "bandwidth of the designed x_pst error dynamics")
+    pole_shape: str = _p("triple", "-", "shape", "error-dynamics poles: triple or butterworth")
+    lambda_i: float = _p(0.0, "rad/s", "nonneg", "integral-action pole (0: no integrator on e)")
+    omega_ref: float = _p(40.0, "rad/s", "pos", "reference filter bandwidth (triple pole)")
+    omega_obs: float = _p(250.0, "rad/s", "pos", "observer bandwidth (triple/double pole)")
+    force_order: int = _p(2, "-", "order", "lumped-force model of the observer: 0 none, 1 constant, 2 ramp")
+    v_ref_up: float = _p(0.06, "m/s", "pos", "largest set-point speed toward disengagement (x_pst rising)")
+    v_ref_down: float = _p(0.04, "m/s", "pos", "largest set-point speed toward engagement (x_pst falling)")
+    int_limit: float = _p(0.01, "m s", "pos", "anti-windup bound of the integral of e")
+    sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
+    pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
+    dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            check = f.metadata["check"]
+            if check == "shape":
+                if value not in POLE_SHAPES:
+                    raise ParameterError(
+                        f"{f.name}: expected one of {', '.join(POLE_SHAPES)}, got {value!r}"
+                    )
+                continue
+            if check == "order":
+                if isinstance(value, bool) or value not in (0, 1, 2):
+                    raise ParameterError(f"{f.name}: expected 0, 1 or 2, got {value!r}")
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParameterError(f"{f.name}: expected a number [{f.metadata['unit']}], got {value!r}")
+            if not math.isfinite(value):
+                raise ParameterError(f"{f.name}: must be finite, got {value!r}")
+            ok, reason = _CHECKS[check]
+            if not ok(value):
+                raise ParameterError(f"{f.name}={value!r} [{f.metadata['unit']}] {reason}")
+
+
+def controller_fields() -> tuple[dataclasses.Field, ...]:
+    """The fields of :class:`ControllerParams` (name, default, metadata unit/doc)."""
+    return dataclasses.fields(ControllerParams)
+
+
+def replace_params(params: ControllerParams, overrides: Mapping[str, Any]) -> ControllerParams:
+    """A copy of ``params`` with ``overrides`` (name -> value) applied and validated."""
+    known = {f.name: f for f in controller_fields()}
+    unknown = sorted(set(overrides) - set(known))
+    if unknown:
+        raise ParameterError(f"unknown controller parameter: {', '.join(unknown)}")
+    values: dict[str, Any] = {}
+    for name, value in overrides.items():
+        check = known[name].metadata["check"]
+        if check == "shape" or isinstance(value, bool):
+            values[name] = value
+            continue
+        if check == "order" and isinstance(value, float) and value.is_integer():
+            value = int(value)
+        if check == "order":
+            values[name] = value
+            continue
+        try:
+            values[name] = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name}: expected a number, got {value!r}") from None
+    return dataclasses.replace(params, **values)

@@ -1,0 +1,120 @@
+"""Named x_ref set-point profiles: piecewise linear in time, with a ``t,x_ref`` CSV form."""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+
+class ProfileError(ValueError):
+    """A malformed set-point profile."""
+
+
+@dataclass(frozen=True)
+class XRefProfile:
+    """Set-point x_ref(t) [m], linear between knots ``(t[k], x_ref[k])`` [s, m], held outside.
+
+    A step is two knots ``step`` apart; the controller's reference filter smooths it.
+    """
+
+    t: np.ndarray
+    x_ref: np.ndarray
+    name: str = "custom"
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t, dtype=float)
+        x = np.asarray(self.x_ref, dtype=float)
+        if t.ndim != 1 or t.size == 0 or t.shape != x.shape:
+            raise ProfileError("a profile needs one x_ref per time")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
+            raise ProfileError("t, x_ref: values must be finite numbers")
+        if np.any(np.diff(t) <= 0.0):
+            raise ProfileError("t: times must increase strictly")
+        t.setflags(write=False)
+        x.setflags(write=False)
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "x_ref", x)
+
+    @property
+    def t_end(self) -> float:
+        return float(self.t[-1])
+
+    def __call__(self, t: float | np.ndarray) -> float | np.ndarray:
+        """x_ref [m] at time(s) ``t`` [s]."""
+        out = np.interp(t, self.t, self.x_ref)
+        return float(out) if np.ndim(out) == 0 else out
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write the knots as ``t,x_ref``."""
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(("t", "x_ref"))
+            for t, x in zip(self.t, self.x_ref):
+                w.writerow([repr(float(t)), repr(float(x))])
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> XRefProfile:
+        """Read ``t,x_ref`` knots; raises ProfileError."""
+        try:
+            with open(path, newline="") as fh:
+                reader = csv.DictReader(fh)
+                header = [h.strip() for h in (reader.fieldnames or [])]
+                if "t" not in header or "x_ref" not in header:
+                    raise ProfileError(f"{path}: needs columns t,x_ref")
+                reader.fieldnames = header
+                rows = []
+                for n, rec in enumerate(reader, start=2):
+                    try:
+                        rows.append((float(rec["t"]), float(rec["x_ref"])))
+                    except (TypeError, ValueError):
+                        raise ProfileError(f"{path}: line {n}: not a number") from None
+        except OSError as exc:
+            raise ProfileError(f"{path}: {exc.strerror}") from None
+        if not rows or any(math.isnan(v) for r in rows for v in r):
+            raise ProfileError(f"{path}: no rows or NaN")
+        a = np.array(rows)
+        return cls(a[:, 0], a[:, 1], name=Path(path).stem)
+
+
+def from_knots(knots: Sequence[tuple[float, float]], name: str = "custom") -> XRefProfile:
+    """Profile from ``(t [s], x_ref [m])`` knots."""
+    a = np.asarray(knots, dtype=float).reshape(-1, 2)
+    return XRefProfile(a[:, 0], a[:, 1], name=name)
+
+
+STEP = 1e-3
+"""Duration [s] of a set-point step in the named profiles."""
+
+
+def clutch_engagement() -> XRefProfile:
+    """Disengage to 15 mm, fast to the touch point 8 mm, slow clutching to 3 mm, engage (2.2 s)."""
+    s = STEP
+    return from_knots(
+        [
+            (0.0, 0.0), (0.10, 0.0),
+            (0.10 + s, 0.015), (0.60, 0.015),   # disengage
+            (0.60 + s, 0.008), (0.90, 0.008),   # fast to the touch point
+            (1.60, 0.003),                      # slow clutching (ramp, 7.1 mm/s)
+            (1.70, 0.003), (1.70 + s, 0.0),     # final engagement
+            (2.20, 0.0),
+        ],
+        name="clutch_engagement",
+    )
+
+
+def step_5mm(t_step: float = 0.4, t_end: float = 1.0) -> XRefProfile:
+    """Settle at 3 mm, then a 5 mm step to 8 mm at ``t_step`` [s], held to ``t_end`` [s]."""
+    return from_knots(
+        [(0.0, 0.003), (t_step, 0.003), (t_step + STEP, 0.008), (t_end, 0.008)], name="step_5mm"
+    )
+
+
+PROFILES: dict[str, Callable[[], XRefProfile]] = {
+    "clutch_engagement": clutch_engagement,
+    "step_5mm": step_5mm,
+}
