@@ -7,11 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models.m1 import sigma_v as sigma_of_duty
 from ..models.m1 import sigma_v_bounds
 from ..models.parameters import Disturbances, Parameters
 from .allocation import Pwm, allocate
 from .law import error_polynomial, lie_derivatives, linearising_sigma
-from .observer import PistonObserver
+from .observer import PistonObserver, PressureObserver
 from .params import ControllerParams
 from .reference import ReferenceFilter
 
@@ -21,8 +22,9 @@ class ControllerState:
     """What one update saw and decided (for logging).
 
     x_r: filtered reference and its derivatives [m, m/s, m/s^2, m/s^3]; x_hat, v_hat, F_d_hat:
-    observer estimates [m, m/s, N]; e_int: integral of the tracking error [m s];
-    sigma_v: demand after clipping, sigma_v_raw: before [kg/s]; saturated: clipped or not.
+    observer estimates [m, m/s, N]; p_hat [Pa], delta_p [Pa/s]: pressure observer; e_int: integral of the tracking error [m s];
+    sigma_v: demand after clipping, sigma_v_raw: before,
+    sigma_applied: what the duty cycles give by M1's valve model [kg/s]; saturated: clipped or not.
     """
 
     t: float
@@ -30,9 +32,12 @@ class ControllerState:
     x_hat: float
     v_hat: float
     F_d_hat: float
+    p_hat: float
+    delta_p: float
     e_int: float
     sigma_v_raw: float
     sigma_v: float
+    sigma_applied: float
     saturated: bool
     duty: np.ndarray
 
@@ -56,6 +61,7 @@ class PositionController:
         self.coef = poly[1:]
         self.ref = ReferenceFilter(cp.omega_ref, cp.v_ref_up, cp.v_ref_down)
         self.obs = PistonObserver(self.p, self.d, cp.omega_obs, cp.force_order)
+        self.pobs = PressureObserver(self.p, self.d, cp.omega_p) if cp.omega_p > 0.0 else None
         self.pwm = Pwm(cp.pwm_period) if cp.pwm_period > 0.0 else None
         self._t: float | None = None
         self._x_set = 0.0
@@ -73,6 +79,8 @@ class PositionController:
         self._t = float(t)
         self.ref.reset(x_pst)
         self.obs.reset(x_pst)
+        if self.pobs is not None:
+            self.pobs.reset(p_ch)
         self.e_int = 0.0
         self._x_set = x_pst if x_ref is None else float(x_ref)
         self._p_ch, self._x_meas = float(p_ch), float(x_pst)
@@ -98,6 +106,9 @@ class PositionController:
             self._p_ch, self._x_meas = float(p_ch), float(x_pst)
         if dt > 0.0:
             # measurements enter as the interval's mean (first-order hold): no half-sample lag
+            if self.pobs is not None:
+                applied = self.last.sigma_applied if self.last is not None else 0.0
+                self.pobs.advance(0.5 * (p_old + self._p_ch), applied, self.obs.v_pst, self.obs.x_pst, dt)
             self.obs.advance(0.5 * (p_old + self._p_ch), 0.5 * (x_old + self._x_meas), dt)
             sat = self.last.saturated if self.last is not None else False
             raw = self.last.sigma_v_raw if self.last is not None else 0.0
@@ -117,11 +128,14 @@ class PositionController:
         cp, p, d = self.params, self.p, self.d
         r = self.ref.derivatives()
         x_hat, v_hat, F_d = self.obs.x_pst, self.obs.v_pst, self.obs.F_d
-        a, Lf3, LgLf2 = lie_derivatives(p, d, self._p_ch, v_hat, x_hat, F_d, self.obs.dF_d)
+        p_ch, delta_p = self._p_ch, 0.0
+        if self.pobs is not None:
+            p_ch, delta_p = self.pobs.p_ch, self.pobs.delta_p
+        a, Lf3, LgLf2 = lie_derivatives(p, d, p_ch, v_hat, x_hat, F_d, self.obs.dF_d, delta_p)
         e = x_hat - r[0]
         errors = np.array([a - r[2], v_hat - r[1], e, self.e_int])
         raw, _ = linearising_sigma(self.coef, errors, r[3], Lf3, LgLf2)
-        lo, hi = sigma_v_bounds(p, d, self._p_ch)
+        lo, hi = sigma_v_bounds(p, d, p_ch)
         lo, hi = min(lo, 0.0), max(hi, 0.0)
         sigma = min(max(raw, lo), hi)
         saturated = sigma != raw
@@ -130,8 +144,11 @@ class PositionController:
             pushes_out = (raw > hi and e < 0.0) or (raw < lo and e > 0.0)
             if not pushes_out:
                 self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
-        duty = allocate(p, d, sigma, self._p_ch, cp.sigma_deadband)
+        duty = allocate(p, d, sigma, p_ch, cp.sigma_deadband)
         if self.pwm is not None:
             duty = self.pwm(t, duty)
-        self.last = ControllerState(t, r, x_hat, v_hat, F_d, self.e_int, raw, sigma, saturated, duty)
+        applied = sigma_of_duty(p, d, duty, p_ch)
+        self.last = ControllerState(
+            t, r, x_hat, v_hat, F_d, p_ch, delta_p, self.e_int, raw, sigma, applied, saturated, duty
+        )
         return duty.copy()

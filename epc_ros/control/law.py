@@ -38,15 +38,16 @@ def error_polynomial(lambda_c: float, shape: str, lambda_i: float = 0.0) -> np.n
 
 def lie_derivatives(
     p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float,
-    F_d: float = 0.0, dF_d: float = 0.0,
+    F_d: float = 0.0, dF_d: float = 0.0, delta_p: float = 0.0,
 ) -> tuple[float, float, float]:
     """(y'' [m/s^2], L_f^3 h [m/s^3], L_g L_f^2 h [m/(kg s^2)]) of M2.
 
-    ``F_d`` [N], ``dF_d`` [N/s]: an estimated lumped force on the piston and its rate.
+    ``F_d`` [N], ``dF_d`` [N/s]: an estimated lumped force on the piston and its rate;
+    ``delta_p`` [Pa/s]: an estimated pressure rate that M2 does not explain.
     """
     V = p.V_d + x_pst * p.A_pst
     a = ((p_ch - d.p_amb) * p.A_pst - p.k_pst * v_pst - p.F_l1(x_pst) + F_d) / p.m_pst
-    dp_f = -p_ch * v_pst * p.A_pst / V
+    dp_f = -p_ch * v_pst * p.A_pst / V + delta_p
     Lf3 = (p.A_pst * dp_f - p.k_pst * a - p.dF_l1(x_pst) * v_pst + dF_d) / p.m_pst
     LgLf2 = p.A_pst * p.R * d.T_amb / (p.m_pst * V)
     return a, Lf3, LgLf2

@@ -89,3 +89,41 @@ class PistonObserver:
     def dF_d(self) -> float:
         """Estimated rate of the lumped force [N/s] (0 below force_order 2)."""
         return self.p.m_pst * float(self.q[3]) if self.q.size > 3 else 0.0
+
+
+class PressureObserver:
+    """Observer of p_ch on M2's chamber equation, driven by the applied sigma_v.
+
+    State ``[p_hat, delta_p]`` [Pa, Pa/s]: ``p_hat' = (R T_amb sigma_v - p_ch A_pst v_pst) / V + delta_p
+    + l1 (p_ch - p_hat)``, ``delta_p' = l2 (p_ch - p_hat)``; poles at ``(s + omega)^2``.
+    delta_p is the pressure rate M2 does not explain (heating of the air, valve dynamics,
+    supply pressure and flow-area errors); p_hat is the noise-filtered pressure.
+    """
+
+    def __init__(self, p: Parameters, d: Disturbances, omega: float) -> None:
+        self.p, self.d = p, d
+        w = float(omega)
+        l1, l2 = 2.0 * w, w * w
+        self._lti = ZohLti(np.array([[-l1, 1.0], [-l2, 0.0]]), np.array([[l1, 1.0], [l2, 0.0]]))
+        self.q = np.zeros(2)
+
+    def reset(self, p_ch: float) -> None:
+        self.q = np.array([float(p_ch), 0.0])
+
+    def dp_model(self, sigma_v: float, p_ch: float, v_pst: float, x_pst: float) -> float:
+        """M2's dp_ch/dt [Pa/s]."""
+        p = self.p
+        return (p.R * self.d.T_amb * sigma_v - p_ch * p.A_pst * v_pst) / (p.V_d + x_pst * p.A_pst)
+
+    def advance(self, p_ch: float, sigma_v: float, v_pst: float, x_pst: float, dt: float) -> None:
+        """Advance by ``dt`` [s]: measured ``p_ch`` [Pa], applied ``sigma_v`` [kg/s], estimates."""
+        u = self.dp_model(sigma_v, float(self.q[0]), v_pst, x_pst)
+        self.q = self._lti.step(self.q, np.array([p_ch, u]), dt)
+
+    @property
+    def p_ch(self) -> float:
+        return float(self.q[0])
+
+    @property
+    def delta_p(self) -> float:
+        return float(self.q[1])
