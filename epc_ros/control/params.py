@@ -30,12 +30,12 @@ _CHECKS = {
 class ControllerParams:
     """Parameters of :class:`~epc_ros.control.controller.PositionController` (SI units)."""
 
-    lambda_c: float = _p(50.0, "rad/s", "pos", "bandwidth of the designed x_pst error dynamics")
+    lambda_c: float = _p(70.0, "rad/s", "pos", "bandwidth of the designed x_pst error dynamics")
     pole_shape: str = _p("triple", "-", "shape", "error-dynamics poles: triple or butterworth")
     lambda_i: float = _p(0.0, "rad/s", "nonneg", "integral-action pole (0: no integrator on e)")
     omega_ref: float = _p(40.0, "rad/s", "pos", "reference filter bandwidth (triple pole)")
-    omega_obs: float = _p(250.0, "rad/s", "pos", "observer bandwidth (triple/double pole)")
-    omega_p: float = _p(150.0, "rad/s", "nonneg", "pressure observer bandwidth (0: M2's chamber taken as exact)")
+    omega_obs: float = _p(300.0, "rad/s", "pos", "observer bandwidth (triple/double pole)")
+    omega_p: float = _p(300.0, "rad/s", "nonneg", "pressure observer bandwidth (0: M2's chamber taken as exact)")
     force_order: int = _p(2, "-", "order", "lumped-force model of the observer: 0 none, 1 constant, 2 ramp")
     v_ref_up: float = _p(0.06, "m/s", "pos", "largest set-point speed toward disengagement (x_pst rising)")
     v_ref_down: float = _p(0.04, "m/s", "pos", "largest set-point speed toward engagement (x_pst falling)")
