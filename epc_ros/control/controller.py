@@ -68,6 +68,7 @@ class PositionController:
         self._p_ch = self.d.p_amb
         self._x_meas = 0.0
         self.e_int = 0.0
+        self.holding = False
         self.last: ControllerState | None = None
 
     # ------------------------------------------------------------------ public
@@ -82,6 +83,7 @@ class PositionController:
         if self.pobs is not None:
             self.pobs.reset(p_ch)
         self.e_int = 0.0
+        self.holding = False
         self._x_set = x_pst if x_ref is None else float(x_ref)
         self._p_ch, self._x_meas = float(p_ch), float(x_pst)
         if self.pwm is not None:
@@ -144,6 +146,12 @@ class PositionController:
             pushes_out = (raw > hi and e < 0.0) or (raw < lo and e > 0.0)
             if not pushes_out:
                 self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
+        if cp.e_hold > 0.0:
+            steady = abs(r[1]) < cp.v_hold and abs(self.ref.w - self._x_set) < cp.e_hold
+            limit = 2.0 * cp.e_hold if self.holding else cp.e_hold
+            self.holding = steady and abs(e) < limit
+            if self.holding:
+                sigma = 0.0
         duty = allocate(p, d, sigma, p_ch, cp.sigma_deadband)
         if self.pwm is not None:
             duty = self.pwm(t, duty)

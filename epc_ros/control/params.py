@@ -40,6 +40,8 @@ class ControllerParams:
     v_ref_up: float = _p(0.06, "m/s", "pos", "largest set-point speed toward disengagement (x_pst rising)")
     v_ref_down: float = _p(0.04, "m/s", "pos", "largest set-point speed toward engagement (x_pst falling)")
     int_limit: float = _p(0.01, "m s", "pos", "anti-windup bound of the integral of e")
+    e_hold: float = _p(0.15e-3, "m", "nonneg", "in-position window: valves closed while |e| < e_hold at a steady reference, left at 2 e_hold (0: off)")
+    v_hold: float = _p(2e-3, "m/s", "pos", "reference speed below which the reference counts as steady")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
     pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")

@@ -1,0 +1,153 @@
+"""``epc-closed-loop``: the M2-based position controller on a plant model, offline (no ROS).
+
+Runs an x_ref profile (named, or a ``t,x_ref`` CSV) and a 5 mm step on the chosen model and
+prints the closed-loop figures: RMS and max tracking error, settling time, switch count.
+"""
+
+from __future__ import annotations
+
+import csv
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..control import PROFILES, ControllerParams, PositionController, XRefProfile, replace_params
+from ..control.closed_loop import ClosedLoopResult, figures, run_closed_loop, settling_time
+from ..control.profiles import ProfileError, step_5mm
+from ..models import MODELS, ParameterError, make_model
+from ..models.parameters import parse_assignments, split_overrides
+from ..simulation import SolverError
+from .common import OneLineParser, fail
+
+STEP_BAND = 0.25e-3
+"""Settling band of the 5 mm step [m] (5 %)."""
+
+
+def _parser() -> OneLineParser:
+    ap = OneLineParser(prog="epc-closed-loop", description=__doc__.splitlines()[0])
+    ap.add_argument("--model", default="M1", choices=sorted(MODELS), help="plant model (default M1)")
+    ap.add_argument("--profile", default="clutch_engagement",
+                    help=f"named profile ({', '.join(PROFILES)}) or a t,x_ref CSV file")
+    ap.add_argument("--t-end", type=float, default=None, help="end time [s] (default: profile end)")
+    ap.add_argument("--dt", type=float, default=1e-3, help="controller sample time [s] (default 0.001)")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="override a plant parameter or disturbance (EPC_MODEL.md symbol)")
+    ap.add_argument("--ctl", action="append", default=[], metavar="NAME=VALUE",
+                    help="override a ControllerParams field")
+    ap.add_argument("--noise-p", type=float, default=0.0, help="pressure noise std [Pa]")
+    ap.add_argument("--noise-x", type=float, default=0.0, help="position noise std [m]")
+    ap.add_argument("--no-step", action="store_true", help="skip the 5 mm step run")
+    ap.add_argument("--out", type=Path, default=None, help="CSV of the profile run")
+    ap.add_argument("--plot", type=Path, default=None, help="PNG of x_ref vs x_pst")
+    return ap
+
+
+def load_profile(name: str) -> XRefProfile:
+    """Named profile or ``t,x_ref`` CSV; raises ProfileError."""
+    if name in PROFILES:
+        return PROFILES[name]()
+    if not Path(name).is_file():
+        raise ProfileError(f"--profile: neither a named profile ({', '.join(PROFILES)}) nor a file: {name}")
+    return XRefProfile.from_csv(name)
+
+
+def _controller_overrides(items: list[str]) -> ControllerParams:
+    values: dict[str, object] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep:
+            raise ParameterError(f"--ctl expects NAME=VALUE, got {item!r}")
+        text = text.strip()
+        values[name.strip()] = {"true": True, "false": False}.get(text.lower(), text)
+        if name.strip() == "pole_shape":
+            continue
+        if isinstance(values[name.strip()], str):
+            try:
+                values[name.strip()] = float(text)
+            except ValueError:
+                raise ParameterError(f"{name.strip()}: expected a number, got {text!r}") from None
+    return replace_params(ControllerParams(), values)
+
+
+def write_result_csv(res: ClosedLoopResult, path: Path) -> None:
+    """Columns t,x_set,x_r,p_ch,x_pst,v_pst,v_hat,F_d_hat,sigma_v,sl,bl,se,be (SI)."""
+    cols = ("t", "x_set", "x_r", "p_ch", "x_pst", "v_pst", "v_hat", "F_d_hat", "sigma_v")
+    data = np.column_stack([getattr(res, c) for c in cols] + [res.duty])
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(cols + ("sl", "bl", "se", "be"))
+        w.writerows(data.tolist())
+    tmp.replace(path)
+
+
+def plot_result(res: ClosedLoopResult, path: Path, title: str) -> None:
+    """x_set, x_r and x_pst [mm] over t, p_ch [bar] and the duty cycles below."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1.2, 1.2]})
+    ax[0].plot(res.t, res.x_set * 1e3, "k:", label="set-point x_ref")
+    ax[0].plot(res.t, res.x_r * 1e3, "b--", label="filtered reference x_r")
+    ax[0].plot(res.t, res.x_pst * 1e3, "r", label="x_pst")
+    ax[0].set_ylabel("x [mm]")
+    ax[0].legend(loc="upper right")
+    ax[0].set_title(title)
+    ax[1].plot(res.t, res.p_ch / 1e5)
+    ax[1].set_ylabel("p_ch [bar]")
+    for j, name in enumerate(("sl", "bl", "se", "be")):
+        ax[2].plot(res.t, res.duty[:, j], label=name)
+    ax[2].set_ylabel("duty")
+    ax[2].set_xlabel("t [s]")
+    ax[2].legend(loc="upper right", ncol=4)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def run(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if not args.dt > 0:
+            raise ParameterError(f"--dt must be > 0, got {args.dt}")
+        p, d = split_overrides(parse_assignments(args.set))
+        cp = _controller_overrides(args.ctl)
+        profile = load_profile(args.profile)
+        t_end = profile.t_end if args.t_end is None else args.t_end
+        if not t_end > 0:
+            raise ParameterError(f"--t-end must be > 0, got {t_end}")
+        res = run_closed_loop(make_model(args.model, p, d), PositionController(cp), profile, t_end,
+                              args.dt, noise_p=args.noise_p, noise_x=args.noise_x)
+        fig = figures(res)
+        print(f"model {args.model}, profile {profile.name}, {t_end:g} s, wall {res.wall_time:.2f} s")
+        print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
+        print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
+        print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm")
+        print(f"  valve switchings    {fig.switches:8d}")
+        if not args.no_step:
+            step = step_5mm()
+            res_s = run_closed_loop(make_model(args.model, p, d), PositionController(cp), step, step.t_end,
+                                    args.dt, noise_p=args.noise_p, noise_x=args.noise_x)
+            ts = settling_time(res_s, 0.4, STEP_BAND)
+            print(f"  5 mm step settling  {ts * 1e3:8.0f} ms (band +-{STEP_BAND * 1e3:g} mm)")
+        if args.out is not None:
+            write_result_csv(res, args.out)
+        if args.plot is not None:
+            plot_result(res, args.plot, f"{args.model}: {profile.name}")
+    except (ParameterError, ProfileError, SolverError) as exc:
+        return fail("epc-closed-loop", exc)
+    except OSError as exc:
+        return fail("epc-closed-loop", f"cannot write output: {exc.strerror}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point."""
+    sys.exit(run(argv))
+
+
+if __name__ == "__main__":
+    main()
