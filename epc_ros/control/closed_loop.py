@@ -53,11 +53,13 @@ def run_closed_loop(
     noise_x: float = 0.0,
     jitter: float = 0.0,
     seed: int = 0,
+    reset_controller: bool = True,
 ) -> ClosedLoopResult:
     """Close the loop over [0, t_end]: measure, update the controller, hold its duty for dt.
 
     ``noise_p`` [Pa], ``noise_x`` [m]: standard deviations of white measurement noise;
     ``jitter`` [s]: uniform random deviation of each sample instant (0 < jitter < dt/2).
+    ``reset_controller=False`` keeps a controller that the caller has already reset (tests).
     """
     rng = np.random.default_rng(seed)
     stepper = Stepper(model, x0)
@@ -76,7 +78,7 @@ def run_closed_loop(
         pm = p_ch + (noise_p * rng.standard_normal() if noise_p else 0.0)
         xm = x_pst + (noise_x * rng.standard_normal() if noise_x else 0.0)
         x_set = float(x_ref_profile(ts[k]))
-        if k == 0:
+        if k == 0 and reset_controller:
             controller.reset(ts[0], pm, xm)
         duty[k] = controller.update(ts[k], pm, xm, x_set)
         s = controller.last
