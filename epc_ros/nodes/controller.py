@@ -1,128 +1,140 @@
-"""``epc_controller`` (first version, stand-in for the M2-based controller of issue 5).
+"""``epc_controller``: the M2-based position controller as a ROS 2 node.
 
-A PI law on the piston position with valve selection: the command
-``c = K_p e + K_i int e dt`` (e = x_ref - x_pst [m]) loads the chamber for c > 0 and
-exhausts it for c < 0; ``|c|`` up to 1 opens the small valve (duty ``|c|``), beyond it
-the big valve too (duty ``|c| - 1``, both clipped to 1). Inside ``deadband`` all valves
-close and the integrator holds.
+Subscribes ``/epc/x_ref``, ``/epc/p_ch``, ``/epc/x_pst`` (std_msgs/Float64, m / Pa abs / m);
+publishes ``/epc/duty/sl|bl|se|be`` (std_msgs/Float64, [0, 1]). Every ControllerParams field
+is a ROS parameter of the same name; a change rebuilds the controller (state reset).
 
-Timing: the controller answers every plant step, i.e. every pair of new ``/epc/p_ch``
-and ``/epc/x_pst`` messages, by publishing all four duty cycles once; the integrator
-uses the plant's step ``1 / rate_hz``. So it works in wall-clock runs and as a lockstep
-partner of a ``clock_mode:=sim lockstep:=true`` plant, where runs are deterministic.
-With ``x_ref_per_step:=true`` (lockstep closed loops) the n-th ``/epc/x_ref`` message is
-the set-point of the n-th plant step and the answer waits for it: the pairing is by
-count, not by arrival order, so the run is deterministic (``epc_replay`` in lockstep
-sends one set-point per step, one step ahead). Otherwise the latest set-point is used.
+One control step runs on each new x_pst message (the plant publishes p_ch and x_pst
+together every step): the controller is then sampled exactly at the plant's rate and with
+the freshest measurement, and a stopped plant stops the valves' updates instead of
+integrating stale data as a timer would. Time stamps come from the node clock, so
+``use_sim_time`` works.
+
+Lockstep closed loops (plant ``clock_mode:=sim lockstep:=true``; ``lockstep:=true`` here):
+the time of the n-th plant step is ``n / rate_hz`` (counted, not read from ``/clock``,
+whose messages may be taken after the step's outputs), and the n-th ``/epc/p_ch``,
+``/epc/x_pst`` and ``/epc/x_ref`` messages belong to step n, the answer waiting for all
+three (``epc_replay`` in lockstep
+sends one per step, one step ahead). Pairing by count, not by arrival order, makes the
+run deterministic.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
-from collections.abc import Sequence
 
-import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.parameter import Parameter
 from std_msgs.msg import Float64
 
 from .. import topics
-from ..models.parameters import VALVES
+from ..control import ControllerParams, PositionController, replace_params
+from ..models.parameters import VALVES, ParameterError
 from ._common import QOS, StoppableNode, describe, run
-
-GAINS = ("K_p", "K_i", "deadband")
-
-
-class PositionPI:
-    """PI position law with small/big valve selection; ``update`` returns [sl, bl, se, be]."""
-
-    def __init__(self, K_p: float, K_i: float, deadband: float) -> None:
-        self.K_p, self.K_i, self.deadband = K_p, K_i, deadband
-        self.e_int = 0.0  # [m s]
-
-    def update(self, x_ref: float, x_pst: float, dt: float) -> np.ndarray:
-        """Duty cycles for set-point ``x_ref`` [m], measured ``x_pst`` [m], step ``dt`` [s]."""
-        e = x_ref - x_pst
-        if abs(e) <= self.deadband:
-            return np.zeros(4)
-        self.e_int = float(np.clip(self.e_int + e * dt, -1.0 / max(self.K_i, 1e-12), 1.0 / max(self.K_i, 1e-12)))
-        c = self.K_p * e + self.K_i * self.e_int
-        small, big = min(1.0, abs(c)), float(np.clip(abs(c) - 1.0, 0.0, 1.0))
-        return np.array([small, big, 0.0, 0.0]) if c > 0.0 else np.array([0.0, 0.0, small, big])
 
 
 class ControllerNode(StoppableNode):
-    """Answers each plant step with four duty cycles from the PI law."""
+    """See the module docstring."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_controller", **kwargs)
-        self.declare_parameter("rate_hz", 1000.0, describe("the plant's step rate [Hz]", read_only=True))
-        self.declare_parameter("x_ref", 0.0, describe("set-point until /epc/x_ref arrives [m]"))
-        self.declare_parameter("K_p", 3000.0, describe("proportional gain [1/m]"))
-        self.declare_parameter("K_i", 10000.0, describe("integral gain [1/(m s)]"))
-        self.declare_parameter("deadband", 5e-5, describe("position error with all valves closed [m]"))
-        self.declare_parameter("x_ref_per_step", False, describe(
-            "lockstep: the n-th /epc/x_ref message is the set-point of the n-th plant step", read_only=True))
-        self.dt = 1.0 / float(self.get_parameter("rate_hz").value)
-        self.law = PositionPI(*(float(self.get_parameter(g).value) for g in GAINS))
+        defaults = ControllerParams()
+        for f in dataclasses.fields(ControllerParams):
+            self.declare_parameter(f.name, getattr(defaults, f.name))
+        self.declare_parameter("lockstep", False, describe(
+            "count step times (n / rate_hz) and take the n-th x_ref for step n", read_only=True))
+        self.declare_parameter("rate_hz", 1000.0, describe("lockstep: the plant's step rate [Hz]", read_only=True))
+        values = {f.name: self.get_parameter(f.name).value for f in dataclasses.fields(ControllerParams)}
+        self.params = replace_params(defaults, values)
+        self.controller = PositionController(self.params)
+        self.lockstep = bool(self.get_parameter("lockstep").value)
+        self.rate_hz = float(self.get_parameter("rate_hz").value)
+        if not (math.isfinite(self.rate_hz) and self.rate_hz > 0.0):
+            raise ParameterError(f"rate_hz={self.rate_hz!r}: must be > 0")
+        self._started = False
+        self._p_ch: float | None = None
+        self._x_ref: float | None = None
+        self._x_refs: deque[float] = deque()  # lockstep: set-points of the coming steps
+        self._p_chs: deque[float] = deque()  # lockstep: p_ch of steps not yet answered
+        self._steps: deque[float] = deque()  # lockstep: x_pst of steps not yet answered
+        self.n_steps = 0  # plant steps seen
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.x_ref = float(self.get_parameter("x_ref").value)
-        self.p_ch = math.nan
-        self.x_pst = math.nan
-        self._new = {topics.P_CH: False, topics.X_PST: False}
-        self.per_step = bool(self.get_parameter("x_ref_per_step").value)
-        self._x_refs: deque[float] = deque()  # per-step set-points not yet used
-        self._steps_due = 0  # plant steps waiting for their set-point
-        self.n_answers = 0
+        self.pub = {v: self.create_publisher(Float64, topics.DUTY[v], QOS) for v in VALVES}
         self.create_subscription(Float64, topics.X_REF, self._on_x_ref, QOS)
-        self.create_subscription(Float64, topics.P_CH, lambda m: self._on_output(topics.P_CH, m.data), QOS)
-        self.create_subscription(Float64, topics.X_PST, lambda m: self._on_output(topics.X_PST, m.data), QOS)
-        self.pubs = [self.create_publisher(Float64, topics.DUTY[v], QOS) for v in VALVES]
+        self.create_subscription(Float64, topics.P_CH, self._on_p_ch, QOS)
+        self.create_subscription(Float64, topics.X_PST, self._on_x_pst, QOS)
 
-    def _on_set_parameters(self, params: Sequence[Parameter]) -> SetParametersResult:
-        for p in params:
-            if p.name in GAINS:
-                if not (isinstance(p.value, float) and math.isfinite(p.value) and p.value >= 0.0):
-                    return SetParametersResult(successful=False, reason=f"{p.name} must be a number >= 0")
-                setattr(self.law, p.name, p.value)
-            elif p.name == "x_ref" and isinstance(p.value, float) and math.isfinite(p.value):
-                self.x_ref = p.value
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        known = {f.name for f in dataclasses.fields(ControllerParams)}
+        overrides = {p.name: p.value for p in params if p.name in known}
+        if not overrides:
+            return SetParametersResult(successful=True)
+        try:
+            new = replace_params(self.params, overrides)
+        except ParameterError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.params = new
+        self.controller = PositionController(new)
+        self._started = False
         return SetParametersResult(successful=True)
 
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
     def _on_x_ref(self, msg: Float64) -> None:
-        if self.per_step:
-            self._x_refs.append(msg.data)
-            self._answer()
+        if self.lockstep:
+            self._x_refs.append(float(msg.data))
+            self._answer_lockstep()
         elif math.isfinite(msg.data):
-            self.x_ref = msg.data
+            self._x_ref = float(msg.data)
 
-    def _on_output(self, topic: str, value: float) -> None:
-        if topic == topics.P_CH:
-            self.p_ch = value
-        else:
-            self.x_pst = value
-        self._new[topic] = True
-        if all(self._new.values()):
-            self._new = dict.fromkeys(self._new, False)
-            self._steps_due += 1
-            self._answer()
+    def _on_p_ch(self, msg: Float64) -> None:
+        if self.lockstep:
+            self._p_chs.append(float(msg.data))
+            self._answer_lockstep()
+        elif math.isfinite(msg.data):
+            self._p_ch = float(msg.data)
 
-    def _answer(self) -> None:
-        """Publish the duty cycles of every plant step whose inputs are complete."""
-        while self._steps_due and (self._x_refs or not self.per_step):
-            if self.per_step:
-                x_ref = self._x_refs.popleft()
-                self.x_ref = x_ref if math.isfinite(x_ref) else self.x_ref
-            self._steps_due -= 1
-            duty = self.law.update(self.x_ref, self.x_pst, self.dt) if math.isfinite(self.x_pst) else np.zeros(4)
-            for pub, value in zip(self.pubs, duty):
-                pub.publish(Float64(data=float(value)))
-            self.n_answers += 1
+    def _on_x_pst(self, msg: Float64) -> None:
+        x_pst = float(msg.data)
+        if self.lockstep:
+            self._steps.append(x_pst)
+            self._answer_lockstep()
+            return
+        if self._p_ch is None or not math.isfinite(x_pst):
+            return
+        self._control(self._now(), x_pst, self._x_ref)
+
+    def _answer_lockstep(self) -> None:
+        """Answer every counted step whose p_ch, x_pst and set-point have all arrived."""
+        while self._steps and self._x_refs and self._p_chs:
+            x_pst, x_ref, p_ch = self._steps.popleft(), self._x_refs.popleft(), self._p_chs.popleft()
+            if math.isfinite(x_ref):
+                self._x_ref = x_ref
+            if math.isfinite(p_ch):
+                self._p_ch = p_ch
+            t = self.n_steps / self.rate_hz
+            self.n_steps += 1
+            if self._p_ch is not None and math.isfinite(x_pst):
+                self._control(t, x_pst, self._x_ref)
+            else:
+                self._publish((0.0, 0.0, 0.0, 0.0))  # an answer is owed even without data
+
+    def _control(self, t: float, x_pst: float, x_ref: float | None) -> None:
+        if not self._started:
+            self.controller.reset(t, self._p_ch, x_pst)
+            self._started = True
+        duty = self.controller.update(t, self._p_ch, x_pst, x_pst if x_ref is None else x_ref)
+        self._publish(duty)
+
+    def _publish(self, duty) -> None:
+        for v, value in zip(VALVES, duty):
+            self.pub[v].publish(Float64(data=float(value)))
 
 
 def main(args: list[str] | None = None) -> None:
-    """Entry point of ``epc-controller`` / ``ros2 run epc_ros controller``."""
+    """Console entry point (``epc-controller``, ``ros2 run epc_ros controller``)."""
     raise SystemExit(run(ControllerNode, args))
 
 

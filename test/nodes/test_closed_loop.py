@@ -18,7 +18,7 @@ def closed_loop_run(graph, bag: Path) -> None:
     evaluator as subprocesses; returns when the plant has published its last step."""
     probe = graph.probe(record=[topics.X_PST])
     ev = graph.spawn("evaluator", {"bag": str(bag), "use_sim_time": True, "stamp_inputs": "count"})
-    graph.spawn("controller", {"use_sim_time": True, "x_ref_per_step": True})
+    graph.spawn("controller", {"use_sim_time": True, "lockstep": True})
     graph.spawn("replay", {"file": str(MANOEUVRE), "lockstep": True, "use_sim_time": True})
     graph.spawn("plant", {"model": "M1", "clock_mode": "sim", "lockstep": True, "t_end": T_END,
                           "wait_for_subscribers": 4, "start_delay": 0.3})  # + the probe
