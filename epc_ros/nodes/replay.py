@@ -1,5 +1,5 @@
-"""``epc_replay``: plays a bag, a duty schedule CSV (``t,sl,bl,se,be``) or a set-point
-profile CSV (``t,x_ref``) into the graph (the ``ros2 bag play`` this environment lacks).
+"""``epc_replay``: plays a bag, a duty schedule CSV (``t,sl,bl,se,be``, zero-order hold) or a
+set-point profile CSV (``t,x_ref``, linear between knots: epc_ros.control.profiles) into the graph (the ``ros2 bag play`` this environment lacks).
 
 Timed mode (default): each message at its recorded time after the start (steady wall
 clock, divided by ``rate``; by default without messages that only repeat their topic's
@@ -25,6 +25,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64
 
 from .. import topics
+from ..control.profiles import ProfileError, XRefProfile
 from ..io.bags import BagError, first_duty_ns, read_bag
 from ..models.parameters import ParameterError
 from ..simulation import DutySchedule
@@ -47,9 +48,11 @@ class Series:
         return None if k < 0 else float(self.values[k])
 
 
-def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS) -> tuple[dict[str, Series], int]:
+def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS,
+                   dt: float = 1e-3) -> tuple[dict[str, Series], int]:
     """Series by topic of a bag (time 0 at its first duty message, or first message) or of
-    a duty / set-point CSV; with the recording's start time [ns] (0 for CSV files)."""
+    a duty / set-point CSV (a ``t,x_ref`` profile is linear between knots: sampled every
+    ``dt`` [s]); with the recording's start time [ns] (0 for CSV files)."""
     path = Path(path)
     if path.is_dir():
         bag = read_bag(path, only=only)
@@ -63,11 +66,13 @@ def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS) -> tuple[di
         return {t: Series((bag.times[t] - t0) * 1e-9, bag.values[t]) for t in scalar}, t0
     with open(path, newline="") as fh:
         header = next(csv.reader(fh), [])
-    if [h.strip() for h in header] == ["t", "x_ref"]:
-        rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        if rows.size == 0 or not np.all(np.isfinite(rows)) or np.any(np.diff(rows[:, 0]) <= 0):
-            raise ParameterError(f"{path}: t,x_ref rows must be finite with increasing t")
-        return {topics.X_REF: Series(rows[:, 0], rows[:, 1])}, 0
+    if "x_ref" in [h.strip() for h in header]:
+        try:
+            profile = XRefProfile.from_csv(path)
+        except ProfileError as exc:
+            raise ParameterError(str(exc)) from None
+        t = np.arange(round(profile.t_end / dt) + 1) * dt
+        return {topics.X_REF: Series(t, profile(t))}, 0
     sched = DutySchedule.from_csv(path)
     return {topics.DUTY[v]: Series(sched.t, sched.duty[:, j]) for j, v in enumerate(topics.DUTY)}, 0
 
@@ -84,7 +89,8 @@ class ReplayNode(StoppableNode):
         self.declare_parameter("publish_clock", False, describe("publish /clock from the recording's time", **ro))
         self.declare_parameter("clock_hz", 1000.0, describe("/clock publication rate [Hz, wall]", **ro))
         self.declare_parameter("lockstep", False, describe("answer each plant step instead of timing", **ro))
-        self.declare_parameter("rate_hz", 1000.0, describe("lockstep: the plant's step rate [Hz]", **ro))
+        self.declare_parameter("rate_hz", 1000.0, describe(
+            "lockstep: the plant's step rate; sampling rate of x_ref profiles [Hz]", **ro))
         self.declare_parameter("wait_for_subscribers", 1, describe(
             "timed mode: start once the first played topic has this many subscribers", **ro))
         self.declare_parameter("start_delay", 0.5, describe("wall time from matched to start [s]", **ro))
@@ -97,7 +103,7 @@ class ReplayNode(StoppableNode):
         if not path:
             raise ParameterError("file: a bag directory or CSV file to play is required")
         wanted = tuple(self.get_parameter("topics").value)
-        self.series, self.t0_ns = load_recording(path, wanted)
+        self.series, self.t0_ns = load_recording(path, wanted, 1.0 / float(self.get_parameter("rate_hz").value))
         self.rate = float(self.get_parameter("rate").value)
         if not self.rate > 0.0:
             raise ParameterError(f"rate={self.rate!r}: must be > 0")

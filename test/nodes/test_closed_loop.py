@@ -9,7 +9,7 @@ import numpy as np
 from epc_ros import topics
 from epc_ros.io.bags import read_bag, trace_from_bag
 
-MANOEUVRE = Path(__file__).resolve().parents[2] / "launch_scripts" / "manoeuvres" / "clutch_x_ref.csv"
+MANOEUVRE = Path(__file__).resolve().parents[2] / "launch_scripts" / "manoeuvres" / "clutch_engagement.csv"
 T_END = 0.6
 
 
@@ -43,5 +43,5 @@ def test_closed_loop_in_simulated_time_is_repeatable(tmp_path):
     trace = trace_from_bag(bags[0])
     assert trace.t.size == round(T_END * 1000) + 1
     x_at = lambda t: trace.x_pst[np.searchsorted(trace.t, t)]  # noqa: E731
-    assert abs(x_at(0.55) - 0.010) < 1e-3  # the controller holds the 10 mm set-point
+    assert abs(x_at(0.55) - 0.015) < 0.5e-3  # the controller holds the 15 mm set-point
     assert np.any(trace.duty[:, 0] > 0.0) and np.any(trace.duty[:, 2] > 0.0)  # loads and exhausts
