@@ -1,5 +1,6 @@
 """epc_ros: ament_python package (colcon) that also installs with pip."""
 
+import os
 from glob import glob
 
 from setuptools import find_packages, setup
@@ -28,7 +29,8 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
-        (f"share/{PACKAGE}/launch_scripts", glob("launch_scripts/*")),
+        (f"share/{PACKAGE}/launch_scripts", [f for f in glob("launch_scripts/*") if os.path.isfile(f)]),
+        (f"share/{PACKAGE}/launch_scripts/manoeuvres", glob("launch_scripts/manoeuvres/*")),
     ],
     python_requires=">=3.10",
     install_requires=["numpy>=1.24", "scipy>=1.10", "mcap>=1.1", "mcap-ros2-support>=0.5", "zstandard>=0.21", "rosbags>=0.10", "PyYAML>=6", "matplotlib>=3.7"],
