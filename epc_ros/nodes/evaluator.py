@@ -5,7 +5,7 @@ Stamps: the outputs of plant step k (the k-th message on each of ``/epc/state``,
 ``stamp_outputs:=clock_count`` (default under ``use_sim_time``) the time of the k-th
 ``/clock`` message (a ``clock_mode:=sim`` plant publishes one per step; exact even when
 the recorder lags behind), with ``receipt`` the node-clock time of receipt of the first
-of them. Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
+of them (made strictly increasing by 1 ns where the clock stood still). Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
 (default), the stamp of the latest step received: the plant applies an input received
 after step k from t_k on, so the bag says what the model saw, as offline traces do;
 with ``count`` the stamp of step n for the n-th message on the topic (lockstep answers:
@@ -88,6 +88,7 @@ class EvaluatorNode(StoppableNode):
         self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
         self._out_count = {t: 0 for t in OUTPUTS}
         self._in_count: dict[str, int] = {}
+        self._last_step_ns = -1
         self._out_stamp: dict[int, int] = {}  # wall clock: step index -> stamp [ns]
         self._clock_ns: list[int] = []  # simulated time: stamp of step k = k-th /clock
         self._step_seen = -1  # latest step index with an output received
@@ -123,7 +124,10 @@ class EvaluatorNode(StoppableNode):
         its first output (wall clock); None while the k-th /clock is still to come."""
         if self.sim_time:
             return self._clock_ns[k] if k < len(self._clock_ns) else None
-        stamp = self._out_stamp.setdefault(k, self.get_clock().now().nanoseconds)
+        if k not in self._out_stamp:  # strictly increasing, even if the clock stood still
+            self._out_stamp[k] = max(self.get_clock().now().nanoseconds, self._last_step_ns + 1)
+            self._last_step_ns = self._out_stamp[k]
+        stamp = self._out_stamp[k]
         if len(self._out_stamp) > 64:  # keep the recent steps only
             del self._out_stamp[next(iter(self._out_stamp))]
         return stamp
