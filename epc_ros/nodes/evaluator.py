@@ -35,6 +35,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from .. import topics
 from ..evaluation import DeviationError, deviation_of
 from ..io.bags import BagError, BagWriter, trace_from_bag
+from ..io.trace_csv import load_trace_csv
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
 from ._common import DISTURBANCES, QOS, StoppableNode, describe, multi_array, run
 
@@ -58,7 +59,8 @@ class EvaluatorNode(StoppableNode):
         self.declare_parameter("bag", f"epc_{time.strftime('%Y%m%d_%H%M%S')}", describe("bag directory to write", **ro))
         self.declare_parameter("overwrite", False, describe("replace an existing bag directory", **ro))
         self.declare_parameter("topics", list(RECORDED), describe("topics to record", **ro))
-        self.declare_parameter("reference_bag", "", describe("bag to score against (empty: no scoring)", **ro))
+        self.declare_parameter("reference_bag", "", describe(
+            "bag (or trace CSV, as epc-sim / epc-closed-loop write) to score against (empty: no scoring)", **ro))
         self.declare_parameter("report", "", describe("JSON report path (default <bag>.json)", **ro))
         self.declare_parameter("plant_node", "epc_plant", describe("node whose parameters are the conditions", **ro))
         self.declare_parameter("stamp_outputs", "auto", describe(
@@ -224,8 +226,10 @@ class EvaluatorNode(StoppableNode):
                                      "conditions": self.conditions, "reference_bag": self.reference or None}
         if self.reference:
             try:
-                dev = deviation_of(trace_from_bag(self.reference), trace_from_bag(self.path))
-            except (BagError, DeviationError) as exc:
+                ref = Path(self.reference)
+                ref_trace = load_trace_csv(ref) if ref.suffix.lower() == ".csv" else trace_from_bag(ref)
+                dev = deviation_of(ref_trace, trace_from_bag(self.path))
+            except (BagError, DeviationError, OSError, ValueError) as exc:
                 report["error"] = str(exc)
                 self.get_logger().error(f"scoring against {self.reference}: {exc}")
             else:

@@ -148,7 +148,8 @@ class ReplayNode(StoppableNode):
                 value = s.at(t_k)
                 self._publish(topic, 0.0 if value is None else value)
             else:  # a set-point per step, one step ahead (the first step also gets its own)
-                for t in ((t_k, t_k + self.dt) if self._k == 0 else (t_k + self.dt,)):
+                ahead = (t_k + self.dt,) if t_k + self.dt <= self.t_end + 1e-12 else ()
+                for t in ((t_k, *ahead) if self._k == 0 else ahead):
                     value = s.at(t)
                     self._publish(topic, s.values[0] if value is None else value)
         self._k += 1

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Closed-loop manoeuvre in simulated time (plant lockstep: deterministic), recorded and scored.
+#   closed_loop.sh [-m MODEL] [-p PROFILE.csv] [-o OUT_BAG] [-r REFERENCE (bag or CSV)] [-t T_END]
+# Plant (clock_mode sim, lockstep), controller (lockstep), replay of the x_ref profile
+# (lockstep), evaluator (sim time, count stamps). Ends when the evaluator has recorded
+# T_END (default: the profile's end); prints the evaluator's report.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+source "$here/env.sh"
+source "$here/_suite.sh"
+model=M0 profile="$here/manoeuvres/clutch_engagement.csv" out="" reference="" t_end=""
+while getopts "m:p:o:r:t:" opt; do
+  case "$opt" in
+    m) model="$OPTARG" ;; p) profile="$OPTARG" ;; o) out="$OPTARG" ;; r) reference="$OPTARG" ;;
+    t) t_end="$OPTARG" ;; *) echo "usage: $0 [-m MODEL] [-p PROFILE] [-o OUT] [-r REF] [-t T_END]" >&2; exit 2 ;;
+  esac
+done
+[ -n "$t_end" ] || t_end="$(tail -n 1 "$profile" | cut -d, -f1)"
+[ -n "$out" ] || out="out/closed_loop_${model}_$(date +%Y%m%d_%H%M%S)"
+mkdir -p "$(dirname "$out")"
+echo "closed loop: $model, $(basename "$profile"), $t_end s, domain $ROS_DOMAIN_ID -> $out" >&2
+start evaluator -p bag:="$out" -p overwrite:=true -p use_sim_time:=true -p stamp_inputs:=count \
+  -p reference_bag:="$reference" -p duration:="$t_end"
+evaluator=${_epc_pids[-1]}
+start controller -p use_sim_time:=true -p lockstep:=true
+start replay -p file:="$profile" -p lockstep:=true -p use_sim_time:=true
+start plant -p model:="$model" -p clock_mode:=sim -p lockstep:=true -p t_end:="$t_end" \
+  -p wait_for_subscribers:=3 -p start_delay:=0.5
+wait "$evaluator"
+stop_all
+cat "$out.json"

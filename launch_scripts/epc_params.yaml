@@ -1,0 +1,50 @@
+# Parameters of the epc_ros nodes in the standard ROS 2 --params-file format.
+# Use: epc-plant --ros-args --params-file launch_scripts/epc_params.yaml [-p name:=value ...]
+# (-p after the file overrides it). Units SI; see docs/nodes.md for every parameter.
+epc_plant:
+  ros__parameters:
+    model: M0                 # M0 | M1 | M2
+    rate_hz: 1000.0           # step rate [Hz]
+    model_params_file: ""     # YAML overrides, e.g. bags/calibration/M1_calibrated.yaml
+    U_sup: 24.0               # supply voltage [V]
+    p_sup: 950000.0           # supply pressure, absolute [Pa]
+    T_sup: 293.0              # supply temperature [K]
+    p_amb: 100000.0           # ambient pressure, absolute [Pa]
+    T_amb: 293.0              # ambient temperature [K]
+    clock_mode: node          # node (wall clock or /clock of another source) | sim (publishes /clock)
+    lockstep: false           # sim mode: wait for the answer to each step
+    lockstep_inputs: [sl, bl, se, be]
+    lockstep_timeout: 1.0     # [s] wall
+    real_time_factor: 1.0     # sim mode without lockstep
+    wait_for_subscribers: 0   # start once /epc/x_pst has this many subscribers
+    start_delay: 0.0          # [s] wall, after the start condition
+    t_end: 0.0                # stop stepping at this simulated time [s]; 0: never
+
+epc_controller:
+  ros__parameters:
+    lockstep: false           # count step times, n-th x_ref for step n (lockstep closed loop)
+    rate_hz: 1000.0           # the plant's step rate [Hz]
+    # every ControllerParams field (docs/controller.md), e.g. lambda_c: 70.0
+
+epc_evaluator:
+  ros__parameters:
+    overwrite: false
+    topics: [/epc/duty/sl, /epc/duty/bl, /epc/duty/se, /epc/duty/be, /epc/x_ref, /epc/state, /epc/p_ch, /epc/x_pst]
+    reference_bag: ""         # bag or trace CSV to score against
+    plant_node: epc_plant
+    stamp_outputs: auto       # auto | clock_count | receipt
+    stamp_inputs: step        # step | count | receipt
+    duration: 0.0             # [s] node clock after the first message; 0: until SIGINT/SIGTERM
+
+epc_replay:
+  ros__parameters:
+    rate: 1.0                 # playback speed factor
+    publish_clock: false
+    clock_hz: 1000.0
+    lockstep: false
+    rate_hz: 1000.0
+    skip_repeats: true
+    wait_for_subscribers: 1
+    start_delay: 0.5
+    t_end: 0.0
+    exit_at_end: true
