@@ -16,11 +16,14 @@ while getopts "m:p:o:r:t:" opt; do
   esac
 done
 [ -n "$t_end" ] || t_end="$(tail -n 1 "$profile" | cut -d, -f1)"
+t_end="$(printf "%.6f" "$t_end")"  # a double parameter: 2 would be an integer
 [ -n "$out" ] || out="out/closed_loop_${model}_$(date +%Y%m%d_%H%M%S)"
 mkdir -p "$(dirname "$out")"
+ref_args=()
+[ -z "$reference" ] || ref_args=(-p reference_bag:="$reference")
 echo "closed loop: $model, $(basename "$profile"), $t_end s, domain $ROS_DOMAIN_ID -> $out" >&2
 start evaluator -p bag:="$out" -p overwrite:=true -p use_sim_time:=true -p stamp_inputs:=count \
-  -p reference_bag:="$reference" -p duration:="$t_end"
+  "${ref_args[@]}" -p duration:="$t_end"
 evaluator=${_epc_pids[-1]}
 start controller -p use_sim_time:=true -p lockstep:=true
 start replay -p file:="$profile" -p lockstep:=true -p use_sim_time:=true

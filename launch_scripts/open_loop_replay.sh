@@ -18,13 +18,17 @@ while getopts "m:f:o:r:t:w" opt; do
   esac
 done
 if [ -z "$t_end" ]; then
-  if [ -d "$file" ]; then t_end=0; else t_end="$(tail -n 1 "$file" | cut -d, -f1)"; fi
+  t_end="$(python -c 'import sys; from epc_ros.nodes.replay import load_recording
+s, _ = load_recording(sys.argv[1]); print(max(x.t[-1] for x in s.values()))' "$file")"
 fi
+t_end="$(printf "%.6f" "$t_end")"  # a double parameter: 2 would be an integer
 [ -n "$out" ] || out="out/replay_${model}_$(date +%Y%m%d_%H%M%S)"
 mkdir -p "$(dirname "$out")"
+ref_args=()
+[ -z "$reference" ] || ref_args=(-p reference_bag:="$reference")
 echo "open loop: $model <- $file, domain $ROS_DOMAIN_ID -> $out" >&2
 if [ "$wall" = 1 ]; then
-  start evaluator -p bag:="$out" -p overwrite:=true -p reference_bag:="$reference"
+  start evaluator -p bag:="$out" -p overwrite:=true "${ref_args[@]}"
   evaluator=${_epc_pids[-1]}
   start plant -p model:="$model"
   start replay -p file:="$file" -p t_end:="$t_end" -p wait_for_subscribers:=2
@@ -34,7 +38,7 @@ if [ "$wall" = 1 ]; then
   kill -INT "$evaluator"
   wait "$evaluator" || true
 else
-  start evaluator -p bag:="$out" -p overwrite:=true -p use_sim_time:=true -p reference_bag:="$reference"
+  start evaluator -p bag:="$out" -p overwrite:=true -p use_sim_time:=true "${ref_args[@]}"
   evaluator=${_epc_pids[-1]}
   start replay -p file:="$file" -p lockstep:=true -p use_sim_time:=true -p t_end:="$t_end"
   replay=${_epc_pids[-1]}

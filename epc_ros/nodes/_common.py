@@ -8,6 +8,7 @@ import time
 from collections.abc import Callable, Sequence
 
 import rclpy
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -66,7 +67,7 @@ def run(make_node: Callable[..., StoppableNode], args: Sequence[str] | None = No
     try:
         try:
             node = make_node()
-        except (ParameterError, ValueError) as exc:
+        except (ParameterError, ValueError, InvalidParameterTypeException) as exc:
             print(f"{sys.argv[0]}: error: {exc}", file=sys.stderr)
             return 2
         executor.add_node(node)

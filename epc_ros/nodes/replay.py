@@ -153,6 +153,8 @@ class ReplayNode(StoppableNode):
                     value = s.at(t)
                     self._publish(topic, s.values[0] if value is None else value)
         self._k += 1
+        if t_k >= self.t_end - 1e-12:  # the last step answered
+            self.done = bool(self.get_parameter("exit_at_end").value)
 
     def _tick(self) -> None:
         """Timed mode: publish everything due by now (wall time x rate)."""
