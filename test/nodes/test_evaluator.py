@@ -66,7 +66,8 @@ def test_evaluator_scores_against_reference_bag(graph, tmp_path, duty_csv):
     graph.add(PlantNode, model="M1", clock_mode="sim", lockstep=True, t_end=t_end,
               wait_for_subscribers=3, start_delay=0.3)  # probe, evaluator, replay
     graph.add(ReplayNode, file=str(duty_csv), lockstep=True)
-    assert graph.wait_for(lambda: evaluator.counts[topics.X_PST] == 801, timeout=30)
+    ok = graph.wait_for(lambda: evaluator.counts[topics.X_PST] == 801, timeout=30)
+    assert ok, (evaluator.counts, len(evaluator._clock_ns), len(evaluator._pending), probe.count(topics.X_PST))
     graph.wait_for(lambda: evaluator.counts[topics.DUTY["be"]] == 801, timeout=5)
     evaluator.finish()
     assert graph.wait_for(lambda: probe.count(topics.DEVIATION) == 1, timeout=5)
