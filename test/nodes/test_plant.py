@@ -98,3 +98,13 @@ def test_impossible_disturbance_is_refused_with_reason(graph):
     (res,) = graph.set_parameters("epc_plant", p_sup=8.0e5)
     assert res.successful
     assert plant.stepper.model.d.p_sup == 8.0e5 and plant.conditions["p_sup"] == "800000.0"
+
+
+def test_plant_takes_parameter_overrides_from_yaml_file(graph, tmp_path):
+    """model_params_file overrides parameters and sets disturbance defaults; both reach the model."""
+    path = tmp_path / "calibrated.yaml"
+    path.write_text("parameters:\n  A_eff_sl: 1.0e-6\n  k_pst: 2000.0\ndisturbances:\n  p_sup: 8.0e5\n")
+    plant = graph.add(PlantNode, model="M1", model_params_file=str(path))
+    assert plant.stepper.model.p.A_eff_sl == 1.0e-6 and plant.stepper.model.p.k_pst == 2000.0
+    assert plant.get_parameter("p_sup").value == 8.0e5 and plant.stepper.model.d.p_sup == 8.0e5
+    assert plant.conditions["k_pst"] == "2000.0"
