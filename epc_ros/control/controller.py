@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..models.m1 import M1
 from ..models.m1 import sigma_v as sigma_of_duty
 from ..models.m1 import sigma_v_bounds
 from ..models.parameters import Disturbances, Parameters
@@ -24,7 +25,8 @@ class ControllerState:
     x_r: filtered reference and its derivatives [m, m/s, m/s^2, m/s^3]; x_hat, v_hat, F_d_hat:
     observer estimates [m, m/s, N]; p_hat [Pa], delta_p [Pa/s]: pressure observer; e_int: integral of the tracking error [m s];
     sigma_v: demand after clipping, sigma_v_raw: before,
-    sigma_applied: what the duty cycles give by M1's valve model [kg/s]; saturated: clipped or not.
+    sigma_applied: what the duty cycles give by M1's valve model [kg/s]; saturated: clipped or not;
+    holding: in the pressure hold; p_star: its pressure target [Pa] (NaN outside the hold).
     """
 
     t: float
@@ -40,6 +42,8 @@ class ControllerState:
     sigma_applied: float
     saturated: bool
     duty: np.ndarray
+    holding: bool = False
+    p_star: float = math.nan
 
 
 class PositionController:
@@ -63,12 +67,15 @@ class PositionController:
         self.obs = PistonObserver(self.p, self.d, cp.omega_obs, cp.force_order)
         self.pobs = PressureObserver(self.p, self.d, cp.omega_p) if cp.omega_p > 0.0 else None
         self.pwm = Pwm(cp.pwm_period) if cp.pwm_period > 0.0 else None
+        self._friction = M1(self.p, self.d)  # its sigmoid friction model, for the hold's trim
         self._t: float | None = None
         self._x_set = 0.0
         self._p_ch = self.d.p_amb
         self._x_meas = 0.0
         self.e_int = 0.0
         self.holding = False
+        self.F_trim = 0.0
+        self._valves_open = False
         self.last: ControllerState | None = None
 
     # ------------------------------------------------------------------ public
@@ -84,6 +91,8 @@ class PositionController:
             self.pobs.reset(p_ch)
         self.e_int = 0.0
         self.holding = False
+        self.F_trim = 0.0
+        self._valves_open = False
         self._x_set = x_pst if x_ref is None else float(x_ref)
         self._p_ch, self._x_meas = float(p_ch), float(x_pst)
         if self.pwm is not None:
@@ -128,35 +137,83 @@ class PositionController:
     # ---------------------------------------------------------------- internals
     def _decide(self, t: float, dt: float) -> np.ndarray:
         cp, p, d = self.params, self.p, self.d
-        r = self.ref.derivatives()
         x_hat, v_hat, F_d = self.obs.x_pst, self.obs.v_pst, self.obs.F_d
         p_ch, delta_p = self._p_ch, 0.0
         if self.pobs is not None:
             p_ch, delta_p = self.pobs.p_ch, self.pobs.delta_p
-        a, Lf3, LgLf2 = lie_derivatives(p, d, p_ch, v_hat, x_hat, F_d, self.obs.dF_d, delta_p)
-        e = x_hat - r[0]
-        errors = np.array([a - r[2], v_hat - r[1], e, self.e_int])
-        raw, _ = linearising_sigma(self.coef, errors, r[3], Lf3, LgLf2)
-        lo, hi = sigma_v_bounds(p, d, p_ch)
-        lo, hi = min(lo, 0.0), max(hi, 0.0)
-        sigma = min(max(raw, lo), hi)
-        saturated = sigma != raw
-        if cp.lambda_i > 0.0 and dt > 0.0:
-            # conditional integration: freeze while saturated in the direction e would push
-            pushes_out = (raw > hi and e < 0.0) or (raw < lo and e > 0.0)
-            if not pushes_out:
-                self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
         if cp.e_hold > 0.0:
-            steady = abs(r[1]) < cp.v_hold and abs(self.ref.w - self._x_set) < cp.e_hold
-            limit = 2.0 * cp.e_hold if self.holding else cp.e_hold
-            self.holding = steady and abs(e) < limit
-            if self.holding:
-                sigma = 0.0
+            self._switch_hold(p_ch, x_hat)
+        r = self.ref.derivatives()
+        e = x_hat - r[0]
+        if self.holding:
+            sigma = raw = self._hold_sigma(p_ch, delta_p, e, x_hat, dt)
+            saturated = False
+        else:
+            a, Lf3, LgLf2 = lie_derivatives(p, d, p_ch, v_hat, x_hat, F_d, self.obs.dF_d, delta_p)
+            errors = np.array([a - r[2], v_hat - r[1], e, self.e_int])
+            raw, _ = linearising_sigma(self.coef, errors, r[3], Lf3, LgLf2)
+            lo, hi = sigma_v_bounds(p, d, p_ch)
+            lo, hi = min(lo, 0.0), max(hi, 0.0)
+            sigma = min(max(raw, lo), hi)
+            saturated = sigma != raw
+            if cp.lambda_i > 0.0 and dt > 0.0:
+                # conditional integration: freeze while saturated in the direction e would push
+                pushes_out = (raw > hi and e < 0.0) or (raw < lo and e > 0.0)
+                if not pushes_out:
+                    self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
         duty = allocate(p, d, sigma, p_ch, cp.sigma_deadband)
         if self.pwm is not None:
             duty = self.pwm(t, duty)
         applied = sigma_of_duty(p, d, duty, p_ch)
         self.last = ControllerState(
-            t, r, x_hat, v_hat, F_d, p_ch, delta_p, self.e_int, raw, sigma, applied, saturated, duty
+            t, r, x_hat, v_hat, F_d, p_ch, delta_p, self.e_int, raw, sigma, applied, saturated, duty,
+            self.holding, self.p_star if self.holding else math.nan,
         )
         return duty.copy()
+
+    def _switch_hold(self, p_ch: float, x_hat: float) -> None:
+        """Enter the pressure hold at a steady reference with |e| < e_hold and |v_hat| < v_hold, leave it at |e| > e_hold_exit.
+
+        Entry is bumpless in pressure: F_trim starts so that p* equals the present p_ch (it thus
+        carries what the observer's F_d has learnt: load error, friction). Exit is bumpless in
+        position: the reference filter restarts at x_hat (e = 0) with its derivatives kept.
+        """
+        cp, p, d = self.params, self.p, self.d
+        r = self.ref.q
+        e = x_hat - r[0]
+        steady = abs(r[1]) < cp.v_hold and abs(self.ref.w - self._x_set) < cp.e_hold
+        if self.holding:
+            holding = steady and abs(e) < cp.e_hold_exit
+        else:
+            holding = steady and abs(e) < cp.e_hold
+        if holding and not self.holding:
+            # load error = what the observer's F_d holds beyond M1's friction at v_hat
+            self.F_trim = -self.obs.F_d - self._friction.F_fr(p_ch, self.obs.v_pst)
+            self._valves_open = False
+        elif self.holding and not holding:
+            r[0] = x_hat
+        self.holding = holding
+
+    @property
+    def p_star(self) -> float:
+        """Hold pressure [Pa] balancing the load at the set-point: ``p_amb + (F_l1(x_set) + F_trim) / A_pst``."""
+        return self.d.p_amb + (self.p.F_l1(self._x_set) + self.F_trim) / self.p.A_pst
+
+    def _hold_sigma(self, p_ch: float, delta_p: float, e: float, x_hat: float, dt: float) -> float:
+        """sigma_v [kg/s] of the pressure hold: first-order p_ch loop to p* through M2's chamber.
+
+        The trim F_trim [N] integrates the position error outside the deadband e_trim with time
+        constant tau_trim (``F_trim' = -dF_l1(x_set) dz(e) / tau_trim``); the valves open when
+        |p* - p_ch| > dp_hold and close again below dp_hold / 4.
+        """
+        cp, p, d = self.params, self.p, self.d
+        e_dz = math.copysign(max(abs(e) - cp.e_trim, 0.0), e)
+        self.F_trim -= p.dF_l1(self._x_set) * e_dz * dt / cp.tau_trim
+        dp = self.p_star - p_ch
+        self._valves_open = abs(dp) > (0.25 * cp.dp_hold if self._valves_open else cp.dp_hold)
+        if not self._valves_open:
+            return 0.0
+        V = p.V_d + x_hat * p.A_pst
+        sigma = V / (p.R * d.T_amb) * (cp.omega_hold * dp - delta_p)
+        lo, hi = sigma_v_bounds(p, d, p_ch)
+        return min(max(sigma, min(lo, 0.0)), max(hi, 0.0))

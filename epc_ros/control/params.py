@@ -40,8 +40,13 @@ class ControllerParams:
     v_ref_up: float = _p(0.06, "m/s", "pos", "largest set-point speed toward disengagement (x_pst rising)")
     v_ref_down: float = _p(0.04, "m/s", "pos", "largest set-point speed toward engagement (x_pst falling)")
     int_limit: float = _p(0.01, "m s", "pos", "anti-windup bound of the integral of e")
-    e_hold: float = _p(0.15e-3, "m", "nonneg", "in-position window: valves closed while |e| < e_hold at a steady reference, left at 2 e_hold (0: off)")
-    v_hold: float = _p(2e-3, "m/s", "pos", "reference speed below which the reference counts as steady")
+    e_hold: float = _p(0.15e-3, "m", "nonneg", "in-position window: pressure hold entered when |e| < e_hold at a steady reference (0: off)")
+    e_hold_exit: float = _p(0.6e-3, "m", "pos", "pressure hold left when |e| > e_hold_exit (> e_hold) or the set-point moves")
+    v_hold: float = _p(2e-3, "m/s", "pos", "reference (and, to enter the hold, piston) speed below which they count as steady")
+    omega_hold: float = _p(40.0, "rad/s", "pos", "bandwidth of the hold's first-order p_ch loop")
+    dp_hold: float = _p(400.0, "Pa", "nonneg", "hold valves reopen at |p* - p_ch| > dp_hold, close below dp_hold / 4")
+    e_trim: float = _p(0.05e-3, "m", "nonneg", "deadband of the hold's position trim: integrates only while |e| > e_trim")
+    tau_trim: float = _p(1.0, "s", "pos", "time constant of the hold's position trim (slower than the friction creep)")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
     pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
@@ -67,6 +72,8 @@ class ControllerParams:
             ok, reason = _CHECKS[check]
             if not ok(value):
                 raise ParameterError(f"{f.name}={value!r} [{f.metadata['unit']}] {reason}")
+        if self.e_hold_exit <= self.e_hold:
+            raise ParameterError(f"e_hold_exit={self.e_hold_exit!r} [m] must be > e_hold={self.e_hold!r}")
 
 
 def controller_fields() -> tuple[dataclasses.Field, ...]:
