@@ -188,7 +188,10 @@ class PositionController:
             holding = steady and abs(e) < cp.e_hold
         if holding and not self.holding:
             # load error = what the observer's F_d holds beyond M1's friction at v_hat
-            self.F_trim = -self.obs.F_d - self._friction.F_fr(p_ch, self.obs.v_pst)
+            # (the friction model is trusted only as far as the observed F_d shows such a force)
+            F_fr = self._friction.F_fr(p_ch, self.obs.v_pst)
+            F_fr = min(max(F_fr, min(0.0, -self.obs.F_d)), max(0.0, -self.obs.F_d))
+            self.F_trim = -self.obs.F_d - F_fr
             self._valves_open = False
         elif self.holding and not holding:
             r[0] = x_hat
@@ -214,6 +217,6 @@ class PositionController:
         if not self._valves_open:
             return 0.0
         V = p.V_d + x_hat * p.A_pst
-        sigma = V / (p.R * d.T_amb) * (cp.omega_hold * dp - delta_p)
+        sigma = V / (p.R * d.T_amb) * cp.omega_hold * dp
         lo, hi = sigma_v_bounds(p, d, p_ch)
         return min(max(sigma, min(lo, 0.0)), max(hi, 0.0))
