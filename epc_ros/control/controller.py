@@ -162,6 +162,8 @@ class PositionController:
                 if not pushes_out:
                     self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
         duty = allocate(p, d, sigma, p_ch, cp.sigma_deadband)
+        if self.holding:
+            duty = np.ceil(duty)  # the hold pulses whole valves: fractional duty may not lift an armature
         if self.pwm is not None:
             duty = self.pwm(t, duty)
         applied = sigma_of_duty(p, d, duty, p_ch)
