@@ -170,11 +170,14 @@ def test_constant_set_point_has_no_sustained_oscillation(model) -> None:
 
 
 def test_m0_constant_set_point_holds_still() -> None:
-    """M0 (Coulomb stick) step 0 -> 8 mm held to 3 s: over 2-3 s x_pst p-p < 0.05 mm, |e| < 0.2 mm."""
+    """M0 (Coulomb stick) step 0 -> 8 mm held to 3 s: over 2-3 s x_pst p-p < 0.05 mm,
+    |e| < 0.2 mm and the valves at rest (< 10 duty changes/s: no pressure chatter)."""
     from epc_ros.models import make_model
 
     prof = from_knots([(0.0, 0.0), (0.05, 0.0), (0.051, 0.008), (3.0, 0.008)])
     res = run_closed_loop(make_model("M0"), PositionController(), prof, 3.0)
     late = res.t >= 2.0
+    changes = np.count_nonzero(np.any(np.diff(res.duty[late], axis=0) != 0.0, axis=1))
     assert np.ptp(res.x_pst[late]) < 0.05e-3
     assert np.max(np.abs(res.x_pst[late] - 0.008)) < 0.2e-3
+    assert changes < 10
