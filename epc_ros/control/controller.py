@@ -93,6 +93,7 @@ class PositionController:
         self.holding = False
         self.F_trim = 0.0
         self._valves_open = False
+        self._t_moving = self._t
         self._x_set = x_pst if x_ref is None else float(x_ref)
         self._p_ch, self._x_meas = float(p_ch), float(x_pst)
         if self.pwm is not None:
@@ -174,7 +175,9 @@ class PositionController:
         return duty.copy()
 
     def _switch_hold(self, p_ch: float, x_hat: float) -> None:
-        """Enter the pressure hold at a steady reference with |e| < e_hold and |v_hat| < v_hold, leave it at |e| > e_hold_exit.
+        """Enter the pressure hold at a steady reference with |e| < e_hold, or once the reference has
+        arrived and the piston is stuck (|v_hat| < v_stuck for t_stuck) within e_hold_exit of the set-point;
+        leave it at |e| > e_hold_exit or when the set-point moves.
 
         Entry is bumpless in pressure: F_trim starts so that p* equals the present p_ch (it thus
         carries what the observer's F_d has learnt: load error, friction). Exit is bumpless in
@@ -183,11 +186,20 @@ class PositionController:
         cp, p, d = self.params, self.p, self.d
         r = self.ref.q
         e = x_hat - r[0]
-        steady = abs(r[1]) < cp.v_hold and abs(self.ref.w - self._x_set) < cp.e_hold
+        arrived = abs(self.ref.w - self._x_set) < cp.e_hold  # the rate limiter has reached x_set
+        steady = abs(r[1]) < cp.v_hold and arrived
+        # stuck near the set-point: tracking would only stick-slip around it (Coulomb friction)
+        if abs(self.obs.v_pst) >= cp.v_stuck:
+            self._t_moving = self._t
+        stuck = (
+            arrived
+            and self._t - self._t_moving >= cp.t_stuck
+            and abs(x_hat - self._x_set) < cp.e_hold_exit
+        )
         if self.holding:
-            holding = steady and abs(e) < cp.e_hold_exit
+            holding = arrived and abs(e) < cp.e_hold_exit
         else:
-            holding = steady and abs(e) < cp.e_hold
+            holding = (steady and abs(e) < cp.e_hold) or stuck
         if holding and not self.holding:
             # load error = what the observer's F_d holds beyond M1's friction at v_hat
             # (the friction model is trusted only as far as the observed F_d shows such a force)
@@ -195,6 +207,7 @@ class PositionController:
             F_fr = min(max(F_fr, min(0.0, -self.obs.F_d)), max(0.0, -self.obs.F_d))
             self.F_trim = -self.obs.F_d - F_fr
             self._valves_open = False
+            r[:] = (self._x_set, 0.0, 0.0)  # hold around the set-point itself
         elif self.holding and not holding:
             r[0] = x_hat
         self.holding = holding

@@ -43,6 +43,8 @@ class ControllerParams:
     e_hold: float = _p(0.15e-3, "m", "nonneg", "in-position window: pressure hold entered when |e| < e_hold at a steady reference (0: off)")
     e_hold_exit: float = _p(0.6e-3, "m", "pos", "pressure hold left when |e| > e_hold_exit (> e_hold) or the set-point moves")
     v_hold: float = _p(2e-3, "m/s", "pos", "reference (and, to enter the hold, piston) speed below which they count as steady")
+    v_stuck: float = _p(0.3e-3, "m/s", "pos", "|v_hat| below which the piston counts as stuck (enters the hold within e_hold_exit)")
+    t_stuck: float = _p(0.03, "s", "pos", "time |v_hat| must stay below v_stuck for the piston to count as stuck")
     omega_hold: float = _p(20.0, "rad/s", "pos", "bandwidth of the hold's first-order p_ch loop")
     dp_hold: float = _p(4000.0, "Pa", "nonneg", "hold valves reopen at |p* - p_ch| > dp_hold, close below dp_hold / 4")
     e_trim: float = _p(0.05e-3, "m", "nonneg", "deadband of the hold's position trim: integrates only while |e| > e_trim")

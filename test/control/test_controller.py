@@ -181,3 +181,17 @@ def test_m0_constant_set_point_holds_still() -> None:
     assert np.ptp(res.x_pst[late]) < 0.05e-3
     assert np.max(np.abs(res.x_pst[late] - 0.008)) < 0.2e-3
     assert changes < 10
+
+
+def test_m0_step_from_settled_position_does_not_hunt() -> None:
+    """M0 settled at 3 mm, 5 mm step at 0.4 s: within 0.5 mm of 8 mm by 0.8 s, then no stick-slip
+    hunting over 1.5-2.5 s (p-p < 0.05 mm, < 10 duty changes/s)."""
+    from epc_ros.control.profiles import step_5mm
+    from epc_ros.models import make_model
+
+    res = run_closed_loop(make_model("M0"), PositionController(), step_5mm(t_end=2.5), 2.5)
+    late = res.t >= 1.5
+    changes = np.count_nonzero(np.any(np.diff(res.duty[late], axis=0) != 0.0, axis=1))
+    assert np.max(np.abs(res.x_pst[res.t >= 0.8] - 0.008)) < 0.5e-3
+    assert np.ptp(res.x_pst[late]) < 0.05e-3
+    assert changes < 10
