@@ -6,24 +6,14 @@ The ROS controller node maps every field 1:1 to a ROS parameter of the same name
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-from ..models.parameters import ParameterError
+from ..models.parameters import ParameterError, check_value
+from ..models.parameters import spec as _p
 
 POLE_SHAPES: tuple[str, ...] = ("triple", "butterworth")
-
-
-def _p(value: Any, unit: str, check: str, doc: str) -> Any:
-    return field(default=value, metadata={"unit": unit, "check": check, "doc": doc})
-
-
-_CHECKS = {
-    "pos": (lambda v: v > 0, "must be > 0"),
-    "nonneg": (lambda v: v >= 0, "must be >= 0"),
-}
 
 
 @dataclass(frozen=True)
@@ -67,13 +57,7 @@ class ControllerParams:
                 if isinstance(value, bool) or value not in (0, 1, 2):
                     raise ParameterError(f"{f.name}: expected 0, 1 or 2, got {value!r}")
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f"{f.name}: expected a number [{f.metadata['unit']}], got {value!r}")
-            if not math.isfinite(value):
-                raise ParameterError(f"{f.name}: must be finite, got {value!r}")
-            ok, reason = _CHECKS[check]
-            if not ok(value):
-                raise ParameterError(f"{f.name}={value!r} [{f.metadata['unit']}] {reason}")
+            check_value(f.name, value, f.metadata["unit"], check, verdict="refused")
         if self.e_hold_exit <= self.e_hold:
             raise ParameterError(f"e_hold_exit={self.e_hold_exit!r} [m] must be > e_hold={self.e_hold!r}")
 

@@ -28,16 +28,19 @@ class ParameterError(ValueError):
     """A parameter or disturbance value that is unknown or physically impossible."""
 
 
-def _f(value: float, unit: str, check: str, doc: str) -> Any:
-    """Field with unit, constraint (``pos``, ``nonneg``, ``any``, ``unit``, ``gt1``) and doc."""
+def spec(value: Any, unit: str, check: str, doc: str) -> Any:
+    """Dataclass field with unit, constraint (a key of ``CHECKS``) and doc."""
     return field(default=value, metadata={"unit": unit, "check": check, "doc": doc})
+
+
+_f = spec
 
 
 def _opt(unit: str, doc: str) -> Any:
     return field(default=None, metadata={"unit": unit, "check": "pos_or_none", "doc": doc})
 
 
-_CHECKS = {
+CHECKS = {
     "pos": (lambda v: v > 0, "must be > 0"),
     "nonneg": (lambda v: v >= 0, "must be >= 0"),
     "any": (lambda v: True, ""),
@@ -153,20 +156,22 @@ class Parameters:
         return self.dF_l(x_pst) + self.s_hsp
 
 
-def _validate(obj: Parameters | Disturbances) -> None:
+def check_value(name: str, value: Any, unit: str, check: str, verdict: str = "physically impossible") -> None:
+    """Raise ParameterError naming ``name`` unless ``value`` is a finite number passing ``check``."""
+    if value is None and check == "pos_or_none":
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ParameterError(f"{name}: expected a number [{unit}], got {value!r}")
+    if not math.isfinite(value):
+        raise ParameterError(f"{name}: must be finite, got {value!r}")
+    ok, reason = CHECKS[check]
+    if not ok(value):
+        raise ParameterError(f"{name}={value!r} [{unit}] is {verdict}: {reason}")
+
+
+def _validate(obj: Any) -> None:
     for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        if value is None and f.metadata["check"] == "pos_or_none":
-            continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ParameterError(f"{f.name}: expected a number [{f.metadata['unit']}], got {value!r}")
-        if not math.isfinite(value):
-            raise ParameterError(f"{f.name}: must be finite, got {value!r}")
-        ok, reason = _CHECKS[f.metadata["check"]]
-        if not ok(value):
-            raise ParameterError(
-                f"{f.name}={value!r} [{f.metadata['unit']}] is physically impossible: {reason}"
-            )
+        check_value(f.name, getattr(obj, f.name), f.metadata["unit"], f.metadata["check"])
 
 
 T = TypeVar("T", Parameters, Disturbances)
