@@ -6,24 +6,14 @@ The ROS controller node maps every field 1:1 to a ROS parameter of the same name
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-from ..models.parameters import ParameterError
+from ..models.parameters import ParameterError, check_value
+from ..models.parameters import spec as _p
 
 POLE_SHAPES: tuple[str, ...] = ("triple", "butterworth")
-
-
-def _p(value: Any, unit: str, check: str, doc: str) -> Any:
-    return field(default=value, metadata={"unit": unit, "check": check, "doc": doc})
-
-
-_CHECKS = {
-    "pos": (lambda v: v > 0, "must be > 0"),
-    "nonneg": (lambda v: v >= 0, "must be >= 0"),
-}
 
 
 @dataclass(frozen=True)
@@ -40,8 +30,15 @@ class ControllerParams:
     v_ref_up: float = _p(0.06, "m/s", "pos", "largest set-point speed toward disengagement (x_pst rising)")
     v_ref_down: float = _p(0.04, "m/s", "pos", "largest set-point speed toward engagement (x_pst falling)")
     int_limit: float = _p(0.01, "m s", "pos", "anti-windup bound of the integral of e")
-    e_hold: float = _p(0.15e-3, "m", "nonneg", "in-position window: valves closed while |e| < e_hold at a steady reference, left at 2 e_hold (0: off)")
-    v_hold: float = _p(2e-3, "m/s", "pos", "reference speed below which the reference counts as steady")
+    e_hold: float = _p(0.15e-3, "m", "nonneg", "in-position window: pressure hold entered when |e| < e_hold at a steady reference (0: off)")
+    e_hold_exit: float = _p(0.6e-3, "m", "pos", "pressure hold left when |e| > e_hold_exit (> e_hold) or the set-point moves")
+    v_hold: float = _p(2e-3, "m/s", "pos", "reference (and, to enter the hold, piston) speed below which they count as steady")
+    v_stuck: float = _p(0.3e-3, "m/s", "pos", "|v_hat| below which the piston counts as stuck (enters the hold within e_hold_exit)")
+    t_stuck: float = _p(0.03, "s", "pos", "time |v_hat| must stay below v_stuck for the piston to count as stuck")
+    omega_hold: float = _p(20.0, "rad/s", "pos", "bandwidth of the hold's first-order p_ch loop")
+    dp_hold: float = _p(4000.0, "Pa", "nonneg", "hold valves reopen at |p* - p_ch| > dp_hold, close below dp_hold / 4")
+    e_trim: float = _p(0.05e-3, "m", "nonneg", "deadband of the hold's position trim: integrates only while |e| > e_trim")
+    tau_trim: float = _p(1.0, "s", "pos", "time constant of the hold's position trim (slower than the friction creep)")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
     pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
@@ -60,13 +57,9 @@ class ControllerParams:
                 if isinstance(value, bool) or value not in (0, 1, 2):
                     raise ParameterError(f"{f.name}: expected 0, 1 or 2, got {value!r}")
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f"{f.name}: expected a number [{f.metadata['unit']}], got {value!r}")
-            if not math.isfinite(value):
-                raise ParameterError(f"{f.name}: must be finite, got {value!r}")
-            ok, reason = _CHECKS[check]
-            if not ok(value):
-                raise ParameterError(f"{f.name}={value!r} [{f.metadata['unit']}] {reason}")
+            check_value(f.name, value, f.metadata["unit"], check, verdict="refused")
+        if self.e_hold_exit <= self.e_hold:
+            raise ParameterError(f"e_hold_exit={self.e_hold_exit!r} [m] must be > e_hold={self.e_hold!r}")
 
 
 def controller_fields() -> tuple[dataclasses.Field, ...]:

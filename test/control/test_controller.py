@@ -132,7 +132,8 @@ def test_controller_handles_jitter_and_repeated_times() -> None:
 @pytest.mark.parametrize(
     ("field", "value"),
     [("lambda_c", -1.0), ("omega_ref", 0.0), ("pole_shape", "square"), ("force_order", 3),
-     ("pwm_period", -0.01), ("dt_max", float("nan")), ("e_hold", "wide")],
+     ("pwm_period", -0.01), ("dt_max", float("nan")), ("e_hold", "wide"), ("e_hold_exit", 1e-4),
+     ("tau_trim", 0.0)],
 )
 def test_bad_controller_params_name_the_field(field: str, value: object) -> None:
     """A bad ControllerParams value is refused with a message naming the field."""
@@ -154,3 +155,43 @@ def test_profile_csv_round_trip(tmp_path) -> None:
     back = XRefProfile.from_csv(path)
     assert np.array_equal(back.t, prof.t) and np.array_equal(back.x_ref, prof.x_ref)
     assert prof(0.3) == pytest.approx(0.015) and prof(2.1) == 0.0
+
+
+@pytest.mark.parametrize("model", [M1, M2])
+def test_constant_set_point_has_no_sustained_oscillation(model) -> None:
+    """Step 0 -> 8 mm held to 3 s: over 2-3 s x_pst p-p < 0.1 mm, < 10 duty changes/s, |e| < 0.2 mm."""
+    prof = from_knots([(0.0, 0.0), (0.05, 0.0), (0.051, 0.008), (3.0, 0.008)])
+    res = run_closed_loop(model(P, D), PositionController(), prof, 3.0)
+    late = res.t >= 2.0
+    changes = np.count_nonzero(np.any(np.diff(res.duty[late], axis=0) != 0.0, axis=1))
+    assert np.ptp(res.x_pst[late]) < 0.1e-3
+    assert changes < 10
+    assert np.max(np.abs(res.x_pst[late] - 0.008)) < 0.2e-3
+
+
+def test_m0_constant_set_point_holds_still() -> None:
+    """M0 (Coulomb stick) step 0 -> 8 mm held to 3 s: over 2-3 s x_pst p-p < 0.05 mm,
+    |e| < 0.2 mm and the valves at rest (< 10 duty changes/s: no pressure chatter)."""
+    from epc_ros.models import make_model
+
+    prof = from_knots([(0.0, 0.0), (0.05, 0.0), (0.051, 0.008), (3.0, 0.008)])
+    res = run_closed_loop(make_model("M0"), PositionController(), prof, 3.0)
+    late = res.t >= 2.0
+    changes = np.count_nonzero(np.any(np.diff(res.duty[late], axis=0) != 0.0, axis=1))
+    assert np.ptp(res.x_pst[late]) < 0.05e-3
+    assert np.max(np.abs(res.x_pst[late] - 0.008)) < 0.2e-3
+    assert changes < 10
+
+
+def test_m0_step_from_settled_position_does_not_hunt() -> None:
+    """M0 settled at 3 mm, 5 mm step at 0.4 s: within 0.5 mm of 8 mm by 0.8 s, then no stick-slip
+    hunting over 1.5-2.5 s (p-p < 0.05 mm, < 10 duty changes/s)."""
+    from epc_ros.control.profiles import step_5mm
+    from epc_ros.models import make_model
+
+    res = run_closed_loop(make_model("M0"), PositionController(), step_5mm(t_end=2.5), 2.5)
+    late = res.t >= 1.5
+    changes = np.count_nonzero(np.any(np.diff(res.duty[late], axis=0) != 0.0, axis=1))
+    assert np.max(np.abs(res.x_pst[res.t >= 0.8] - 0.008)) < 0.5e-3
+    assert np.ptp(res.x_pst[late]) < 0.05e-3
+    assert changes < 10
