@@ -11,7 +11,7 @@ integrating stale data as a timer would. Time stamps come from the node clock, s
 ``use_sim_time`` works.
 
 Lockstep closed loops (plant ``clock_mode:=sim lockstep:=true``; ``lockstep:=true`` here):
-the time of the n-th plant step is ``n / rate_hz`` (counted, not read from ``/clock``,
+the time of the n-th plant step is ``n dt``, ``dt = 1 / rate_hz`` (counted, not read from ``/clock``,
 whose messages may be taken after the step's outputs), and the n-th ``/epc/p_ch``,
 ``/epc/x_pst`` and ``/epc/x_ref`` messages belong to step n, the answer waiting for all
 three (``epc_replay`` in lockstep
@@ -114,7 +114,7 @@ class ControllerNode(StoppableNode):
                 self._x_ref = x_ref
             if math.isfinite(p_ch):
                 self._p_ch = p_ch
-            t = self.n_steps / self.rate_hz
+            t = self.n_steps * (1.0 / self.rate_hz)  # as the plant's and the offline loop's k dt
             self.n_steps += 1
             if self._p_ch is not None and math.isfinite(x_pst):
                 self._control(t, x_pst, self._x_ref)

@@ -104,7 +104,8 @@ class PlantNode(StoppableNode):
         self.n_bad_duty = 0
         self.n_steps = 0  # published steps
         self._k = 0  # grid index in sim mode
-        self._dt_ns = round(1e9 / self.rate_hz)
+        self._dt = 1.0 / self.rate_hz  # [s]
+        self._dt_ns = round(1e9 / self.rate_hz)  # /clock step [ns]
         self._t0_ns: int | None = None  # node mode: clock at the first tick
         self._answered: set[str] = set()
         self._published_at = 0.0  # wall (monotonic) time of the last lockstep step
@@ -239,7 +240,7 @@ class PlantNode(StoppableNode):
     def _step_sim(self) -> bool:
         """Sim mode: publish step 0, or advance one grid step and publish it."""
         if self.n_steps > 0:
-            t_next = (self._k + 1) * self._dt_ns * 1e-9
+            t_next = (self._k + 1) * self._dt  # k dt as the offline loops have it (not k dt_ns 1e-9)
             if self.t_end and t_next > self.t_end + 1e-12:
                 self._stop_stepping()
                 return False

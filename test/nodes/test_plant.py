@@ -27,7 +27,7 @@ def offline_per_step(model: str, t_end: float, rate_hz: float = 1000.0) -> np.nd
     stepper = Stepper(make_model(model))
     out = [stepper.model.outputs(stepper.x)]
     for k in range(round(t_end * rate_hz)):
-        stepper.advance_to((k + 1) * round(1e9 / rate_hz) * 1e-9, schedule.at(k / rate_hz))
+        stepper.advance_to((k + 1) * (1.0 / rate_hz), schedule.at(k / rate_hz))
         out.append(stepper.model.outputs(stepper.x))
     return np.array(out)
 
