@@ -30,7 +30,7 @@ def mcap_counts(bag: Path) -> Counter:
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig):
-    """A signalled evaluator subprocess finalises a bag holding every message published."""
+    """A signalled evaluator subprocess's bag holds every published message and the plant's conditions."""
     bag = tmp_path / "run"
     proc = graph.spawn("evaluator", {"bag": str(bag)})
     probe = graph.probe()
@@ -42,12 +42,16 @@ def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig
         probe.publish_x_ref(1e-3 * k)
     assert graph.wait_for(lambda: plant.n_steps == 501, timeout=20)
     assert graph.wait_for(lambda: probe.count(topics.X_PST) == 501, timeout=5)
+    (res,) = graph.set_parameters("epc_plant", T_amb=300.0)  # reaches the bag via /parameter_events
+    assert res.successful
+    graph.wait_for(lambda: False, timeout=0.5)
     assert graph.stop(proc, sig) == 0, proc.stdout.read()
     sent = {**probe.sent, topics.P_CH: plant.n_steps, topics.X_PST: plant.n_steps, topics.STATE: plant.n_steps}
     recorded = read_bag(bag)
     assert {t: v.size for t, v in recorded.times.items()} == sent
     assert dict(mcap_counts(bag)) == sent
     assert recorded.custom_data["model"] == "M1" and recorded.custom_data["p_sup"] == "950000.0"
+    assert recorded.custom_data["T_amb"] == "300.0"
     trace = trace_from_bag(bag, align="start")  # outputs of one step share a stamp
     assert trace.t.size == 501 and trace.states.shape == (501, 3)
     report = json.loads(Path(f"{bag}.json").read_text())
@@ -55,8 +59,7 @@ def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig
 
 
 def test_evaluator_scores_against_reference_bag(graph, tmp_path, duty_csv):
-    """In lockstep, the recorded run scores chi ~ 0 against the offline bag; /epc/deviation and
-    the JSON report carry it."""
+    """A lockstep run scores chi ~ 0 against the offline bag, on /epc/deviation and in the report."""
     t_end = 0.8
     ref = tmp_path / "ref"
     write_trace_bag(ref, simulate(make_model("M1"), reference_clutch_cycle(), t_end))

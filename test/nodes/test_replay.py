@@ -47,8 +47,7 @@ def test_lockstep_replay_of_bag_reproduces_outputs(graph, tmp_path, reference_ba
 
 
 def test_clocked_replay_of_bag_reproduces_outputs(graph, tmp_path, reference_bag):
-    """Replayed at its recorded timing (slowed to RATE, replay publishing /clock) into a
-    plant and recorder on that clock, the bag's outputs come back within CHI_CLOCKED."""
+    """A bag replayed slowed down as the clock source into a plant on that clock comes back within CHI_CLOCKED."""
     bag = tmp_path / "replayed"
     ev = graph.spawn("evaluator", {"bag": str(bag), "reference_bag": str(reference_bag),
                                    "use_sim_time": True, "stamp_outputs": "receipt"})
