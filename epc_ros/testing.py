@@ -192,6 +192,15 @@ class EpcGraph:
             time.sleep(poll)
         return bool(predicate())
 
+    def wait_matched(self, publishers: Sequence[Any], n: int = 1, timeout: float = 20.0,
+                     settle: float = 0.5) -> bool:
+        """Wait until each publisher has ``n`` subscriptions, then ``settle`` [s] more: the
+        writer side matches before the reader side, and a volatile reader drops what comes
+        before it has matched."""
+        ok = self.wait_for(lambda: all(p.get_subscription_count() >= n for p in publishers), timeout)
+        time.sleep(settle)
+        return ok
+
     def count_subscribers(self, topic: str) -> int:
         """Subscribers of ``topic`` in the graph (as seen from this process)."""
         node = self.nodes[0] if self.nodes else self.probe()

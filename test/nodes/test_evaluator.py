@@ -37,6 +37,8 @@ def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig
     plant = graph.add(PlantNode, model="M1", clock_mode="sim", real_time_factor=2.0,
                       t_end=0.5, wait_for_subscribers=2, start_delay=0.3)
     assert graph.wait_for(lambda: plant.pub_x_pst.get_subscription_count() >= 2, timeout=20)
+    # volatile QoS: publish only once the evaluator (and the plant, for duties) have matched
+    assert graph.wait_matched([probe.x_ref_pub]) and graph.wait_matched(list(probe.duty_pubs.values()), 2)
     for k in range(200):
         probe.publish_duty(0.1 * (k % 10), 0.0, 0.0, 0.05)
         probe.publish_x_ref(1e-3 * k)

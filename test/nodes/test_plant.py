@@ -72,6 +72,7 @@ def test_plant_survives_bad_duty_burst(graph):
     probe = graph.probe()
     plant = graph.add(PlantNode, model="M1")
     assert graph.wait_for(lambda: probe.count(topics.X_PST) > 10, timeout=10)
+    assert graph.wait_matched(list(probe.duty_pubs.values()))
     bad = [math.nan, math.inf, -math.inf, 2.0, -1.0]
     for _ in range(40):
         for v in bad:
