@@ -1,21 +1,17 @@
 #!/usr/bin/env bash
-# The main job: set up if needed, simulate the reference clutch cycle on M0, M1, M2
-# (epc-sim) and print the deviation of M1 and M2 from M0 (eq. 33-34). Output in out/.
+# The main job (ROS 2 suite): set up if needed, then the closed-loop clutch manoeuvre
+# (clutch_engagement, 2.2 s) on the default model M0 in simulated time: plant, controller,
+# set-point replay and recorder as ROS 2 nodes on a loopback domain. The recording
+# (out/closed_loop_M0, rosbag2 MCAP) is scored (eq. 33-34) against the offline closed loop
+# of the same controller and model (epc-closed-loop), so chi ~ 0 says the ROS loop
+# reproduces the design; the report (out/closed_loop_M0.json) also gives the set-point
+# tracking error measured on the recording itself.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 "$here/bootstrap.sh"
 source "$here/env.sh"
 cd "$here/.."
 mkdir -p out
-duty="$here/manoeuvres/reference_clutch_cycle.csv"
-for m in M0 M1 M2; do
-  start=$EPOCHREALTIME
-  epc-sim --model "$m" --duty "$duty" --out "out/reference_clutch_cycle_$m.csv"
-  awk -v m="$m" -v a="$start" -v b="$EPOCHREALTIME" \
-    'BEGIN { printf "%s: 2.0 s simulated in %.2f s (process included) -> out/reference_clutch_cycle_%s.csv\n", m, b - a, m }'
-
-done
-for m in M1 M2; do
-  printf 'deviation of %s from M0: ' "$m"
-  epc-eval --reference out/reference_clutch_cycle_M0.csv --candidate "out/reference_clutch_cycle_$m.csv"
-done
+epc-closed-loop --model M0 --no-step --out out/closed_loop_M0_offline.csv
+"$here/closed_loop.sh" -m M0 -p "$here/manoeuvres/clutch_engagement.csv" -o out/closed_loop_M0 \
+  -r out/closed_loop_M0_offline.csv

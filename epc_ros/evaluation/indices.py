@@ -132,3 +132,30 @@ def residuals_of(reference: Trace, candidate: Trace) -> np.ndarray:
     r_p, _ = _residuals(t_ref, reference.p_ch[keep], candidate.t, candidate.p_ch)
     r_x, _ = _residuals(t_ref, reference.x_pst[keep], candidate.t, candidate.x_pst)
     return np.concatenate([r_p, r_x])
+
+
+@dataclass(frozen=True)
+class Tracking:
+    """Set-point tracking of a recorded run: RMS and max |x_pst - x_ref| [m] on x_pst's
+    samples, x_ref zero-order held (as a controller sees it), over ``n`` samples."""
+
+    rms_error: float
+    max_error: float
+    n: int
+
+    def as_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+def tracking(t_ref: np.ndarray, x_ref: np.ndarray, t: np.ndarray, x_pst: np.ndarray) -> Tracking:
+    """Tracking error of x_pst (times t [s]) against set-points x_ref (times t_ref [s])."""
+    t_ref, x_ref = np.asarray(t_ref, float), np.asarray(x_ref, float)
+    t, x_pst = np.asarray(t, float), np.asarray(x_pst, float)
+    if t_ref.size == 0 or t.size == 0:
+        raise DeviationError("tracking needs x_ref and x_pst samples")
+    k = np.searchsorted(t_ref, t, side="right") - 1
+    mask = k >= 0  # before the first set-point there is nothing to track
+    if not mask.any():
+        raise DeviationError("no x_pst sample after the first x_ref")
+    err = x_pst[mask] - x_ref[k[mask]]
+    return Tracking(float(np.sqrt(np.mean(err**2))), float(np.max(np.abs(err))), int(mask.sum()))

@@ -33,8 +33,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
-from ..evaluation import DeviationError, deviation_of
-from ..io.bags import BagError, BagWriter, trace_from_bag
+from ..evaluation import DeviationError, deviation_of, tracking
+from ..io.bags import BagError, BagWriter, read_bag, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
 from ._common import DISTURBANCES, QOS, StoppableNode, describe, multi_array, run
@@ -237,6 +237,13 @@ class EvaluatorNode(StoppableNode):
                 report["deviation"] = self.deviation
                 self.pub_deviation.publish(multi_array([dev.chi_p, dev.chi_x, dev.chi], "chi_p,chi_x,chi"))
                 self.get_logger().info(f"chi_p={dev.chi_p:.4g} chi_x={dev.chi_x:.4g} chi={dev.chi:.4g}")
+        if self.counts.get(topics.X_REF) and self.counts.get(topics.X_PST):
+            bag = read_bag(self.path, only=(topics.X_REF, topics.X_PST))
+            tr = tracking(bag.times[topics.X_REF] * 1e-9, bag.values[topics.X_REF],
+                          bag.times[topics.X_PST] * 1e-9, bag.values[topics.X_PST])
+            report["tracking"] = tr.as_dict()
+            self.get_logger().info(f"tracking: RMS |x_pst - x_ref| {tr.rms_error * 1e3:.3f} mm, "
+                                   f"max {tr.max_error * 1e3:.3f} mm")
         self.report_path.write_text(json.dumps(report, indent=2) + "\n")
         self.get_logger().info(f"{sum(self.counts.values())} messages in {self.path}; report {self.report_path}")
 

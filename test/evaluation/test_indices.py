@@ -93,3 +93,18 @@ def test_residuals_square_sum_is_chi_squared():
     ref, cand = _trace(T, P_REF, X_REF), _trace(T, P_REF * 1.03, X_REF + 2e-4 * T)
     r = residuals_of(ref, cand)
     assert float(r @ r) == pytest.approx(deviation_of(ref, cand).chi ** 2, rel=1e-12)
+
+
+def test_tracking_zero_order_hold_and_offset():
+    """Set-point tracking holds x_ref between its samples; a constant offset c gives RMS = max = c."""
+    from epc_ros.evaluation import tracking
+
+    t_ref = np.array([0.0, 1.0])
+    x_ref = np.array([0.002, 0.008])
+    t = np.linspace(0.0, 2.0, 201)
+    x = np.where(t < 1.0, 0.002, 0.008) + 1e-4
+    tr = tracking(t_ref, x_ref, t, x)
+    assert tr.rms_error == pytest.approx(1e-4) and tr.max_error == pytest.approx(1e-4) and tr.n == 201
+    lagging = tracking(t_ref, x_ref, t, np.where(t < 1.5, 0.002, 0.008))  # 0.5 s late, 6 mm step
+    assert lagging.max_error == pytest.approx(0.006)
+    assert lagging.rms_error == pytest.approx(0.006 * np.sqrt(50 / 201))
