@@ -92,7 +92,7 @@ class ReplayNode(StoppableNode):
         self.declare_parameter("rate_hz", 1000.0, describe(
             "lockstep: the plant's step rate; sampling rate of x_ref profiles [Hz]", **ro))
         self.declare_parameter("wait_for_subscribers", 1, describe(
-            "timed mode: start once the first played topic has this many subscribers", **ro))
+            "timed mode: start once every played topic (and /clock) has this many subscribers", **ro))
         self.declare_parameter("start_delay", 0.5, describe("wall time from matched to start [s]", **ro))
         self.declare_parameter("t_end", 0.0, describe("stop at this recording time [s] (0: its end)", **ro))
         self.declare_parameter("skip_repeats", True, describe(
@@ -160,9 +160,9 @@ class ReplayNode(StoppableNode):
         """Timed mode: publish everything due by now (wall time x rate)."""
         now = time.monotonic()
         if self._wall0 is None:
-            first = next(iter(self.pubs))
             n = int(self.get_parameter("wait_for_subscribers").value)
-            if self.pubs[first].get_subscription_count() < n:
+            outputs = list(self.pubs.values()) + ([self.pub_clock] if self.pub_clock is not None else [])
+            if min(pub.get_subscription_count() for pub in outputs) < n:  # every topic matched
                 self._ready_at = None
                 return
             self._ready_at = self._ready_at or now
