@@ -195,3 +195,12 @@ def test_m0_step_from_settled_position_does_not_hunt() -> None:
     assert np.max(np.abs(res.x_pst[res.t >= 0.8] - 0.008)) < 0.5e-3
     assert np.ptp(res.x_pst[late]) < 0.05e-3
     assert changes < 10
+
+
+def test_committed_profile_csv_is_the_named_profile() -> None:
+    """launch_scripts/manoeuvres/clutch_engagement.csv (the main job's set-points) equals the named profile."""
+    from pathlib import Path
+
+    committed = XRefProfile.from_csv(Path(__file__).resolve().parents[2] / "launch_scripts/manoeuvres/clutch_engagement.csv")
+    named = clutch_engagement()
+    assert np.array_equal(committed.t, named.t) and np.array_equal(committed.x_ref, named.x_ref)
