@@ -15,6 +15,7 @@ import numpy as np
 from ..control import PROFILES, ControllerParams, PositionController, XRefProfile, replace_params
 from ..control.closed_loop import ClosedLoopResult, figures, run_closed_loop, settling_time
 from ..control.profiles import ProfileError, step_5mm
+from ..io.atomic import atomic_text
 from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
 from ..simulation import SolverError
@@ -74,12 +75,10 @@ def write_result_csv(res: ClosedLoopResult, path: Path) -> None:
     """Columns t,x_set,x_r,p_ch,x_pst,v_pst,v_hat,F_d_hat,sigma_v,sl,bl,se,be (SI)."""
     cols = ("t", "x_set", "x_r", "p_ch", "x_pst", "v_pst", "v_hat", "F_d_hat", "sigma_v")
     data = np.column_stack([getattr(res, c) for c in cols] + [res.duty])
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    with open(tmp, "w", newline="") as fh:
+    with atomic_text(path) as fh:
         w = csv.writer(fh)
         w.writerow(cols + ("sl", "bl", "se", "be"))
         w.writerows(data.tolist())
-    tmp.replace(path)
 
 
 def plot_result(res: ClosedLoopResult, path: Path, title: str) -> None:

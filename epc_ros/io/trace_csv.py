@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import csv
-import os
-import tempfile
 from pathlib import Path
 from typing import TextIO
 
 import numpy as np
 
 from ..simulation.simulate import Trace
+from .atomic import atomic_text
 
 DUTY_COLUMNS = ("m_d_sl", "m_d_bl", "m_d_se", "m_d_be")
 
@@ -29,15 +28,8 @@ def write_trace_csv(trace: Trace, fh: TextIO) -> None:
 
 def save_trace_csv(trace: Trace, path: str | Path) -> None:
     """Write ``trace`` to ``path`` atomically (no partial file on failure)."""
-    out = Path(path).resolve()
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            write_trace_csv(trace, fh)
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with atomic_text(path) as fh:
+        write_trace_csv(trace, fh)
 
 
 def load_trace_csv(path: str | Path, model: str = "") -> Trace:
