@@ -28,7 +28,7 @@ evaluator=${_epc_pids[-1]}
 start controller -p use_sim_time:=true -p lockstep:=true
 start replay -p file:="$profile" -p lockstep:=true -p use_sim_time:=true
 start plant -p model:="$model" -p clock_mode:=sim -p lockstep:=true -p t_end:="$t_end" \
-  -p wait_for_subscribers:=3 -p start_delay:=0.5
+  -p wait_for_subscribers:=3 -p start_delay:=1.5
 wait "$evaluator"
 stop_all
 cat "$out.json"

@@ -45,6 +45,6 @@ epc_replay:
     rate_hz: 1000.0
     skip_repeats: true
     wait_for_subscribers: 1
-    start_delay: 0.5
+    start_delay: 1.5
     t_end: 0.0
     exit_at_end: true

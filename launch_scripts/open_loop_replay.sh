@@ -43,7 +43,7 @@ else
   start replay -p file:="$file" -p lockstep:=true -p use_sim_time:=true -p t_end:="$t_end"
   replay=${_epc_pids[-1]}
   start plant -p model:="$model" -p clock_mode:=sim -p lockstep:=true -p t_end:="$t_end" \
-    -p wait_for_subscribers:=2 -p start_delay:=0.5
+    -p wait_for_subscribers:=2 -p start_delay:=1.5
   wait "$replay"  # exits after answering the last step
   sleep 0.5
   kill -INT "$evaluator"

@@ -50,6 +50,10 @@ def _fmt(value: object) -> str:
     return repr(float(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
 
 
+MAX_LAG = 10_000
+"""Steps an output topic may lag behind the others and still get its step's stamp."""
+
+
 class EvaluatorNode(StoppableNode):
     """Recorder (one BagWriter) and scorer (trace_from_bag + deviation_of)."""
 
@@ -130,7 +134,12 @@ class EvaluatorNode(StoppableNode):
             self._out_stamp[k] = max(self.get_clock().now().nanoseconds, self._last_step_ns + 1)
             self._last_step_ns = self._out_stamp[k]
         stamp = self._out_stamp[k]
-        if len(self._out_stamp) > 64:  # keep the recent steps only
+        # forget a step only once every output topic has passed it: a lagging topic must get
+        # the same stamp as the others (re-stamping it later would run its times backwards)
+        # (a topic more than MAX_LAG steps behind, e.g. never published, is not waited for)
+        counts = self._out_count.values()
+        done = min(c for c in counts if c >= max(counts) - MAX_LAG)
+        while self._out_stamp and next(iter(self._out_stamp)) < done:
             del self._out_stamp[next(iter(self._out_stamp))]
         return stamp
 
@@ -239,11 +248,16 @@ class EvaluatorNode(StoppableNode):
                 self.get_logger().info(f"chi_p={dev.chi_p:.4g} chi_x={dev.chi_x:.4g} chi={dev.chi:.4g}")
         if self.counts.get(topics.X_REF) and self.counts.get(topics.X_PST):
             bag = read_bag(self.path, only=(topics.X_REF, topics.X_PST))
-            tr = tracking(bag.times[topics.X_REF] * 1e-9, bag.values[topics.X_REF],
-                          bag.times[topics.X_PST] * 1e-9, bag.values[topics.X_PST])
-            report["tracking"] = tr.as_dict()
-            self.get_logger().info(f"tracking: RMS |x_pst - x_ref| {tr.rms_error * 1e3:.3f} mm, "
-                                   f"max {tr.max_error * 1e3:.3f} mm")
+            try:
+                tr = tracking(bag.times[topics.X_REF] * 1e-9, bag.values[topics.X_REF],
+                              bag.times[topics.X_PST] * 1e-9, bag.values[topics.X_PST])
+            except DeviationError as exc:  # e.g. no x_pst after the first x_ref
+                report["tracking_error"] = str(exc)
+                self.get_logger().warning(f"tracking: {exc}")
+            else:
+                report["tracking"] = tr.as_dict()
+                self.get_logger().info(f"tracking: RMS |x_pst - x_ref| {tr.rms_error * 1e3:.3f} mm, "
+                                       f"max {tr.max_error * 1e3:.3f} mm")
         self.report_path.write_text(json.dumps(report, indent=2) + "\n")
         self.get_logger().info(f"{sum(self.counts.values())} messages in {self.path}; report {self.report_path}")
 

@@ -72,7 +72,8 @@ class PlantNode(StoppableNode):
         self.declare_parameter("real_time_factor", 1.0, describe("sim mode without lockstep: sim s per wall s"))
         self.declare_parameter("wait_for_subscribers", 0, describe(
             "start stepping once /epc/x_pst has this many subscribers", **ro))
-        self.declare_parameter("start_delay", 0.0, describe("wall time between start condition and step 0 [s]", **ro))
+        self.declare_parameter("start_delay", 0.0, describe(
+            "wall time between start condition and step 0 [s]: lets late readers match (DDS matches the writer side first)", **ro))
         self.declare_parameter("t_end", 0.0, describe("stop stepping at this simulated time [s] (0: never)", **ro))
 
         name = self.get_parameter("model").value

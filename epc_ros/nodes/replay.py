@@ -93,7 +93,8 @@ class ReplayNode(StoppableNode):
             "lockstep: the plant's step rate; sampling rate of x_ref profiles [Hz]", **ro))
         self.declare_parameter("wait_for_subscribers", 1, describe(
             "timed mode: start once every played topic (and /clock) has this many subscribers", **ro))
-        self.declare_parameter("start_delay", 0.5, describe("wall time from matched to start [s]", **ro))
+        self.declare_parameter("start_delay", 1.5, describe(
+            "wall time from matched to start [s]: lets the readers match too (DDS matches the writer side first)", **ro))
         self.declare_parameter("t_end", 0.0, describe("stop at this recording time [s] (0: its end)", **ro))
         self.declare_parameter("skip_repeats", True, describe(
             "timed mode: leave out a message repeating its topic's previous value (same hold)", **ro))

@@ -21,7 +21,7 @@ def closed_loop_run(graph, bag: Path) -> None:
     graph.spawn("controller", {"use_sim_time": True, "lockstep": True})
     graph.spawn("replay", {"file": str(MANOEUVRE), "lockstep": True, "use_sim_time": True})
     graph.spawn("plant", {"model": "M1", "clock_mode": "sim", "lockstep": True, "t_end": T_END,
-                          "wait_for_subscribers": 4, "start_delay": 0.5})  # + the probe
+                          "wait_for_subscribers": 4, "start_delay": 1.5})  # + the probe
     n = round(T_END * 1000) + 1
     assert graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=90)
     graph.wait_for(lambda: False, timeout=0.3)

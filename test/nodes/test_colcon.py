@@ -59,8 +59,10 @@ def test_ros2_run_lookup_starts_every_node(workspace, graph, monkeypatch, tmp_pa
     assert graph.wait_for(lambda: probe.count(topics.X_PST) > 100, timeout=30)  # plant
     assert graph.wait_for(lambda: probe.count(topics.DUTY["se"]) > 50, timeout=10)  # controller answers
     assert procs["replay"].wait(timeout=30) == 0  # plays to its end and exits
-    names = graph.nodes[0].get_node_names()
-    assert {"epc_plant", "epc_controller", "epc_evaluator"} <= set(names)
+    expected = {"epc_plant", "epc_controller", "epc_evaluator"}
+    # discovery of node names can lag behind the data traffic on a loaded machine
+    assert graph.wait_for(lambda: expected <= set(graph.nodes[0].get_node_names()), timeout=10), \
+        graph.nodes[0].get_node_names()
     for name in ("evaluator", "controller", "plant"):
         assert graph.stop(procs[name]) == 0, procs[name].stdout.read()
     recorded = read_bag(bag)

@@ -35,10 +35,13 @@ def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig
     proc = graph.spawn("evaluator", {"bag": str(bag)})
     probe = graph.probe()
     plant = graph.add(PlantNode, model="M1", clock_mode="sim", real_time_factor=2.0,
-                      t_end=0.5, wait_for_subscribers=2, start_delay=0.3)
+                      t_end=0.5, wait_for_subscribers=2, start_delay=1.5)
     assert graph.wait_for(lambda: plant.pub_x_pst.get_subscription_count() >= 2, timeout=20)
     # volatile QoS: publish only once the evaluator (and the plant, for duties) have matched
     assert graph.wait_matched([probe.x_ref_pub]) and graph.wait_matched(list(probe.duty_pubs.values()), 2)
+    # the writer side matches first; samples that reach the evaluator's reader before it has
+    # matched the writer are dropped by DDS (observed under load: 102 of 200): let it catch up
+    graph.wait_for(lambda: False, timeout=2.0)
     for k in range(200):
         probe.publish_duty(0.1 * (k % 10), 0.0, 0.0, 0.05)
         probe.publish_x_ref(1e-3 * k)
@@ -69,7 +72,7 @@ def test_evaluator_scores_against_reference_bag(graph, tmp_path, duty_csv):
     probe = graph.probe()
     evaluator = graph.add(EvaluatorNode, bag=str(bag), reference_bag=str(ref), use_sim_time=True)
     graph.add(PlantNode, model="M1", clock_mode="sim", lockstep=True, t_end=t_end,
-              wait_for_subscribers=3, start_delay=0.3)  # probe, evaluator, replay
+              wait_for_subscribers=3, start_delay=1.5)  # probe, evaluator, replay
     graph.add(ReplayNode, file=str(duty_csv), lockstep=True)
     ok = graph.wait_for(lambda: evaluator.counts[topics.X_PST] == 801, timeout=30)
     assert ok, (evaluator.counts, len(evaluator._clock_ns), len(evaluator._pending), probe.count(topics.X_PST))

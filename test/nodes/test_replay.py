@@ -16,7 +16,7 @@ from epc_ros.simulation import reference_clutch_cycle, simulate
 T_END = 1.0
 CHI_LOCKSTEP = 1e-4
 """Lockstep replay (simulated time): chi of the replayed run against the bag."""
-RATE = 0.25
+RATE = 0.1  # slowed: a CPU-starved plant applies a duty change late in simulated time
 CHI_CLOCKED = 0.05
 """Replay as the clock source: a stalled plant process applies a queued duty change late
 (by the stall x RATE of simulated time); chi (relative RMS, EPC_MODEL.md eq. 33) < 5 % (0.2-2.3 % seen on a loaded 2-core machine)."""
@@ -36,7 +36,7 @@ def test_lockstep_replay_of_bag_reproduces_outputs(graph, tmp_path, reference_ba
     probe = graph.probe(record=[topics.X_PST])
     ev = graph.spawn("evaluator", {"bag": str(bag), "use_sim_time": True, "reference_bag": str(reference_bag)})
     graph.spawn("plant", {"model": "M1", "clock_mode": "sim", "lockstep": True, "t_end": T_END,
-                          "wait_for_subscribers": 3, "start_delay": 0.3})
+                          "wait_for_subscribers": 3, "start_delay": 1.5})
     graph.spawn("replay", {"file": str(reference_bag), "lockstep": True, "use_sim_time": True})
     assert graph.wait_for(lambda: probe.count(topics.X_PST) == 1001, timeout=60)
     graph.wait_for(lambda: False, timeout=0.3)
