@@ -9,7 +9,8 @@ from collections.abc import Callable, Sequence
 
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -63,7 +64,7 @@ def run(make_node: Callable[..., StoppableNode], args: Sequence[str] | None = No
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     status = 0
     node: StoppableNode | None = None
-    executor = SingleThreadedExecutor()
+    executor = EventsExecutor()
     try:
         try:
             node = make_node()
