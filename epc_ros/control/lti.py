@@ -1,41 +1,138 @@
-"""Exact zero-order-hold discretisation of small LTI systems for irregular sample times."""
+"""Exact zero-order-hold discretisation of small LTI systems for irregular sample times.
+
+Every LTI part of the controller (reference filter, piston observer, pressure observer) has
+a system matrix ``A`` with ONE repeated eigenvalue ``-w`` (all its poles are placed there).
+Then ``N = A + w I`` is nilpotent, ``N^n = 0``, and exactly
+
+- ``e^{A t} = e^{-w t} sum_{k<n} N^k t^k / k!``,
+- ``int_0^t e^{A s} ds B = sum_{k<n} N^k B phi_k(t)``, ``phi_k(t) = int_0^t s^k / k! e^{-w s} ds``.
+
+With ``x = w t``, ``phi_k(t) = t^(k+1) g_(k+1)(x)`` and
+``g_m(x) = e^{-x} sum_{j>=0} x^j / (m+j)! = P(m, x) / x^m`` (P: the regularised lower
+incomplete gamma function). ``g_n`` comes from that positive series for small x (no
+cancellation, unlike ``1 - e^{-x} sum_{j<m} x^j/j!``), from the complement for large x; the
+lower orders follow from ``g_m = e^{-x}/m! + x g_(m+1)``, again a sum of positive terms.
+
+A step is then a handful of scalars and a Horner scheme in ``t N`` on Python floats:
+``q+ = sum_k (t N)^k (a_k q + b_k B w)``, ``a_k = e^{-x}/k!``, ``b_k = t g_(k+1)(x)``. No
+matrix exponential, no linear solve, no cache: the cost is the same for every dt.
+"""
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
-from scipy.linalg import expm
+
+NILPOTENCY_TOL = 1e-10
+"""``|N^n| <= NILPOTENCY_TOL |N|^n`` elementwise (rounding of N^n is ~n eps |N|^n)."""
+
+_SERIES_EPS = 1e-17
+
+
+class NotNilpotentError(ValueError):
+    """``A + w I`` is not nilpotent: A has more than one distinct eigenvalue."""
+
+
+def _sparse_rows(M: np.ndarray) -> tuple[tuple[tuple[int, float], ...], ...]:
+    return tuple(tuple((j, float(M[i, j])) for j in range(M.shape[1]) if M[i, j] != 0.0) for i in range(M.shape[0]))
 
 
 class ZohLti:
-    """``dq/dt = A q + B w`` with ``w`` held over a step; ``step(q, w, dt)`` is exact.
+    """``dq/dt = A q + B w`` with ``w`` held over a step; ``step(q, w, dt)`` is exact for any dt >= 0.
 
-    Discretisations are cached per dt rounded to 1 us (jitter of a 1 kHz loop reuses them).
+    ``A`` must have a single (repeated) eigenvalue ``-omega``; ``omega`` defaults to
+    ``-trace(A) / n``. The constructor verifies that ``A + omega I`` is nilpotent and raises
+    :class:`NotNilpotentError` if not (then this closed form does not apply).
     """
 
-    def __init__(self, A: np.ndarray, B: np.ndarray, cache_size: int = 256) -> None:
-        self.A = np.asarray(A, dtype=float)
-        self.B = np.asarray(B, dtype=float).reshape(self.A.shape[0], -1)
-        self._cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self._cache_size = cache_size
+    def __init__(self, A: np.ndarray, B: np.ndarray, omega: float | None = None) -> None:
+        self.A = np.array(A, dtype=float)
+        n = self.A.shape[0]
+        if self.A.shape != (n, n) or n == 0:
+            raise ValueError(f"A must be square, got shape {self.A.shape}")
+        self.B = np.array(B, dtype=float).reshape(n, -1)
+        w = -float(np.trace(self.A)) / n if omega is None else float(omega)
+        if not (math.isfinite(w) and w >= 0.0):
+            raise ValueError(f"the eigenvalue -omega must be finite and <= 0, got omega={w!r}")
+        N = self.A + w * np.eye(n)
+        Nn = np.linalg.matrix_power(N, n)
+        bound = np.linalg.matrix_power(np.abs(N), n)
+        if not np.all(np.abs(Nn) <= NILPOTENCY_TOL * bound):
+            worst = float(np.max(np.abs(Nn) / np.where(bound > 0.0, bound, 1.0)))
+            raise NotNilpotentError(
+                f"A + {w:g} I is not nilpotent (|N^{n}| / |N|^{n} up to {worst:.1e}): "
+                "A must have the single eigenvalue -omega; use a general discretisation (expm)"
+            )
+        self.n, self.m, self.omega = n, self.B.shape[1], w
+        self.N = N
+        self._N = _sparse_rows(N)
+        self._B = _sparse_rows(self.B)
+        self._inv_fact = tuple(1.0 / math.factorial(k) for k in range(n + 1))
+        self._x_series = n + 4.0  # series below, complement above (there P(n, x) > 0.9)
 
+    # ----------------------------------------------------------------- scalars
+    def _g_top(self, x: float) -> float:
+        """``g_n(x) = e^{-x} sum_j x^j / (n+j)!`` [1]."""
+        n = self.n
+        if x <= self._x_series:
+            term = total = self._inv_fact[n]
+            j = n
+            while term > _SERIES_EPS * total:
+                j += 1
+                term *= x / j
+                total += term
+            return math.exp(-x) * total
+        partial, term = 1.0, 1.0
+        for j in range(1, n):
+            term *= x / j
+            partial += term
+        return (1.0 - math.exp(-x) * partial) / x**n
+
+    def coefficients(self, dt: float) -> tuple[list[float], list[float]]:
+        """``(a, b)``, k < n: ``a_k = e^{-w dt}/k!``, ``b_k = dt g_(k+1)(w dt)`` (``phi_k = dt^k b_k``)."""
+        t = float(dt)
+        x = self.omega * t
+        ex = math.exp(-x)
+        n, inv = self.n, self._inv_fact
+        a = [ex * inv[k] for k in range(n)]
+        g = self._g_top(x)
+        b = [0.0] * n
+        b[n - 1] = t * g
+        for k in range(n - 2, -1, -1):
+            g = ex * inv[k + 1] + x * g
+            b[k] = t * g
+        return a, b
+
+    # ------------------------------------------------------------------ public
     def matrices(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        """(Ad, Bd) for a step of ``dt`` [s]."""
-        key = int(round(dt * 1e6))
-        hit = self._cache.get(key)
-        if hit is not None:
-            return hit
-        n, m = self.B.shape
-        M = np.zeros((n + m, n + m))
-        M[:n, :n] = self.A
-        M[:n, n:] = self.B
-        E = expm(M * (key * 1e-6))
-        out = (E[:n, :n], E[:n, n:])
-        if len(self._cache) >= self._cache_size:
-            self._cache.clear()
-        self._cache[key] = out
-        return out
+        """(Ad, Bd) for a step of ``dt`` [s] (not the hot path: for tests and inspection)."""
+        a, b = self.coefficients(dt)
+        Ad = np.zeros((self.n, self.n))
+        Bd = np.zeros_like(self.B)
+        P = np.eye(self.n)  # (dt N)^k
+        for k in range(self.n):
+            Ad += a[k] * P
+            Bd += b[k] * (P @ self.B)
+            P = dt * (self.N @ P)
+        return Ad, Bd
 
-    def step(self, q: np.ndarray, w: np.ndarray, dt: float) -> np.ndarray:
-        """State after ``dt`` [s] with input ``w`` held."""
-        Ad, Bd = self.matrices(dt)
-        return Ad @ q + Bd @ np.asarray(w, dtype=float)
+    def step(self, q: Sequence[float], w: Sequence[float], dt: float) -> list[float]:
+        """State after ``dt`` [s] with input ``w`` held (Python floats in and out)."""
+        a, b = self.coefficients(dt)
+        v = [sum([c * w[j] for j, c in row]) for row in self._B]
+        n = self.n
+        ak, bk = a[n - 1], b[n - 1]
+        z = [ak * qi + bk * vi for qi, vi in zip(q, v)]
+        t = float(dt)
+        for k in range(n - 2, -1, -1):
+            ak, bk = a[k], b[k]
+            out = []
+            for row, qi, vi in zip(self._N, q, v):
+                s = 0.0
+                for j, c in row:
+                    s += c * z[j]
+                out.append(t * s + ak * qi + bk * vi)
+            z = out
+        return z

@@ -55,13 +55,13 @@ class PistonObserver:
         B[:, 0] = self.gains
         B[1, 1] = 1.0
         self.A_obs = A
-        self._lti = ZohLti(A, B)
-        self.q = np.zeros(n)
+        self._lti = ZohLti(A, B, omega=float(omega))
+        self.q = [0.0] * n  # Python floats: the hot path avoids tiny numpy arrays
+        self._n = n
 
     def reset(self, x_pst: float, v_pst: float = 0.0) -> None:
         """Start at ``x_pst`` [m], ``v_pst`` [m/s], no lumped force."""
-        self.q = np.zeros(self.q.size)
-        self.q[:2] = (x_pst, v_pst)
+        self.q = [float(x_pst), float(v_pst)] + [0.0] * (self._n - 2)
 
     def a_known(self, p_ch: float, x_pst: float) -> float:
         """Known part of the piston acceleration [m/s^2] at measured p_ch, x_pst."""
@@ -70,25 +70,25 @@ class PistonObserver:
 
     def advance(self, p_ch: float, x_pst: float, dt: float) -> None:
         """Advance by ``dt`` [s] with the measurements held (zero-order hold)."""
-        self.q = self._lti.step(self.q, np.array([x_pst, self.a_known(p_ch, x_pst)]), dt)
+        self.q = self._lti.step(self.q, (x_pst, self.a_known(p_ch, x_pst)), dt)
 
     @property
     def x_pst(self) -> float:
-        return float(self.q[0])
+        return self.q[0]
 
     @property
     def v_pst(self) -> float:
-        return float(self.q[1])
+        return self.q[1]
 
     @property
     def F_d(self) -> float:
         """Estimated lumped force [N]."""
-        return self.p.m_pst * float(self.q[2]) if self.q.size > 2 else 0.0
+        return self.p.m_pst * self.q[2] if self._n > 2 else 0.0
 
     @property
     def dF_d(self) -> float:
         """Estimated rate of the lumped force [N/s] (0 below force_order 2)."""
-        return self.p.m_pst * float(self.q[3]) if self.q.size > 3 else 0.0
+        return self.p.m_pst * self.q[3] if self._n > 3 else 0.0
 
 
 class PressureObserver:
@@ -104,11 +104,11 @@ class PressureObserver:
         self.p, self.d = p, d
         w = float(omega)
         l1, l2 = 2.0 * w, w * w
-        self._lti = ZohLti(np.array([[-l1, 1.0], [-l2, 0.0]]), np.array([[l1, 1.0], [l2, 0.0]]))
-        self.q = np.zeros(2)
+        self._lti = ZohLti(np.array([[-l1, 1.0], [-l2, 0.0]]), np.array([[l1, 1.0], [l2, 0.0]]), omega=w)
+        self.q = [0.0, 0.0]
 
     def reset(self, p_ch: float) -> None:
-        self.q = np.array([float(p_ch), 0.0])
+        self.q = [float(p_ch), 0.0]
 
     def dp_model(self, sigma_v: float, p_ch: float, v_pst: float, x_pst: float) -> float:
         """M2's dp_ch/dt [Pa/s]."""
@@ -117,13 +117,13 @@ class PressureObserver:
 
     def advance(self, p_ch: float, sigma_v: float, v_pst: float, x_pst: float, dt: float) -> None:
         """Advance by ``dt`` [s]: measured ``p_ch`` [Pa], applied ``sigma_v`` [kg/s], estimates."""
-        u = self.dp_model(sigma_v, float(self.q[0]), v_pst, x_pst)
-        self.q = self._lti.step(self.q, np.array([p_ch, u]), dt)
+        u = self.dp_model(sigma_v, self.q[0], v_pst, x_pst)
+        self.q = self._lti.step(self.q, (p_ch, u), dt)
 
     @property
     def p_ch(self) -> float:
-        return float(self.q[0])
+        return self.q[0]
 
     @property
     def delta_p(self) -> float:
-        return float(self.q[1])
+        return self.q[1]

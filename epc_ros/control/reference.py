@@ -23,21 +23,21 @@ class ReferenceFilter:
         w = float(omega)
         self.omega = w
         self.v_up, self.v_down = float(v_up), float(v_down)
-        self._coef = np.array([w**3, 3.0 * w**2, 3.0 * w])
+        self._coef = (w**3, 3.0 * w**2, 3.0 * w)
         A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-w**3, -3.0 * w**2, -3.0 * w]])
-        self._lti = ZohLti(A, np.array([0.0, 0.0, w**3]))
-        self.q = np.zeros(3)
+        self._lti = ZohLti(A, np.array([0.0, 0.0, w**3]), omega=w)
+        self.q = [0.0, 0.0, 0.0]  # [x_r, x_r', x_r'']: Python floats (the hot path avoids tiny numpy arrays)
         self.w = 0.0
 
     def reset(self, x: float) -> None:
         """At rest at position ``x`` [m]."""
-        self.q = np.array([float(x), 0.0, 0.0])
+        self.q = [float(x), 0.0, 0.0]
         self.w = float(x)
 
     def jerk(self) -> float:
         """x_r''' [m/s^3] for the current state."""
         c, q = self._coef, self.q
-        return float(c[0] * (self.w - q[0]) - c[1] * q[1] - c[2] * q[2])
+        return c[0] * (self.w - q[0]) - c[1] * q[1] - c[2] * q[2]
 
     def advance(self, x_set: float, dt: float, hold_up: bool = False, hold_down: bool = False) -> None:
         """Advance by ``dt`` [s] toward ``x_set`` [m]; ``hold_up``/``hold_down`` stop w rising/falling."""
@@ -48,7 +48,7 @@ class ReferenceFilter:
         else:
             w_new = w_old if hold_down else w_old + max(step, -self.v_down * dt)
         # w ramps linearly over the interval: its mean enters the zero-order-hold filter
-        self.q = self._lti.step(self.q, np.array([0.5 * (w_old + w_new)]), dt)
+        self.q = self._lti.step(self.q, (0.5 * (w_old + w_new),), dt)
         self.w = w_new
 
     def derivatives(self) -> np.ndarray:
