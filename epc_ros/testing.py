@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -77,6 +77,7 @@ class Probe(Node):
         super().__init__(name, context=context)
         self._lock = threading.Lock()
         self.messages: dict[str, list] = {t: [] for t in topics.TYPES}
+        self.received_at: dict[str, list[float]] = {t: [] for t in topics.TYPES}  # monotonic [s]
         for topic, msgtype in topics.TYPES.items():
             if record is not None and topic not in record:
                 continue
@@ -90,6 +91,7 @@ class Probe(Node):
         value = msg.data if isinstance(msg, Float64) else np.asarray(msg.data, float)
         with self._lock:
             self.messages[topic].append(value)
+            self.received_at[topic].append(time.monotonic())
 
     def count(self, topic: str) -> int:
         """Messages received on ``topic`` so far."""
@@ -103,6 +105,11 @@ class Probe(Node):
         if not vals:
             return np.zeros(0)
         return np.vstack(vals) if isinstance(vals[0], np.ndarray) else np.asarray(vals, float)
+
+    def times(self, topic: str) -> np.ndarray:
+        """Receipt times [s, monotonic] of the messages on ``topic``."""
+        with self._lock:
+            return np.asarray(self.received_at[topic], float)
 
     def outputs(self, rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, p_ch, x_pst) of a sim-mode plant: step k at ``t = k / rate_hz``."""
@@ -134,7 +141,7 @@ class EpcGraph:
         self.context = Context()
         rclpy.init(context=self.context, domain_id=self.domain_id,
                    signal_handler_options=SignalHandlerOptions.NO)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = EventsExecutor(context=self.context)
         self.nodes: list[Node] = []
         self.processes: list[subprocess.Popen] = []
         self._running = True

@@ -22,6 +22,10 @@ from ..models.parameters import ParameterError
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 """QoS of every EPC topic: reliable, keep the last 1000 (no loss at 1 kHz for a 1 s stall)."""
 
+LATEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+"""QoS of a real-time input (controller measurements, set-point): only the latest value
+counts, a node that fell behind never works through a backlog of stale samples."""
+
 DISTURBANCES: tuple[str, ...] = ("U_sup", "p_sup", "T_sup", "p_amb", "T_amb")
 """Disturbance symbols that are plant parameters (EPC_MODEL.md)."""
 

@@ -8,8 +8,7 @@ base, so a plant with ``use_sim_time`` follows it. Lockstep mode (``lockstep:=tr
 a plant in ``clock_mode:=sim`` + ``lockstep``): no timing of its own; on the plant's
 step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
 cycles in force at ``t_k`` and, one step ahead, the set-point ``x_ref(t_{k+1})`` (at step 0
-also ``x_ref(t_0)``), so that the n-th set-point message belongs to step n (see the
-controller's ``x_ref_per_step``).
+also ``x_ref(t_0)``), so that the n-th set-point message belongs to step n (:mod:`epc_ros.timing.lockstep`).
 """
 
 from __future__ import annotations
@@ -29,6 +28,7 @@ from ..control.profiles import ProfileError, XRefProfile
 from ..io.bags import BagError, first_duty_ns, read_bag
 from ..models.parameters import ParameterError
 from ..simulation import DutySchedule
+from ..timing.lockstep import replay_times
 from ._common import QOS, StoppableNode, describe, run
 
 INPUTS: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF)
@@ -139,20 +139,15 @@ class ReplayNode(StoppableNode):
         self.n_published[topic] += 1
 
     def _on_step(self, _msg: Float64) -> None:
-        """Lockstep: answer plant step k with the duties at t_k and x_ref(t_k+1)."""
-        t_k = self._k * self.dt
+        """Lockstep: answer plant step k with the duties at t_k and x_ref(t_k+1) (epc_ros.timing.lockstep)."""
+        t_k, t_refs = replay_times(self._k, self.dt, self.t_end)
         if t_k > self.t_end + 1e-12:
             self.done = bool(self.get_parameter("exit_at_end").value)
             return
         for topic, s in self.series.items():
-            if topic in topics.DUTY.values():
-                value = s.at(t_k)
-                self._publish(topic, 0.0 if value is None else value)
-            else:  # a set-point per step, one step ahead (the first step also gets its own)
-                ahead = (t_k + self.dt,) if t_k + self.dt <= self.t_end + 1e-12 else ()
-                for t in ((t_k, *ahead) if self._k == 0 else ahead):
-                    value = s.at(t)
-                    self._publish(topic, s.values[0] if value is None else value)
+            for t in ((t_k,) if topic in topics.DUTY.values() else t_refs):
+                value = s.at(t)
+                self._publish(topic, (0.0 if topic in topics.DUTY.values() else s.values[0]) if value is None else value)
         self._k += 1
         if t_k >= self.t_end - 1e-12:  # the last step answered
             self.done = bool(self.get_parameter("exit_at_end").value)

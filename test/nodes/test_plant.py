@@ -68,7 +68,10 @@ def test_wall_clock_plant_keeps_simulated_time(graph):
 
 
 def test_plant_survives_bad_duty_burst(graph):
-    """NaN, inf, 2.0 and -1 duty cycles never reach the model; the plant keeps stepping."""
+    """NaN, inf, 2.0 and -1 duty cycles never reach the model; the plant keeps stepping.
+
+    Real-time duty inputs keep only the latest value (a burst coalesces), so the test
+    counts rejections as they are taken, not the messages sent."""
     probe = graph.probe()
     plant = graph.add(PlantNode, model="M1")
     assert graph.wait_for(lambda: probe.count(topics.X_PST) > 10, timeout=10)
@@ -77,10 +80,11 @@ def test_plant_survives_bad_duty_burst(graph):
     for _ in range(40):
         for v in bad:
             probe.publish_duty(v, v, v, v)
-    assert graph.wait_for(lambda: plant.n_bad_duty == 40 * len(bad) * 4, timeout=10)
+    assert graph.wait_for(lambda: plant.n_bad_duty >= 4, timeout=10)  # at least the last of each valve
     n = probe.count(topics.X_PST)
     assert graph.wait_for(lambda: probe.count(topics.X_PST) > n + 100, timeout=10)
     np.testing.assert_array_equal(plant.u, np.zeros(4))
+    assert plant.latch.changes == 0
     p_ch = probe.array(topics.P_CH)
     assert np.all(np.isfinite(p_ch)) and abs(p_ch[-1] - 1e5) < 1.0  # still exhausted at p_amb
     probe.publish_duty(1.0, 0.0, 0.0, 0.0)
@@ -97,8 +101,8 @@ def test_impossible_disturbance_is_refused_with_reason(graph):
     assert plant.get_parameter("p_sup").value == 9.5e5
     assert plant.stepper.model.d.p_sup == 9.5e5
     (res,) = graph.set_parameters("epc_plant", p_sup=8.0e5)
-    assert res.successful
-    assert plant.stepper.model.d.p_sup == 8.0e5 and plant.conditions["p_sup"] == "800000.0"
+    assert res.successful and plant.conditions["p_sup"] == "800000.0"
+    assert graph.wait_for(lambda: plant.stepper.model.d.p_sup == 8.0e5, timeout=5)  # at the next step
 
 
 def test_plant_takes_parameter_overrides_from_yaml_file(graph, tmp_path):
