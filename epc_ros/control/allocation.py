@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from ..models.orifice import signed_flow
-from ..models.parameters import Disturbances, Parameters
+from ..models.parameters import VALVES, Disturbances, Parameters
 
 
 def full_flows(p: Parameters, d: Disturbances, p_ch: float) -> tuple[float, float, float, float]:
@@ -34,15 +34,38 @@ def full_flows(p: Parameters, d: Disturbances, p_ch: float) -> tuple[float, floa
     return load("sl"), load("bl"), exhaust("se"), exhaust("be")
 
 
+class ValveFlows:
+    """:func:`full_flows` for the controller's hot path: the effective areas looked up once and
+    one orifice evaluation per side (the flow is linear in the area), equal to rounding."""
+
+    def __init__(self, p: Parameters, d: Disturbances) -> None:
+        self.areas = tuple(p.A_eff(v) for v in VALVES)
+        self._p_sup, self._p_amb, self._T = d.p_sup, d.p_amb, d.T_amb
+        self._kappa, self._R = p.kappa, p.R
+
+    def __call__(self, p_ch: float) -> tuple[float, float, float, float]:
+        """Flows [kg/s] into the chamber of each valve fully open alone at ``p_ch`` (sl, bl, se, be)."""
+        T, kappa, R = self._T, self._kappa, self._R
+        load = signed_flow(1.0, self._p_sup, T, p_ch, T, kappa, R)
+        exhaust = -signed_flow(1.0, p_ch, T, self._p_amb, T, kappa, R)
+        a = self.areas
+        return a[0] * load, a[1] * load, a[2] * exhaust, a[3] * exhaust
+
+
 def allocate(p: Parameters, d: Disturbances, sigma_v: float, p_ch: float, deadband: float = 0.0) -> np.ndarray:
     """Duty cycles in [0, 1] realising ``sigma_v`` [kg/s] at ``p_ch`` [Pa] (see module doc).
 
     ``|sigma_v| <= deadband`` [kg/s] (or NaN) closes all valves.
     """
-    u = np.zeros(4)
+    return np.array(allocate_flows(full_flows(p, d, p_ch), sigma_v, deadband))
+
+
+def allocate_flows(flows: tuple[float, float, float, float], sigma_v: float, deadband: float = 0.0) -> list[float]:
+    """:func:`allocate` given the full flows ``(q_sl, q_bl, q_se, q_be)`` [kg/s] at p_ch (floats in and out)."""
+    u = [0.0, 0.0, 0.0, 0.0]
     if not math.isfinite(sigma_v) or abs(sigma_v) <= deadband or sigma_v == 0.0:
         return u
-    q_sl, q_bl, q_se, q_be = full_flows(p, d, p_ch)
+    q_sl, q_bl, q_se, q_be = flows
     if sigma_v > 0.0:
         small, big, i = q_sl, q_bl, 0
         demand = sigma_v

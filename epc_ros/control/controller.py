@@ -8,10 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.m1 import M1
-from ..models.m1 import sigma_v as sigma_of_duty
-from ..models.m1 import sigma_v_bounds
 from ..models.parameters import Disturbances, Parameters
-from .allocation import Pwm, allocate
+from .allocation import Pwm, ValveFlows, allocate_flows
 from .law import error_polynomial, lie_derivatives, linearising_sigma
 from .observer import PistonObserver, PressureObserver
 from .params import ControllerParams
@@ -62,12 +60,13 @@ class PositionController:
         self.d = d or Disturbances()
         cp = self.params
         poly = error_polynomial(cp.lambda_c, cp.pole_shape, cp.lambda_i)
-        self.coef = poly[1:]
+        self.coef = tuple(float(c) for c in poly[1:])
         self.ref = ReferenceFilter(cp.omega_ref, cp.v_ref_up, cp.v_ref_down)
         self.obs = PistonObserver(self.p, self.d, cp.omega_obs, cp.force_order)
         self.pobs = PressureObserver(self.p, self.d, cp.omega_p) if cp.omega_p > 0.0 else None
         self.pwm = Pwm(cp.pwm_period) if cp.pwm_period > 0.0 else None
         self._friction = M1(self.p, self.d)  # its sigmoid friction model, for the hold's trim
+        self._flows = ValveFlows(self.p, self.d)  # M1's valves fully open at a p_ch
         self._t: float | None = None
         self._x_set = 0.0
         self._p_ch = self.d.p_amb
@@ -137,24 +136,27 @@ class PositionController:
 
     # ---------------------------------------------------------------- internals
     def _decide(self, t: float, dt: float) -> np.ndarray:
+        # the hot path: Python floats throughout, numpy only for the returned and logged arrays
         cp, p, d = self.params, self.p, self.d
-        x_hat, v_hat, F_d = self.obs.x_pst, self.obs.v_pst, self.obs.F_d
+        obs = self.obs
+        x_hat, v_hat, F_d = obs.x_pst, obs.v_pst, obs.F_d
         p_ch, delta_p = self._p_ch, 0.0
         if self.pobs is not None:
             p_ch, delta_p = self.pobs.p_ch, self.pobs.delta_p
         if cp.e_hold > 0.0:
             self._switch_hold(p_ch, x_hat)
-        r = self.ref.derivatives()
-        e = x_hat - r[0]
+        flows = self._flows(p_ch)  # each valve fully open at p_ch: bounds, allocation, applied flow
+        lo, hi = min(flows[2] + flows[3], 0.0), max(flows[0] + flows[1], 0.0)
+        ref = self.ref
+        r0, r1, r2 = ref.q
+        r3 = ref.jerk()
+        e = x_hat - r0
         if self.holding:
-            sigma = raw = self._hold_sigma(p_ch, delta_p, e, x_hat, dt)
+            sigma = raw = self._hold_sigma(p_ch, delta_p, e, x_hat, dt, lo, hi)
             saturated = False
         else:
-            a, Lf3, LgLf2 = lie_derivatives(p, d, p_ch, v_hat, x_hat, F_d, self.obs.dF_d, delta_p)
-            errors = np.array([a - r[2], v_hat - r[1], e, self.e_int])
-            raw, _ = linearising_sigma(self.coef, errors, r[3], Lf3, LgLf2)
-            lo, hi = sigma_v_bounds(p, d, p_ch)
-            lo, hi = min(lo, 0.0), max(hi, 0.0)
+            a, Lf3, LgLf2 = lie_derivatives(p, d, p_ch, v_hat, x_hat, F_d, obs.dF_d, delta_p)
+            raw, _ = linearising_sigma(self.coef, (a - r2, v_hat - r1, e, self.e_int), r3, Lf3, LgLf2)
             sigma = min(max(raw, lo), hi)
             saturated = sigma != raw
             if cp.lambda_i > 0.0 and dt > 0.0:
@@ -162,15 +164,17 @@ class PositionController:
                 pushes_out = (raw > hi and e < 0.0) or (raw < lo and e > 0.0)
                 if not pushes_out:
                     self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
-        duty = allocate(p, d, sigma, p_ch, cp.sigma_deadband)
+        u = allocate_flows(flows, sigma, cp.sigma_deadband)
         if self.holding:
-            duty = np.ceil(duty)  # the hold pulses whole valves: fractional duty may not lift an armature
+            u = [float(math.ceil(v)) for v in u]  # the hold pulses whole valves: fractional duty may not lift an armature
         if self.pwm is not None:
-            duty = self.pwm(t, duty)
-        applied = sigma_of_duty(p, d, duty, p_ch)
+            u = self.pwm(t, np.array(u)).tolist()
+        # M1's valve model (eq. 42-44): the flow is linear in the duty cycles
+        applied = u[0] * flows[0] + u[1] * flows[1] + u[2] * flows[2] + u[3] * flows[3]
+        duty = np.array(u)
         self.last = ControllerState(
-            t, r, x_hat, v_hat, F_d, p_ch, delta_p, self.e_int, raw, sigma, applied, saturated, duty,
-            self.holding, self.p_star if self.holding else math.nan,
+            t, np.array((r0, r1, r2, r3)), x_hat, v_hat, F_d, p_ch, delta_p, self.e_int, raw, sigma, applied,
+            saturated, duty, self.holding, self.p_star if self.holding else math.nan,
         )
         return duty.copy()
 
@@ -217,12 +221,14 @@ class PositionController:
         """Hold pressure [Pa] balancing the load at the set-point: ``p_amb + (F_l1(x_set) + F_trim) / A_pst``."""
         return self.d.p_amb + (self.p.F_l1(self._x_set) + self.F_trim) / self.p.A_pst
 
-    def _hold_sigma(self, p_ch: float, delta_p: float, e: float, x_hat: float, dt: float) -> float:
+    def _hold_sigma(
+        self, p_ch: float, delta_p: float, e: float, x_hat: float, dt: float, lo: float, hi: float
+    ) -> float:
         """sigma_v [kg/s] of the pressure hold: first-order p_ch loop to p* through M2's chamber.
 
         The trim F_trim [N] integrates the position error outside the deadband e_trim with time
         constant tau_trim (``F_trim' = -dF_l1(x_set) dz(e) / tau_trim``); the valves open when
-        |p* - p_ch| > dp_hold and close again below dp_hold / 4.
+        |p* - p_ch| > dp_hold and close again below dp_hold / 4. ``lo`` <= 0 <= ``hi``: the sigma_v bounds.
         """
         cp, p, d = self.params, self.p, self.d
         e_dz = math.copysign(max(abs(e) - cp.e_trim, 0.0), e)
@@ -233,5 +239,4 @@ class PositionController:
             return 0.0
         V = p.V_d + x_hat * p.A_pst
         sigma = V / (p.R * d.T_amb) * cp.omega_hold * dp
-        lo, hi = sigma_v_bounds(p, d, p_ch)
-        return min(max(sigma, min(lo, 0.0)), max(hi, 0.0))
+        return min(max(sigma, lo), hi)

@@ -13,6 +13,8 @@ makes the error obey ``s^n + c[0] s^(n-1) + ... = 0`` (n = 3, or 4 with the inte
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from ..models.parameters import Disturbances, Parameters
@@ -54,11 +56,11 @@ def lie_derivatives(
 
 
 def linearising_sigma(
-    coef: np.ndarray, errors: np.ndarray, jerk_ref: float, Lf3: float, LgLf2: float
+    coef: Sequence[float], errors: Sequence[float], jerk_ref: float, Lf3: float, LgLf2: float
 ) -> tuple[float, float]:
     """(sigma_v [kg/s], nu [m/s^3]) for error coefficients ``coef`` (poly[1:]).
 
-    ``errors = [e'', e', e, z]`` (only the first ``len(coef)`` are used).
+    ``errors = [e'', e', e, z]`` (only the first ``len(coef)`` are used; zip stops there).
     """
-    nu = jerk_ref - float(np.dot(coef, errors[: coef.size]))
+    nu = jerk_ref - sum([c * x for c, x in zip(coef, errors)])
     return (nu - Lf3) / LgLf2, nu

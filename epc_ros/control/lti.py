@@ -14,14 +14,16 @@ cancellation, unlike ``1 - e^{-x} sum_{j<m} x^j/j!``), from the complement for l
 lower orders follow from ``g_m = e^{-x}/m! + x g_(m+1)``, again a sum of positive terms.
 
 A step is then a handful of scalars and a Horner scheme in ``t N`` on Python floats:
-``q+ = sum_k (t N)^k (a_k q + b_k B w)``, ``a_k = e^{-x}/k!``, ``b_k = t g_(k+1)(x)``. No
-matrix exponential, no linear solve, no cache: the cost is the same for every dt.
+``q+ = sum_k (t N)^k (a_k q + b_k B w)``, ``a_k = e^{-x}/k!``, ``b_k = t g_(k+1)(x)``,
+generated once per system as straight-line code over the nonzeros of N and B (1-3 us per
+step, against 3-4 numpy calls per step otherwise). No matrix exponential, no linear solve,
+no cache: the cost is the same for every dt.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -71,6 +73,7 @@ class ZohLti:
         self._B = _sparse_rows(self.B)
         self._inv_fact = tuple(1.0 / math.factorial(k) for k in range(n + 1))
         self._x_series = n + 4.0  # series below, complement above (there P(n, x) > 0.9)
+        self._step = _compile_step(self._N, self._B, self.m, self._inv_fact)
 
     # ----------------------------------------------------------------- scalars
     def _g_top(self, x: float) -> float:
@@ -119,20 +122,66 @@ class ZohLti:
         return Ad, Bd
 
     def step(self, q: Sequence[float], w: Sequence[float], dt: float) -> list[float]:
-        """State after ``dt`` [s] with input ``w`` held (Python floats in and out)."""
-        a, b = self.coefficients(dt)
-        v = [sum([c * w[j] for j, c in row]) for row in self._B]
-        n = self.n
-        ak, bk = a[n - 1], b[n - 1]
-        z = [ak * qi + bk * vi for qi, vi in zip(q, v)]
+        """State after ``dt`` [s] with input ``w`` held (sequences of floats in, a list out)."""
         t = float(dt)
-        for k in range(n - 2, -1, -1):
-            ak, bk = a[k], b[k]
-            out = []
-            for row, qi, vi in zip(self._N, q, v):
-                s = 0.0
-                for j, c in row:
-                    s += c * z[j]
-                out.append(t * s + ak * qi + bk * vi)
-            z = out
-        return z
+        x = self.omega * t
+        return self._step(q, w, t, x, math.exp(-x), self._g_top(x))
+
+
+def _num(c: float) -> str:
+    return repr(float(c))
+
+
+def _scaled(var: str, c: float) -> str:
+    return var if c == 1.0 else f"{var} * {_num(c)}"
+
+
+def _dot(row: tuple[tuple[int, float], ...], var: str) -> str:
+    """Source of ``sum_j c_j var_j`` over a sparse row (``1.0 *`` left out); ``""`` if empty."""
+    terms = [_scaled(f"{var}{j}", c) for j, c in row]
+    return " + ".join(terms)
+
+
+def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callable:
+    """Straight-line Python for one step of :class:`ZohLti` (its sparse N and B unrolled).
+
+    ``q+ = sum_k (t N)^k (a_k q + b_k v)``, ``v = B w`` in Horner form, with ``a_k = ex / k!``
+    and ``b_k = t g_(k+1)`` from ``g_m = ex / m! + x g_(m+1)``, ``g`` = g_n on entry. Straight-line
+    code on floats is what makes the step cost about a microsecond per state.
+    """
+    n = len(N_rows)
+    src = ["def step(q, w, t, x, ex, g):"]
+    src.append(f"    {''.join(f'q{i}, ' for i in range(n))}= q")
+    if m:
+        src.append(f"    {''.join(f'w{j}, ' for j in range(m))}= w")
+    has_v = []
+    for i, row in enumerate(B_rows):
+        if row:
+            src.append(f"    v{i} = {_dot(row, 'w')}")
+        has_v.append(bool(row))
+
+    def combo(k: int, i: int) -> str:
+        a = f"a{k} * q{i}"
+        return f"{a} + b{k} * v{i}" if has_v[i] else a
+
+    src.append(f"    b{n - 1} = t * g")
+    for k in range(n - 1, -1, -1):
+        src.append(f"    a{k} = {_scaled('ex', inv_fact[k])}")
+        if k < n - 1:
+            src.append(f"    g = {_scaled('ex', inv_fact[k + 1])} + x * g")
+            src.append(f"    b{k} = t * g")
+    for i in range(n):
+        src.append(f"    z{i} = {combo(n - 1, i)}")
+    for k in range(n - 2, -1, -1):
+        rows = []
+        for i, row in enumerate(N_rows):
+            dot = _dot(row, "z")
+            rows.append(f"t * ({dot}) + {combo(k, i)}" if dot else combo(k, i))
+        src.append(f"    {', '.join(f'z{i}' for i in range(n))}, = {', '.join(rows)},")
+    src.append(f"    return [{', '.join(f'z{i}' for i in range(n))}]")
+    text = "\n".join(src)
+    namespace: dict[str, Callable] = {}
+    exec(text, namespace)  # noqa: S102 - source generated from numbers only, see above
+    step = namespace["step"]
+    step.source = text  # for inspection
+    return step
