@@ -7,6 +7,7 @@ prints the closed-loop figures: RMS and max tracking error, settling time, switc
 from __future__ import annotations
 
 import csv
+import math
 import sys
 from pathlib import Path
 
@@ -38,6 +39,10 @@ def _parser() -> OneLineParser:
                     help="override a ControllerParams field")
     ap.add_argument("--noise-p", type=float, default=0.0, help="pressure noise std [Pa]")
     ap.add_argument("--noise-x", type=float, default=0.0, help="position noise std [m]")
+    ap.add_argument("--delay", type=float, default=0.0, metavar="SECONDS",
+                    help="loop delay: duty cycles act this long after the sample [s] (default 0: lockstep)")
+    ap.add_argument("--jitter", type=float, default=0.0, metavar="SECONDS",
+                    help="uniform [0, jitter] receipt latency of each sample and of each duty's action [s], < dt")
     ap.add_argument("--no-step", action="store_true", help="skip the 5 mm step run")
     ap.add_argument("--out", type=Path, default=None, help="CSV of the profile run")
     ap.add_argument("--plot", type=Path, default=None, help="PNG of x_ref vs x_pst")
@@ -110,18 +115,24 @@ def plot_result(res: ClosedLoopResult, path: Path, title: str) -> None:
 def run(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        if not args.dt > 0:
+        if not (math.isfinite(args.dt) and args.dt > 0):
             raise ParameterError(f"--dt must be > 0, got {args.dt}")
+        for opt, value in (("--delay", args.delay), ("--jitter", args.jitter)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ParameterError(f"{opt} must be a finite number of seconds >= 0, got {value}")
+        if not args.jitter < args.dt:
+            raise ParameterError(f"--jitter must be < --dt ({args.dt:g} s), got {args.jitter}")
+        timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter}
         p, d = split_overrides(parse_assignments(args.set))
         cp = _controller_overrides(args.ctl)
         profile = load_profile(args.profile)
         t_end = profile.t_end if args.t_end is None else args.t_end
         if not t_end > 0:
             raise ParameterError(f"--t-end must be > 0, got {t_end}")
-        res = run_closed_loop(make_model(args.model, p, d), PositionController(cp), profile, t_end,
-                              args.dt, noise_p=args.noise_p, noise_x=args.noise_x)
+        res = run_closed_loop(make_model(args.model, p, d), PositionController(cp), profile, t_end, args.dt, **timing)
         fig = figures(res)
-        print(f"model {args.model}, profile {profile.name}, {t_end:g} s, wall {res.wall_time:.2f} s")
+        loop = f", delay {args.delay * 1e3:g} ms, jitter {args.jitter * 1e3:g} ms" if args.delay or args.jitter else ""
+        print(f"model {args.model}, profile {profile.name}, {t_end:g} s{loop}, wall {res.wall_time:.2f} s")
         print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
         print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
         print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm")
@@ -129,7 +140,7 @@ def run(argv: list[str] | None = None) -> int:
         if not args.no_step:
             step = step_5mm()
             res_s = run_closed_loop(make_model(args.model, p, d), PositionController(cp), step, step.t_end,
-                                    args.dt, noise_p=args.noise_p, noise_x=args.noise_x)
+                                    args.dt, **timing)
             ts = settling_time(res_s, 0.4, STEP_BAND)
             print(f"  5 mm step settling  {ts * 1e3:8.0f} ms (band +-{STEP_BAND * 1e3:g} mm)")
         if args.out is not None:

@@ -1,25 +1,30 @@
-"""Offline closed loop: controller + any plant model, sample-and-hold, no ROS."""
+"""Offline closed loop: controller + any plant model, sampled, with loop delay and jitter, no ROS."""
 
 from __future__ import annotations
 
+import math
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..models.base import Model
+from ..models.parameters import ParameterError
 from ..simulation import Stepper
 from .controller import PositionController
 
 
 @dataclass(frozen=True)
 class ClosedLoopResult:
-    """Samples at the controller's instants t [s].
+    """Samples k at the plant's sampling instants t [s] (``t_k = k dt``).
 
-    x_set: set-point [m]; x_r: filtered reference [m]; p_ch [Pa], x_pst [m]: plant outputs
-    (true, before noise); v_pst [m/s] true; v_hat [m/s], F_d_hat [N]: estimates; sigma_v
-    [kg/s]: clipped demand; duty (n, 4): duty cycles held after each sample.
+    x_set: set-point the controller was given [m]; x_r: its filtered reference [m]; p_ch [Pa],
+    x_pst [m]: plant outputs at t_k (true, before noise); v_pst [m/s] true; v_hat [m/s], F_d_hat
+    [N]: estimates; sigma_v [kg/s]: clipped demand; duty (n, 4): duty cycles computed from
+    sample k. ``t_seen``: the controller's time stamp of sample k; ``t_apply``: when its duty
+    cycles took effect at the plant (both equal t without delay and jitter).
     """
 
     t: np.ndarray
@@ -35,10 +40,40 @@ class ClosedLoopResult:
     model: str
     wall_time: float = float("nan")
     info: dict[str, float] = field(default_factory=dict)
+    t_seen: np.ndarray | None = None
+    t_apply: np.ndarray | None = None
 
 
 def _v_index(model: Model) -> int:
     return model.state_names.index("v_pst")
+
+
+def loop_times(n: int, dt: float, delay: float, jitter: float, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    """``(t, t_seen, t_apply)`` [s] of :func:`run_closed_loop`'s timing model for n samples.
+
+    ``t_k = k dt``; ``t_seen_k = t_k + U[0, jitter]``; ``t_apply_k = max(t_apply_(k-1), t_seen_k,
+    t_k + delay + U'[0, jitter])`` with independent draws (none without jitter).
+    """
+    t = np.arange(n) * dt
+    if jitter > 0.0:
+        seen = t + rng.uniform(0.0, jitter, n)
+        apply = np.maximum(t + delay + rng.uniform(0.0, jitter, n), seen)
+    else:
+        seen = t
+        apply = t + delay if delay > 0.0 else t
+    return t, seen, np.maximum.accumulate(apply)
+
+
+def _check_timing(t_end: float, dt: float, delay: float, jitter: float) -> None:
+    for name, value in (("t_end", t_end), ("dt", dt), ("delay", delay), ("jitter", jitter)):
+        if not math.isfinite(value):
+            raise ParameterError(f"{name}={value!r} [s]: must be finite")
+    if not (dt > 0.0 and t_end >= 0.0):
+        raise ParameterError(f"dt={dt!r}, t_end={t_end!r} [s]: need dt > 0 and t_end >= 0")
+    if delay < 0.0:
+        raise ParameterError(f"delay={delay!r} [s]: must be >= 0")
+    if not 0.0 <= jitter < dt:
+        raise ParameterError(f"jitter={jitter!r} [s]: must be >= 0 and < dt={dt!r}")
 
 
 def run_closed_loop(
@@ -51,41 +86,71 @@ def run_closed_loop(
     x0: np.ndarray | None = None,
     noise_p: float = 0.0,
     noise_x: float = 0.0,
+    delay: float = 0.0,
     jitter: float = 0.0,
     seed: int = 0,
     reset_controller: bool = True,
 ) -> ClosedLoopResult:
-    """Close the loop over [0, t_end]: measure, update the controller, hold its duty for dt.
+    """Close the loop over [0, t_end] as the real-time loop does: sample, update, apply later.
 
-    ``noise_p`` [Pa], ``noise_x`` [m]: standard deviations of white measurement noise;
-    ``jitter`` [s]: uniform random deviation of each sample instant (0 < jitter < dt/2).
-    ``reset_controller=False`` keeps a controller that the caller has already reset (tests).
+    Timing model (``delay``, ``jitter`` [s], ``0 <= jitter < dt``):
+
+    - the plant's outputs are sampled on its grid ``t_k = k dt`` (exactly ``k * dt``);
+    - the controller sees sample k at ``s_k = t_k + U[0, jitter]`` (receipt latency) and uses
+      s_k as its time stamp (and the set-point ``x_ref(s_k)``);
+    - the duty cycles computed from sample k take effect at the plant at
+      ``a_k = t_k + delay + U'[0, jitter]`` (U' another, independent draw), but never before
+      s_k (a command cannot act before its sample is seen; relevant only for delay < jitter)
+      nor before a_(k-1) (a later command never overtakes an earlier one; with jitter < dt
+      this holds by construction). Until a_0 the valves are closed;
+    - the plant is integrated exactly to each application instant and each sampling instant.
+
+    ``delay = jitter = 0`` is the lockstep sample-and-hold loop: duty k acts over
+    [t_k, t_(k+1)) (what the ROS nodes do in simulated time with lockstep). ``noise_p`` [Pa],
+    ``noise_x`` [m]: standard deviations of white measurement noise. ``reset_controller=False``
+    keeps a controller that the caller has already reset (tests). Raises ParameterError for
+    a non-finite or negative time, ``dt <= 0`` or ``jitter >= dt``.
     """
+    _check_timing(t_end, dt, delay, jitter)
     rng = np.random.default_rng(seed)
     stepper = Stepper(model, x0)
     n = int(np.floor(t_end / dt + 1e-9)) + 1
-    t_nom = np.arange(n) * dt
-    ts = t_nom + (rng.uniform(-jitter, jitter, n) if jitter > 0 else 0.0)
-    ts[0] = 0.0
+    ts, seen, apply = loop_times(n, dt, delay, jitter, rng)
     out = {k: np.empty(n) for k in ("x_set", "x_r", "p_ch", "x_pst", "v_pst", "v_hat", "F_d_hat", "sigma_v")}
     duty = np.empty((n, 4))
     iv = _v_index(model)
+    u_now = np.zeros(4)  # valves closed until the first command acts
+    pending: deque[int] = deque()  # samples whose duty cycles have not acted yet
     start = time.perf_counter()
     for k in range(n):
+        while pending and apply[pending[0]] <= ts[k]:
+            j = pending.popleft()
+            _advance(stepper, apply[j], u_now)
+            u_now = duty[j]
         if k:
-            stepper.advance_to(ts[k], duty[k - 1])
+            _advance(stepper, ts[k], u_now)
         p_ch, x_pst = model.outputs(stepper.x)
         pm = p_ch + (noise_p * rng.standard_normal() if noise_p else 0.0)
         xm = x_pst + (noise_x * rng.standard_normal() if noise_x else 0.0)
-        x_set = float(x_ref_profile(ts[k]))
+        x_set = float(x_ref_profile(seen[k]))
         if k == 0 and reset_controller:
-            controller.reset(ts[0], pm, xm)
-        duty[k] = controller.update(ts[k], pm, xm, x_set)
+            controller.reset(seen[0], pm, xm)
+        duty[k] = controller.update(seen[k], pm, xm, x_set)
+        pending.append(k)
         s = controller.last
         out["x_set"][k], out["x_r"][k] = x_set, s.x_r[0]
         out["p_ch"][k], out["x_pst"][k], out["v_pst"][k] = p_ch, x_pst, stepper.x[iv]
         out["v_hat"][k], out["F_d_hat"][k], out["sigma_v"][k] = s.v_hat, s.F_d_hat, s.sigma_v
-    return ClosedLoopResult(t=ts, duty=duty, model=model.name, wall_time=time.perf_counter() - start, **out)
+    return ClosedLoopResult(t=ts, duty=duty, model=model.name, wall_time=time.perf_counter() - start,
+                            info={"delay": float(delay), "jitter": float(jitter)},
+                            t_seen=seen, t_apply=apply, **out)
+
+
+def _advance(stepper: Stepper, t: float, u: np.ndarray) -> None:
+    """Integrate to ``t`` unless the stepper is there already (to within 1e-12 relative:
+    ``t_k + delay`` and ``t_(k+m)`` may differ by rounding only)."""
+    if t - stepper.t > 1e-12 * max(1.0, abs(t)):
+        stepper.advance_to(t, u)
 
 
 @dataclass(frozen=True)

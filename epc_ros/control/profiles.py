@@ -107,6 +107,21 @@ def clutch_engagement() -> XRefProfile:
     )
 
 
+def clutch_ramps() -> XRefProfile:
+    """The clutch manoeuvre as ramps (3.0 s): 0 -> 14 mm in 0.2 s (70 mm/s), hold, 14 -> 8 mm in
+    0.1 s (60 mm/s), hold, slow clutching 8 -> 3 mm in 0.8 s (6.25 mm/s), hold, 3 -> 0 mm in 0.2 s."""
+    return from_knots(
+        [
+            (0.0, 0.0), (0.1, 0.0),
+            (0.3, 0.014), (0.7, 0.014),   # disengage
+            (0.8, 0.008), (1.1, 0.008),   # to the touch point
+            (1.9, 0.003), (2.2, 0.003),   # slow clutching
+            (2.4, 0.0), (3.0, 0.0),       # final engagement
+        ],
+        name="clutch_ramps",
+    )
+
+
 def step_5mm(t_step: float = 0.4, t_end: float = 1.0) -> XRefProfile:
     """Settle at 3 mm, then a 5 mm step to 8 mm at ``t_step`` [s], held to ``t_end`` [s]."""
     return from_knots(
@@ -116,5 +131,6 @@ def step_5mm(t_step: float = 0.4, t_end: float = 1.0) -> XRefProfile:
 
 PROFILES: dict[str, Callable[[], XRefProfile]] = {
     "clutch_engagement": clutch_engagement,
+    "clutch_ramps": clutch_ramps,
     "step_5mm": step_5mm,
 }
