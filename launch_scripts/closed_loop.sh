@@ -25,8 +25,8 @@ echo "closed loop: $model, $(basename "$profile"), $t_end s, domain $ROS_DOMAIN_
 start evaluator -p bag:="$out" -p overwrite:=true -p use_sim_time:=true -p stamp_inputs:=count \
   "${ref_args[@]}" -p duration:="$t_end"
 evaluator=${_epc_pids[-1]}
-start controller -p use_sim_time:=true -p lockstep:=true
-start replay -p file:="$profile" -p lockstep:=true -p use_sim_time:=true
+start controller -p lockstep:=true  # counts step times: no /clock subscription needed
+start replay -p file:="$profile" -p lockstep:=true
 start plant -p model:="$model" -p clock_mode:=sim -p lockstep:=true -p t_end:="$t_end" \
   -p wait_for_subscribers:=3 -p start_delay:=1.5
 wait "$evaluator"

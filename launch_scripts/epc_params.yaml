@@ -16,6 +16,7 @@ epc_plant:
     lockstep_inputs: [sl, bl, se, be]
     lockstep_timeout: 1.0     # [s] wall
     real_time_factor: 1.0     # sim mode without lockstep
+    max_catch_up: 20          # real time: late steps computed after a stall; beyond, integrated in one step
     wait_for_subscribers: 0   # start once /epc/x_pst has this many subscribers
     start_delay: 0.0          # [s] wall, after the start condition
     t_end: 0.0                # stop stepping at this simulated time [s]; 0: never
@@ -24,6 +25,7 @@ epc_controller:
   ros__parameters:
     lockstep: false           # count step times, n-th x_ref for step n (lockstep closed loop)
     rate_hz: 1000.0           # the plant's step rate [Hz]
+    republish_period: 0.1     # real time: all four duty cycles again after this long [s]
     # every ControllerParams field (docs/controller.md), e.g. lambda_c: 70.0
 
 epc_evaluator:

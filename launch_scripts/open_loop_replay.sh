@@ -40,7 +40,7 @@ if [ "$wall" = 1 ]; then
 else
   start evaluator -p bag:="$out" -p overwrite:=true -p use_sim_time:=true "${ref_args[@]}"
   evaluator=${_epc_pids[-1]}
-  start replay -p file:="$file" -p lockstep:=true -p use_sim_time:=true -p t_end:="$t_end"
+  start replay -p file:="$file" -p lockstep:=true -p t_end:="$t_end"
   replay=${_epc_pids[-1]}
   start plant -p model:="$model" -p clock_mode:=sim -p lockstep:=true -p t_end:="$t_end" \
     -p wait_for_subscribers:=2 -p start_delay:=1.5

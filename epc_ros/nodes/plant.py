@@ -75,7 +75,7 @@ class PlantNode(StoppableNode):
         self.declare_parameter("lockstep_timeout", 1.0, describe("lockstep: wall time to wait for an answer [s]"))
         self.declare_parameter("real_time_factor", 1.0, describe(
             "sim mode without lockstep: sim s per wall s", **ro))
-        self.declare_parameter("max_catch_up", 200, describe(
+        self.declare_parameter("max_catch_up", 20, describe(
             "real time: most late steps computed and published after a stall; a longer backlog "
             "is integrated in one step (counted as dropped)", **ro))
         self.declare_parameter("wait_for_subscribers", 0, describe(
@@ -214,6 +214,7 @@ class PlantNode(StoppableNode):
         if now - self._start_ready_at < float(self.get_parameter("start_delay").value):
             return
         self._started = True
+        self._wall_start = now
         self._start_timer.cancel()
         if self.follows_clock:
             self._step_timer = self.create_timer(1.0 / self.rate_hz, self._tick_clock)
@@ -286,21 +287,24 @@ class PlantNode(StoppableNode):
         self.gate.open()
         if not getattr(self, "_end_logged", False):
             self._end_logged = True
-            self.get_logger().info(f"t_end={self.t_end:g} s reached after {self.n_steps} steps")
+            wall = time.monotonic() - self._wall_start
+            self.get_logger().info(f"t_end={self.t_end:g} s reached after {self.n_steps} steps in {wall:.3f} s wall "
+                                   f"({self.t_end / wall:.2f}x real time)")
 
     def _publish(self) -> None:
-        """Publish /clock (sim mode), then state, p_ch, x_pst of the current step."""
+        """Publish p_ch, x_pst (what the controller waits for) first, then /clock (sim mode)
+        and the state of the current step (the recorder's; it pairs them by count)."""
         x = self.stepper.x
-        if self.pub_clock is not None:
-            self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = divmod(SIM_EPOCH_NS + self._k * self._dt_ns, 10**9)
-            self.pub_clock.publish(self._msg_clock)
         p_ch, x_pst = self.stepper.model.outputs(x)
-        self._msg_state.data = x.tolist()
-        self.pub_state.publish(self._msg_state)
         self._msg_p_ch.data = float(p_ch)
         self.pub_p_ch.publish(self._msg_p_ch)
         self._msg_x_pst.data = float(x_pst)
         self.pub_x_pst.publish(self._msg_x_pst)
+        if self.pub_clock is not None:
+            self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = divmod(SIM_EPOCH_NS + self._k * self._dt_ns, 10**9)
+            self.pub_clock.publish(self._msg_clock)
+        self._msg_state.data = x.tolist()
+        self.pub_state.publish(self._msg_state)
         self.n_steps += 1
 
     def timing(self) -> Lateness | None:
@@ -312,7 +316,7 @@ class PlantNode(StoppableNode):
         if self.loop is not None:
             self.loop.stop()
             self.get_logger().info(f"step timing: {self.loop.log.figures().summary()}, "
-                                   f"{self.stepper.n_steps} solver steps")
+                                   f"{self.stepper.n_steps} solver steps; published {self.n_steps} steps")
 
 
 def main(args: list[str] | None = None) -> None:
