@@ -12,6 +12,7 @@ NODES = {
     "controller": "epc_ros.nodes.controller:main",
     "evaluator": "epc_ros.nodes.evaluator:main",
     "replay": "epc_ros.nodes.replay:main",
+    "loop": "epc_ros.nodes.loop:main",
 }
 TOOLS = {
     "epc-sim": "epc_ros.cli.sim:main",

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Closed-loop manoeuvre in simulated time (plant lockstep: deterministic), recorded and scored.
 #   closed_loop.sh [-m MODEL] [-p PROFILE.csv] [-o OUT_BAG] [-r REFERENCE (bag or CSV)] [-t T_END]
-# Plant (clock_mode sim, lockstep), controller (lockstep), replay of the x_ref profile
-# (lockstep), evaluator (sim time, count stamps). Ends when the evaluator has recorded
+# Plant (clock_mode sim, lockstep), controller (lockstep) and replay of the x_ref profile
+# (lockstep) composed in one process (epc-loop), evaluator (sim time, count stamps) beside. Ends when the evaluator has recorded
 # T_END (default: the profile's end); prints the evaluator's report.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -25,10 +25,10 @@ echo "closed loop: $model, $(basename "$profile"), $t_end s, domain $ROS_DOMAIN_
 start evaluator -p bag:="$out" -p overwrite:=true -p use_sim_time:=true -p stamp_inputs:=count \
   "${ref_args[@]}" -p duration:="$t_end"
 evaluator=${_epc_pids[-1]}
-start controller -p lockstep:=true  # counts step times: no /clock subscription needed
-start replay -p file:="$profile" -p lockstep:=true
-start plant -p model:="$model" -p clock_mode:=sim -p lockstep:=true -p t_end:="$t_end" \
-  -p wait_for_subscribers:=3 -p start_delay:=1.5
+# plant, controller and replay in one process (epc-loop: one executor, messages between them
+# delivered in-process); each keeps its node name, parameters and topics
+start loop -p lockstep:=true -p model:="$model" -p clock_mode:=sim -p t_end:="$t_end" \
+  -p file:="$profile" -p wait_for_subscribers:=3 -p start_delay:=1.5
 wait "$evaluator"
 stop_all
 cat "$out.json"

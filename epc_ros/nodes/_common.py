@@ -51,14 +51,16 @@ class StoppableNode(Node):
         """Called once after spinning ends, with the context still valid (override)."""
 
 
-def run(make_node: Callable[..., StoppableNode], args: Sequence[str] | None = None,
-        *, drain_s: float = 0.2) -> int:
-    """Spin a node until SIGINT/SIGTERM or ``node.done``; then drain queued messages for
-    ``drain_s`` [s] of quiet, call ``node.finish()`` and shut down. Returns the exit status.
+def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., StoppableNode]],
+        args: Sequence[str] | None = None, *, drain_s: float = 0.2) -> int:
+    """Spin a node (or several in one process, one executor, as a component container
+    would) until SIGINT/SIGTERM or a node's ``done``; then drain queued messages for
+    ``drain_s`` [s] of quiet, call each ``finish()`` and shut down. Returns the exit status.
 
-    rclpy's own signal handlers are off: a signal only sets a flag, so the node's context
+    rclpy's own signal handlers are off: a signal only sets a flag, so the nodes' context
     stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
     """
+    makers = list(make_node) if isinstance(make_node, Sequence) else [make_node]
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = {"signal": 0}
 
@@ -67,16 +69,18 @@ def run(make_node: Callable[..., StoppableNode], args: Sequence[str] | None = No
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     status = 0
-    node: StoppableNode | None = None
+    nodes: list[StoppableNode] = []
     executor = EventsExecutor()
     try:
         try:
-            node = make_node()
+            for make in makers:
+                nodes.append(make())
         except (ParameterError, ValueError, InvalidParameterTypeException) as exc:
             print(f"{sys.argv[0]}: error: {exc}", file=sys.stderr)
             return 2
-        executor.add_node(node)
-        while not stop["signal"] and not node.done and rclpy.ok():
+        for node in nodes:
+            executor.add_node(node)
+        while not stop["signal"] and not any(node.done for node in nodes) and rclpy.ok():
             executor.spin_once(timeout_sec=0.05)
         quiet_since = give_up = time.monotonic()
         give_up += 10.0 * drain_s
@@ -85,12 +89,13 @@ def run(make_node: Callable[..., StoppableNode], args: Sequence[str] | None = No
             executor.spin_once(timeout_sec=0.01)
             if time.monotonic() - before < 0.009:  # something was handled: not quiet yet
                 quiet_since = time.monotonic()
-        node.finish()
+        for node in nodes:
+            node.finish()
     except (KeyboardInterrupt, ExternalShutdownException):
-        if node is not None:
+        for node in nodes:
             node.finish()
     finally:
-        if node is not None:
+        for node in nodes:
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown()

@@ -13,15 +13,20 @@ MANOEUVRE = Path(__file__).resolve().parents[2] / "launch_scripts" / "manoeuvres
 T_END = 0.6
 
 
-def closed_loop_run(graph, bag: Path) -> None:
+def closed_loop_run(graph, bag: Path, composed: bool) -> None:
     """Plant (M1, sim, lockstep), controller (one set-point per step), x_ref replay and
-    evaluator as subprocesses; returns when the plant has published its last step."""
+    evaluator, as four processes or (``composed``) the first three in one ``epc_ros.nodes.loop``
+    process; returns when the plant has published its last step."""
     probe = graph.probe(record=[topics.X_PST])
     ev = graph.spawn("evaluator", {"bag": str(bag), "use_sim_time": True, "stamp_inputs": "count"})
-    graph.spawn("controller", {"use_sim_time": True, "lockstep": True})
-    graph.spawn("replay", {"file": str(MANOEUVRE), "lockstep": True, "use_sim_time": True})
-    graph.spawn("plant", {"model": "M1", "clock_mode": "sim", "lockstep": True, "t_end": T_END,
-                          "wait_for_subscribers": 4, "start_delay": 1.5})  # + the probe
+    plant = {"model": "M1", "clock_mode": "sim", "lockstep": True, "t_end": T_END,
+             "wait_for_subscribers": 4, "start_delay": 1.5}  # controller, replay, evaluator, probe
+    if composed:
+        graph.spawn("loop", {**plant, "file": str(MANOEUVRE)})
+    else:
+        graph.spawn("controller", {"lockstep": True})
+        graph.spawn("replay", {"file": str(MANOEUVRE), "lockstep": True, "t_end": T_END})
+        graph.spawn("plant", plant)
     n = round(T_END * 1000) + 1
     assert graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=90)
     graph.wait_for(lambda: False, timeout=0.3)
@@ -29,13 +34,14 @@ def closed_loop_run(graph, bag: Path) -> None:
 
 
 def test_closed_loop_in_simulated_time_is_repeatable(tmp_path):
-    """The same manoeuvre run twice in lockstep records identical outputs and duty cycles."""
+    """The same manoeuvre in lockstep, as separate processes and composed in one, records
+    identical outputs, duty cycles and stamps."""
     from epc_ros.testing import EpcGraph
 
-    bags = [tmp_path / "run1", tmp_path / "run2"]
-    for bag in bags:
+    bags = [tmp_path / "separate", tmp_path / "composed"]
+    for bag, composed in zip(bags, (False, True)):
         with EpcGraph() as graph:
-            closed_loop_run(graph, bag)
+            closed_loop_run(graph, bag, composed)
     a, b = (read_bag(p) for p in bags)
     for topic in (topics.P_CH, topics.X_PST, topics.STATE, *topics.DUTY.values(), topics.X_REF):
         np.testing.assert_array_equal(a.values[topic], b.values[topic], err_msg=topic)

@@ -16,6 +16,7 @@ from epc_ros.testing import ros_args
 
 ROOT = Path(__file__).resolve().parents[2]
 NODES = ("plant", "controller", "evaluator", "replay")
+EXECUTABLES = (*NODES, "loop")  # loop: plant, controller and replay composed in one process
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +33,7 @@ def workspace(tmp_path_factory):
 
 def test_colcon_install_has_every_executable_and_the_index_marker(workspace):
     """colcon installs lib/epc_ros/<node>, the ament index marker and package.xml."""
-    for name in NODES:
+    for name in EXECUTABLES:
         assert os.access(workspace / "lib" / "epc_ros" / name, os.X_OK), name
     assert (workspace / "share" / "ament_index" / "resource_index" / "packages" / "epc_ros").is_file()
     assert (workspace / "share" / "epc_ros" / "package.xml").is_file()
