@@ -129,6 +129,10 @@ class PositionController:
             self._x_set = float(x_ref)
         return self._decide(t, dt)
 
+    def lti_parts(self) -> list:
+        """The parts that step an exact LTI discretisation (attribute ``_lti``): reference filter, observers."""
+        return [part for part in (self.ref, self.obs, self.pobs) if part is not None]
+
     @property
     def sigma_v(self) -> float:
         """Last (clipped) sigma_v demand [kg/s]."""
@@ -203,7 +207,9 @@ class PositionController:
         if self.holding:
             holding = arrived and abs(e) < cp.e_hold_exit
         else:
-            holding = (steady and abs(e) < cp.e_hold) or stuck
+            # the entry aligns the reference to x_set: |e| must be small after that too (else the
+            # hold would be left at once, and re-entered from the restarted reference: a ping-pong)
+            holding = (steady and abs(e) < cp.e_hold and abs(x_hat - self._x_set) < cp.e_hold) or stuck
         if holding and not self.holding:
             # load error = what the observer's F_d holds beyond M1's friction at v_hat
             # (the friction model is trusted only as far as the observed F_d shows such a force)
