@@ -34,7 +34,7 @@ setup(
         (f"share/{PACKAGE}/launch_scripts/manoeuvres", glob("launch_scripts/manoeuvres/*")),
     ],
     python_requires=">=3.10",
-    install_requires=["numpy>=1.24", "scipy>=1.10", "mcap>=1.1", "mcap-ros2-support>=0.5", "zstandard>=0.21", "rosbags>=0.10", "PyYAML>=6", "matplotlib>=3.7"],
+    install_requires=["numpy>=1.24", "scipy>=1.10", "mcap>=1.1", "mcap-ros2-support>=0.5", "zstandard>=0.21", "rosbags>=0.10", "PyYAML>=6", "matplotlib>=3.7", "numba>=0.60"],
     extras_require={"test": ["pytest>=7"]},
     zip_safe=True,
     maintainer="epc_ros maintainers",

@@ -23,16 +23,28 @@ Discrete mode (frozen over a solver step), per valve ``(power stage, stop)`` the
 
 The flow area (eq. 25) and the choke condition (Pi_l, Pi_e) are continuous in the state
 and are evaluated directly; they only kink.
+
+The equations are written once, as plain scalar functions compiled with numba (``njit``,
+``cache=True``): :func:`m0_mode`, :func:`m0_rhs`, :func:`m0_jac`, :func:`m0_guards` and
+:func:`m0_reset` are the kernels the compiled solver calls, and the :class:`M0` methods call
+the same functions from Python. Every kernel's ``.py_func`` is its readable, uncompiled
+reference. Constants come from a flat float array ``P`` (layout: the ``P_*`` indices, per
+valve ``j`` at ``P_VALVE + j * N_PV``), built once per model by :func:`pack`; the mode is an
+int array of 10 (per valve power stage and stop, then friction and piston stop).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
-from .base import Mode, Structure, fd_jacobian
+from ._jit import kernel
+
+from .base import Mode, Structure
+from .clutch import clutch_load
 from .orifice import signed_flow
 from .parameters import VALVES, Disturbances, ParameterError, Parameters
 
@@ -66,6 +78,23 @@ STRUCTURE = Structure(
 )
 
 
+# Layout of the constants array P of M0: disturbances and shared parameters, the
+# finite-difference scales of the chamber block, then N_PV constants per valve.
+(G_U_SUP, G_P_SUP, G_T_SUP, G_P_AMB, G_T_AMB, G_KAPPA, G_R, G_R_DS, G_U_BR, G_REL, G_ALPHA,
+ G_K, G_C1, G_C2, G_K1, G_K2, G_X_LIM1, G_S_HSP, G_X_HSP0, G_A_PST, G_V_D, G_M_PST, G_K_HT,
+ G_A_HT, G_K_PST, G_MU_PST, G_X_PST_LIM1, G_X_PST_LIM2, G_C_PST, G_K_PST_LIM, G_A0, G_A1, G_A2,
+ G_A3) = range(34)
+P_FD = 34  # 6 scales of the chamber block's difference quotients
+FD_SCALE = (1e-6, 1e3, 1e-3, 1e-6, 1e-10, 1e-10)
+P_VALVE = 40
+V_C, V_N2, V_R_COIL, V_S, V_X_0, V_M, V_D, V_X_LIM2 = range(8)  # c = mu0 A_arm [Vs m/A]
+N_PV = 8
+N_P = P_VALVE + 4 * N_PV
+N_MODE = 10
+KIND_HYBRID = 0
+"""Kernel family of M0 in the compiled solver (see epc_ros.simulation.kernels)."""
+
+
 @dataclass(frozen=True)
 class _Valve:
     """Per-valve constants derived from the parameters."""
@@ -80,6 +109,297 @@ class _Valve:
     x_lim2: float
 
 
+def _valve_constants(p: Parameters) -> tuple[_Valve, ...]:
+    return tuple(
+        _Valve(
+            c=p.mu0 * math.pi * p.valve(v, "d_arm") ** 2 / 4.0,
+            N2=p.valve(v, "N") ** 2,
+            R_coil=p.valve(v, "R_coil"),
+            s=p.valve(v, "s"),
+            x_0=p.valve(v, "x_0"),
+            m=p.valve(v, "m"),
+            d=p.valve(v, "d"),
+            x_lim2=p.valve(v, "x_lim2"),
+        )
+        for v in VALVES
+    )
+
+
+def pack(p: Parameters, d: Disturbances, valves: tuple[_Valve, ...]) -> np.ndarray:
+    """The constants array P of M0."""
+    P = np.empty(N_P)
+    P[:G_A3 + 1] = [
+        d.U_sup, d.p_sup, d.T_sup, d.p_amb, d.T_amb, p.kappa, p.R, p.r_DS, p.U_BR, p.Rel,
+        p.alpha, p.k, p.c1, p.c2, p.k1, p.k2, p.x_lim1, p.s_hsp, p.x_hsp0, p.A_pst, p.V_d,
+        p.m_pst, p.k_ht, p.A_ht, p.k_pst, p.mu_pst, p.x_pst_lim1, p.x_pst_lim2, p.c_pst,
+        p.k_pst_lim, p.a0, p.a1, p.a2, p.a3,
+    ]
+    P[P_FD:P_FD + 6] = FD_SCALE
+    for j, vd in enumerate(valves):
+        P[P_VALVE + j * N_PV:P_VALVE + (j + 1) * N_PV] = [
+            vd.c, vd.N2, vd.R_coil, vd.s, vd.x_0, vd.m, vd.d, vd.x_lim2]
+    P.setflags(write=False)
+    return P
+
+
+# ---------------------------------------------------------------------- the equations
+@kernel
+def stop_guards(x: float, v: float, lo: float, hi: float, c: float, k: float) -> tuple[float, float]:
+    """(g_lo, g_hi): contact with the lower stop iff g_lo < 0, with the upper iff g_hi > 0."""
+    a, b = x - lo, x - hi
+    tau = k / c
+    return max(a, a + tau * v), min(b, b + tau * v)
+
+
+@kernel
+def stop_mode(x: float, v: float, lo: float, hi: float, c: float, k: float) -> int:
+    """FREE, SEAT (lower stop) or LIMIT (upper stop) contact."""
+    g_lo, g_hi = stop_guards(x, v, lo, hi, c, k)
+    return SEAT if g_lo < 0.0 else (LIMIT if g_hi > 0.0 else FREE)
+
+
+@kernel
+def piston_forces(m_ch: float, p_ch: float, v: float, xp: float, pst: int, P) -> tuple[float, float]:
+    """(F_other, F_fr_max) on the piston [N]: all forces except friction, and the bound."""
+    dp = p_ch - P[G_P_AMB]
+    F_lim = 0.0
+    if pst == 1:
+        F_lim = P[G_C_PST] * (xp - P[G_X_PST_LIM1]) + P[G_K_PST_LIM] * v
+    elif pst == 2:
+        F_lim = P[G_C_PST] * (xp - P[G_X_PST_LIM2]) + P[G_K_PST_LIM] * v
+    F_other = (
+        dp * P[G_A_PST] + P[G_S_HSP] * (P[G_X_HSP0] - xp) - P[G_K_PST] * v - F_lim
+        - clutch_load(xp, P[G_A0], P[G_A1], P[G_A2], P[G_A3])
+    )
+    return F_other, P[G_MU_PST] * abs(dp) * P[G_A_PST]
+
+
+@kernel
+def m0_mode(x, u, P, q) -> None:
+    """The discrete mode at (x, u) into the int array ``q`` (length N_MODE)."""
+    for j in range(4):
+        b = P_VALVE + j * N_PV
+        i, va, xa = x[3 * j], x[3 * j + 1], x[3 * j + 2]
+        q[2 * j] = PWM if u[j] > 0.0 else (DEMAG if i > 0.0 else OFF)
+        q[2 * j + 1] = stop_mode(xa, va, P[G_X_LIM1], P[b + V_X_LIM2], P[G_C1], P[G_K1])
+    v, xp = x[I_V_PST], x[I_X_PST]
+    pst = stop_mode(xp, v, P[G_X_PST_LIM1], P[G_X_PST_LIM2], P[G_C_PST], P[G_K_PST_LIM])
+    if v > 0.0:
+        fr = 1
+    elif v < 0.0:
+        fr = -1
+    else:
+        F_other, F_max = piston_forces(x[I_M_CH], x[I_P_CH], 0.0, xp, pst, P)
+        fr = STICK if abs(F_other) <= F_max else (1 if F_other > 0.0 else -1)
+    q[8] = fr
+    q[9] = pst
+
+
+@kernel
+def m0_guards(x, u, q, P, g) -> None:
+    """Guard functions for the frozen mode ``q`` into ``g`` (16; 1 where unused)."""
+    g[:] = 1.0
+    for j in range(4):
+        b = P_VALVE + j * N_PV
+        g[3 * j], g[3 * j + 1] = stop_guards(
+            x[3 * j + 2], x[3 * j + 1], P[G_X_LIM1], P[b + V_X_LIM2], P[G_C1], P[G_K1])
+        if q[2 * j] == DEMAG:
+            g[3 * j + 2] = x[3 * j]
+    fr, pst = q[8], q[9]
+    v, xp = x[I_V_PST], x[I_X_PST]
+    if fr != STICK:
+        g[12] = v * fr
+    else:
+        F_other, F_max = piston_forces(x[I_M_CH], x[I_P_CH], 0.0, xp, pst, P)
+        g[13] = F_max - abs(F_other)
+    g[14], g[15] = stop_guards(xp, v, P[G_X_PST_LIM1], P[G_X_PST_LIM2], P[G_C_PST], P[G_K_PST_LIM])
+
+
+@kernel
+def m0_reset(x, u, q, P, out) -> None:
+    """Snap onto located switching surfaces (``q`` is the mode before the event) into ``out``.
+
+    - a demagnetised current that reached 0 stays 0;
+    - a reversing piston velocity is set to 0 (then the mode decides stick or slip);
+    - an impact on a stop (free -> contact) ends with the velocity on the contact's slow
+      manifold ``v = (F_ext - c delta) / (k + k_c)``: the stop's damper relaxes the
+      impact in m/k_c ~ 1 ns, which the solver would otherwise resolve as numerical
+      rebound.
+    """
+    out[:] = x
+    after = np.empty(N_MODE, np.int64)
+    m0_mode(out, u, P, after)
+    for j in range(4):
+        r, b = 3 * j, P_VALVE + j * N_PV
+        if q[2 * j] == DEMAG and out[r] <= 0.0:
+            out[r] = 0.0
+        stop = after[2 * j + 1]
+        if q[2 * j + 1] == FREE and stop != FREE:
+            i, xa = out[r], out[r + 2]
+            c, x_lim2 = P[b + V_C], P[b + V_X_LIM2]
+            Rel_x = P[G_REL] - min(xa, x_lim2) / c
+            F_ext = P[b + V_N2] * i * i / (2.0 * Rel_x * Rel_x * c) - P[b + V_S] * (xa + P[b + V_X_0])
+            if stop == SEAT:
+                cc, kc, lim = P[G_C1], P[G_K1], P[G_X_LIM1]
+            else:
+                cc, kc, lim = P[G_C2], P[G_K2], x_lim2
+            out[r + 1] = (F_ext - cc * (xa - lim)) / (kc + P[G_K])
+    fr = q[8]
+    if fr != STICK and out[I_V_PST] * fr <= 0.0:
+        out[I_V_PST] = 0.0
+    m0_mode(out, u, P, after)
+    pst = after[9]
+    if q[9] == FREE and pst != FREE:
+        xp = out[I_X_PST]
+        F_other, _ = piston_forces(out[I_M_CH], out[I_P_CH], 0.0, xp, FREE, P)
+        lim = P[G_X_PST_LIM1] if pst == SEAT else P[G_X_PST_LIM2]
+        out[I_V_PST] = (F_other - P[G_C_PST] * (xp - lim)) / (P[G_K_PST_LIM] + P[G_K_PST])
+
+
+@kernel
+def valve(i: float, v: float, xa: float, m_d: float, ps: int, stop: int, P, b: int) -> tuple[float, float, float, float]:
+    """Valve with constants at P[b:]: (di/dt, dv/dt, coil voltage term E [V], Rel(x) [A/Vs])."""
+    c, N2, x_lim2 = P[b + V_C], P[b + V_N2], P[b + V_X_LIM2]
+    g = 1.0 if xa < x_lim2 else 0.0  # the air gap ends at the stroke limit
+    Rel_x = P[G_REL] - min(xa, x_lim2) / c
+    if ps == PWM:
+        E = P[G_U_SUP] * m_d - (P[b + V_R_COIL] + P[G_R_DS]) * i
+    elif ps == DEMAG:
+        E = P[G_U_SUP] - P[b + V_R_COIL] * i - P[G_U_BR]
+    else:
+        E = 0.0
+    di = 0.0 if ps == OFF else -g * v * i / (Rel_x * c) + Rel_x * E / N2
+    F_mag = N2 * i * i / (2.0 * Rel_x * Rel_x * c)
+    if stop == SEAT:
+        F_lim = P[G_C1] * (xa - P[G_X_LIM1]) + P[G_K1] * v
+    elif stop == LIMIT:
+        F_lim = P[G_C2] * (xa - x_lim2) + P[G_K2] * v
+    else:
+        F_lim = 0.0
+    dv = (F_mag - P[b + V_S] * (xa + P[b + V_X_0]) - P[G_K] * v - F_lim) / P[b + V_M]
+    return di, dv, E, Rel_x
+
+
+@kernel
+def area(xa: float, d: float, x_lim1: float) -> float:
+    """Flow area of a valve with inlet diameter d [m^2] (eq. 25)."""
+    if xa <= x_lim1:
+        return 0.0
+    s = xa - x_lim1
+    return math.pi * d * s if s < d / 4.0 else math.pi * d * d / 4.0
+
+
+@kernel
+def area_slope(xa: float, d: float, x_lim1: float) -> float:
+    """d area / d x [m]."""
+    s = xa - x_lim1
+    return math.pi * d if 0.0 < s < d / 4.0 else 0.0
+
+
+@kernel
+def chamber(m_ch: float, p_ch: float, v: float, xp: float, A_l: float, A_e: float, fr: int,
+            pst: int, P) -> tuple[float, float, float, float]:
+    """(dm_ch, dp_ch, dv_pst, dx_pst) for geometric flow areas A_l, A_e [m^2]."""
+    kappa, R, T_amb = P[G_KAPPA], P[G_R], P[G_T_AMB]
+    V = P[G_V_D] + xp * P[G_A_PST]
+    T_ch = p_ch * V / (m_ch * R)
+    mdot_l = signed_flow(P[G_ALPHA] * A_l, P[G_P_SUP], P[G_T_SUP], p_ch, T_ch, kappa, R)
+    mdot_e = signed_flow(P[G_ALPHA] * A_e, p_ch, T_ch, P[G_P_AMB], T_amb, kappa, R)
+    T_l = P[G_T_SUP] if mdot_l >= 0.0 else T_ch
+    T_e = T_ch if mdot_e >= 0.0 else T_amb
+    dm = mdot_l - mdot_e
+    dp = (
+        kappa * R * (T_l * mdot_l - T_e * mdot_e)
+        - (kappa - 1.0) * P[G_K_HT] * P[G_A_HT] * (T_ch - T_amb)
+        - kappa * p_ch * P[G_A_PST] * v
+    ) / V
+    if fr == STICK:
+        return dm, dp, 0.0, 0.0
+    F_other, F_max = piston_forces(m_ch, p_ch, v, xp, pst, P)
+    return dm, dp, (F_other - fr * F_max) / P[G_M_PST], v
+
+
+@kernel
+def _areas(x, P) -> tuple[float, float]:
+    A_l = 0.0
+    A_e = 0.0
+    for j in range(4):
+        a = area(x[3 * j + 2], P[P_VALVE + j * N_PV + V_D], P[G_X_LIM1])
+        if j < 2:
+            A_l += a
+        else:
+            A_e += a
+    return A_l, A_e
+
+
+@kernel
+def m0_rhs(x, u, q, P, out) -> None:
+    """Right-hand side for the frozen mode ``q`` into ``out``."""
+    for j in range(4):
+        v = x[3 * j + 1]
+        di, dv, _, _ = valve(x[3 * j], v, x[3 * j + 2], u[j], q[2 * j], q[2 * j + 1], P, P_VALVE + j * N_PV)
+        out[3 * j], out[3 * j + 1], out[3 * j + 2] = di, dv, v
+    A_l, A_e = _areas(x, P)
+    out[12], out[13], out[14], out[15] = chamber(x[12], x[13], x[14], x[15], A_l, A_e, q[8], q[9], P)
+
+
+@kernel
+def m0_jac(x, u, q, P, J) -> None:
+    """Jacobian for the frozen mode ``q`` into ``J``: analytic valve blocks; the chamber and
+    piston block by forward differences in (m_ch, p_ch, v_pst, x_pst, A_l, A_e), the flow
+    areas' own slopes chained in analytically."""
+    J[:, :] = 0.0
+    for j in range(4):
+        r, b = 3 * j, P_VALVE + j * N_PV
+        i, v, xa = x[r], x[r + 1], x[r + 2]
+        ps, stop = q[2 * j], q[2 * j + 1]
+        _, _, E, Rel_x = valve(i, v, xa, u[j], ps, stop, P, b)
+        c, N2, m = P[b + V_C], P[b + V_N2], P[b + V_M]
+        g = 1.0 if xa < P[b + V_X_LIM2] else 0.0
+        if ps != OFF:
+            dE_di = -(P[b + V_R_COIL] + P[G_R_DS]) if ps == PWM else -P[b + V_R_COIL]
+            J[r, r] = -g * v / (Rel_x * c) + Rel_x * dE_di / N2
+            J[r, r + 1] = -g * i / (Rel_x * c)
+            J[r, r + 2] = g * (-v * i / (Rel_x * Rel_x * c * c) - E / (c * N2))
+        if stop == SEAT:
+            kc, cc = P[G_K1], P[G_C1]
+        elif stop == LIMIT:
+            kc, cc = P[G_K2], P[G_C2]
+        else:
+            kc, cc = 0.0, 0.0
+        J[r + 1, r] = N2 * i / (Rel_x * Rel_x * c) / m
+        J[r + 1, r + 1] = (-P[G_K] - kc) / m
+        J[r + 1, r + 2] = (g * N2 * i * i / (c * c * Rel_x ** 3.0) - P[b + V_S] - cc) / m
+        J[r + 2, r + 1] = 1.0
+    fr, pst = q[8], q[9]
+    A_l, A_e = _areas(x, P)
+    z = np.empty(6)  # the chamber block's arguments (m_ch, p_ch, v_pst, x_pst, A_l, A_e)
+    for col in range(4):
+        z[col] = x[12 + col]
+    z[4], z[5] = A_l, A_e
+    f0 = np.empty(4)
+    f0[0], f0[1], f0[2], f0[3] = chamber(z[0], z[1], z[2], z[3], z[4], z[5], fr, pst, P)
+    Jc = np.empty((4, 6))
+    zj = np.empty(6)
+    fj = np.empty(4)
+    for col in range(6):
+        h = 1e-7 * max(abs(z[col]), P[P_FD + col])
+        zj[:] = z
+        zj[col] += h
+        fj[0], fj[1], fj[2], fj[3] = chamber(zj[0], zj[1], zj[2], zj[3], zj[4], zj[5], fr, pst, P)
+        for row in range(4):
+            Jc[row, col] = (fj[row] - f0[row]) / h
+    for row in range(4):
+        for col in range(4):
+            J[12 + row, 12 + col] = Jc[row, col]
+    for j in range(4):
+        dA = area_slope(x[3 * j + 2], P[P_VALVE + j * N_PV + V_D], P[G_X_LIM1])
+        if dA:
+            for row in range(4):
+                J[12 + row, 3 * j + 2] = Jc[row, 4 if j < 2 else 5] * dA
+
+
+# ---------------------------------------------------------------------- the model
 @dataclass(frozen=True)
 class M0:
     """The detailed hybrid model; see the module docstring for states and modes."""
@@ -89,6 +409,8 @@ class M0:
     name: str = "M0"
     state_names: tuple[str, ...] = STATE_NAMES
     structure: Structure = STRUCTURE
+    kind: ClassVar[int] = KIND_HYBRID
+    output_index: ClassVar[tuple[int, int]] = (I_P_CH, I_X_PST)
 
     def __post_init__(self) -> None:
         p = self.p
@@ -98,26 +420,14 @@ class M0:
                     f"Rel: the reluctance Rel(x_lim2) of valve {v} must stay > 0 "
                     f"(Rel mu0 A_arm > x_lim2)"
                 )
-        valves = tuple(
-            _Valve(
-                c=p.mu0 * math.pi * p.valve(v, "d_arm") ** 2 / 4.0,
-                N2=p.valve(v, "N") ** 2,
-                R_coil=p.valve(v, "R_coil"),
-                s=p.valve(v, "s"),
-                x_0=p.valve(v, "x_0"),
-                m=p.valve(v, "m"),
-                d=p.valve(v, "d"),
-                x_lim2=p.valve(v, "x_lim2"),
-            )
-            for v in VALVES
-        )
+        valves = _valve_constants(p)
         object.__setattr__(self, "_valves", valves)
+        object.__setattr__(self, "P", pack(p, self.d, valves))
         atol = np.array([1e-4, 1e-3, 1e-7] * 4 + [1e-9, 10.0, 1e-5, 1e-7])
         object.__setattr__(self, "atol", atol)
         object.__setattr__(
             self, "guard_tol", np.array([1e-9, 1e-9, 1e-6] * 4 + [1e-7, 1e-2, 1e-9, 1e-9])
         )
-        object.__setattr__(self, "_fd_scale", np.array([1e-6, 1e3, 1e-3, 1e-6, 1e-10, 1e-10]))
 
     def with_disturbances(self, d: Disturbances) -> M0:
         return M0(self.p, d)
@@ -145,216 +455,35 @@ class M0:
         V = self.p.V_d + x[I_X_PST] * self.p.A_pst
         return float(x[I_P_CH] * V / (x[I_M_CH] * self.p.R))
 
-    # ------------------------------------------------------------------ modes
+    # ------------------------------------------------------------------ Python API
     def _piston_forces(self, m_ch: float, p_ch: float, v: float, xp: float, pst: int) -> tuple[float, float]:
         """(F_other, F_fr_max) on the piston [N]: all forces except friction, and the bound."""
-        p, d = self.p, self.d
-        dp = p_ch - d.p_amb
-        F_lim = 0.0
-        if pst == 1:
-            F_lim = p.c_pst * (xp - p.x_pst_lim1) + p.k_pst_lim * v
-        elif pst == 2:
-            F_lim = p.c_pst * (xp - p.x_pst_lim2) + p.k_pst_lim * v
-        F_other = (
-            dp * p.A_pst + p.s_hsp * (p.x_hsp0 - xp) - p.k_pst * v - F_lim - p.F_l(xp)
-        )
-        return F_other, p.mu_pst * abs(dp) * p.A_pst
-
-    @staticmethod
-    def _stop_guards(x: float, v: float, lo: float, hi: float, c: float, k: float) -> tuple[float, float]:
-        """(g_lo, g_hi): contact with the lower stop iff g_lo < 0, with the upper iff g_hi > 0."""
-        a, b = x - lo, x - hi
-        tau = k / c
-        return max(a, a + tau * v), min(b, b + tau * v)
-
-    def _stop_mode(self, x: float, v: float, lo: float, hi: float, c: float, k: float) -> int:
-        g_lo, g_hi = self._stop_guards(x, v, lo, hi, c, k)
-        return SEAT if g_lo < 0.0 else (LIMIT if g_hi > 0.0 else FREE)
+        return piston_forces(float(m_ch), float(p_ch), float(v), float(xp), int(pst), self.P)
 
     def mode(self, x: np.ndarray, u: np.ndarray) -> Mode:
-        p = self.p
-        q: list[int] = []
-        xs = x.tolist()
-        for j, vd in enumerate(self._valves):
-            i, va, xa = xs[3 * j : 3 * j + 3]
-            q.append(PWM if u[j] > 0.0 else (DEMAG if i > 0.0 else OFF))
-            q.append(self._stop_mode(xa, va, p.x_lim1, vd.x_lim2, p.c1, p.k1))
-        v, xp = xs[I_V_PST], xs[I_X_PST]
-        pst = self._stop_mode(xp, v, p.x_pst_lim1, p.x_pst_lim2, p.c_pst, p.k_pst_lim)
-        if v > 0.0:
-            fr = 1
-        elif v < 0.0:
-            fr = -1
-        else:
-            F_other, F_max = self._piston_forces(x[I_M_CH], x[I_P_CH], 0.0, xp, pst)
-            fr = STICK if abs(F_other) <= F_max else (1 if F_other > 0.0 else -1)
-        q.append(fr)
-        q.append(pst)
-        return tuple(q)
+        q = np.empty(N_MODE, np.int64)
+        m0_mode(np.asarray(x, dtype=float), np.asarray(u, dtype=float), self.P, q)
+        return tuple(q.tolist())
 
     def guards(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
-        p = self.p
-        g = np.ones(16)
-        xs = x.tolist()
-        for j, vd in enumerate(self._valves):
-            i, va, xa = xs[3 * j : 3 * j + 3]
-            g[3 * j], g[3 * j + 1] = self._stop_guards(xa, va, p.x_lim1, vd.x_lim2, p.c1, p.k1)
-            if mode[2 * j] == DEMAG:
-                g[3 * j + 2] = i
-        fr, pst = mode[8], mode[9]
-        v, xp = xs[I_V_PST], xs[I_X_PST]
-        if fr != STICK:
-            g[12] = v * fr
-        else:
-            F_other, F_max = self._piston_forces(x[I_M_CH], x[I_P_CH], 0.0, xp, pst)
-            g[13] = F_max - abs(F_other)
-        g[14], g[15] = self._stop_guards(xp, v, p.x_pst_lim1, p.x_pst_lim2, p.c_pst, p.k_pst_lim)
+        g = np.empty(16)
+        m0_guards(np.asarray(x, dtype=float), np.asarray(u, dtype=float), np.asarray(mode, np.int64), self.P, g)
         return g
 
     def reset(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
-        """Snap onto located switching surfaces (``mode`` is the mode before the event).
-
-        - a demagnetised current that reached 0 stays 0;
-        - a reversing piston velocity is set to 0 (then :meth:`mode` decides stick or slip);
-        - an impact on a stop (free -> contact) ends with the velocity on the contact's slow
-          manifold ``v = (F_ext - c delta) / (k + k_c)``: the stop's damper relaxes the
-          impact in m/k_c ~ 1 ns, which the solver would otherwise resolve as numerical
-          rebound.
-        """
-        p = self.p
-        x = x.copy()
-        after = self.mode(x, u)
-        for j, vd in enumerate(self._valves):
-            r = 3 * j
-            if mode[2 * j] == DEMAG and x[r] <= 0.0:
-                x[r] = 0.0
-            stop = after[2 * j + 1]
-            if mode[2 * j + 1] == FREE and stop != FREE:
-                i, xa = x[r], x[r + 2]
-                Rel_x = p.Rel - min(xa, vd.x_lim2) / vd.c
-                F_ext = vd.N2 * i * i / (2.0 * Rel_x * Rel_x * vd.c) - vd.s * (xa + vd.x_0)
-                c, k, lim = (p.c1, p.k1, p.x_lim1) if stop == SEAT else (p.c2, p.k2, vd.x_lim2)
-                x[r + 1] = (F_ext - c * (xa - lim)) / (k + p.k)
-        fr = mode[8]
-        if fr != STICK and x[I_V_PST] * fr <= 0.0:
-            x[I_V_PST] = 0.0
-        pst = self.mode(x, u)[9]
-        if mode[9] == FREE and pst != FREE:
-            xp = x[I_X_PST]
-            F_other, _ = self._piston_forces(x[I_M_CH], x[I_P_CH], 0.0, xp, FREE)
-            lim = p.x_pst_lim1 if pst == SEAT else p.x_pst_lim2
-            x[I_V_PST] = (F_other - p.c_pst * (xp - lim)) / (p.k_pst_lim + p.k_pst)
-        return x
-
-    # ------------------------------------------------------------------ dynamics
-    def _valve(self, j: int, i: float, v: float, xa: float, m_d: float, ps: int, stop: int):
-        """Valve j: (di/dt, dv/dt, coil voltage term E [V], Rel(x) [A/Vs]) for the frozen mode."""
-        p, vd = self.p, self._valves[j]
-        g = 1.0 if xa < vd.x_lim2 else 0.0  # the air gap ends at the stroke limit
-        Rel_x = p.Rel - min(xa, vd.x_lim2) / vd.c
-        if ps == PWM:
-            E = self.d.U_sup * m_d - (vd.R_coil + p.r_DS) * i
-        elif ps == DEMAG:
-            E = self.d.U_sup - vd.R_coil * i - p.U_BR
-        else:
-            E = 0.0
-        di = 0.0 if ps == OFF else -g * v * i / (Rel_x * vd.c) + Rel_x * E / vd.N2
-        F_mag = vd.N2 * i * i / (2.0 * Rel_x * Rel_x * vd.c)
-        if stop == SEAT:
-            F_lim = p.c1 * (xa - p.x_lim1) + p.k1 * v
-        elif stop == LIMIT:
-            F_lim = p.c2 * (xa - vd.x_lim2) + p.k2 * v
-        else:
-            F_lim = 0.0
-        dv = (F_mag - vd.s * (xa + vd.x_0) - p.k * v - F_lim) / vd.m
-        return di, dv, E, Rel_x
-
-    def _area(self, j: int, xa: float) -> float:
-        """Flow area of valve j [m^2] (eq. 25)."""
-        d = self._valves[j].d
-        if xa <= self.p.x_lim1:
-            return 0.0
-        s = xa - self.p.x_lim1
-        return math.pi * d * s if s < d / 4.0 else math.pi * d * d / 4.0
-
-    def _dArea(self, j: int, xa: float) -> float:
-        d = self._valves[j].d
-        s = xa - self.p.x_lim1
-        return math.pi * d if 0.0 < s < d / 4.0 else 0.0
-
-    def _chamber(self, m_ch: float, p_ch: float, v: float, xp: float, A_l: float, A_e: float,
-                 fr: int, pst: int) -> tuple[float, float, float, float]:
-        """(dm_ch, dp_ch, dv_pst, dx_pst) for geometric flow areas A_l, A_e [m^2]."""
-        p, d = self.p, self.d
-        kappa, R = p.kappa, p.R
-        V = p.V_d + xp * p.A_pst
-        T_ch = p_ch * V / (m_ch * R)
-        mdot_l = signed_flow(p.alpha * A_l, d.p_sup, d.T_sup, p_ch, T_ch, kappa, R)
-        mdot_e = signed_flow(p.alpha * A_e, p_ch, T_ch, d.p_amb, d.T_amb, kappa, R)
-        T_l = d.T_sup if mdot_l >= 0.0 else T_ch
-        T_e = T_ch if mdot_e >= 0.0 else d.T_amb
-        dm = mdot_l - mdot_e
-        dp = (
-            kappa * R * (T_l * mdot_l - T_e * mdot_e)
-            - (kappa - 1.0) * p.k_ht * p.A_ht * (T_ch - d.T_amb)
-            - kappa * p_ch * p.A_pst * v
-        ) / V
-        if fr == STICK:
-            return dm, dp, 0.0, 0.0
-        F_other, F_max = self._piston_forces(m_ch, p_ch, v, xp, pst)
-        return dm, dp, (F_other - fr * F_max) / p.m_pst, v
+        """Snap onto located switching surfaces (``mode`` is the mode before the event);
+        see :func:`m0_reset`."""
+        out = np.empty(16)
+        m0_reset(np.asarray(x, dtype=float), np.asarray(u, dtype=float), np.asarray(mode, np.int64), self.P, out)
+        return out
 
     def rhs(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
-        out = [0.0] * 16
-        A_l = A_e = 0.0
-        xs = x.tolist()
-        for j in range(4):
-            i, v, xa = xs[3 * j], xs[3 * j + 1], xs[3 * j + 2]
-            di, dv, _, _ = self._valve(j, i, v, xa, u[j], mode[2 * j], mode[2 * j + 1])
-            out[3 * j], out[3 * j + 1], out[3 * j + 2] = di, dv, v
-            if j < 2:
-                A_l += self._area(j, xa)
-            else:
-                A_e += self._area(j, xa)
-        out[12:16] = self._chamber(xs[12], xs[13], xs[14], xs[15], A_l, A_e, mode[8], mode[9])
-        return np.array(out)
+        out = np.empty(16)
+        m0_rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), np.asarray(mode, np.int64), self.P, out)
+        return out
 
     def jac(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
-        """Jacobian for the frozen mode: analytic valve blocks, chamber by differences."""
-        p = self.p
-        J = np.zeros((16, 16))
-        xs = x.tolist()
-        A_l = A_e = 0.0
-        for j, vd in enumerate(self._valves):
-            i, v, xa = xs[3 * j], xs[3 * j + 1], xs[3 * j + 2]
-            ps, stop = mode[2 * j], mode[2 * j + 1]
-            _, _, E, Rel_x = self._valve(j, i, v, xa, u[j], ps, stop)
-            c, N2, r = vd.c, vd.N2, 3 * j
-            g = 1.0 if xa < vd.x_lim2 else 0.0
-            if ps != OFF:
-                dE_di = -(vd.R_coil + p.r_DS) if ps == PWM else -vd.R_coil
-                J[r, r] = -g * v / (Rel_x * c) + Rel_x * dE_di / N2
-                J[r, r + 1] = -g * i / (Rel_x * c)
-                J[r, r + 2] = g * (-v * i / (Rel_x * Rel_x * c * c) - E / (c * N2))
-            kc, cc = {SEAT: (p.k1, p.c1), LIMIT: (p.k2, p.c2)}.get(stop, (0.0, 0.0))
-            J[r + 1, r] = N2 * i / (Rel_x * Rel_x * c) / vd.m
-            J[r + 1, r + 1] = (-p.k - kc) / vd.m
-            J[r + 1, r + 2] = (g * N2 * i * i / (c * c * Rel_x ** 3) - vd.s - cc) / vd.m
-            J[r + 2, r + 1] = 1.0
-            if j < 2:
-                A_l += self._area(j, xa)
-            else:
-                A_e += self._area(j, xa)
-        fr, pst = mode[8], mode[9]
-        z = np.array(xs[12:16] + [A_l, A_e])
-
-        def chamber(y: np.ndarray) -> np.ndarray:
-            return np.array(self._chamber(y[0], y[1], y[2], y[3], y[4], y[5], fr, pst))
-
-        Jc = fd_jacobian(chamber, z, chamber(z), self._fd_scale)
-        J[12:16, 12:16] = Jc[:, :4]
-        for j in range(4):
-            dA = self._dArea(j, xs[3 * j + 2])
-            if dA:
-                J[12:16, 3 * j + 2] = Jc[:, 4 if j < 2 else 5] * dA
+        """Jacobian for the frozen mode; see :func:`m0_jac`."""
+        J = np.empty((16, 16))
+        m0_jac(np.asarray(x, dtype=float), np.asarray(u, dtype=float), np.asarray(mode, np.int64), self.P, J)
         return J

@@ -5,6 +5,13 @@ piston stroke [m]. Input ``u = [m_d_sl, m_d_bl, m_d_se, m_d_be]`` (duty cycles, 
 valves, A1). Disturbances used: ``p_sup, p_amb, T_amb`` (isothermal at T_amb, A2).
 Friction is the sigmoid of A5, ``tanh(u_fr v / 2)``, with bound ``mu_pst |p_ch - p_amb| A_pst``
 (the absolute value makes the printed ``(p_ch - p_amb)`` hold below ambient too).
+
+The equations are written once, as plain scalar functions compiled with numba (``njit``,
+``cache=True``): :func:`m1_rhs` and :func:`m1_jac` are the kernels the compiled solver
+calls; the :class:`M1` methods and :func:`sigma_v` call the same functions from Python.
+Every kernel's ``.py_func`` is its readable, uncompiled reference. The kernels read the
+model's constants from a flat float array ``P`` (layout: the ``P_*`` indices below), built
+once per model by :func:`pack`.
 """
 
 from __future__ import annotations
@@ -14,8 +21,10 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
+from ._jit import kernel
 
 from .base import Mode, Structure
+from .clutch import merged_load, merged_load_slope
 from .orifice import pi_crit, signed_flow, signed_flow_derivs
 from .parameters import VALVES, Disturbances, Parameters
 
@@ -35,18 +44,120 @@ STRUCTURE = Structure(
     relative_degree=3,
 )
 
+# Layout of the constants array P of M1 and M2.
+(P_A_SL, P_A_BL, P_A_SE, P_A_BE, P_P_SUP, P_P_AMB, P_T_AMB, P_KAPPA, P_R, P_V_D, P_A_PST,
+ P_M_PST, P_K_PST, P_MU_PST, P_U_FR, P_FRICTION, P_A0, P_A1, P_A2, P_A3, P_S_HSP,
+ P_X_HSP0) = range(22)
+N_P = 22
 
+
+def pack(p: Parameters, d: Disturbances, friction: bool) -> np.ndarray:
+    """The constants array P of M1 (``friction=True``) or M2 (``False``)."""
+    P = np.empty(N_P)
+    P[P_A_SL:P_A_BE + 1] = [p.A_eff(v) for v in VALVES]
+    P[P_P_SUP], P[P_P_AMB], P[P_T_AMB] = d.p_sup, d.p_amb, d.T_amb
+    P[P_KAPPA], P[P_R], P[P_V_D], P[P_A_PST] = p.kappa, p.R, p.V_d, p.A_pst
+    P[P_M_PST], P[P_K_PST], P[P_MU_PST], P[P_U_FR] = p.m_pst, p.k_pst, p.mu_pst, p.u_fr
+    P[P_FRICTION] = 1.0 if friction else 0.0
+    P[P_A0], P[P_A1], P[P_A2], P[P_A3] = p.a0, p.a1, p.a2, p.a3
+    P[P_S_HSP], P[P_X_HSP0] = p.s_hsp, p.x_hsp0
+    P.setflags(write=False)
+    return P
+
+
+# ---------------------------------------------------------------------- the equations
+@kernel
+def flows(u0: float, u1: float, u2: float, u3: float, p_ch: float, A_sl: float, A_bl: float,
+          A_se: float, A_be: float, p_sup: float, p_amb: float, T_amb: float, kappa: float,
+          R: float) -> tuple[float, float]:
+    """(mdot_l, mdot_e) [kg/s] of ideal valves with duty cycles u0..u3 (eq. 42-43).
+
+    ``mdot_l`` flows supply -> chamber, ``mdot_e`` chamber -> ambient; both reverse sign
+    when the pressure difference does. Isothermal at T_amb on both sides (A2).
+    """
+    A_l = u0 * A_sl + u1 * A_bl
+    A_e = u2 * A_se + u3 * A_be
+    mdot_l = signed_flow(A_l, p_sup, T_amb, p_ch, T_amb, kappa, R)
+    mdot_e = signed_flow(A_e, p_ch, T_amb, p_amb, T_amb, kappa, R)
+    return mdot_l, mdot_e
+
+
+@kernel
+def friction_force(p_ch: float, v_pst: float, p_amb: float, mu_pst: float, A_pst: float, u_fr: float) -> float:
+    """Sigmoid friction force [N] (A5): ``mu_pst |p_ch - p_amb| A_pst tanh(u_fr v / 2)``."""
+    return mu_pst * abs(p_ch - p_amb) * A_pst * math.tanh(u_fr * v_pst / 2.0)
+
+
+@kernel
+def _sigma(u, p_ch: float, P) -> float:
+    ml, me = flows(u[0], u[1], u[2], u[3], p_ch, P[P_A_SL], P[P_A_BL], P[P_A_SE], P[P_A_BE],
+                   P[P_P_SUP], P[P_P_AMB], P[P_T_AMB], P[P_KAPPA], P[P_R])
+    return ml - me
+
+
+@kernel
+def _friction(p_ch: float, v: float, P) -> float:
+    if P[P_FRICTION] == 0.0:
+        return 0.0
+    return friction_force(p_ch, v, P[P_P_AMB], P[P_MU_PST], P[P_A_PST], P[P_U_FR])
+
+
+@kernel
+def drift(p_ch: float, v: float, xp: float, sigma: float, P) -> tuple[float, float, float]:
+    """(dp_ch/dt, dv_pst/dt, dx_pst/dt) for valve mass flow ``sigma`` (eq. 39-40)."""
+    V = P[P_V_D] + xp * P[P_A_PST]
+    dp = (P[P_R] * P[P_T_AMB] * sigma - p_ch * v * P[P_A_PST]) / V
+    F_l1 = merged_load(xp, P[P_A0], P[P_A1], P[P_A2], P[P_A3], P[P_S_HSP], P[P_X_HSP0])
+    F = (p_ch - P[P_P_AMB]) * P[P_A_PST] - P[P_K_PST] * v - F_l1 - _friction(p_ch, v, P)
+    return dp, F / P[P_M_PST], v
+
+
+@kernel
+def m1_rhs(x, u, P, out) -> None:
+    """Right-hand side of M1/M2 into ``out``."""
+    p_ch = x[0]
+    out[0], out[1], out[2] = drift(p_ch, x[1], x[2], _sigma(u, p_ch, P), P)
+
+
+@kernel
+def m1_jac(x, u, P, J) -> None:
+    """Analytic Jacobian d rhs / d [p_ch, v_pst, x_pst] into ``J``."""
+    p_ch, v, xp = x[0], x[1], x[2]
+    A_l = u[0] * P[P_A_SL] + u[1] * P[P_A_BL]
+    A_e = u[2] * P[P_A_SE] + u[3] * P[P_A_BE]
+    p_sup, p_amb, T_amb, kappa, R = P[P_P_SUP], P[P_P_AMB], P[P_T_AMB], P[P_KAPPA], P[P_R]
+    A_pst, m_pst = P[P_A_PST], P[P_M_PST]
+    ml, _, dml = signed_flow_derivs(A_l, p_sup, T_amb, p_ch, T_amb, kappa, R)
+    me, dme, _ = signed_flow_derivs(A_e, p_ch, T_amb, p_amb, T_amb, kappa, R)
+    V = P[P_V_D] + xp * A_pst
+    RT = R * T_amb
+    dp = (RT * (ml - me) - p_ch * v * A_pst) / V
+    dFfr_dp = dFfr_dv = 0.0
+    if P[P_FRICTION] != 0.0:
+        th = math.tanh(P[P_U_FR] * v / 2.0)
+        dFfr_dp = P[P_MU_PST] * A_pst * (1.0 if p_ch >= p_amb else -1.0) * th
+        dFfr_dv = P[P_MU_PST] * abs(p_ch - p_amb) * A_pst * P[P_U_FR] / 2.0 * (1.0 - th * th)
+    J[0, 0] = (RT * (dml - dme) - v * A_pst) / V
+    J[0, 1] = -p_ch * A_pst / V
+    J[0, 2] = -dp * A_pst / V
+    J[1, 0] = (A_pst - dFfr_dp) / m_pst
+    J[1, 1] = (-P[P_K_PST] - dFfr_dv) / m_pst
+    J[1, 2] = -merged_load_slope(xp, P[P_A1], P[P_A2], P[P_A3], P[P_S_HSP]) / m_pst
+    J[2, 0] = 0.0
+    J[2, 1] = 1.0
+    J[2, 2] = 0.0
+
+
+# ---------------------------------------------------------------------- Python API
 def valve_mass_flows(p: Parameters, d: Disturbances, u, p_ch: float) -> tuple[float, float]:
     """(mdot_l, mdot_e) [kg/s] of ideal valves with duty cycles ``u`` (eq. 42-43).
 
     ``mdot_l`` flows supply -> chamber, ``mdot_e`` chamber -> ambient; both reverse sign
     when the pressure difference does.
     """
-    A_l = u[0] * p.A_eff("sl") + u[1] * p.A_eff("bl")
-    A_e = u[2] * p.A_eff("se") + u[3] * p.A_eff("be")
-    mdot_l = signed_flow(A_l, d.p_sup, d.T_amb, p_ch, d.T_amb, p.kappa, p.R)
-    mdot_e = signed_flow(A_e, p_ch, d.T_amb, d.p_amb, d.T_amb, p.kappa, p.R)
-    return mdot_l, mdot_e
+    return flows(float(u[0]), float(u[1]), float(u[2]), float(u[3]), float(p_ch),
+                 p.A_eff("sl"), p.A_eff("bl"), p.A_eff("se"), p.A_eff("be"),
+                 d.p_sup, d.p_amb, d.T_amb, p.kappa, p.R)
 
 
 def sigma_v(p: Parameters, d: Disturbances, u, p_ch: float) -> float:
@@ -58,6 +169,10 @@ def sigma_v(p: Parameters, d: Disturbances, u, p_ch: float) -> float:
 def sigma_v_bounds(p: Parameters, d: Disturbances, p_ch: float) -> tuple[float, float]:
     """Smallest and largest sigma_v [kg/s] the valves can give at p_ch (all exhaust / all load)."""
     return sigma_v(p, d, (0, 0, 1, 1), p_ch), sigma_v(p, d, (1, 1, 0, 0), p_ch)
+
+
+KIND_SMOOTH = 1
+"""Kernel family of M1 and M2 in the compiled solver (see epc_ros.simulation.kernels)."""
 
 
 @dataclass(frozen=True)
@@ -72,16 +187,14 @@ class M1:
     atol: np.ndarray = field(default_factory=lambda: ATOL, repr=False)
     guard_tol: np.ndarray = field(default_factory=lambda: _NO_GUARDS, repr=False)
     friction: ClassVar[bool] = True
+    kind: ClassVar[int] = KIND_SMOOTH
+    output_index: ClassVar[tuple[int, int]] = (0, 2)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_A_eff", tuple(self.p.A_eff(v) for v in VALVES))
+        object.__setattr__(self, "P", pack(self.p, self.d, self.friction))
 
     def with_disturbances(self, d: Disturbances) -> M1:
         return type(self)(self.p, d)
-
-    def _areas(self, u) -> tuple[float, float]:
-        a = self._A_eff
-        return u[0] * a[0] + u[1] * a[1], u[2] * a[2] + u[3] * a[3]
 
     def initial_state(self) -> np.ndarray:
         """Engaged and exhausted: p_ch = p_amb, at rest at x_pst = 0."""
@@ -101,52 +214,22 @@ class M1:
 
     def sigma(self, u, p_ch: float) -> float:
         """Valve mass flow sigma_v [kg/s] produced by duty cycles ``u`` at p_ch (eq. 44)."""
-        p, d = self.p, self.d
-        A_l, A_e = self._areas(u)
-        return signed_flow(A_l, d.p_sup, d.T_amb, p_ch, d.T_amb, p.kappa, p.R) - signed_flow(
-            A_e, p_ch, d.T_amb, d.p_amb, d.T_amb, p.kappa, p.R
-        )
+        return _sigma(np.asarray(u, dtype=float), float(p_ch), self.P)
 
     def F_fr(self, p_ch: float, v_pst: float) -> float:
         """Sigmoid friction force [N] (A5); 0 for a model without friction."""
-        p = self.p
-        if not self.friction:
-            return 0.0
-        return p.mu_pst * abs(p_ch - self.d.p_amb) * p.A_pst * math.tanh(p.u_fr * v_pst / 2.0)
-
-    def _f(self, p_ch: float, v: float, xp: float, sigma: float) -> tuple[float, float, float]:
-        p, d = self.p, self.d
-        V = p.V_d + xp * p.A_pst
-        dp = (p.R * d.T_amb * sigma - p_ch * v * p.A_pst) / V
-        F = (p_ch - d.p_amb) * p.A_pst - p.k_pst * v - p.F_l1(xp) - self.F_fr(p_ch, v)
-        return dp, F / p.m_pst, v
+        return _friction(float(p_ch), float(v_pst), self.P)
 
     def rhs(self, x: np.ndarray, u: np.ndarray, mode: Mode = ()) -> np.ndarray:
-        p_ch, v, xp = x.tolist()
-        return np.array(self._f(p_ch, v, xp, self.sigma(u, p_ch)))
+        out = np.empty(3)
+        m1_rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), self.P, out)
+        return out
 
     def jac(self, x: np.ndarray, u: np.ndarray, mode: Mode = ()) -> np.ndarray:
         """Analytic Jacobian d rhs / d [p_ch, v_pst, x_pst]."""
-        p, d = self.p, self.d
-        p_ch, v, xp = x.tolist()
-        A_l, A_e = self._areas(u)
-        ml, _, dml = signed_flow_derivs(A_l, d.p_sup, d.T_amb, p_ch, d.T_amb, p.kappa, p.R)
-        me, dme, _ = signed_flow_derivs(A_e, p_ch, d.T_amb, d.p_amb, d.T_amb, p.kappa, p.R)
-        V = p.V_d + xp * p.A_pst
-        RT = p.R * d.T_amb
-        dp = (RT * (ml - me) - p_ch * v * p.A_pst) / V
-        dFfr_dp = dFfr_dv = 0.0
-        if self.friction:
-            th = math.tanh(p.u_fr * v / 2.0)
-            dFfr_dp = p.mu_pst * p.A_pst * (1.0 if p_ch >= d.p_amb else -1.0) * th
-            dFfr_dv = p.mu_pst * abs(p_ch - d.p_amb) * p.A_pst * p.u_fr / 2.0 * (1.0 - th * th)
-        return np.array(
-            [
-                [(RT * (dml - dme) - v * p.A_pst) / V, -p_ch * p.A_pst / V, -dp * p.A_pst / V],
-                [(p.A_pst - dFfr_dp) / p.m_pst, (-p.k_pst - dFfr_dv) / p.m_pst, -p.dF_l1(xp) / p.m_pst],
-                [0.0, 1.0, 0.0],
-            ]
-        )
+        J = np.empty((3, 3))
+        m1_jac(np.asarray(x, dtype=float), np.asarray(u, dtype=float), self.P, J)
+        return J
 
 
 def choked(p: Parameters, d: Disturbances, p_ch: float) -> tuple[bool, bool]:

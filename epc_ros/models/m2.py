@@ -19,7 +19,7 @@ from typing import ClassVar
 import numpy as np
 
 from .base import Structure
-from .m1 import M1
+from .m1 import M1, P_A_PST, P_R, P_T_AMB, P_V_D, drift
 
 STRUCTURE = Structure(
     balance_volumes=("chamber", "piston"),
@@ -41,13 +41,14 @@ class M2(M1):
 
     def f(self, x: np.ndarray) -> np.ndarray:
         """Drift vector field f(x) [Pa/s, m/s^2, m/s]."""
-        return np.array(self._f(float(x[0]), float(x[1]), float(x[2]), 0.0))
+        return np.array(drift(float(x[0]), float(x[1]), float(x[2]), 0.0, self.P))
 
     def g(self, x: np.ndarray) -> np.ndarray:
-        """Input vector field g(x) [Pa/kg, 0, 0]."""
-        return np.array([self.p.R * self.d.T_amb / self.V(float(x[2])), 0.0, 0.0])
+        """Input vector field g(x) [Pa/kg, 0, 0]: d drift / d sigma_v."""
+        P = self.P
+        return np.array([P[P_R] * P[P_T_AMB] / self.V(float(x[2])), 0.0, 0.0])
 
     def V(self, x_pst: float) -> float:
         """Chamber volume [m^3]."""
-        return self.p.V_d + x_pst * self.p.A_pst
+        return self.P[P_V_D] + x_pst * self.P[P_A_PST]
 

@@ -7,15 +7,21 @@ step-size underflow. Below ``1 - Pi = 1e-3`` (the laminar band of ISO 6358-3) th
 taken linear in the pressure difference, continuous with the paper's function at
 ``PI_LAM``; outside the band it is exactly the paper's. See docs/model_notes.md.
 
-Written in plain ``math`` on floats: the models call it a few times per right-hand side and
-numpy scalars would cost ten times as much.
+Written once, in plain scalar ``math`` on floats, and compiled with numba (``njit``,
+``cache=True``): the compiled model kernels call these functions, and Python callers (the
+controller's valve allocation) call the same compiled functions. Each function's
+``.py_func`` is the uncompiled, readable reference (test/models/test_kernels.py holds the
+compiled code against it).
 """
 
 from __future__ import annotations
 
 import math
 
+from ._jit import kernel
 
+
+@kernel
 def pi_crit(kappa: float) -> float:
     """Critical pressure ratio (2/(kappa+1))^(kappa/(kappa-1))."""
     return (2.0 / (kappa + 1.0)) ** (kappa / (kappa - 1.0))
@@ -25,10 +31,12 @@ PI_LAM = 0.999
 """Pressure ratio above which the flow is laminar (linear in the pressure difference)."""
 
 
+@kernel
 def _psi_paper(Pi: float, kappa: float) -> float:
     return math.sqrt(max(Pi ** (2.0 / kappa) - Pi ** ((kappa + 1.0) / kappa), 0.0))
 
 
+@kernel
 def psi(Pi: float, kappa: float) -> float:
     """Flow function: choked below Pi_crit, the paper's sqrt(...) up to PI_LAM, then linear to 0."""
     Pi = max(Pi, pi_crit(kappa))
@@ -39,6 +47,7 @@ def psi(Pi: float, kappa: float) -> float:
     return _psi_paper(Pi, kappa)
 
 
+@kernel
 def dpsi(Pi: float, kappa: float) -> float:
     """d psi / d Pi (0 when choked; finite everywhere thanks to the laminar band)."""
     if Pi <= pi_crit(kappa):
@@ -49,6 +58,7 @@ def dpsi(Pi: float, kappa: float) -> float:
     return ((2.0 / kappa) * Pi ** (2.0 / kappa - 1.0) - ((kappa + 1.0) / kappa) * Pi ** (1.0 / kappa)) / (2.0 * s)
 
 
+@kernel
 def mass_flow(A_eff: float, p_up: float, T_up: float, p_down: float, kappa: float, R: float) -> float:
     """Mass flow [kg/s] through effective area ``A_eff`` [m^2] from p_up to p_down (p_up >= p_down).
 
@@ -59,6 +69,7 @@ def mass_flow(A_eff: float, p_up: float, T_up: float, p_down: float, kappa: floa
     return A_eff * p_up * math.sqrt(2.0 * kappa / ((kappa - 1.0) * R * T_up)) * psi(p_down / p_up, kappa)
 
 
+@kernel
 def signed_flow(
     A_eff: float, p_a: float, T_a: float, p_b: float, T_b: float, kappa: float, R: float
 ) -> float:
@@ -68,6 +79,7 @@ def signed_flow(
     return -mass_flow(A_eff, p_b, T_b, p_a, kappa, R)
 
 
+@kernel
 def signed_flow_derivs(
     A_eff: float, p_a: float, T_a: float, p_b: float, T_b: float, kappa: float, R: float
 ) -> tuple[float, float, float]:

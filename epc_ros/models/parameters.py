@@ -18,6 +18,8 @@ from typing import Any, TypeVar
 
 import yaml
 
+from .clutch import clutch_load, clutch_load_slope, merged_load, merged_load_slope
+
 VALVES: tuple[str, ...] = ("sl", "bl", "se", "be")
 """Valve names: small/big load (supply -> chamber), small/big exhaust (chamber -> ambient)."""
 
@@ -141,19 +143,19 @@ class Parameters:
 
     def F_l(self, x_pst: float) -> float:
         """Clutch load F_l(x_pst) [N], third-order polynomial."""
-        return self.a0 + x_pst * (self.a1 + x_pst * (self.a2 + x_pst * self.a3))
+        return clutch_load(float(x_pst), self.a0, self.a1, self.a2, self.a3)
 
     def dF_l(self, x_pst: float) -> float:
         """dF_l/dx_pst [N/m]."""
-        return self.a1 + x_pst * (2.0 * self.a2 + 3.0 * self.a3 * x_pst)
+        return clutch_load_slope(float(x_pst), self.a1, self.a2, self.a3)
 
     def F_l1(self, x_pst: float) -> float:
         """Clutch load with the helper spring merged in (assumption A7) [N]."""
-        return self.F_l(x_pst) - self.s_hsp * (self.x_hsp0 - x_pst)
+        return merged_load(float(x_pst), self.a0, self.a1, self.a2, self.a3, self.s_hsp, self.x_hsp0)
 
     def dF_l1(self, x_pst: float) -> float:
         """dF_l1/dx_pst [N/m]."""
-        return self.dF_l(x_pst) + self.s_hsp
+        return merged_load_slope(float(x_pst), self.a1, self.a2, self.a3, self.s_hsp)
 
 
 def check_value(name: str, value: Any, unit: str, check: str, verdict: str = "physically impossible") -> None:

@@ -83,20 +83,14 @@ def simulate(
     states[0] = stepper.x
     k = 1
     start = time.perf_counter()
-    for a, b, u in schedule.segments(t_end):
-        while stepper.t < b:
-            step = stepper.step(b, u)
-            t1 = stepper.t
-            k_end = k
-            while k_end < n_out and t_grid[k_end] <= t1 + 1e-12:
-                k_end += 1
-            if k_end > k:
-                states[k:k_end] = step.interpolate(np.minimum(t_grid[k:k_end], t1))
-                if t_grid[k_end - 1] >= t1 - 1e-12:
-                    states[k_end - 1] = stepper.x  # exact end point (after any reset)
-                k = k_end
+    for _, b, u in schedule.segments(t_end):
+        k = stepper.run(b, u, t_grid, k, states)  # compiled: steps and dense output
     wall = time.perf_counter() - start
-    outputs = np.array([model.outputs(x) for x in states]) if n_out else np.zeros((0, 2))
+    index = getattr(model, "output_index", None)
+    if index is not None:
+        outputs = states[:, list(index)]
+    else:
+        outputs = np.array([model.outputs(x) for x in states]) if n_out else np.zeros((0, 2))
     return Trace(
         t=t_grid,
         p_ch=outputs[:, 0],

@@ -12,21 +12,24 @@ Why this and not ``solve_ivp``: M0 has contact eigenvalues near 1e9 1/s and swit
   secant interpolation until it ends just past the switching surface (within the model's
   ``guard_tol``), then the model's ``reset`` snaps the state onto it.
 
+The method, the event finder and the stepping loop are compiled with numba
+(:mod:`epc_ros.simulation.rosenbrock`) and call the models' compiled kernels directly: one
+:meth:`Stepper.advance_to` is one call into compiled code, whatever the number of steps.
 :class:`Stepper` advances one model with the inputs held; it keeps its step size across
 calls, so a plant timer calling ``advance_to(now, u)`` every tick loses no simulated time.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..models._jit import refresh_cache
 from ..models.base import Model
+from . import rosenbrock as rb
 
-_D = 1.0 / (2.0 + math.sqrt(2.0))
-_E32 = 6.0 + math.sqrt(2.0)
+refresh_cache()
 
 
 class SolverError(RuntimeError):
@@ -46,10 +49,51 @@ class Step:
 
     def interpolate(self, t: np.ndarray) -> np.ndarray:
         """States at times ``t`` inside [t0, t0 + h] (ode23s dense output), shape (len(t), n)."""
-        s = ((np.asarray(t) - self.t0) / self.h)[:, None]
-        c1 = s * (1.0 - s) / (1.0 - 2.0 * _D)
-        c2 = s * (s - 2.0 * _D) / (1.0 - 2.0 * _D)
-        return self.x0 + self.h * (c1 * self.k1 + c2 * self.k2)
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        out = np.empty((t.size, self.x0.size))
+        for m, tm in enumerate(t):
+            rb.dense(float(tm), self.t0, self.h, self.x0, self.k1, self.k2, out[m])
+        return out
+
+
+@dataclass
+class SolverState:
+    """Everything the compiled stepper keeps between calls (see rosenbrock's docstring).
+
+    x: state; sf: [t, h, rtol, h_max]; si: [n_steps, n_rejected, n_events, fsal valid];
+    f_last, u_last, q_last: first-same-as-last record; the rest are work arrays.
+    """
+
+    x: np.ndarray
+    sf: np.ndarray
+    si: np.ndarray
+    f_last: np.ndarray
+    u_last: np.ndarray
+    q_last: np.ndarray
+    ws: np.ndarray
+    J: np.ndarray
+    LU: np.ndarray
+    piv: np.ndarray
+    gs: np.ndarray
+    q0: np.ndarray
+    q1: np.ndarray
+
+    @classmethod
+    def new(cls, x: np.ndarray, n_guards: int, t0: float, h: float, rtol: float, h_max: float) -> SolverState:
+        n = x.size
+        n_q = 10
+        sf = np.zeros(rb.N_SF)
+        sf[rb.S_T], sf[rb.S_H], sf[rb.S_RTOL], sf[rb.S_HMAX] = t0, h, rtol, h_max
+        return cls(
+            x=x, sf=sf, si=np.zeros(rb.N_SI, np.int64), f_last=np.zeros(n), u_last=np.zeros(4),
+            q_last=np.zeros(n_q, np.int64), ws=np.zeros((rb.N_WS, n)), J=np.zeros((n, n)),
+            LU=np.zeros((n, n)), piv=np.zeros(n, np.int64), gs=np.zeros((rb.N_GS, n_guards)),
+            q0=np.zeros(n_q, np.int64), q1=np.zeros(n_q, np.int64),
+        )
+
+
+_NO_GRID = np.zeros(0)
+_NO_OUT = np.zeros((0, 0))
 
 
 class Stepper:
@@ -57,6 +101,8 @@ class Stepper:
 
     rtol: relative tolerance; the model's ``atol`` gives the absolute ones per state.
     h_max: largest step [s]. Statistics: ``n_steps``, ``n_rejected``, ``n_events``.
+    ``model`` may be replaced between calls by one with the same states (the plant swaps
+    in a model with new disturbances).
     """
 
     def __init__(
@@ -69,130 +115,101 @@ class Stepper:
         h_max: float = 5e-3,
         h_init: float = 1e-6,
     ) -> None:
+        x = np.array(model.initial_state() if x0 is None else x0, dtype=float)
+        self._s = SolverState.new(x, len(model.guard_tol), float(t0), h_init, rtol, h_max)
         self.model = model
-        self.t = float(t0)
-        self.x = np.array(model.initial_state() if x0 is None else x0, dtype=float)
-        self.rtol = rtol
-        self.h_max = h_max
-        self.h = h_init
-        self.n_steps = 0
-        self.n_rejected = 0
-        self.n_events = 0
-        self._eye = np.eye(self.x.size)
-        self._fsal: tuple | None = None
-        self._last_x1: np.ndarray | None = None
+
+    # ----------------------------------------------------------------- state
+    @property
+    def model(self) -> Model:
+        return self._model
+
+    @model.setter
+    def model(self, model: Model) -> None:
+        if len(model.state_names) != self._s.x.size:
+            raise ValueError(f"{model.name} has {len(model.state_names)} states, the stepper {self._s.x.size}")
+        self._model = model
+        self._kind = int(model.kind)
+        self._P = np.ascontiguousarray(model.P, dtype=float)
+        self._atol = np.ascontiguousarray(model.atol, dtype=float)
+        self._gtol = np.ascontiguousarray(model.guard_tol, dtype=float)
+        if self._gtol.size != self._s.gs.shape[1]:
+            self._s.gs = np.zeros((rb.N_GS, self._gtol.size))
+        self._s.si[rb.C_FSAL] = 0  # f(x) of the old model does not carry over
+
+    @property
+    def x(self) -> np.ndarray:
+        """The state at ``t`` (a copy)."""
+        return self._s.x.copy()
+
+    @x.setter
+    def x(self, value: np.ndarray) -> None:
+        self._s.x[:] = value
+        self._s.si[rb.C_FSAL] = 0
+
+    @property
+    def t(self) -> float:
+        return float(self._s.sf[rb.S_T])
+
+    @property
+    def h(self) -> float:
+        """Step size the next step starts with [s]."""
+        return float(self._s.sf[rb.S_H])
+
+    @property
+    def rtol(self) -> float:
+        return float(self._s.sf[rb.S_RTOL])
+
+    @property
+    def h_max(self) -> float:
+        return float(self._s.sf[rb.S_HMAX])
+
+    @property
+    def n_steps(self) -> int:
+        return int(self._s.si[rb.C_STEPS])
+
+    @property
+    def n_rejected(self) -> int:
+        return int(self._s.si[rb.C_REJECTED])
+
+    @property
+    def n_events(self) -> int:
+        return int(self._s.si[rb.C_EVENTS])
 
     # ----------------------------------------------------------------- public
     def advance_to(self, t_end: float, u) -> np.ndarray:
         """Integrate to ``t_end`` with inputs ``u`` held; returns the state there."""
-        u = np.asarray(u, dtype=float)
-        while self.t < t_end:
-            self.step(t_end, u)
+        self.run(t_end, u)
         return self.x
 
     def advance(self, dt: float, u) -> np.ndarray:
         """Integrate by ``dt`` [s] with inputs ``u`` held."""
         return self.advance_to(self.t + dt, u)
 
-    def step(self, t_limit: float, u: np.ndarray) -> Step:
+    def run(self, t_end: float, u, grid: np.ndarray = _NO_GRID, k: int = 0, out: np.ndarray = _NO_OUT) -> int:
+        """Integrate to ``t_end`` with ``u`` held, writing the dense output at the grid
+        points ``grid[k:]`` it passes into ``out[k:]``; returns the next grid index."""
+        s = self._s
+        u = np.ascontiguousarray(u, dtype=float)
+        status, k = rb.run(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
+                           s.u_last, s.q_last, u, float(t_end), s.ws, s.J, s.LU, s.piv, s.gs,
+                           s.q0, s.q1, grid, k, out)
+        if status != rb.OK:
+            self._fail(status)
+        return k
+
+    def step(self, t_limit: float, u) -> Step:
         """Take one accepted step, not beyond ``t_limit``; returns it (for dense output)."""
-        model, x0, t0 = self.model, self.x, self.t
-        q0 = model.mode(x0, u)
-        fsal = self._fsal
-        if fsal is not None and fsal[0] is x0 and fsal[1] == q0 and fsal[2] is model and np.array_equal(fsal[3], u):
-            f0 = fsal[4]  # f(x1) of the last step, same mode and inputs: first same as last
-        else:
-            f0 = model.rhs(x0, u, q0)
-        J = model.jac(x0, u, q0)
-        n = x0.size
-        remaining = t_limit - t0
-        h = min(self.h, self.h_max, remaining)
-        if remaining - h < 1e-12 * max(1.0, abs(t_limit)):
-            h = remaining
-        located = False
-        g0 = model.guards(x0, u, q0)
-        lo_h, lo_g = 0.0, g0  # bracket of the first guard crossing: [lo_h, hi_h]
-        hi_h, hi_g = 0.0, g0
-        last_side = 0
-        exhausted = False
-        for _ in range(200):
-            if h <= 1e-14 * max(1.0, abs(t0)):
-                raise SolverError(f"{model.name}: step size underflow at t={t0:.9f} s")
-            x1, k1, k2, f2, err = self._attempt(x0, u, q0, f0, J, h, n)
-            if not err <= 1.0:  # also catches NaN
-                self.n_rejected += 1
-                h *= 0.25 if not math.isfinite(err) else max(0.2, 0.8 * err ** (-1.0 / 3.0))
-                lo_h, lo_g, hi_h, last_side = 0.0, g0, 0.0, 0  # restart the bracket
-                continue
-            q1 = model.mode(x1, u)
-            if q1 == q0:
-                if not hi_h:
-                    break
-                lo_h, lo_g, side = h, model.guards(x1, u, q0), -1  # short of the crossing
-            else:
-                g1 = model.guards(x1, u, q0)
-                crossed = (np.sign(g0) != np.sign(g1)) & (g0 != 0.0)
-                if (
-                    exhausted
-                    or not crossed.any()
-                    or np.all(np.abs(g1[crossed]) <= model.guard_tol[crossed])
-                ):
-                    self.n_events += 1
-                    x1 = model.reset(x1, u, q0)
-                    break
-                hi_h, hi_g, side = h, g1, 1  # past the crossing, by more than its tolerance
-            located = True
-            self.n_rejected += 1
-            if side == last_side or hi_h - lo_h < 1e-9 * hi_h:
-                h = 0.5 * (lo_h + hi_h)
-            else:
-                h = self._secant(lo_h, lo_g, hi_h, hi_g, g0, model.guard_tol)
-            last_side = side
-            if hi_h - lo_h <= 1e-13 * max(1.0, abs(t0)):
-                h, exhausted = hi_h, True  # bracket exhausted: accept the crossing as found
-        else:
-            raise SolverError(f"{model.name}: no acceptable step at t={t0:.9f} s")
-        self._fsal = None if x1 is not self._last_x1 else (x1, q0, model, u.copy(), f2)
-        step = Step(t0, h, x0, k1, k2, x1)
-        self.t = t_limit if t_limit - (t0 + h) < 1e-12 * max(1.0, abs(t_limit)) else t0 + h
-        self.x = x1
-        self.n_steps += 1
-        grow = 4.0 if err == 0.0 else min(4.0, max(0.2, 0.8 * err ** (-1.0 / 3.0)))
-        if located:
-            # After an event the dynamics change: restart cautiously.
-            grow = min(grow, 1.0)
-            self.h = max(h * grow, 1e-7)
-        elif h == remaining and self.h > h:
-            pass  # the limit, not the error, cut this step: keep the larger size
-        else:
-            self.h = h * grow
-        return step
+        s = self._s
+        u = np.ascontiguousarray(u, dtype=float)
+        t0 = self.t
+        status, h = rb.step(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
+                            s.u_last, s.q_last, u, float(t_limit), s.ws, s.J, s.LU, s.piv, s.gs,
+                            s.q0, s.q1)
+        if status != rb.OK:
+            self._fail(status)
+        return Step(t0, h, s.ws[rb.W_X0].copy(), s.ws[rb.W_K1].copy(), s.ws[rb.W_K2].copy(), self.x)
 
-    # ----------------------------------------------------------------- internals
-    def _attempt(self, x0, u, q0, f0, J, h, n):
-        model = self.model
-        eye = self._eye if self._eye.shape[0] == n else np.eye(n)
-        Winv = np.linalg.inv(eye - (h * _D) * J)
-        k1 = Winv @ f0
-        f1 = model.rhs(x0 + 0.5 * h * k1, u, q0)
-        k2 = Winv @ (f1 - k1) + k1
-        x1 = x0 + h * k2
-        if not np.all(np.isfinite(x1)):
-            return x1, k1, k2, None, math.inf
-        f2 = model.rhs(x1, u, q0)
-        k3 = Winv @ (f2 - _E32 * (k2 - f1) - 2.0 * (k1 - f0))
-        scale = model.atol + self.rtol * np.maximum(np.abs(x0), np.abs(x1))
-        err = float(np.max(np.abs(h / 6.0 * (k1 - 2.0 * k2 + k3)) / scale))
-        self._last_x1 = x1
-        return x1, k1, k2, f2, err
-
-    @staticmethod
-    def _secant(lo_h, lo_g, hi_h, hi_g, g0, tol) -> float:
-        """Step size aiming half a tolerance past the earliest guard crossing in the bracket."""
-        crossed = (np.sign(g0) != np.sign(hi_g)) & (g0 != 0.0)
-        a, b = lo_g[crossed], hi_g[crossed]
-        target = -np.sign(g0[crossed]) * 0.5 * tol[crossed]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            theta = np.where(a != b, (a - target) / (a - b), 0.5)
-        theta = float(np.clip(np.min(theta), 0.02, 0.98))
-        return lo_h + theta * (hi_h - lo_h)
+    def _fail(self, status: int) -> None:
+        what = "step size underflow" if status == rb.UNDERFLOW else "no acceptable step"
+        raise SolverError(f"{self._model.name}: {what} at t={self.t:.9f} s")
