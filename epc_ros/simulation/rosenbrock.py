@@ -19,8 +19,8 @@ the first-same-as-last record (``f_last``, ``u_last``, ``q_last``: f at the step
 while the mode and inputs stay those it was computed with). Work arrays live in ``ws``
 (rows ``W_*``), the Jacobian and its LU factors in ``J``/``LU``, guard values in ``gs``.
 
-Model dispatch: ``kind`` (``KIND_HYBRID`` = M0, ``KIND_SMOOTH`` = M1/M2) and the model's
-constants array ``P``.
+Model dispatch: ``kind`` (``KIND_HYBRID`` = M0, ``KIND_SMOOTH`` = M1/M2, and the test
+problems of :mod:`epc_ros.simulation.problems`) and the model's constants array ``P``.
 """
 
 from __future__ import annotations
@@ -33,6 +33,10 @@ import numpy as np
 from ..models._jit import kernel
 from ..models.m0 import KIND_HYBRID, m0_guards, m0_jac, m0_mode, m0_reset, m0_rhs
 from ..models.m1 import m1_jac, m1_rhs
+from .problems import (
+    KIND_BALL, KIND_LINEAR, KIND_RELAY, ball_guards, ball_jac, ball_mode, ball_reset, ball_rhs,
+    linear_jac, linear_rhs, relay_guards, relay_mode, relay_reset, relay_rhs,
+)
 
 D = 1.0 / (2.0 + math.sqrt(2.0))
 E32 = 6.0 + math.sqrt(2.0)
@@ -61,12 +65,22 @@ Attempt = namedtuple("Attempt", ["x1", "k1", "k2", "f2", "err"])
 def model_mode(kind, x, u, P, q):
     if kind == KIND_HYBRID:
         m0_mode(x, u, P, q)
+    elif kind == KIND_BALL:
+        ball_mode(x, P, q)
+    elif kind == KIND_RELAY:
+        relay_mode(x, u, q)
 
 
 @kernel
 def model_rhs(kind, x, u, q, P, out):
     if kind == KIND_HYBRID:
         m0_rhs(x, u, q, P, out)
+    elif kind == KIND_LINEAR:
+        linear_rhs(x, P, out)
+    elif kind == KIND_BALL:
+        ball_rhs(x, P, out)
+    elif kind == KIND_RELAY:
+        relay_rhs(x, u, q, out)
     else:
         m1_rhs(x, u, P, out)
 
@@ -75,6 +89,12 @@ def model_rhs(kind, x, u, q, P, out):
 def model_jac(kind, x, u, q, P, J):
     if kind == KIND_HYBRID:
         m0_jac(x, u, q, P, J)
+    elif kind == KIND_LINEAR:
+        linear_jac(x, P, J)
+    elif kind == KIND_BALL:
+        ball_jac(x, P, J)
+    elif kind == KIND_RELAY:
+        J[0, 0] = 0.0
     else:
         m1_jac(x, u, P, J)
 
@@ -83,12 +103,20 @@ def model_jac(kind, x, u, q, P, J):
 def model_guards(kind, x, u, q, P, g):
     if kind == KIND_HYBRID:
         m0_guards(x, u, q, P, g)
+    elif kind == KIND_BALL:
+        ball_guards(x, P, g)
+    elif kind == KIND_RELAY:
+        relay_guards(x, u, q, g)
 
 
 @kernel
 def model_reset(kind, x, u, q, P, out):
     if kind == KIND_HYBRID:
         m0_reset(x, u, q, P, out)
+    elif kind == KIND_BALL:
+        ball_reset(x, P, out)
+    elif kind == KIND_RELAY:
+        relay_reset(x, u, q, out)
     else:
         out[:] = x
 
