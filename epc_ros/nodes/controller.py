@@ -52,6 +52,10 @@ class ControllerNode(StoppableNode):
         values = {f.name: self.get_parameter(f.name).value for f in dataclasses.fields(ControllerParams)}
         self.params = replace_params(defaults, values)
         self.controller = PositionController(self.params)
+        warm = PositionController(self.params)  # first calls load compiled code: not on the first sample
+        warm.reset(0.0, 1e5, 0.0)
+        for k in (1, 2):
+            warm.update(k * 1e-3, 1e5 + 1e5 * k, 1e-4 * k, 8e-3)
         self.lockstep = bool(self.get_parameter("lockstep").value)
         self.rate_hz = float(self.get_parameter("rate_hz").value)
         if not (math.isfinite(self.rate_hz) and self.rate_hz > 0.0):

@@ -61,6 +61,8 @@ def valid_duty(value: float) -> bool:
 class PlantNode(StoppableNode):
     """The EPC plant: model, stepper, duty subscriptions, output publishers, clock."""
 
+    _warm_up_dt = 2e-3  # [s] a throwaway run at start-up: the first call loads the kernels (~0.4 s for M0)
+
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_plant", **kwargs)
         ro = {"read_only": True}
@@ -114,6 +116,7 @@ class PlantNode(StoppableNode):
         d = replace(Disturbances(), {s: self.get_parameter(s).value for s in DISTURBANCES})
         model = make_model(name, p, d)
         self.stepper = Stepper(model)
+        Stepper(model).advance_to(self._warm_up_dt, np.full(4, 0.5))  # load the compiled kernels now, not at step 1
         self.conditions = conditions_of(model)
         self._pending_model: object | None = None  # a disturbance change for the stepping thread
         self.add_on_set_parameters_callback(self._on_set_parameters)

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from epc_ros import topics
 from epc_ros.control import PositionController, clutch_ramps, figures, run_closed_loop
@@ -26,22 +27,23 @@ def published_steps(proc) -> int:
     return int(m.group(1))
 
 
-def start_loop(graph, bag: Path, model: str = "M1", extra: int = 0):
+def start_loop(graph, bag: Path, model: str):
     """Evaluator, controller and a wall-clock plant as subprocesses; the plant starts once the
-    controller, the evaluator, the probe and ``extra`` more readers have matched its x_pst."""
+    controller, the evaluator and the probe have matched its x_pst."""
     probe = graph.probe(record=[topics.X_PST])
     ev = graph.spawn("evaluator", {"bag": str(bag)})
     ctl = graph.spawn("controller", {})
-    plant = graph.spawn("plant", {"model": model, "wait_for_subscribers": 3 + extra, "start_delay": 1.5})
+    plant = graph.spawn("plant", {"model": model, "wait_for_subscribers": 3, "start_delay": 1.5})
     assert graph.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=60)
     return probe, ev, ctl, plant
 
 
-def test_real_time_loop_holds_a_set_point(graph, tmp_path):
-    """M1 at 1 kHz on the wall clock holds 8 mm: peak to peak and offset <= 0.3 mm over the
-    last 2 s of 4 s; the plant keeps its rate and the recorder loses nothing."""
+@pytest.mark.parametrize("model", ["M1", "M0"])
+def test_real_time_loop_holds_a_set_point(graph, tmp_path, model):
+    """M1 and M0 at 1 kHz on the wall clock hold 8 mm: peak to peak and offset <= 0.3 mm over
+    the last 2 s of 4 s; the plant keeps its rate and the recorder loses nothing."""
     bag = tmp_path / "hold"
-    probe, ev, ctl, plant = start_loop(graph, bag)
+    probe, ev, ctl, plant = start_loop(graph, bag, model)
     assert graph.wait_matched([probe.x_ref_pub], n=2)  # controller and evaluator
     t0 = time.monotonic()
     while time.monotonic() - t0 < 4.0:  # latest-value input: a set-point now and then
@@ -49,7 +51,7 @@ def test_real_time_loop_holds_a_set_point(graph, tmp_path):
         time.sleep(0.02)
     t, x = probe.times(topics.X_PST), probe.array(topics.X_PST)
     last = (t >= t0 + 2.0) & (t <= t0 + 4.0)
-    print(f"hold: offset {(np.mean(x[last]) - X_SET) * 1e3:.3f} mm, peak to peak {np.ptp(x[last]) * 1e3:.3f} mm")
+    print(f"{model} hold: offset {(np.mean(x[last]) - X_SET) * 1e3:.3f} mm, peak to peak {np.ptp(x[last]) * 1e3:.3f} mm")
     assert abs(np.mean(x[last]) - X_SET) <= 0.3e-3
     assert np.ptp(x[last]) <= 0.3e-3
     assert np.count_nonzero((t >= t0) & (t <= t0 + 4.0)) >= 0.9 * 4000  # real time, few drops
@@ -60,14 +62,15 @@ def test_real_time_loop_holds_a_set_point(graph, tmp_path):
     assert read_bag(bag, only=(topics.X_PST,)).times[topics.X_PST].size == n  # every step recorded
 
 
-def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path):
+@pytest.mark.parametrize("model", ["M1", "M0"])
+def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path, model):
     """clutch_ramps replayed on the wall clock: RMS |x_pst - x_ref| within max(0.3 mm, 50 %)
     of the offline closed loop's on the same profile (recorded by the evaluator)."""
     profile = clutch_ramps()
     csv = tmp_path / "clutch_ramps.csv"
     profile.to_csv(csv)
     bag = tmp_path / "ramps"
-    probe, ev, ctl, plant = start_loop(graph, bag)
+    probe, ev, ctl, plant = start_loop(graph, bag, model)
     replay = graph.spawn("replay", {"file": str(csv), "wait_for_subscribers": 2, "start_delay": 1.0})
     assert replay.wait(timeout=60) == 0  # exits after the profile's last set-point
     graph.wait_for(lambda: False, timeout=0.5)
@@ -79,8 +82,8 @@ def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path):
     window = (t >= t_ref[0]) & (t <= t_ref[0] + profile.t_end)
     k = np.searchsorted(t_ref, t[window], side="right") - 1
     rms_rt = float(np.sqrt(np.mean((x[window] - x_ref[k]) ** 2)))
-    offline = run_closed_loop(make_model("M1"), PositionController(), profile, profile.t_end)
+    offline = run_closed_loop(make_model(model), PositionController(), profile, profile.t_end)
     rms_off = figures(offline).rms_error_set
     assert np.count_nonzero(window) >= 0.9 * 1000 * profile.t_end
-    print(f"ramps RMS real time {rms_rt * 1e3:.3f} mm, offline {rms_off * 1e3:.3f} mm")
+    print(f"{model} ramps RMS real time {rms_rt * 1e3:.3f} mm, offline {rms_off * 1e3:.3f} mm")
     assert rms_rt <= rms_off + max(0.3e-3, 0.5 * rms_off), (rms_rt, rms_off)
