@@ -9,8 +9,9 @@ outside rclpy subscriber counting ``/epc/x_pst``. Printed per model:
   undelayed and with 2 ms delay / 0.5 ms jitter (``run_closed_loop``);
 - plant: messages/s seen outside, lateness p50/p99/max and overruns (its shutdown log), CPU
   [% of one core] over the profile; controller: update cost p50/p99 and CPU; evaluator CPU;
-- in the same run, a bare rclpy 1 kHz timer with three publishes (SingleThreadedExecutor and
-  EventsExecutor) as the baseline an rclpy node cannot beat;
+- in the same run, a bare 1 kHz loop with three publishes (an rclpy timer under
+  SingleThreadedExecutor and under EventsExecutor; a thread on absolute deadlines as the
+  plant steps) as the baseline an rclpy node cannot beat;
 - the lockstep closed loop of the main job (M0, ``clutch_engagement``, all four nodes): its
   real-time factor (simulated s per wall s) from the plant's log.
 
@@ -40,28 +41,44 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def bare_timer(executor: str, seconds: float = 5.0) -> dict[str, float]:
-    """A 1 kHz rclpy timer with three Float64 publishes, in its own process: rate and CPU."""
+def bare_timer(kind: str, seconds: float = 5.0) -> dict[str, float]:
+    """A bare 1 kHz loop with three Float64 publishes in its own process: rate and CPU.
+
+    ``kind``: ``single`` / ``events`` (an rclpy timer under SingleThreadedExecutor /
+    EventsExecutor) or ``thread`` (a thread on absolute deadlines, the plant's way, beside an
+    EventsExecutor).
+    """
     code = f"""
-import time, rclpy
+import threading, time, rclpy
 from rclpy.node import Node
 from std_msgs.msg import Float64
 from epc_ros.nodes._common import QOS
 rclpy.init()
-node = Node("bench_bare_timer")
+node = Node("bench_bare_{kind}")
 pubs = [node.create_publisher(Float64, f"/bench/out{{i}}", QOS) for i in range(3)]
 n = [0]
 def tick():
     n[0] += 1
     for p in pubs:
         p.publish(Float64(data=1.0))
-node.create_timer({TICK}, tick)
-if "{executor}" == "events":
-    from rclpy.experimental import EventsExecutor
-    ex = EventsExecutor()
-else:
+def loop():
+    k, t0 = 0, time.monotonic()
+    while True:
+        k += 1
+        wait = t0 + k * {TICK} - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+        tick()
+if "{kind}" == "single":
     from rclpy.executors import SingleThreadedExecutor
     ex = SingleThreadedExecutor()
+else:
+    from rclpy.experimental import EventsExecutor
+    ex = EventsExecutor()
+if "{kind}" == "thread":
+    threading.Thread(target=loop, daemon=True).start()
+else:
+    node.create_timer({TICK}, tick)
 ex.add_node(node)
 end = time.monotonic() + 1.0
 while time.monotonic() < end:
@@ -165,9 +182,11 @@ def main() -> None:
     ap.add_argument("--skip-lockstep", action="store_true")
     args = ap.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    bare = {name: bare_timer(name) for name in ("single", "events")}
-    for name, b in bare.items():
-        print(f"bare rclpy 1 kHz timer, 3 publishes, {name:6s} executor: {b['rate_hz']:7.1f} Hz, CPU {b['cpu']:5.1f} %")
+    labels = {"single": "rclpy timer, SingleThreadedExecutor", "events": "rclpy timer, EventsExecutor",
+              "thread": "deadline thread + EventsExecutor"}
+    for kind, label in labels.items():
+        b = bare_timer(kind)
+        print(f"bare 1 kHz loop, 3 publishes, {label:38s}: {b['rate_hz']:7.1f} Hz, CPU {b['cpu']:5.1f} %")
     with TemporaryDirectory() as tmp:
         for model in args.models:
             rms0, rms_d = offline_rms(model)
