@@ -190,7 +190,7 @@ class Stepper:
         """Integrate to ``t_end`` with ``u`` held, writing the dense output at the grid
         points ``grid[k:]`` it passes into ``out[k:]``; returns the next grid index."""
         s = self._s
-        u = np.ascontiguousarray(u, dtype=float)
+        u = np.array(u, dtype=float)  # writable and contiguous: one compiled signature for all callers
         status, k = rb.run(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
                            s.u_last, s.q_last, u, float(t_end), s.ws, s.J, s.LU, s.piv, s.gs,
                            s.q0, s.q1, grid, k, out)
@@ -201,7 +201,7 @@ class Stepper:
     def step(self, t_limit: float, u) -> Step:
         """Take one accepted step, not beyond ``t_limit``; returns it (for dense output)."""
         s = self._s
-        u = np.ascontiguousarray(u, dtype=float)
+        u = np.array(u, dtype=float)
         t0 = self.t
         status, h = rb.step(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
                             s.u_last, s.q_last, u, float(t_limit), s.ws, s.J, s.LU, s.piv, s.gs,
