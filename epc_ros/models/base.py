@@ -40,6 +40,10 @@ class Model(Protocol):
     ``rhs``/``jac`` use the frozen one. ``guards`` are continuous functions whose sign
     changes mark mode switches that must be located in time (tolerances ``guard_tol``);
     ``reset`` snaps the state onto the switching surface once a crossing is located.
+
+    The compiled stepper does not call these methods: it calls the model's compiled
+    kernels (the same functions the methods call), chosen by ``kind``, with the model's
+    constants array ``P``. ``output_index`` gives the states that are the outputs.
     """
 
     name: str
@@ -49,6 +53,9 @@ class Model(Protocol):
     atol: np.ndarray
     guard_tol: np.ndarray
     structure: Structure
+    kind: int
+    P: np.ndarray
+    output_index: tuple[int, int]
 
     def initial_state(self) -> np.ndarray: ...
 
@@ -66,14 +73,3 @@ class Model(Protocol):
 
     def with_disturbances(self, d: Disturbances) -> Model: ...
 
-
-def fd_jacobian(f, x: np.ndarray, fx: np.ndarray, scale: np.ndarray) -> np.ndarray:
-    """Forward-difference Jacobian of ``f`` at ``x`` (``f`` must use a frozen mode)."""
-    n = x.size
-    J = np.empty((fx.size, n))
-    for j in range(n):
-        h = 1e-7 * max(abs(x[j]), scale[j])
-        xj = x.copy()
-        xj[j] += h
-        J[:, j] = (f(xj) - fx) / h
-    return J
