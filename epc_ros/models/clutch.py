@@ -1,7 +1,8 @@
-"""Clutch characteristic F_l (EPC_MODEL.md): the one source of the load polynomial.
+"""Clutch and piston pieces every model shares (EPC_MODEL.md): the load polynomial F_l,
+the chamber volume and the friction bound, written once.
 
 Plain scalar functions compiled with numba; :class:`~epc_ros.models.parameters.Parameters`
-(``F_l``, ``dF_l``, ``F_l1``, ``dF_l1``) and the model kernels both call them.
+(``F_l``, ``dF_l``, ``F_l1``, ``dF_l1``), the model classes and the model kernels call them.
 """
 
 from __future__ import annotations
@@ -31,3 +32,15 @@ def merged_load(x_pst: float, a0: float, a1: float, a2: float, a3: float, s_hsp:
 def merged_load_slope(x_pst: float, a1: float, a2: float, a3: float, s_hsp: float) -> float:
     """dF_l1/dx_pst [N/m]."""
     return clutch_load_slope(x_pst, a1, a2, a3) + s_hsp
+
+
+@kernel
+def chamber_volume(x_pst: float, V_d: float, A_pst: float) -> float:
+    """Chamber volume V = V_d + x_pst A_pst [m^3]."""
+    return V_d + x_pst * A_pst
+
+
+@kernel
+def friction_bound(p_ch: float, p_amb: float, mu_pst: float, A_pst: float) -> float:
+    """Largest piston friction force mu_pst |p_ch - p_amb| A_pst [N] (eq. 30; A5's amplitude)."""
+    return mu_pst * abs(p_ch - p_amb) * A_pst

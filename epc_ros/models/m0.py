@@ -44,7 +44,7 @@ import numpy as np
 from ._jit import kernel
 
 from .base import Mode, Structure
-from .clutch import clutch_load
+from .clutch import chamber_volume, clutch_load, friction_bound
 from .orifice import signed_flow
 from .parameters import VALVES, Disturbances, ParameterError, Parameters
 
@@ -171,7 +171,7 @@ def piston_forces(m_ch: float, p_ch: float, v: float, xp: float, pst: int, P) ->
         dp * P[G_A_PST] + P[G_S_HSP] * (P[G_X_HSP0] - xp) - P[G_K_PST] * v - F_lim
         - clutch_load(xp, P[G_A0], P[G_A1], P[G_A2], P[G_A3])
     )
-    return F_other, P[G_MU_PST] * abs(dp) * P[G_A_PST]
+    return F_other, friction_bound(p_ch, P[G_P_AMB], P[G_MU_PST], P[G_A_PST])
 
 
 @kernel
@@ -301,7 +301,7 @@ def chamber(m_ch: float, p_ch: float, v: float, xp: float, A_l: float, A_e: floa
             pst: int, P) -> tuple[float, float, float, float]:
     """(dm_ch, dp_ch, dv_pst, dx_pst) for geometric flow areas A_l, A_e [m^2]."""
     kappa, R, T_amb = P[G_KAPPA], P[G_R], P[G_T_AMB]
-    V = P[G_V_D] + xp * P[G_A_PST]
+    V = chamber_volume(xp, P[G_V_D], P[G_A_PST])
     T_ch = p_ch * V / (m_ch * R)
     mdot_l = signed_flow(P[G_ALPHA] * A_l, P[G_P_SUP], P[G_T_SUP], p_ch, T_ch, kappa, R)
     mdot_e = signed_flow(P[G_ALPHA] * A_e, p_ch, T_ch, P[G_P_AMB], T_amb, kappa, R)
@@ -452,7 +452,7 @@ class M0:
 
     def T_ch(self, x: np.ndarray) -> float:
         """Chamber gas temperature [K] from the ideal gas law."""
-        V = self.p.V_d + x[I_X_PST] * self.p.A_pst
+        V = chamber_volume(float(x[I_X_PST]), self.p.V_d, self.p.A_pst)
         return float(x[I_P_CH] * V / (x[I_M_CH] * self.p.R))
 
     # ------------------------------------------------------------------ Python API

@@ -24,7 +24,7 @@ import numpy as np
 from ._jit import kernel
 
 from .base import Mode, Structure
-from .clutch import merged_load, merged_load_slope
+from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .orifice import pi_crit, signed_flow, signed_flow_derivs
 from .parameters import VALVES, Disturbances, Parameters
 
@@ -67,6 +67,13 @@ def pack(p: Parameters, d: Disturbances, friction: bool) -> np.ndarray:
 
 # ---------------------------------------------------------------------- the equations
 @kernel
+def lumped_areas(u0: float, u1: float, u2: float, u3: float, A_sl: float, A_bl: float, A_se: float,
+                 A_be: float) -> tuple[float, float]:
+    """(A_l, A_e) [m^2]: load and exhaust effective areas opened by duty cycles u0..u3 (A1, A6)."""
+    return u0 * A_sl + u1 * A_bl, u2 * A_se + u3 * A_be
+
+
+@kernel
 def flows(u0: float, u1: float, u2: float, u3: float, p_ch: float, A_sl: float, A_bl: float,
           A_se: float, A_be: float, p_sup: float, p_amb: float, T_amb: float, kappa: float,
           R: float) -> tuple[float, float]:
@@ -75,8 +82,7 @@ def flows(u0: float, u1: float, u2: float, u3: float, p_ch: float, A_sl: float, 
     ``mdot_l`` flows supply -> chamber, ``mdot_e`` chamber -> ambient; both reverse sign
     when the pressure difference does. Isothermal at T_amb on both sides (A2).
     """
-    A_l = u0 * A_sl + u1 * A_bl
-    A_e = u2 * A_se + u3 * A_be
+    A_l, A_e = lumped_areas(u0, u1, u2, u3, A_sl, A_bl, A_se, A_be)
     mdot_l = signed_flow(A_l, p_sup, T_amb, p_ch, T_amb, kappa, R)
     mdot_e = signed_flow(A_e, p_ch, T_amb, p_amb, T_amb, kappa, R)
     return mdot_l, mdot_e
@@ -85,7 +91,7 @@ def flows(u0: float, u1: float, u2: float, u3: float, p_ch: float, A_sl: float, 
 @kernel
 def friction_force(p_ch: float, v_pst: float, p_amb: float, mu_pst: float, A_pst: float, u_fr: float) -> float:
     """Sigmoid friction force [N] (A5): ``mu_pst |p_ch - p_amb| A_pst tanh(u_fr v / 2)``."""
-    return mu_pst * abs(p_ch - p_amb) * A_pst * math.tanh(u_fr * v_pst / 2.0)
+    return friction_bound(p_ch, p_amb, mu_pst, A_pst) * math.tanh(u_fr * v_pst / 2.0)
 
 
 @kernel
@@ -105,7 +111,7 @@ def _friction(p_ch: float, v: float, P) -> float:
 @kernel
 def drift(p_ch: float, v: float, xp: float, sigma: float, P) -> tuple[float, float, float]:
     """(dp_ch/dt, dv_pst/dt, dx_pst/dt) for valve mass flow ``sigma`` (eq. 39-40)."""
-    V = P[P_V_D] + xp * P[P_A_PST]
+    V = chamber_volume(xp, P[P_V_D], P[P_A_PST])
     dp = (P[P_R] * P[P_T_AMB] * sigma - p_ch * v * P[P_A_PST]) / V
     F_l1 = merged_load(xp, P[P_A0], P[P_A1], P[P_A2], P[P_A3], P[P_S_HSP], P[P_X_HSP0])
     F = (p_ch - P[P_P_AMB]) * P[P_A_PST] - P[P_K_PST] * v - F_l1 - _friction(p_ch, v, P)
@@ -123,20 +129,19 @@ def m1_rhs(x, u, P, out) -> None:
 def m1_jac(x, u, P, J) -> None:
     """Analytic Jacobian d rhs / d [p_ch, v_pst, x_pst] into ``J``."""
     p_ch, v, xp = x[0], x[1], x[2]
-    A_l = u[0] * P[P_A_SL] + u[1] * P[P_A_BL]
-    A_e = u[2] * P[P_A_SE] + u[3] * P[P_A_BE]
+    A_l, A_e = lumped_areas(u[0], u[1], u[2], u[3], P[P_A_SL], P[P_A_BL], P[P_A_SE], P[P_A_BE])
     p_sup, p_amb, T_amb, kappa, R = P[P_P_SUP], P[P_P_AMB], P[P_T_AMB], P[P_KAPPA], P[P_R]
     A_pst, m_pst = P[P_A_PST], P[P_M_PST]
     ml, _, dml = signed_flow_derivs(A_l, p_sup, T_amb, p_ch, T_amb, kappa, R)
     me, dme, _ = signed_flow_derivs(A_e, p_ch, T_amb, p_amb, T_amb, kappa, R)
-    V = P[P_V_D] + xp * A_pst
+    V = chamber_volume(xp, P[P_V_D], A_pst)
     RT = R * T_amb
     dp = (RT * (ml - me) - p_ch * v * A_pst) / V
     dFfr_dp = dFfr_dv = 0.0
     if P[P_FRICTION] != 0.0:
         th = math.tanh(P[P_U_FR] * v / 2.0)
         dFfr_dp = P[P_MU_PST] * A_pst * (1.0 if p_ch >= p_amb else -1.0) * th
-        dFfr_dv = P[P_MU_PST] * abs(p_ch - p_amb) * A_pst * P[P_U_FR] / 2.0 * (1.0 - th * th)
+        dFfr_dv = friction_bound(p_ch, p_amb, P[P_MU_PST], A_pst) * P[P_U_FR] / 2.0 * (1.0 - th * th)
     J[0, 0] = (RT * (dml - dme) - v * A_pst) / V
     J[0, 1] = -p_ch * A_pst / V
     J[0, 2] = -dp * A_pst / V

@@ -19,6 +19,7 @@ from typing import ClassVar
 import numpy as np
 
 from .base import Structure
+from .clutch import chamber_volume
 from .m1 import M1, P_A_PST, P_R, P_T_AMB, P_V_D, drift
 
 STRUCTURE = Structure(
@@ -50,5 +51,5 @@ class M2(M1):
 
     def V(self, x_pst: float) -> float:
         """Chamber volume [m^3]."""
-        return self.P[P_V_D] + x_pst * self.P[P_A_PST]
+        return chamber_volume(float(x_pst), self.P[P_V_D], self.P[P_A_PST])
 
