@@ -90,7 +90,17 @@ class BagWriter:
             msg = _Float64(data=float(value))
         else:
             msg = float64_multi_array(value, self._labels.get(topic, ""))
-        self._writer.write(conn, int(t_ns), TYPESTORE.serialize_cdr(msg, conn.msgtype))
+        self.write_raw(topic, int(t_ns), TYPESTORE.serialize_cdr(msg, conn.msgtype))
+
+    def write_raw(self, topic: str, t_ns: int, data: bytes) -> None:
+        """Append one serialised message on a declared ``topic`` at time ``t_ns`` [ns]:
+        CDR with its 4-byte encapsulation header, as rosbag2 stores it and an rclpy
+        ``raw=True`` subscription delivers it (written as is, not decoded)."""
+        try:
+            conn = self._connections[topic]
+        except KeyError:
+            raise BagError(f"{topic}: not declared (add_topic first)") from None
+        self._writer.write(conn, t_ns, data)
         self.count += 1
 
     def close(self) -> None:

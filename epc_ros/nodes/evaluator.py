@@ -1,15 +1,17 @@
 """``epc_evaluator``: records the EPC topics into a rosbag2 MCAP bag and scores it.
 
-Stamps: the outputs of plant step k (the k-th message on each of ``/epc/state``,
-``/epc/p_ch``, ``/epc/x_pst``) share one stamp, so readers pair them by timestamp: with
-``stamp_outputs:=clock_count`` (default under ``use_sim_time``) the time of the k-th
-``/clock`` message (a ``clock_mode:=sim`` plant publishes one per step; exact even when
-the recorder lags behind), with ``receipt`` the node-clock time of receipt of the first
-of them (made strictly increasing by 1 ns where the clock stood still). Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
+Stamps (:mod:`epc_ros.timing.stamps`, one :class:`StepStamper`): the outputs of plant
+step k (the k-th message on each of ``/epc/state``, ``/epc/p_ch``, ``/epc/x_pst``) share
+one stamp, so readers pair them by timestamp: with ``stamp_outputs:=clock_count`` (default
+under ``use_sim_time``) the time of the k-th ``/clock`` message (a ``clock_mode:=sim`` plant
+publishes one per step; exact even when the recorder lags behind), with ``receipt`` the
+node-clock time of receipt of the first of them (made strictly increasing by 1 ns where the
+clock stood still). Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
 (default), the stamp of the latest step received: the plant applies an input received
 after step k from t_k on, so the bag says what the model saw, as offline traces do;
 with ``count`` the stamp of step n for the n-th message on the topic (lockstep answers:
 deterministic however the messages interleave); with ``receipt`` the node clock.
+Messages are recorded as received (raw CDR bytes, never decoded), in arrival order.
 The plant's conditions (``model``, disturbances, overrides from its
 ``model_params_file``) are queried from its parameter services and kept up to date from
 ``/parameter_events``; they go into the bag's ``custom_data``. On SIGINT/SIGTERM (or after
@@ -21,14 +23,16 @@ counts to the JSON report beside the bag (``<bag>.json``).
 from __future__ import annotations
 
 import json
-from collections import deque
+import struct
 import time
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 
-from rcl_interfaces.msg import ParameterEvent
-from rclpy.parameter import parameter_value_to_python
+from rcl_interfaces.msg import ParameterEvent, SetParametersResult
+from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
 
@@ -37,6 +41,7 @@ from ..evaluation import DeviationError, deviation_of, tracking
 from ..io.bags import BagError, BagWriter, read_bag, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
+from ..timing.stamps import INPUT_STAMPS, Stamped, StepStamper
 from ._common import DISTURBANCES, QOS, StoppableNode, describe, multi_array, run
 
 RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, topics.STATE, topics.P_CH, topics.X_PST)
@@ -50,8 +55,9 @@ def _fmt(value: object) -> str:
     return repr(float(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
 
 
-MAX_LAG = 10_000
-"""Steps an output topic may lag behind the others and still get its step's stamp."""
+_CLOCK_CDR = {0: struct.Struct(">iI"), 1: struct.Struct("<iI")}
+"""rosgraph_msgs/Clock in CDR: sec (int32), nanosec (uint32) after the 4-byte encapsulation
+header, whose second byte's low bit says little-endian."""
 
 
 class EvaluatorNode(StoppableNode):
@@ -80,39 +86,37 @@ class EvaluatorNode(StoppableNode):
         self.report_path = Path(self.get_parameter("report").value or f"{self.path}.json")
         self.duration = float(self.get_parameter("duration").value)
         self.stamp_inputs = self.get_parameter("stamp_inputs").value
-        if self.stamp_inputs not in ("step", "count", "receipt"):
+        if self.stamp_inputs not in INPUT_STAMPS:
             raise ParameterError(f"stamp_inputs={self.stamp_inputs!r}: expected step, count or receipt")
         self.plant = self.get_parameter("plant_node").value.lstrip("/")
+        mode = self.get_parameter("stamp_outputs").value
+        if mode not in ("auto", "clock_count", "receipt"):
+            raise ParameterError(f"stamp_outputs={mode!r}: expected auto, clock_count or receipt")
+        recorded = list(self.get_parameter("topics").value)
+        for topic in recorded:
+            if topic not in topics.TYPES:
+                raise ParameterError(f"topics: {topic} is not an EPC topic ({', '.join(topics.TYPES)})")
+        use_sim_time = bool(self.get_parameter("use_sim_time").value)
+        self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
+        self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time, inputs=self.stamp_inputs)
+        self._wall_clock = not use_sim_time  # node clock = system time: receipt by time.time_ns()
+        self.add_post_set_parameters_callback(self._on_set_parameters)
         self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
         self.counts: dict[str, int] = {}
         self.conditions: dict[str, str] = {}
         self.deviation: dict[str, float] | None = None
-        mode = self.get_parameter("stamp_outputs").value
-        if mode not in ("auto", "clock_count", "receipt"):
-            raise ParameterError(f"stamp_outputs={mode!r}: expected auto, clock_count or receipt")
-        use_sim_time = bool(self.get_parameter("use_sim_time").value)
-        self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
-        self._out_count = {t: 0 for t in OUTPUTS}
-        self._in_count: dict[str, int] = {}
-        self._last_step_ns = -1
-        self._out_stamp: dict[int, int] = {}  # wall clock: step index -> stamp [ns]
-        self._clock_ns: list[int] = []  # simulated time: stamp of step k = k-th /clock
-        self._step_seen = -1  # latest step index with an output received
-        self._pending: deque[tuple[str, int, object]] = deque()
         self._first_ns: int | None = None
         self.state_label: str | None = None
 
-        for topic in self.get_parameter("topics").value:
-            msgtype = topics.TYPES.get(topic)
-            if msgtype is None:
-                raise ParameterError(f"topics: {topic} is not an EPC topic ({', '.join(topics.TYPES)})")
-            if topic != topics.STATE:  # the state's topic is added with its label on arrival
-                self.writer.add_topic(topic)
+        # raw subscriptions: the CDR bytes are what the bag stores (nothing decoded, re-encoded)
+        for topic in recorded:
+            self.writer.add_topic(topic)
             self.counts[topic] = 0
-            cls = Float64 if msgtype == topics.FLOAT64 else Float64MultiArray
-            self.create_subscription(cls, topic, lambda msg, topic=topic: self._on_message(topic, msg), QOS)
+            cls = Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray
+            callback = self._on_state if topic == topics.STATE else partial(self._on_message, topic)
+            self.create_subscription(cls, topic, callback, QOS, raw=True)
         if self.sim_time:
-            self.create_subscription(ClockMsg, topics.CLOCK, self._on_clock, QOS)
+            self.create_subscription(ClockMsg, topics.CLOCK, self._on_clock, QOS, raw=True)
         self.pub_deviation = self.create_publisher(Float64MultiArray, topics.DEVIATION, QOS)
         self._params = AsyncParameterClient(self, self.plant)
         self._query = None
@@ -121,68 +125,46 @@ class EvaluatorNode(StoppableNode):
         self.get_logger().info(f"recording {', '.join(self.counts)} to {self.path}")
 
     # ------------------------------------------------------------ recording
-    def _on_clock(self, msg: ClockMsg) -> None:
-        self._clock_ns.append(msg.clock.sec * 10**9 + msg.clock.nanosec)
-        self._flush()
+    def _receipt_ns(self) -> int:
+        """Now on the node clock [ns] (the system clock unless ``use_sim_time``)."""
+        return time.time_ns() if self._wall_clock else self.get_clock().now().nanoseconds
 
-    def _step_stamp(self, k: int) -> int | None:
-        """Stamp of plant step k: the k-th /clock (simulated time) or the receipt time of
-        its first output (wall clock); None while the k-th /clock is still to come."""
-        if self.sim_time:
-            return self._clock_ns[k] if k < len(self._clock_ns) else None
-        if k not in self._out_stamp:  # strictly increasing, even if the clock stood still
-            self._out_stamp[k] = max(self.get_clock().now().nanoseconds, self._last_step_ns + 1)
-            self._last_step_ns = self._out_stamp[k]
-        stamp = self._out_stamp[k]
-        # forget a step only once every output topic has passed it: a lagging topic must get
-        # the same stamp as the others (re-stamping it later would run its times backwards)
-        # (a topic more than MAX_LAG steps behind, e.g. never published, is not waited for)
-        counts = self._out_count.values()
-        done = min(c for c in counts if c >= max(counts) - MAX_LAG)
-        while self._out_stamp and next(iter(self._out_stamp)) < done:
-            del self._out_stamp[next(iter(self._out_stamp))]
-        return stamp
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            if p.name == "use_sim_time":
+                self._wall_clock = not p.value
+        return SetParametersResult(successful=True)
 
-    def _on_message(self, topic: str, msg: Float64 | Float64MultiArray) -> None:
-        if topic == topics.STATE and self.state_label is None:
+    def _on_clock(self, data: bytes) -> None:
+        sec, nanosec = _CLOCK_CDR[data[1] & 1].unpack_from(data, 4)
+        stamped = self.stamper.clock(sec * 1_000_000_000 + nanosec)
+        if stamped:
+            self._write(stamped)
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        stamper = self.stamper
+        stamped = stamper.message(topic, data, self._receipt_ns() if stamper.uses_receipt else 0)
+        if stamped:
+            self._write(stamped)
+
+    def _on_state(self, data: bytes) -> None:
+        if self.state_label is None:  # the layout's label, from the first message only
+            msg = deserialize_message(data, Float64MultiArray)
             self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
-            self.writer.add_topic(topic, label=self.state_label)
-        if topic in self._out_count:
-            k = self._out_count[topic]
-            self._out_count[topic] = k + 1
-            self._step_seen = max(self._step_seen, k)
-        elif self.stamp_inputs == "count":
-            k = self._in_count.get(topic, 0)
-            self._in_count[topic] = k + 1
-        else:
-            k = -1 if self.stamp_inputs == "step" else -2  # latest step / receipt
-        self._pending.append((topic, k, msg.data))
-        self._flush()
+        self._on_message(topics.STATE, data)
 
-    def _flush(self, force: bool = False) -> None:
-        """Write pending messages, in arrival order, as soon as their stamps are known
-        (``force``: now, with the node clock for stamps still unknown)."""
-        while self._pending:
-            topic, k, data = self._pending[0]
-            if k >= 0:
-                t_ns = self._step_stamp(k)
-            elif k == -1 and self._step_seen >= 0:
-                t_ns = self._step_stamp(self._step_seen)
-            elif k == -1 and self.sim_time:
-                t_ns = None  # an input before the first step: wait for step 0's stamp
-            else:
-                t_ns = self.get_clock().now().nanoseconds
-            if t_ns is None and not force:
-                return
-            if t_ns is None:
-                t_ns = self.get_clock().now().nanoseconds
-            self._pending.popleft()
-            self.writer.write(topic, t_ns, data)
-            self.counts[topic] += 1
-            if self._first_ns is None:
-                self._first_ns = t_ns
-            elif self.duration and (t_ns - self._first_ns) * 1e-9 >= self.duration:
-                self.done = True
+    def _write(self, stamped: list[Stamped]) -> None:
+        """Write stamped messages (in order); stop once ``duration`` is covered."""
+        if self.writer is None:  # finished
+            return
+        write, counts = self.writer.write_raw, self.counts
+        for topic, t_ns, data in stamped:
+            write(topic, t_ns, data)
+            counts[topic] += 1
+        if self._first_ns is None:
+            self._first_ns = stamped[0][1]
+        if self.duration and max(s[1] for s in stamped) - self._first_ns >= self.duration * 1e9:
+            self.done = True
 
     # ------------------------------------------------------------ conditions
     def _query_plant(self) -> None:
@@ -221,10 +203,10 @@ class EvaluatorNode(StoppableNode):
         """Finalise the bag; score it against ``reference_bag``; write the report."""
         if self.writer is None:
             return
-        if self._pending:
-            self.get_logger().warning(f"{len(self._pending)} messages without their step's /clock: "
+        if self.stamper.pending:
+            self.get_logger().warning(f"{self.stamper.pending} messages without their step's /clock: "
                                       "stamped with the node clock")
-            self._flush(force=True)
+            self._write(self.stamper.flush(force_ns=self.get_clock().now().nanoseconds))
         for key, value in self.conditions.items():
             self.writer.set_custom_data(key, value)
         if self.state_label:

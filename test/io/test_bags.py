@@ -13,7 +13,7 @@ from rosbags.highlevel import AnyReader
 from epc_ros import topics
 from epc_ros.cli.make_bags import make_bag
 from epc_ros.evaluation import deviation_of
-from epc_ros.io.bags import BAG_EPOCH_NS, BagWriter, diff_bags, read_bag, trace_from_bag, write_trace_bag
+from epc_ros.io.bags import BAG_EPOCH_NS, BagError, BagWriter, diff_bags, read_bag, trace_from_bag, write_trace_bag
 from epc_ros.simulation import REFERENCE_CASES, DutySchedule
 from epc_ros.simulation.simulate import simulate_named
 
@@ -132,3 +132,27 @@ def test_diff_bags_detects_a_change(tmp_path, short_bag):
     path, trace = short_bag
     other = write_trace_bag(tmp_path / "short", type(trace)(**{**trace.__dict__, "p_ch": trace.p_ch + 1.0}))
     assert any("/epc/p_ch" in d for d in diff_bags(path, other))
+
+
+def test_write_raw_stores_the_bytes_as_given(tmp_path):
+    """write_raw stores CDR bytes unchanged: rosbags and mcap decode them to the very doubles sent."""
+    from epc_ros.io.bags import TYPESTORE, float64_multi_array
+
+    values = [np.nextafter(1.0, 2.0), -0.0, 5e-324, 1e308, np.pi]
+    raw = [TYPESTORE.serialize_cdr(TYPESTORE.types[topics.FLOAT64](data=v), topics.FLOAT64) for v in values]
+    state = TYPESTORE.serialize_cdr(float64_multi_array([1.5, -2.25], "a,b"), topics.FLOAT64_MULTI_ARRAY)
+    with BagWriter(tmp_path / "raw") as w:
+        w.add_topic(topics.P_CH)
+        w.add_topic(topics.STATE)
+        for k, data in enumerate(raw):
+            w.write_raw(topics.P_CH, BAG_EPOCH_NS + k, bytes(data))
+        w.write_raw(topics.STATE, BAG_EPOCH_NS, bytes(state))
+        with pytest.raises(BagError, match="not declared"):
+            w.write_raw(topics.X_PST, BAG_EPOCH_NS, bytes(raw[0]))
+    bag = read_bag(tmp_path / "raw")
+    assert bag.values[topics.P_CH].tobytes() == np.array(values).tobytes()
+    assert bag.times[topics.P_CH].tolist() == [BAG_EPOCH_NS + k for k in range(len(values))]
+    assert bag.labels[topics.STATE] == "a,b" and bag.values[topics.STATE].tolist() == [[1.5, -2.25]]
+    got = [m.ros_msg.data for m in read_ros2_messages(str(next((tmp_path / "raw").glob("*.mcap"))))
+           if m.channel.topic == topics.P_CH]
+    assert np.array(got).tobytes() == np.array(values).tobytes()

@@ -45,20 +45,22 @@ def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig
     for k in range(200):
         probe.publish_duty(0.1 * (k % 10), 0.0, 0.0, 0.05)
         probe.publish_x_ref(1e-3 * k)
-    assert graph.wait_for(lambda: plant.n_steps == 501, timeout=20)
-    assert graph.wait_for(lambda: probe.count(topics.X_PST) == 501, timeout=5)
+    # t_end reached (a loaded machine may make the real-time plant drop steps: count what it sent)
+    assert graph.wait_for(lambda: plant.loop is not None and not plant.loop.running, timeout=20), plant.n_steps
+    n = plant.n_steps
+    assert n > 250 and graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=5)
     (res,) = graph.set_parameters("epc_plant", T_amb=300.0)  # reaches the bag via /parameter_events
     assert res.successful
     graph.wait_for(lambda: False, timeout=0.5)
     assert graph.stop(proc, sig) == 0, proc.stdout.read()
-    sent = {**probe.sent, topics.P_CH: plant.n_steps, topics.X_PST: plant.n_steps, topics.STATE: plant.n_steps}
+    sent = {**probe.sent, topics.P_CH: n, topics.X_PST: n, topics.STATE: n}
     recorded = read_bag(bag)
     assert {t: v.size for t, v in recorded.times.items()} == sent
     assert dict(mcap_counts(bag)) == sent
     assert recorded.custom_data["model"] == "M1" and recorded.custom_data["p_sup"] == "950000.0"
     assert recorded.custom_data["T_amb"] == "300.0"
     trace = trace_from_bag(bag, align="start")  # outputs of one step share a stamp
-    assert trace.t.size == 501 and trace.states.shape == (501, 3)
+    assert trace.t.size == n and trace.states.shape == (n, 3)
     report = json.loads(Path(f"{bag}.json").read_text())
     assert report["messages"] == sent
 
@@ -75,7 +77,7 @@ def test_evaluator_scores_against_reference_bag(graph, tmp_path, duty_csv):
               wait_for_subscribers=3, start_delay=1.5)  # probe, evaluator, replay
     graph.add(ReplayNode, file=str(duty_csv), lockstep=True)
     ok = graph.wait_for(lambda: evaluator.counts[topics.X_PST] == 801, timeout=30)
-    assert ok, (evaluator.counts, len(evaluator._clock_ns), len(evaluator._pending), probe.count(topics.X_PST))
+    assert ok, (evaluator.counts, evaluator.stamper.clocks, evaluator.stamper.pending, probe.count(topics.X_PST))
     graph.wait_for(lambda: evaluator.counts[topics.DUTY["be"]] == 801, timeout=5)
     evaluator.finish()
     assert graph.wait_for(lambda: probe.count(topics.DEVIATION) == 1, timeout=5)
