@@ -27,6 +27,7 @@ import numpy as np
 
 from ..models._jit import refresh_cache
 from ..models.base import Model
+from ..models.m0 import N_MODE
 from . import rosenbrock as rb
 
 refresh_cache()
@@ -81,7 +82,7 @@ class SolverState:
     @classmethod
     def new(cls, x: np.ndarray, n_guards: int, t0: float, h: float, rtol: float, h_max: float) -> SolverState:
         n = x.size
-        n_q = 10
+        n_q = N_MODE
         sf = np.zeros(rb.N_SF)
         sf[rb.S_T], sf[rb.S_H], sf[rb.S_RTOL], sf[rb.S_HMAX] = t0, h, rtol, h_max
         return cls(
@@ -90,6 +91,15 @@ class SolverState:
             LU=np.zeros((n, n)), piv=np.zeros(n, np.int64), gs=np.zeros((rb.N_GS, n_guards)),
             q0=np.zeros(n_q, np.int64), q1=np.zeros(n_q, np.int64),
         )
+
+
+def _inputs(u) -> np.ndarray:
+    """The four duty cycles as a fresh float array (writable and contiguous: one compiled
+    signature for every caller; the kernels read exactly four)."""
+    u = np.array(u, dtype=float).ravel()
+    if u.size != 4:
+        raise ValueError(f"expected 4 duty cycles, got {u.size}")
+    return u
 
 
 _NO_GRID = np.zeros(0)
@@ -115,7 +125,9 @@ class Stepper:
         h_max: float = 5e-3,
         h_init: float = 1e-6,
     ) -> None:
-        x = np.array(model.initial_state() if x0 is None else x0, dtype=float)
+        x = np.array(model.initial_state() if x0 is None else x0, dtype=float).ravel()
+        if x.size != len(model.state_names):
+            raise ValueError(f"x0 has {x.size} values, {model.name} has {len(model.state_names)} states")
         self._s = SolverState.new(x, len(model.guard_tol), float(t0), h_init, rtol, h_max)
         self.model = model
 
@@ -144,7 +156,7 @@ class Stepper:
 
     @x.setter
     def x(self, value: np.ndarray) -> None:
-        self._s.x[:] = value
+        self._s.x[:] = np.asarray(value, dtype=float)  # (numpy refuses a wrong length)
         self._s.si[rb.C_FSAL] = 0
 
     @property
@@ -190,7 +202,9 @@ class Stepper:
         """Integrate to ``t_end`` with ``u`` held, writing the dense output at the grid
         points ``grid[k:]`` it passes into ``out[k:]``; returns the next grid index."""
         s = self._s
-        u = np.array(u, dtype=float)  # writable and contiguous: one compiled signature for all callers
+        u = _inputs(u)
+        if grid.size and (out.shape != (grid.size, s.x.size) or not 0 <= k <= grid.size):
+            raise ValueError(f"out must have shape ({grid.size}, {s.x.size}) and 0 <= k <= {grid.size}")
         status, k = rb.run(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
                            s.u_last, s.q_last, u, float(t_end), s.ws, s.J, s.LU, s.piv, s.gs,
                            s.q0, s.q1, grid, k, out)
@@ -201,7 +215,7 @@ class Stepper:
     def step(self, t_limit: float, u) -> Step:
         """Take one accepted step, not beyond ``t_limit``; returns it (for dense output)."""
         s = self._s
-        u = np.array(u, dtype=float)
+        u = _inputs(u)
         t0 = self.t
         status, h = rb.step(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
                             s.u_last, s.q_last, u, float(t_limit), s.ws, s.J, s.LU, s.piv, s.gs,

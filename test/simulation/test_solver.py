@@ -140,3 +140,16 @@ def test_stepper_ticks_reproduce_the_same_stepper_run_in_one_call():
         ref = simulate(make_model(name), sched, t_end=0.3)
         np.testing.assert_allclose(a.x[list(make_model(name).output_index)],
                                    [ref.p_ch[-1], ref.x_pst[-1]], rtol=1e-3, atol=1e-6)
+
+
+def test_wrong_sizes_are_refused_before_compiled_code_runs():
+    """The kernels index without bounds checks: the Stepper refuses wrong sizes itself."""
+    with pytest.raises(ValueError, match="x0 has 2 values"):
+        Stepper(make_model("M1"), np.zeros(2))
+    st = Stepper(make_model("M1"))
+    with pytest.raises(ValueError, match="expected 4 duty cycles"):
+        st.advance_to(0.01, [1.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="out must have shape"):
+        st.run(0.01, U0, np.linspace(0.0, 0.01, 11), 1, np.zeros((11, 2)))
+    with pytest.raises(ValueError):
+        st.x = np.zeros(5)
