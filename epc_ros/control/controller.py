@@ -13,6 +13,7 @@ from .allocation import Pwm, ValveFlows, allocate_flows
 from .law import error_polynomial, lie_derivatives, linearising_sigma
 from .observer import PistonObserver, PressureObserver
 from .params import ControllerParams
+from .predictor import DelayPredictor
 from .reference import ReferenceFilter
 
 
@@ -67,6 +68,8 @@ class PositionController:
         self.pwm = Pwm(cp.pwm_period) if cp.pwm_period > 0.0 else None
         self._friction = M1(self.p, self.d)  # its sigmoid friction model, for the hold's trim
         self._flows = ValveFlows(self.p, self.d)  # M1's valves fully open at a p_ch
+        self._pred = DelayPredictor(self.p, self.d, cp.t_delay) if cp.t_delay > 0.0 else None
+        self._hold_up = self._hold_down = False  # the reference's rate limiter stopped (saturation)
         self._t: float | None = None
         self._x_set = 0.0
         self._p_ch = self.d.p_amb
@@ -97,6 +100,9 @@ class PositionController:
         self._p_ch, self._x_meas = float(p_ch), float(x_pst)
         if self.pwm is not None:
             self.pwm.reset()
+        if self._pred is not None:
+            self._pred.reset()
+        self._hold_up = self._hold_down = False
         self.last = None
 
     def update(self, t: float, p_ch: float, x_pst: float, x_ref: float) -> np.ndarray:
@@ -118,12 +124,16 @@ class PositionController:
         if dt > 0.0:
             # measurements enter as the interval's mean (first-order hold): no half-sample lag
             if self.pobs is not None:
-                applied = self.last.sigma_applied if self.last is not None else 0.0
+                if self._pred is not None:  # what acted at the plant: the commands t_delay earlier
+                    applied = self._pred.plant_input(t - dt, t)
+                else:
+                    applied = self.last.sigma_applied if self.last is not None else 0.0
                 self.pobs.advance(0.5 * (p_old + self._p_ch), applied, self.obs.v_pst, self.obs.x_pst, dt)
             self.obs.advance(0.5 * (p_old + self._p_ch), 0.5 * (x_old + self._x_meas), dt)
             sat = self.last.saturated if self.last is not None else False
             raw = self.last.sigma_v_raw if self.last is not None else 0.0
-            self.ref.advance(self._x_set, dt, hold_up=sat and raw > 0.0, hold_down=sat and raw < 0.0)
+            self._hold_up, self._hold_down = sat and raw > 0.0, sat and raw < 0.0
+            self.ref.advance(self._x_set, dt, hold_up=self._hold_up, hold_down=self._hold_down)
         self._t = t
         if math.isfinite(x_ref):
             self._x_set = float(x_ref)
@@ -149,18 +159,26 @@ class PositionController:
             p_ch, delta_p = self.pobs.p_ch, self.pobs.delta_p
         if cp.e_hold > 0.0:
             self._switch_hold(p_ch, x_hat)
-        flows = self._flows(p_ch)  # each valve fully open at p_ch: bounds, allocation, applied flow
-        lo, hi = min(flows[2] + flows[3], 0.0), max(flows[0] + flows[1], 0.0)
         ref = self.ref
         r0, r1, r2 = ref.q
         r3 = ref.jerk()
         e = x_hat - r0
+        # what the new command will meet: the state and reference t_delay ahead (Smith predictor)
+        if self._pred is not None:
+            p_T, v_T, x_T, F_T = self._pred.predict(t, p_ch, v_hat, x_hat, F_d, obs.dF_d, delta_p)
+            rT = ref.preview(self._x_set, cp.t_delay, self._hold_up, self._hold_down)
+        else:
+            p_T, v_T, x_T, F_T = p_ch, v_hat, x_hat, F_d
+            rT = (r0, r1, r2, r3)
+        flows = self._flows(p_T)  # each valve fully open at p_T: bounds, allocation, applied flow
+        lo, hi = min(flows[2] + flows[3], 0.0), max(flows[0] + flows[1], 0.0)
         if self.holding:
-            sigma = raw = self._hold_sigma(p_ch, delta_p, e, x_hat, dt, lo, hi)
+            sigma = raw = self._hold_sigma(p_T, delta_p, e, x_T, dt, lo, hi)
             saturated = False
         else:
-            a, Lf3, LgLf2 = lie_derivatives(p, d, p_ch, v_hat, x_hat, F_d, obs.dF_d, delta_p)
-            raw, _ = linearising_sigma(self.coef, (a - r2, v_hat - r1, e, self.e_int), r3, Lf3, LgLf2)
+            a, Lf3, LgLf2 = lie_derivatives(p, d, p_T, v_T, x_T, F_T, obs.dF_d, delta_p)
+            errors = (a - rT[2], v_T - rT[1], x_T - rT[0], self.e_int)
+            raw, _ = linearising_sigma(self.coef, errors, rT[3], Lf3, LgLf2)
             sigma = min(max(raw, lo), hi)
             saturated = sigma != raw
             if cp.lambda_i > 0.0 and dt > 0.0:
@@ -175,6 +193,8 @@ class PositionController:
             u = self.pwm(t, np.array(u)).tolist()
         # M1's valve model (eq. 42-44): the flow is linear in the duty cycles
         applied = u[0] * flows[0] + u[1] * flows[1] + u[2] * flows[2] + u[3] * flows[3]
+        if self._pred is not None:
+            self._pred.record(t, applied)
         duty = np.array(u)
         self.last = ControllerState(
             t, np.array((r0, r1, r2, r3)), x_hat, v_hat, F_d, p_ch, delta_p, self.e_int, raw, sigma, applied,
@@ -207,9 +227,10 @@ class PositionController:
         if self.holding:
             holding = arrived and abs(e) < cp.e_hold_exit
         else:
-            # the entry aligns the reference to x_set: |e| must be small after that too (else the
-            # hold would be left at once, and re-entered from the restarted reference: a ping-pong)
-            holding = (steady and abs(e) < cp.e_hold and abs(x_hat - self._x_set) < cp.e_hold) or stuck
+            # entry from the tracked reference only while w holds still: on a slow ramp the exit
+            # restarts the reference at x_hat at rest, which looked steady, so the hold was
+            # re-entered and left every other sample (valve chatter, seen on M0 with loop delay)
+            holding = (steady and abs(e) < cp.e_hold and abs(self.ref.w_rate) < cp.v_hold) or stuck
         if holding and not self.holding:
             # load error = what the observer's F_d holds beyond M1's friction at v_hat
             # (the friction model is trusted only as far as the observed F_d shows such a force)

@@ -42,6 +42,7 @@ class ControllerParams:
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
     pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
+    t_delay: float = _p(0.0, "s", "nonneg", "loop delay compensated (Smith predictor): duty cycles act this long after their sample (0: off)")
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
