@@ -6,10 +6,7 @@ from .base import Model, Structure
 from .m0 import M0
 from .m1 import M1, sigma_v, valve_mass_flows
 from .m2 import M2
-from ._jit import refresh_cache
 from .parameters import VALVES, Disturbances, ParameterError, Parameters
-
-refresh_cache()
 
 MODELS: dict[str, type] = {"M0": M0, "M1": M1, "M2": M2}
 

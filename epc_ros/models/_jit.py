@@ -1,55 +1,100 @@
-"""``kernel``: numba's ``njit(cache=True)``, plus a guard against stale caches.
+"""``kernel``: numba's ``njit(cache=True)`` for the model and solver kernels, with one cache
+per version of the kernel sources, shared by every installation of that version.
 
-numba keys a cached function on its own bytecode and its own file's time stamp, not on the
-functions it calls: after an edit of ``orifice.py``, a cached ``m1_rhs`` (in ``m1.py``)
-would still run the old orifice code. :func:`refresh_cache` therefore fingerprints the
-sources of every file that defines a registered kernel and flushes all their caches when
-that fingerprint changes. It runs when ``epc_ros.models`` and ``epc_ros.simulation.solver``
-are imported, before any kernel is called.
+numba's own cache lives beside each source file and is keyed on that file alone, not on the
+functions it calls: after an edit of ``orifice.py`` a cached ``m1_rhs`` (in ``m1.py``)
+would still run the old orifice code, and every new installation (a colcon workspace, a
+pip install) compiles everything again (about 20 s) before its first step. So the kernels
+get a cache locator of their own: the cache directory is named by a fingerprint of all
+kernel sources (:data:`KERNEL_SOURCES`), under ``$EPC_ROS_CACHE_DIR``, else
+``$NUMBA_CACHE_DIR/epc_ros``, else ``$XDG_CACHE_HOME/epc_ros/numba`` (default
+``~/.cache/epc_ros/numba``). Any change to any
+kernel source is a new directory (compiled afresh); the same sources anywhere (the editable
+checkout, a colcon install of it) load the same compiled code. If that directory cannot be
+written, numba's default locations are used.
+
+Compiled with ``error_model="numpy"``: a division by zero gives inf/NaN (the step is then
+rejected) instead of raising, and needs no check on every division.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 from pathlib import Path
 
 from numba import njit
+from numba.core import caching
 
-_REGISTRY: list = []
+PACKAGE = Path(__file__).resolve().parents[1]
+KERNEL_SOURCES: tuple[str, ...] = (
+    "models/_jit.py", "models/orifice.py", "models/clutch.py", "models/m0.py", "models/m1.py",
+    "simulation/rosenbrock.py", "simulation/problems.py",
+)
+"""Files (relative to the package) that define kernels: their contents name the cache."""
+
+
+def _fingerprint() -> str:
+    digest = hashlib.sha256()
+    for name in KERNEL_SOURCES:
+        digest.update(name.encode())
+        digest.update((PACKAGE / name).read_bytes())
+    return digest.hexdigest()[:20]
+
+
+FINGERPRINT = _fingerprint()
+
+
+def cache_dir() -> Path:
+    """The directory holding the compiled kernels of this version of the sources."""
+    if os.environ.get("EPC_ROS_CACHE_DIR"):
+        root = Path(os.environ["EPC_ROS_CACHE_DIR"])
+    elif os.environ.get("NUMBA_CACHE_DIR"):
+        root = Path(os.environ["NUMBA_CACHE_DIR"]) / "epc_ros"
+    else:
+        root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "epc_ros" / "numba"
+    return root / FINGERPRINT
+
+
+class _KernelLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
+    """numba cache locator for the kernels: :func:`cache_dir` / the file's package folder."""
+
+    def __init__(self, py_func, py_file: str, rel: Path) -> None:
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        self._cache_path = str(cache_dir() / rel.parent)
+
+    def get_cache_path(self) -> str:
+        return self._cache_path
+
+    def get_source_stamp(self) -> str:
+        return FINGERPRINT  # the directory already names the sources' contents
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        try:
+            rel = Path(py_file).resolve().relative_to(PACKAGE)
+        except ValueError:
+            return None  # not ours: numba's own locators decide
+        if rel.as_posix() not in KERNEL_SOURCES:
+            return None
+        self = cls(py_func, py_file, rel)
+        try:
+            self.ensure_cache_path()
+        except OSError:
+            return None
+        return self
+
+
+_LOCATORS = (getattr(caching, "CacheImpl", None) or caching._CacheImpl)._locator_classes
+if _KernelLocator not in _LOCATORS:
+    _LOCATORS.insert(0, _KernelLocator)
 
 
 def kernel(fn):
-    """Compile ``fn`` with ``njit(cache=True)`` and register it for :func:`refresh_cache`."""
-    dispatcher = njit(cache=True, error_model="numpy")(fn)
-    _REGISTRY.append(dispatcher)
-    return dispatcher
-
-
-def refresh_cache() -> None:
-    """Flush the numba caches of all registered kernels if any of their source files changed."""
-    cached = [d for d in _REGISTRY if getattr(d, "_cache", None) is not None and hasattr(d._cache, "flush")]
-    if not cached:
-        return  # NUMBA_DISABLE_JIT: plain Python functions
-    files = sorted({d.py_func.__code__.co_filename for d in cached})
-    digest = hashlib.sha256()
-    for name in files:
-        digest.update(name.encode())
-        try:
-            digest.update(Path(name).read_bytes())
-        except OSError:
-            return
-    stamp = digest.hexdigest()
-    tag = hashlib.sha256("\n".join(files).encode()).hexdigest()[:12]
-    stamp_file = Path(cached[-1]._cache.cache_path) / f"epc_kernels-{tag}.stamp"
-    try:
-        if stamp_file.read_text() == stamp:
-            return
-    except OSError:
-        pass
-    for d in cached:
-        d._cache.flush()
-    try:
-        stamp_file.parent.mkdir(parents=True, exist_ok=True)
-        stamp_file.write_text(stamp)
-    except OSError:
-        pass  # unwritable cache: numba then compiles in memory anyway
+    """Compile ``fn`` with ``njit(cache=True, error_model="numpy")``; ``fn`` must live in
+    one of :data:`KERNEL_SOURCES` (so that its callers' caches follow its changes)."""
+    rel = Path(fn.__code__.co_filename).resolve().relative_to(PACKAGE).as_posix()
+    if rel not in KERNEL_SOURCES:
+        raise RuntimeError(f"{rel}: a kernel source missing from epc_ros.models._jit.KERNEL_SOURCES")
+    return njit(cache=True, error_model="numpy")(fn)

@@ -25,12 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models._jit import refresh_cache
 from ..models.base import Model
 from ..models.m0 import N_MODE
 from . import rosenbrock as rb
 
-refresh_cache()
 
 
 class SolverError(RuntimeError):

@@ -190,7 +190,7 @@ def startup(repeat: int) -> tuple[float, float]:
     """(cold, warm) [s]: a fresh process importing and running M0/M1/M2 once, with an empty
     numba cache (everything compiled) and then with the cache that run left."""
     with tempfile.TemporaryDirectory(prefix="epc-numba-cache-") as cache:
-        env = {"NUMBA_CACHE_DIR": cache}
+        env = {"EPC_ROS_CACHE_DIR": cache}
         cold = float(_python(STARTUP, env=env))
         warm = sorted(float(_python(STARTUP, env=env)) for _ in range(repeat))[repeat // 2]
     return cold, warm
