@@ -78,6 +78,7 @@ class PositionController:
         self.holding = False
         self.F_trim = 0.0
         self._valves_open = False
+        self._t_closed = -math.inf  # when the hold last closed its valves
         self.last: ControllerState | None = None
 
     # ------------------------------------------------------------------ public
@@ -95,6 +96,7 @@ class PositionController:
         self.holding = False
         self.F_trim = 0.0
         self._valves_open = False
+        self._t_closed = -math.inf
         self._t_moving = self._t
         self._x_set = x_pst if x_ref is None else float(x_ref)
         self._p_ch, self._x_meas = float(p_ch), float(x_pst)
@@ -255,13 +257,20 @@ class PositionController:
 
         The trim F_trim [N] integrates the position error outside the deadband e_trim with time
         constant tau_trim (``F_trim' = -dF_l1(x_set) dz(e) / tau_trim``); the valves open when
-        |p* - p_ch| > dp_hold and close again below dp_hold / 4. ``lo`` <= 0 <= ``hi``: the sigma_v bounds.
+        |p* - p_ch| > dp_hold and close again below dp_hold / 4, but not within t_dwell of closing (a
+        valve's after-flow and the loop delay would make the hold chase its own overshoot: a load/exhaust
+        limit cycle, seen on M0 at 3 mm with 3 ms delay). ``lo`` <= 0 <= ``hi``: the sigma_v bounds.
         """
         cp, p, d = self.params, self.p, self.d
         e_dz = math.copysign(max(abs(e) - cp.e_trim, 0.0), e)
         self.F_trim -= p.dF_l1(self._x_set) * e_dz * dt / cp.tau_trim
         dp = self.p_star - p_ch
-        self._valves_open = abs(dp) > (0.25 * cp.dp_hold if self._valves_open else cp.dp_hold)
+        if self._valves_open:
+            self._valves_open = abs(dp) > 0.25 * cp.dp_hold
+            if not self._valves_open:
+                self._t_closed = self._t
+        else:  # after closing, let the pressure settle first (valve after-flow, loop delay)
+            self._valves_open = abs(dp) > cp.dp_hold and self._t - self._t_closed >= cp.t_dwell
         if not self._valves_open:
             return 0.0
         V = p.V_d + x_hat * p.A_pst

@@ -37,6 +37,7 @@ class ControllerParams:
     t_stuck: float = _p(0.03, "s", "pos", "time |v_hat| must stay below v_stuck for the piston to count as stuck")
     omega_hold: float = _p(20.0, "rad/s", "pos", "bandwidth of the hold's first-order p_ch loop")
     dp_hold: float = _p(4000.0, "Pa", "nonneg", "hold valves reopen at |p* - p_ch| > dp_hold, close below dp_hold / 4")
+    t_dwell: float = _p(0.02, "s", "nonneg", "hold valves stay closed at least this long before reopening (M0's valves flow on 8-15 ms after closing)")
     e_trim: float = _p(0.05e-3, "m", "nonneg", "deadband of the hold's position trim: integrates only while |e| > e_trim")
     tau_trim: float = _p(1.0, "s", "pos", "time constant of the hold's position trim (slower than the friction creep)")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")

@@ -137,3 +137,16 @@ def test_m1_delay_compensation_meets_the_criteria_too() -> None:
     plain = figures(run_closed_loop(M1(P, D), PositionController(), prof, prof.t_end, delay=DELAY, jitter=JITTER))
     assert abs(comp.rms_error - base.rms_error) <= 0.3e-3 and abs(comp.rms_error_set - base.rms_error_set) <= 0.3e-3
     assert comp.rms_error <= plain.rms_error
+
+
+def test_m0_hold_at_3_mm_with_3_ms_delay_has_no_pressure_limit_cycle() -> None:
+    """M0, 3 mm held 4 s, 3 ms delay, 0.5 ms jitter: the hold's valves rest over the last 2 s (< 10 duty
+    changes/s; without t_dwell they chased their own after-flow at ~100/s) and x_pst stays put."""
+    from epc_ros.models import make_model
+
+    prof = from_knots([(0.0, 0.0), (0.05, 0.0), (0.051, 0.003), (4.0, 0.003)])
+    res = run_closed_loop(make_model("M0"), PositionController(), prof, 4.0, delay=3e-3, jitter=JITTER, seed=0)
+    late = res.t >= 2.0
+    changes = np.count_nonzero(np.any(np.diff(res.duty[late], axis=0) != 0.0, axis=1)) / 2.0
+    assert changes < 10
+    assert np.ptp(res.x_pst[late]) <= 0.3e-3 and abs(np.mean(res.x_pst[late]) - 0.003) <= 0.3e-3
