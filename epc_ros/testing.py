@@ -106,10 +106,11 @@ class Probe(Node):
             return np.zeros(0)
         return np.vstack(vals) if isinstance(vals[0], np.ndarray) else np.asarray(vals, float)
 
-    def times(self, topic: str) -> np.ndarray:
-        """Receipt times [s, monotonic] of the messages on ``topic``."""
+    def series(self, topic: str) -> tuple[np.ndarray, np.ndarray]:
+        """(receipt times [s, monotonic], values) of the messages on ``topic``, one snapshot."""
         with self._lock:
-            return np.asarray(self.received_at[topic], float)
+            t, vals = list(self.received_at[topic]), list(self.messages[topic])
+        return np.asarray(t, float), np.asarray(vals, float)
 
     def outputs(self, rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, p_ch, x_pst) of a sim-mode plant: step k at ``t = k / rate_hz``."""

@@ -49,7 +49,7 @@ def test_real_time_loop_holds_a_set_point(graph, tmp_path, model):
     while time.monotonic() - t0 < 4.0:  # latest-value input: a set-point now and then
         probe.publish_x_ref(X_SET)
         time.sleep(0.02)
-    t, x = probe.times(topics.X_PST), probe.array(topics.X_PST)
+    t, x = probe.series(topics.X_PST)
     last = (t >= t0 + 2.0) & (t <= t0 + 4.0)
     print(f"{model} hold: offset {(np.mean(x[last]) - X_SET) * 1e3:.3f} mm, peak to peak {np.ptp(x[last]) * 1e3:.3f} mm")
     assert abs(np.mean(x[last]) - X_SET) <= 0.3e-3
