@@ -281,7 +281,8 @@ def find_event(lo_h, lo_g, hi_h, hi_g, g0, tol, side, last_side) -> float:
 
 
 @kernel
-def _same_mode(a, b) -> bool:
+def _equal(a, b) -> bool:
+    """Elementwise equality of two arrays of one size (modes, inputs)."""
     for j in range(a.size):
         if a[j] != b[j]:
             return False
@@ -298,7 +299,7 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
     x0, f0 = ws[W_X0], ws[W_F0]
     x0[:] = x
     model_mode(kind, x0, u, P, q0)
-    if si[C_FSAL] != 0 and _same_mode(q0, q_last) and _same_mode(u, u_last):
+    if si[C_FSAL] != 0 and _equal(q0, q_last) and _equal(u, u_last):
         f0[:] = f_last  # f(x1) of the last step, same mode and inputs: first same as last
     else:
         model_rhs(kind, x0, u, q0, P, f0)
@@ -331,7 +332,7 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
             lo_g[:] = g0
             continue
         model_mode(kind, res.x1, u, P, q1)
-        if _same_mode(q1, q0):
+        if _equal(q1, q0):
             if not hi_h:
                 ok = True
                 break

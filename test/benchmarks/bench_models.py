@@ -7,8 +7,9 @@ Prints, in one run:
    of ours, against the baseline ``scipy.integrate.solve_ivp`` (Radau, frozen-mode Jacobian
    from the model's own ``jac``, split at the schedule's breakpoints) on the same
    equations, with a wall budget per run.
-2. **epc-sim** on the same schedule as an outside client times it: the process's wall
-   time minus that of a start-up run on a 1-row schedule, median of ``--repeat``.
+2. **epc-sim** as an outside client times it, on the cycle repeated ``--sim-cycles`` times:
+   the process's wall time minus that of a start-up run on a 1-row schedule, median of
+   ``--repeat`` (this includes writing the CSV).
 3. **Plant cost per 1 ms step**: the per-call cost of ``Stepper.advance_to`` over 1 ms
    steps with the inputs changing every step, as the plant node uses it: the duty cycles
    of ``run_closed_loop(model, PositionController(), clutch_ramps(), 3.0)`` replayed
@@ -19,7 +20,7 @@ Prints, in one run:
    run a first short simulation of each model, in fresh processes.
 5. Accuracy of ours and the baseline on one cycle against a tight run.
 
-Run: ``python test/benchmarks/bench_models.py [--cycles 10] [--repeat 3] [--budget 60]``.
+Run: ``python test/benchmarks/bench_models.py [--cycles 10] [--sim-cycles 200] [--repeat 3] [--budget 60]``.
 Targets (issue 9): M0 >= 50x, M1 >= 1000x, M2 >= 1000x real time on a long schedule.
 """
 
@@ -199,6 +200,8 @@ def startup(repeat: int) -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycles", type=int, default=10, help="reference cycles in the long schedule")
+    ap.add_argument("--sim-cycles", type=int, default=200,
+                    help="reference cycles in epc-sim's schedule (long enough to dwarf start-up noise)")
     ap.add_argument("--repeat", type=int, default=3, help="runs per figure, median taken")
     ap.add_argument("--budget", type=float, default=60.0, help="wall budget per baseline run [s]")
     ap.add_argument("--before", default=BEFORE_REV, help="commit of the 'before' stepper")
@@ -233,16 +236,18 @@ def main() -> None:
         if base["status"] != "ok":
             print(f"      baseline: {base['status']} (t = {base['reached']:.3f} s reached)")
 
-    print(f"\nepc-sim on the same schedule (CSV in, CSV out every 10 ms), process wall minus "
-          f"start-up (epc-sim on a 1-row schedule), median of {args.repeat}:")
+    sim_sched = long_schedule(args.sim_cycles)
+    print(f"\nepc-sim on the reference cycle x {args.sim_cycles} = {sim_sched.t_end:.0f} s (CSV in, CSV out every "
+          f"10 ms), process wall minus start-up (epc-sim on a 1-row schedule), median of {args.repeat}:")
     with tempfile.TemporaryDirectory() as tmp:
         duty_csv, tiny_csv = Path(tmp) / "long.csv", Path(tmp) / "tiny.csv"
-        sched.to_csv(duty_csv)
+        sim_sched.to_csv(duty_csv)
         DutySchedule.from_rows([(0.0, 0, 0, 0, 0)]).to_csv(tiny_csv)
         for name in MODELS:
             wall, start = epc_sim_time(name, duty_csv, tiny_csv, args.repeat)
-            print(f"  {name}: {wall:.3f} s - start-up {start:.3f} s = {wall - start:.3f} s -> "
-                  f"{T / max(wall - start, 1e-9):.0f}x real time")
+            net = wall - start
+            rtf = f"{sim_sched.t_end / net:.0f}x real time" if net > 0 else "within start-up noise"
+            print(f"  {name}: {wall:.3f} s - start-up {start:.3f} s = {net:.3f} s -> {rtf}")
 
     print("\nplant cost per 1 ms step (advance_to, closed loop on clutch_ramps, 3 s = 3000 calls) [us]:")
     after = json.loads(_python(PLANT_COST, *MODELS))
