@@ -1,17 +1,27 @@
 """``epc_evaluator``: records the EPC topics into a rosbag2 MCAP bag and scores it.
 
-Stamps (:mod:`epc_ros.timing.stamps`, one :class:`StepStamper`): the outputs of plant
-step k (the k-th message on each of ``/epc/state``, ``/epc/p_ch``, ``/epc/x_pst``) share
-one stamp, so readers pair them by timestamp: with ``stamp_outputs:=clock_count`` (default
-under ``use_sim_time``) the time of the k-th ``/clock`` message (a ``clock_mode:=sim`` plant
-publishes one per step; exact even when the recorder lags behind), with ``receipt`` the
-node-clock time of receipt of the first of them (made strictly increasing by 1 ns where the
-clock stood still). Inputs (duty cycles, ``x_ref``) get, with ``stamp_inputs:=step``
-(default), the stamp of the latest step received: the plant applies an input received
-after step k from t_k on, so the bag says what the model saw, as offline traces do;
-with ``count`` the stamp of step n for the n-th message on the topic (lockstep answers:
-deterministic however the messages interleave); with ``receipt`` the node clock.
-Messages are recorded as received (raw CDR bytes, never decoded), in arrival order.
+Recording: each message is written as received, its CDR bytes never decoded or re-encoded
+(``BagWriter.write_raw``). A recorder thread takes the messages every ``TAKE_PERIOD`` from
+raw subscriptions of this node that no executor serves (no Python callback per message:
+at 1 kHz on 8 topics that dispatch alone cost more than the recording) and records each
+batch in order of reception (the DDS reception timestamps; those received within
+``RECEPTION_CUT_NS`` of the take wait for the next one, so a batch is complete up to its
+cut across all topics).
+
+Stamps (:class:`epc_ros.timing.stamps.StepStamper`, unchanged semantics): the outputs of
+plant step k (the k-th message on each of ``/epc/state``, ``/epc/p_ch``, ``/epc/x_pst``)
+share one stamp, so readers pair them by timestamp: with ``stamp_outputs:=clock_count``
+(default under ``use_sim_time``) the time of the k-th ``/clock`` message (a
+``clock_mode:=sim`` plant publishes one per step; exact even when the recorder lags
+behind), with ``receipt`` the time of receipt of the first of them (made strictly
+increasing by 1 ns where the clock stood still). Inputs (duty cycles, ``x_ref``) get, with
+``stamp_inputs:=step`` (default), the stamp of the latest step received: the plant applies
+an input received after step k from t_k on, so the bag says what the model saw, as offline
+traces do; with ``count`` the stamp of step n for the n-th message on the topic (lockstep
+answers: deterministic however the messages interleave); with ``receipt`` the time of
+receipt. The time of receipt is the DDS reception timestamp (the system clock, which is
+the node clock unless ``use_sim_time``; under ``use_sim_time`` the node clock when taken).
+
 The plant's conditions (``model``, disturbances, overrides from its
 ``model_params_file``) are queried from its parameter services and kept up to date from
 ``/parameter_events``; they go into the bag's ``custom_data``. On SIGINT/SIGTERM (or after
@@ -24,15 +34,19 @@ from __future__ import annotations
 
 import json
 import struct
+import threading
 import time
+from bisect import bisect_right
 from collections.abc import Sequence
-from functools import partial
+from operator import itemgetter
 from pathlib import Path
 
-from rcl_interfaces.msg import ParameterEvent, SetParametersResult
+from rcl_interfaces.msg import ParameterEvent
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import deserialize_message
+from rclpy.type_support import check_is_valid_msg_type
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
 
@@ -58,6 +72,12 @@ def _fmt(value: object) -> str:
 _CLOCK_CDR = {0: struct.Struct(">iI"), 1: struct.Struct("<iI")}
 """rosgraph_msgs/Clock in CDR: sec (int32), nanosec (uint32) after the 4-byte encapsulation
 header, whose second byte's low bit says little-endian."""
+TAKE_PERIOD = 0.02
+"""[s] between the recorder thread's takes (a reader keeps ``QOS.depth`` messages per topic)."""
+RECEPTION_CUT_NS = 2_000_000
+"""A take records the messages received up to this long before it (the later ones wait for
+the next take), so that every topic's messages of that span are in: reception order."""
+_RECEIVED = itemgetter(0)
 
 
 class EvaluatorNode(StoppableNode):
@@ -99,7 +119,7 @@ class EvaluatorNode(StoppableNode):
         use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
         self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time, inputs=self.stamp_inputs)
-        self._wall_clock = not use_sim_time  # node clock = system time: receipt by time.time_ns()
+        self._wall_clock = not use_sim_time  # node clock = system clock: receipt = reception timestamp
         self.add_post_set_parameters_callback(self._on_set_parameters)
         self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
         self.counts: dict[str, int] = {}
@@ -108,50 +128,96 @@ class EvaluatorNode(StoppableNode):
         self._first_ns: int | None = None
         self.state_label: str | None = None
 
-        # raw subscriptions: the CDR bytes are what the bag stores (nothing decoded, re-encoded)
+        # raw subscriptions, taken by the recorder thread: the CDR bytes are what the bag stores
+        self._takers: list[tuple[str, object, type]] = []
         for topic in recorded:
             self.writer.add_topic(topic)
             self.counts[topic] = 0
-            cls = Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray
-            callback = self._on_state if topic == topics.STATE else partial(self._on_message, topic)
-            self.create_subscription(cls, topic, callback, QOS, raw=True)
+            self._add_taker(topic, Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray)
         if self.sim_time:
-            self.create_subscription(ClockMsg, topics.CLOCK, self._on_clock, QOS, raw=True)
+            self._add_taker(topics.CLOCK, ClockMsg)
+        self._held: list[tuple[int, str, bytes]] = []  # taken, received after the last take's cut
+        self._stop_taking = threading.Event()
+        self._taking = threading.Thread(target=self._take_loop, name="epc_evaluator_recorder", daemon=True)
         self.pub_deviation = self.create_publisher(Float64MultiArray, topics.DEVIATION, QOS)
         self._params = AsyncParameterClient(self, self.plant)
         self._query = None
         self.create_subscription(ParameterEvent, "/parameter_events", self._on_parameter_event, 100)
         self._query_timer = self.create_timer(0.1, self._query_plant)
         self.get_logger().info(f"recording {', '.join(self.counts)} to {self.path}")
+        self._taking.start()
 
     # ------------------------------------------------------------ recording
-    def _receipt_ns(self) -> int:
-        """Now on the node clock [ns] (the system clock unless ``use_sim_time``)."""
-        return time.time_ns() if self._wall_clock else self.get_clock().now().nanoseconds
+    def _add_taker(self, topic: str, msgtype: type) -> None:
+        """A raw subscription of this node that no executor serves (the recorder thread
+        takes from it); rcl resolves ``topic`` with the node's namespace and remappings."""
+        check_is_valid_msg_type(msgtype)
+        with self.handle:
+            sub = _rclpy.Subscription(self.handle, msgtype, topic, QOS.get_c_qos_profile(), None)
+        self._takers.append((topic, sub, msgtype))
 
-    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+    def _on_set_parameters(self, params: list[Parameter]) -> None:
         for p in params:
             if p.name == "use_sim_time":
                 self._wall_clock = not p.value
-        return SetParametersResult(successful=True)
 
-    def _on_clock(self, data: bytes) -> None:
-        sec, nanosec = _CLOCK_CDR[data[1] & 1].unpack_from(data, 4)
-        stamped = self.stamper.clock(sec * 1_000_000_000 + nanosec)
-        if stamped:
-            self._write(stamped)
+    def _take_loop(self) -> None:
+        """Recorder thread: take and record every ``TAKE_PERIOD`` until finished."""
+        try:
+            while not self._stop_taking.wait(TAKE_PERIOD):
+                self._take(time.time_ns() - RECEPTION_CUT_NS)
+        except Exception as exc:  # a full disk, say: stop the node rather than drop messages silently
+            self.get_logger().error(f"recorder thread: {exc!r}")
+            self.done = True
 
-    def _on_message(self, topic: str, data: bytes) -> None:
-        stamper = self.stamper
-        stamped = stamper.message(topic, data, self._receipt_ns() if stamper.uses_receipt else 0)
-        if stamped:
-            self._write(stamped)
+    def _take(self, cut_ns: int | None) -> None:
+        """Take every message that has come, record those received up to ``cut_ns`` (None:
+        all) in reception order, hold the others for the next take."""
+        batch = self._held
+        for topic, sub, msgtype in self._takers:
+            take = sub.take_message
+            got = take(msgtype, True)
+            while got is not None:
+                data, info = got
+                batch.append((info["received_timestamp"] or time.time_ns(), topic, data))
+                got = take(msgtype, True)
+        if not batch:
+            return
+        batch.sort(key=_RECEIVED)
+        if cut_ns is None or batch[-1][0] <= cut_ns:
+            self._held = []
+        else:
+            i = bisect_right(batch, cut_ns, key=_RECEIVED)
+            batch, self._held = batch[:i], batch[i:]
+        if batch:
+            self._record(batch)
 
-    def _on_state(self, data: bytes) -> None:
-        if self.state_label is None:  # the layout's label, from the first message only
-            msg = deserialize_message(data, Float64MultiArray)
-            self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
-        self._on_message(topics.STATE, data)
+    def _record(self, batch: list[tuple[int, str, bytes]]) -> None:
+        """Stamp and write messages in reception order: (received [ns, system clock], topic, CDR)."""
+        stamper, out = self.stamper, []
+        now_ns = None if self._wall_clock else self.get_clock().now().nanoseconds
+        for received, topic, data in batch:
+            if topic == topics.CLOCK:
+                sec, nanosec = _CLOCK_CDR[data[1] & 1].unpack_from(data, 4)
+                out += stamper.clock(sec * 1_000_000_000 + nanosec)
+                continue
+            if topic == topics.STATE and self.state_label is None:  # the label, from the first message
+                msg = deserialize_message(data, Float64MultiArray)
+                self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
+            out += stamper.message(topic, data, received if now_ns is None else now_ns)
+        if out:
+            self._write(out)
+
+    def _end_taking(self) -> None:
+        """Stop the recorder thread, record what is left, destroy the raw subscriptions."""
+        self._stop_taking.set()
+        if self._taking.is_alive() and self._taking is not threading.current_thread():
+            self._taking.join()
+        if self._takers and self.writer is not None:
+            self._take(None)
+        for _, sub, _ in self._takers:
+            sub.destroy_when_not_in_use()
+        self._takers = []
 
     def _write(self, stamped: list[Stamped]) -> None:
         """Write stamped messages (in order); stop once ``duration`` is covered."""
@@ -203,6 +269,7 @@ class EvaluatorNode(StoppableNode):
         """Finalise the bag; score it against ``reference_bag``; write the report."""
         if self.writer is None:
             return
+        self._end_taking()
         if self.stamper.pending:
             self.get_logger().warning(f"{self.stamper.pending} messages without their step's /clock: "
                                       "stamped with the node clock")
@@ -242,6 +309,12 @@ class EvaluatorNode(StoppableNode):
                                        f"max {tr.max_error * 1e3:.3f} mm")
         self.report_path.write_text(json.dumps(report, indent=2) + "\n")
         self.get_logger().info(f"{sum(self.counts.values())} messages in {self.path}; report {self.report_path}")
+
+
+    def destroy_node(self) -> None:
+        if hasattr(self, "_taking"):  # not if the constructor failed before
+            self._end_taking()
+        super().destroy_node()
 
 
 def main(args: Sequence[str] | None = None) -> None:

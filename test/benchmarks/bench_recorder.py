@@ -1,22 +1,26 @@
 #!/usr/bin/env python3
 """Benchmark (not a pytest test): the evaluator recording every EPC topic at 1 kHz, the
-recorder of a base revision against the working tree's, in the same run.
+recorders of base revisions against the working tree's, in the same run.
 
-A publisher process sends all 8 EPC topics (4 duty cycles, x_ref, state, p_ch, x_pst) at
-``--rate`` on absolute deadlines (a thread sleeping to each deadline; EventsExecutor), in
-``sim`` mode also ``/clock`` (the k-th /clock before step k's outputs, the evaluator with
-``use_sim_time:=true``), in ``wall`` mode without (receipt stamps). The evaluator runs as
-``python -m epc_ros.nodes.evaluator --ros-args -p bag:=...`` in a subprocess; the base
-revision's from a ``git worktree`` on PYTHONPATH. Measured: the evaluator's CPU [% of one
-core] from /proc/<pid>/stat (utime + stime) from the first message sent until it has gone
-idle after the last one (catch-up included), divided by the publishing time; messages
-recorded in the bag against messages sent; the bag checked as the tests check it (rosbags
-and mcap_ros2 read it, values bit-identical to those sent, stamps as the evaluator
-documents: in sim mode step k's outputs at the k-th /clock, inputs at a step's /clock; in
-wall mode step k's outputs share one stamp, strictly increasing).
+A publisher process sends all 8 EPC topics (p_ch, x_pst, state, then the 4 duty cycles and
+x_ref) at ``--rate`` on absolute deadlines (a thread sleeping to each deadline; the node on
+an EventsExecutor). Modes: ``wall``, no /clock, the evaluator stamps by receipt; ``sim``,
+the k-th /clock before step k's messages, the evaluator with ``use_sim_time:=true``;
+``clock``, the same /clock, the evaluator with ``stamp_outputs:=clock_count`` on the wall
+clock. The evaluator runs as ``python -m epc_ros.nodes.evaluator --ros-args -p bag:=...``
+in a subprocess; a base revision's from a ``git worktree`` on PYTHONPATH (removed after).
 
-    python test/benchmarks/bench_recorder.py [--seconds 10] [--rate 1000] [--modes wall sim]
-        [--base 7093e0a] [--runs 1]
+Measured: the evaluator's CPU [% of one core] from /proc/<pid>/stat (utime + stime) from the
+first message sent until it has gone idle after the last one (catch-up included), divided
+by the publishing time ("in window": only while publishing); messages recorded in the bag
+against messages sent; inputs not stamped with their own step (the publisher sends them
+right after that step's outputs); the bag checked as the tests check it: rosbags and
+mcap_ros2 read it, values bit-identical to those sent, stamps as the evaluator documents
+(/clock modes: step k's outputs at the k-th /clock; wall: step k's outputs share one
+stamp, strictly increasing).
+
+    python test/benchmarks/bench_recorder.py [--seconds 10] [--rate 1000] [--modes wall sim clock]
+        [--base 7093e0a ...] [--runs 1]
 """
 
 from __future__ import annotations
@@ -53,7 +57,7 @@ def state(k: int) -> list[float]:
 
 
 # ------------------------------------------------------------------ publisher process
-def publisher(seconds: float, rate: float, sim: bool, out: str) -> None:
+def publisher(seconds: float, rate: float, clock: bool, out: str) -> None:
     """Publish every EPC topic at ``rate`` on absolute deadlines; counts to ``out``."""
     import rclpy
     from rclpy.experimental import EventsExecutor
@@ -69,7 +73,7 @@ def publisher(seconds: float, rate: float, sim: bool, out: str) -> None:
     node = Node("bench_publisher")
     pubs = {t: node.create_publisher(Float64MultiArray if t == topics.STATE else Float64, t, QOS)
             for t in RECORDED}
-    clock_pub = node.create_publisher(Clock, topics.CLOCK, QOS) if sim else None
+    clock_pub = node.create_publisher(Clock, topics.CLOCK, QOS) if clock else None
     executor = EventsExecutor()
     executor.add_node(node)
     result: dict[str, object] = {}
@@ -148,8 +152,10 @@ def cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / TICKS
 
 
-def check_bag(bag: Path, n: int, sim: bool) -> list[str]:
-    """What is wrong with the recorded bag (empty: counts, values and stamps exact)."""
+def check_bag(bag: Path, n: int, clock: bool) -> tuple[list[str], int]:
+    """What is wrong with the recorded bag (empty: counts, values and stamps exact), and how
+    many inputs were not stamped with their own step (sent right after its outputs, so
+    recorded after them unless the recorder saw them out of order)."""
     import numpy as np
     from mcap_ros2.reader import read_ros2_messages
 
@@ -158,6 +164,7 @@ def check_bag(bag: Path, n: int, sim: bool) -> list[str]:
     from epc_ros.nodes.evaluator import RECORDED
 
     problems: list[str] = []
+    off = 0
     rec = read_bag(bag)
     mcap: Counter = Counter()
     for f in sorted(bag.glob("*.mcap")):
@@ -174,29 +181,33 @@ def check_bag(bag: Path, n: int, sim: bool) -> list[str]:
             problems.append(f"{t}: values not bit-identical")
         stamps = rec.times[t]
         if t in (topics.STATE, topics.P_CH, topics.X_PST):
-            if sim and not np.array_equal(stamps, steps):
+            if clock and not np.array_equal(stamps, steps):
                 problems.append(f"{t}: output stamps are not the k-th /clock")
-            if not sim and np.any(np.diff(stamps) <= 0):
+            if not clock and np.any(np.diff(stamps) <= 0):
                 problems.append(f"{t}: output stamps not strictly increasing")
-        elif sim and not np.all(np.isin(stamps, steps)):
-            problems.append(f"{t}: input stamps not on a step's /clock")
+        else:
+            if clock and not np.all(np.isin(stamps, steps)):
+                problems.append(f"{t}: input stamps not on a step's /clock")
+            own = steps if clock else rec.times.get(topics.P_CH, np.zeros(0))
+            off += int(np.count_nonzero(stamps != own)) if own.size == n else n
         if np.any(np.diff(stamps) < 0):
             problems.append(f"{t}: stamps run backwards")
-    if not sim and all(rec.times.get(t, np.zeros(0)).size == n for t in (topics.STATE, topics.P_CH, topics.X_PST)):
+    if not clock and all(rec.times.get(t, np.zeros(0)).size == n for t in (topics.STATE, topics.P_CH, topics.X_PST)):
         if not (np.array_equal(rec.times[topics.P_CH], rec.times[topics.X_PST])
                 and np.array_equal(rec.times[topics.P_CH], rec.times[topics.STATE])):
             problems.append("outputs of one step do not share a stamp")
     if rec.labels.get(topics.STATE) != STATE_LABEL:
         problems.append(f"state label {rec.labels.get(topics.STATE)!r}")
-    return problems
+    return problems, off
 
 
 def run_case(name: str, pythonpath: Path, mode: str, seconds: float, rate: float, tmp: Path,
              env: dict[str, str]) -> dict[str, object]:
-    sim = mode == "sim"
-    bag = tmp / f"{name}_{mode}"
-    out = tmp / f"{name}_{mode}_pub.json"
-    args = ["-p", f"bag:={bag}"] + (["-p", "use_sim_time:=true"] if sim else [])
+    clock = mode in ("sim", "clock")
+    tag = f"{name}_{mode}_{time.monotonic_ns()}"
+    bag, out = tmp / tag, tmp / f"{tag}_pub.json"
+    args = ["-p", f"bag:={bag}", *{"sim": ["-p", "use_sim_time:=true"], "clock": ["-p", "stamp_outputs:=clock_count"],
+                                   "wall": []}[mode]]
     ev = subprocess.Popen([sys.executable, "-m", "epc_ros.nodes.evaluator", "--ros-args", *args],
                           env={**env, "PYTHONPATH": str(pythonpath)}, cwd=tmp,
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -211,15 +222,16 @@ def run_case(name: str, pythonpath: Path, mode: str, seconds: float, rate: float
                 c0, w0 = cpu_s(ev.pid), time.monotonic()
             else:
                 c1, w1 = cpu_s(ev.pid), time.monotonic()
-        if pub.wait(timeout=30) != 0:
-            raise RuntimeError(f"publisher failed ({pub.returncode})")
+                break
         give_up = time.monotonic() + 60.0
-        while time.monotonic() < give_up:  # catch-up: until the evaluator idles (< 2 % of a core)
+        while time.monotonic() < give_up:  # catch-up: until the evaluator idles (<= 2 % of a core)
             before, at = cpu_s(ev.pid), time.monotonic()
-            time.sleep(0.2)
-            if cpu_s(ev.pid) - before < 0.004:
+            time.sleep(0.5)
+            if cpu_s(ev.pid) - before <= 0.01:
                 break
         c2, w2 = before, at
+        if pub.wait(timeout=30) != 0:
+            raise RuntimeError(f"publisher failed ({pub.returncode})")
         ev.send_signal(signal.SIGINT)
         log, _ = ev.communicate(timeout=60)
         if ev.returncode != 0:
@@ -232,47 +244,51 @@ def run_case(name: str, pythonpath: Path, mode: str, seconds: float, rate: float
     res = json.loads(out.read_text())
     sent = sum(v for t, v in res["sent"].items() if t != "/clock")
     report = json.loads(Path(f"{bag}.json").read_text())
-    problems = check_bag(bag, res["n"], sim)
+    problems, off = check_bag(bag, res["n"], clock)
     return {"name": name, "mode": mode, "cpu_window": 100 * (c1 - c0) / (w1 - w0),
             "cpu": 100 * (c2 - c0) / (w1 - w0), "catch_up_s": w2 - w1, "sent": sent,
             "recorded": sum(report["messages"].values()), "pub_cpu": 100 * res["cpu_s"] / res["seconds"],
-            "late": res["late"], "problems": problems}
+            "late": res["late"], "off": off, "problems": problems}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--rate", type=float, default=1000.0)
-    ap.add_argument("--modes", nargs="+", default=["wall", "sim"], choices=["wall", "sim"])
-    ap.add_argument("--base", default=BASE, help="git revision of the 'before' recorder")
+    ap.add_argument("--modes", nargs="+", default=["wall", "sim", "clock"], choices=["wall", "sim", "clock"])
+    ap.add_argument("--base", nargs="+", default=[BASE], help="git revisions of 'before' recorders")
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--publisher", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.publisher:
-        publisher(args.seconds, args.rate, args.modes[0] == "sim", args.publisher)
+        publisher(args.seconds, args.rate, args.modes[0] != "wall", args.publisher)
         return
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
            "ROS_DOMAIN_ID": os.environ.get("BENCH_DOMAIN_ID", str(random.randint(100, 230)))}
     with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmpdir:
         tmp = Path(tmpdir)
-        base = tmp / "base"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(base), args.base],
-                       check=True)
+        recorders: list[tuple[str, Path]] = []
         try:
-            print(f"evaluator recording 8 EPC topics at {args.rate:g} Hz ({args.seconds:g} s; sim: + /clock), "
-                  f"base {args.base} vs working tree, domain {env['ROS_DOMAIN_ID']}, load average "
+            for rev in args.base:
+                tree = tmp / f"tree_{rev}"
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(tree), rev], check=True)
+                recorders.append((rev, tree))
+            recorders.append(("new", ROOT))
+            print(f"evaluator recording 8 EPC topics at {args.rate:g} Hz ({args.seconds:g} s; sim, clock: + /clock), "
+                  f"{', '.join(args.base)} vs the working tree, domain {env['ROS_DOMAIN_ID']}, load average "
                   f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores", flush=True)
             print(f"{'recorder':<9} {'mode':<5} {'CPU [%]':>8} {'in window':>10} {'catch-up [s]':>13} "
-                  f"{'sent':>7} {'recorded':>9} {'pub CPU':>8} {'late':>6}  check", flush=True)
+                  f"{'sent':>7} {'recorded':>9} {'inputs off step':>16} {'pub CPU':>8} {'late':>6}  check", flush=True)
             for _ in range(args.runs):
                 for mode in args.modes:
-                    for name, path in (("base", base), ("new", ROOT)):
+                    for name, path in recorders:
                         r = run_case(name, path, mode, args.seconds, args.rate, tmp, env)
                         print(f"{r['name']:<9} {r['mode']:<5} {r['cpu']:>8.1f} {r['cpu_window']:>10.1f} "
-                              f"{r['catch_up_s']:>13.2f} {r['sent']:>7} {r['recorded']:>9} {r['pub_cpu']:>8.1f} "
+                              f"{r['catch_up_s']:>13.2f} {r['sent']:>7} {r['recorded']:>9} {r['off']:>16} {r['pub_cpu']:>8.1f} "
                               f"{r['late']:>6}  {'; '.join(r['problems']) or 'exact'}", flush=True)
         finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)], check=False)
+            for _, tree in recorders[:len(args.base)]:
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)], check=False)
 
 
 if __name__ == "__main__":

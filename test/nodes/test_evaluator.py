@@ -3,16 +3,23 @@
 from __future__ import annotations
 
 import json
+import math
 import signal
+import struct
+import time
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 from mcap_ros2.reader import read_ros2_messages
+from rclpy.node import Node
+from std_msgs.msg import Float64
 
 from epc_ros import topics
 from epc_ros.io.bags import read_bag, trace_from_bag, write_trace_bag
 from epc_ros.models import make_model
+from epc_ros.nodes._common import QOS
 from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.plant import PlantNode
 from epc_ros.nodes.replay import ReplayNode
@@ -87,3 +94,30 @@ def test_evaluator_scores_against_reference_bag(graph, tmp_path, duty_csv):
     assert report["deviation"]["chi"] == pytest.approx(chi)
     assert report["conditions"]["model"] == "M1"
     assert trace_from_bag(bag).t.size == 801
+
+
+def test_evaluator_records_remapped_topics_bit_for_bit(graph, tmp_path):
+    """Remapped topics are recorded from their new names, every value bit for bit, inputs at step stamps."""
+    bag = tmp_path / "remapped"
+    proc = graph.spawn("evaluator", {"bag": str(bag), "topics": [topics.P_CH, topics.X_REF]},
+                       extra_args=["-r", f"{topics.X_REF}:=/elsewhere/x_ref"])
+    node = Node("remap_probe", context=graph.context)
+    graph.nodes.append(node)
+    p_ch = node.create_publisher(Float64, topics.P_CH, QOS)
+    moved = node.create_publisher(Float64, "/elsewhere/x_ref", QOS)
+    unmoved = node.create_publisher(Float64, topics.X_REF, QOS)
+    assert graph.wait_matched([p_ch, moved], settle=2.0)
+    values = [math.nextafter(float(k), math.inf) * (-1) ** k for k in range(50)]
+    for v in values:
+        p_ch.publish(Float64(data=v))
+        moved.publish(Float64(data=-v))
+        unmoved.publish(Float64(data=1e9))  # remapped away: not recorded
+        time.sleep(0.001)
+    graph.wait_for(lambda: False, timeout=0.5)
+    assert graph.stop(proc) == 0, proc.stdout.read()
+    rec = read_bag(bag)
+    assert rec.values[topics.P_CH].tobytes() == struct.pack("<50d", *values)
+    assert rec.values[topics.X_REF].tobytes() == struct.pack("<50d", *(-v for v in values))
+    t_p, t_x = rec.times[topics.P_CH], rec.times[topics.X_REF]
+    assert (np.diff(t_p) > 0).all() and np.isin(t_x, t_p).all()  # inputs: the stamp of a received step
+    assert dict(mcap_counts(bag)) == {topics.P_CH: 50, topics.X_REF: 50}
