@@ -43,7 +43,7 @@ import numpy as np
 
 from ._jit import kernel
 
-from .base import Mode, Structure
+from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, clutch_load, friction_bound
 from .orifice import signed_flow
 from .parameters import VALVES, Disturbances, ParameterError, Parameters
@@ -400,6 +400,19 @@ def m0_jac(x, u, q, P, J) -> None:
 
 
 # ---------------------------------------------------------------------- the model
+def _x(x) -> np.ndarray:
+    return as_vector(x, 16, "x")
+
+
+def _u(u) -> np.ndarray:
+    return as_vector(u, 4, "u")
+
+
+def _q(mode) -> np.ndarray:
+    return as_vector(mode, N_MODE, "mode", np.int64)
+
+
+
 @dataclass(frozen=True)
 class M0:
     """The detailed hybrid model; see the module docstring for states and modes."""
@@ -462,28 +475,28 @@ class M0:
 
     def mode(self, x: np.ndarray, u: np.ndarray) -> Mode:
         q = np.empty(N_MODE, np.int64)
-        m0_mode(np.asarray(x, dtype=float), np.asarray(u, dtype=float), self.P, q)
+        m0_mode(_x(x), _u(u), self.P, q)
         return tuple(q.tolist())
 
     def guards(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
         g = np.empty(16)
-        m0_guards(np.asarray(x, dtype=float), np.asarray(u, dtype=float), np.asarray(mode, np.int64), self.P, g)
+        m0_guards(_x(x), _u(u), _q(mode), self.P, g)
         return g
 
     def reset(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
         """Snap onto located switching surfaces (``mode`` is the mode before the event);
         see :func:`m0_reset`."""
         out = np.empty(16)
-        m0_reset(np.asarray(x, dtype=float), np.asarray(u, dtype=float), np.asarray(mode, np.int64), self.P, out)
+        m0_reset(_x(x), _u(u), _q(mode), self.P, out)
         return out
 
     def rhs(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
         out = np.empty(16)
-        m0_rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), np.asarray(mode, np.int64), self.P, out)
+        m0_rhs(_x(x), _u(u), _q(mode), self.P, out)
         return out
 
     def jac(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
         """Jacobian for the frozen mode; see :func:`m0_jac`."""
         J = np.empty((16, 16))
-        m0_jac(np.asarray(x, dtype=float), np.asarray(u, dtype=float), np.asarray(mode, np.int64), self.P, J)
+        m0_jac(_x(x), _u(u), _q(mode), self.P, J)
         return J

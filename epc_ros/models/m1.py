@@ -23,7 +23,7 @@ from typing import ClassVar
 import numpy as np
 from ._jit import kernel
 
-from .base import Mode, Structure
+from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .orifice import pi_crit, signed_flow, signed_flow_derivs
 from .parameters import VALVES, Disturbances, Parameters
@@ -219,7 +219,7 @@ class M1:
 
     def sigma(self, u, p_ch: float) -> float:
         """Valve mass flow sigma_v [kg/s] produced by duty cycles ``u`` at p_ch (eq. 44)."""
-        return _sigma(np.asarray(u, dtype=float), float(p_ch), self.P)
+        return _sigma(as_vector(u, 4, "u"), float(p_ch), self.P)
 
     def F_fr(self, p_ch: float, v_pst: float) -> float:
         """Sigmoid friction force [N] (A5); 0 for a model without friction."""
@@ -227,13 +227,13 @@ class M1:
 
     def rhs(self, x: np.ndarray, u: np.ndarray, mode: Mode = ()) -> np.ndarray:
         out = np.empty(3)
-        m1_rhs(np.asarray(x, dtype=float), np.asarray(u, dtype=float), self.P, out)
+        m1_rhs(as_vector(x, 3, "x"), as_vector(u, 4, "u"), self.P, out)
         return out
 
     def jac(self, x: np.ndarray, u: np.ndarray, mode: Mode = ()) -> np.ndarray:
         """Analytic Jacobian d rhs / d [p_ch, v_pst, x_pst]."""
         J = np.empty((3, 3))
-        m1_jac(np.asarray(x, dtype=float), np.asarray(u, dtype=float), self.P, J)
+        m1_jac(as_vector(x, 3, "x"), as_vector(u, 4, "u"), self.P, J)
         return J
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models.base import Model
+from ..models.base import Model, as_vector
 from ..models.m0 import N_MODE
 from . import rosenbrock as rb
 
@@ -89,15 +89,6 @@ class SolverState:
             LU=np.zeros((n, n)), piv=np.zeros(n, np.int64), gs=np.zeros((rb.N_GS, n_guards)),
             q0=np.zeros(n_q, np.int64), q1=np.zeros(n_q, np.int64),
         )
-
-
-def _inputs(u) -> np.ndarray:
-    """The four duty cycles as a fresh float array (writable and contiguous: one compiled
-    signature for every caller; the kernels read exactly four)."""
-    u = np.array(u, dtype=float).ravel()
-    if u.size != 4:
-        raise ValueError(f"expected 4 duty cycles, got {u.size}")
-    return u
 
 
 _NO_GRID = np.zeros(0)
@@ -200,7 +191,7 @@ class Stepper:
         """Integrate to ``t_end`` with ``u`` held, writing the dense output at the grid
         points ``grid[k:]`` it passes into ``out[k:]``; returns the next grid index."""
         s = self._s
-        u = _inputs(u)
+        u = as_vector(u, 4, "u")  # the four duty cycles
         if grid.size and (out.shape != (grid.size, s.x.size) or not 0 <= k <= grid.size):
             raise ValueError(f"out must have shape ({grid.size}, {s.x.size}) and 0 <= k <= {grid.size}")
         status, k = rb.run(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
@@ -213,7 +204,7 @@ class Stepper:
     def step(self, t_limit: float, u) -> Step:
         """Take one accepted step, not beyond ``t_limit``; returns it (for dense output)."""
         s = self._s
-        u = _inputs(u)
+        u = as_vector(u, 4, "u")  # the four duty cycles
         t0 = self.t
         status, h = rb.step(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
                             s.u_last, s.q_last, u, float(t_limit), s.ws, s.J, s.LU, s.piv, s.gs,

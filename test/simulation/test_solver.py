@@ -147,7 +147,7 @@ def test_wrong_sizes_are_refused_before_compiled_code_runs():
     with pytest.raises(ValueError, match="x0 has 2 values"):
         Stepper(make_model("M1"), np.zeros(2))
     st = Stepper(make_model("M1"))
-    with pytest.raises(ValueError, match="expected 4 duty cycles"):
+    with pytest.raises(ValueError, match="u: expected 4 values"):
         st.advance_to(0.01, [1.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="out must have shape"):
         st.run(0.01, U0, np.linspace(0.0, 0.01, 11), 1, np.zeros((11, 2)))
