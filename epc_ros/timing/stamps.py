@@ -13,8 +13,10 @@ topics). Every output of step k gets the **stamp of step k**:
 
 Inputs (duty cycles, set-point) are stamped by ``inputs``: ``"step"``, the stamp of the
 latest step with an output received at the input's arrival (before any: step 0's clock
-stamp, or the receipt time): the plant applies an input received after step k from t_k on; ``"count"``, the stamp of step n
-for the n-th message on the topic (lockstep answers); ``"receipt"``, its receipt time.
+stamp, or the receipt time), as the plant applies an input received after step k from t_k
+on; ``"count"``, the stamp of step n for the n-th message on the topic (lockstep answers);
+``"receipt"``, its receipt time. Counting means that a lost message shifts the rest of its
+topic one step later, a duplicated one a step earlier.
 
 Messages come out in arrival order, each as soon as its stamp is known: one whose step's
 clock stamp has not come yet waits, and so does everything that arrived after it
@@ -46,8 +48,8 @@ class StepStamper(Generic[P]):
     """Stamps recorded messages by plant step (module docstring); payloads are opaque.
 
     ``message(topic, payload, receipt_ns)`` and ``clock(stamp_ns)`` return the messages whose
-    stamps became known, in arrival order, as ``(topic, stamp_ns, payload)``; ``flush``
-    returns those still waiting (all of them, stamped ``force_ns``, if given).
+    stamps became known, in arrival order, as ``(topic, stamp_ns, payload)``; ``flush()``
+    the same again, ``flush(force_ns)`` every waiting message (unknown stamps: ``force_ns``).
     ``receipt_ns`` is only read when :attr:`uses_receipt` (pass 0 otherwise).
     """
 
