@@ -34,15 +34,16 @@ KERNEL_SOURCES: tuple[str, ...] = (
 """Files (relative to the package) that define kernels: their contents name the cache."""
 
 
-def _fingerprint() -> str:
+def fingerprint(package: Path = PACKAGE) -> str:
+    """Hash of the contents of all kernel sources below ``package``."""
     digest = hashlib.sha256()
     for name in KERNEL_SOURCES:
         digest.update(name.encode())
-        digest.update((PACKAGE / name).read_bytes())
+        digest.update((package / name).read_bytes())
     return digest.hexdigest()[:20]
 
 
-FINGERPRINT = _fingerprint()
+FINGERPRINT = fingerprint()
 
 
 def cache_dir() -> Path:
@@ -94,7 +95,8 @@ if _KernelLocator not in _LOCATORS:
 def kernel(fn):
     """Compile ``fn`` with ``njit(cache=True, error_model="numpy")``; ``fn`` must live in
     one of :data:`KERNEL_SOURCES` (so that its callers' caches follow its changes)."""
-    rel = Path(fn.__code__.co_filename).resolve().relative_to(PACKAGE).as_posix()
+    path = Path(fn.__code__.co_filename).resolve()
+    rel = path.relative_to(PACKAGE).as_posix() if path.is_relative_to(PACKAGE) else str(path)
     if rel not in KERNEL_SOURCES:
         raise RuntimeError(f"{rel}: a kernel source missing from epc_ros.models._jit.KERNEL_SOURCES")
     return njit(cache=True, error_model="numpy")(fn)
