@@ -13,9 +13,10 @@ Prints, in one run:
 3. **Plant cost per 1 ms step**: the per-call cost of ``Stepper.advance_to`` over 1 ms
    steps with the inputs changing every step, as the plant node uses it: the duty cycles
    of ``run_closed_loop(model, PositionController(), clutch_ramps(), 3.0)`` replayed
-   through a fresh Stepper, ``advance_to(t[k], duty[k-1])`` per step. "Before" is the same
-   measurement on the pure-Python stepper of commit ``--before`` (extracted with
-   ``git archive`` and run in a subprocess), if git has it.
+   through a fresh Stepper, ``advance_to(t[k], duty[k-1])`` per step.
+   "Before" (here and for the long schedule's real-time factor) is the same measurement on
+   the pure-Python stepper of commit ``--before``, extracted with ``git archive`` and run in
+   a fresh process, if git has it (else figures recorded on that commit).
 4. **Start-up**: cold (empty numba cache: compile) and warm (cached) time to import and
    run a first short simulation of each model, in fresh processes.
 5. Accuracy of ours and the baseline on one cycle against a tight run.
@@ -37,6 +38,7 @@ import subprocess  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
+from contextlib import contextmanager  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -159,16 +161,43 @@ def _python(code: str, *args: str, env: dict | None = None, pythonpath: str | No
                           text=True, cwd=pythonpath or ROOT).stdout
 
 
-def plant_cost_before(rev: str) -> dict | None:
-    """PLANT_COST on the tree of commit ``rev`` (None if git cannot provide it)."""
+LONG_RTF = r"""
+import json, sys
+import numpy as np
+from epc_ros.models import make_model
+from epc_ros.simulation import DutySchedule, simulate
+sched = DutySchedule.from_csv(sys.argv[1])
+repeat = int(sys.argv[2])
+out = {}
+for name in sys.argv[3:]:
+    model = make_model(name)
+    simulate(model, sched, t_end=0.01)  # start-up outside the timing
+    walls = sorted(simulate(model, sched, dt_out=1e-2).wall_time for _ in range(repeat))
+    out[name] = sched.t_end / walls[len(walls) // 2]
+json.dump(out, sys.stdout)
+"""
+
+
+@contextmanager
+def before_tree(rev: str):
+    """The package as of commit ``rev`` in a temporary folder (None if git cannot provide it)."""
     with tempfile.TemporaryDirectory(prefix="epc-before-") as tmp:
         try:
             archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "epc_ros"], check=True,
                                      capture_output=True).stdout
             subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
-            return json.loads(_python(PLANT_COST, *MODELS, pythonpath=tmp))
-        except (subprocess.CalledProcessError, OSError, json.JSONDecodeError):
-            return None
+        except (subprocess.CalledProcessError, OSError):
+            yield None
+            return
+        yield tmp
+
+
+def run_json(code: str, *args: str, tree: str | None = None) -> dict | None:
+    """``code`` in a fresh process (on ``tree`` if given); its JSON output, None on failure."""
+    try:
+        return json.loads(_python(code, *args, pythonpath=tree))
+    except (subprocess.CalledProcessError, OSError, json.JSONDecodeError):
+        return None
 
 
 def epc_sim_time(name: str, duty_csv: Path, tiny_csv: Path, repeat: int) -> tuple[float, float]:
@@ -210,19 +239,28 @@ def main() -> None:
     sched = long_schedule(args.cycles)
     T = sched.t_end
     dt_out = 1e-2
+    with tempfile.TemporaryDirectory() as tmp, before_tree(args.before) as tree:
+        csv = Path(tmp) / "long.csv"
+        sched.to_csv(csv)
+        rtf_before = run_json(LONG_RTF, str(csv), str(args.repeat), *MODELS, tree=tree) if tree else None
+        cost_before = run_json(PLANT_COST, *MODELS, tree=tree) if tree else None
+    measured = rtf_before is not None and cost_before is not None
+    before_source = (f"pure-Python stepper of {args.before}, measured now in fresh processes" if measured
+                     else f"pure-Python stepper, recorded on {BEFORE_REV} (git tree unavailable)")
+    if not measured:
+        rtf_before = {m: BEFORE_RECORDED[m]["rtf"] for m in MODELS}
+        cost_before = BEFORE_RECORDED
 
     print(f"long schedule: reference clutch cycle x {args.cycles} = {T:.0f} s simulated, output every "
-          f"{dt_out * 1e3:.0f} ms, one thread; median of {args.repeat}")
+          f"{dt_out * 1e3:.0f} ms, one thread; median of {args.repeat}; before: {before_source}")
     print(f"{'model':5} | {'ours wall':>9} {'RTF':>8} {'steps':>6} {'rej':>5} {'events':>6} | "
-          f"{'Radau+frozen J':>14} {'RTF':>7} {'reached':>8} | {'speed-up':>8} | target")
-    rtf_ours = {}
+          f"{'Radau+frozen J':>14} {'RTF':>7} {'reached':>8} | {'speed-up':>8} | {'before':>7} | target")
     for name in MODELS:
         model = make_model(name)
         simulate(model, reference_clutch_cycle(), t_end=0.01)  # start-up (cache load) outside the timing
         runs = sorted((simulate(model, sched, dt_out=dt_out) for _ in range(args.repeat)), key=lambda r: r.wall_time)
         ours = runs[len(runs) // 2]
         rtf = T / ours.wall_time
-        rtf_ours[name] = rtf
         s = ours.solver_stats
         if args.skip_baseline:
             base = {"wall": float("nan"), "reached": 0.0, "status": "skipped"}
@@ -232,7 +270,8 @@ def main() -> None:
         target = TARGET_RTF[name]
         verdict = f">= {target:g}x " + ("met" if rtf >= target else "MISSED")
         print(f"{name:5} | {ours.wall_time:8.3f}s {rtf:7.0f}x {s['steps']:6d} {s['rejected']:5d} {s['events']:6d} | "
-              f"{base['wall']:13.2f}s {brtf:6.1f}x {base['reached']:7.2f}s | {rtf / brtf:7.0f}x | {verdict}")
+              f"{base['wall']:13.2f}s {brtf:6.1f}x {base['reached']:7.2f}s | {rtf / brtf:7.0f}x | "
+              f"{rtf_before[name]:6.1f}x | {verdict}")
         if base["status"] != "ok":
             print(f"      baseline: {base['status']} (t = {base['reached']:.3f} s reached)")
 
@@ -251,10 +290,8 @@ def main() -> None:
 
     print("\nplant cost per 1 ms step (advance_to, closed loop on clutch_ramps, 3 s = 3000 calls) [us]:")
     after = json.loads(_python(PLANT_COST, *MODELS))
-    before = plant_cost_before(args.before)
-    source = f"measured now on {args.before}" if before else f"recorded on {BEFORE_REV} (git tree unavailable)"
-    before = before or BEFORE_RECORDED
-    print(f"  before: pure-Python stepper, {source}")
+    before = cost_before
+    print(f"  before: {before_source}")
     for name in MODELS:
         b, a = before[name], after[name]
         print(f"  {name}: before mean {b['mean']:7.1f} p99 {b['p99']:7.1f} | now mean {a['mean']:6.1f} "
