@@ -28,8 +28,6 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 
-import numpy as np
-
 from ..models._jit import kernel
 from ..models.m0 import KIND_HYBRID, m0_guards, m0_jac, m0_mode, m0_reset, m0_rhs
 from ..models.m1 import m1_jac, m1_rhs
