@@ -100,3 +100,20 @@ def kernel(fn):
     if rel not in KERNEL_SOURCES:
         raise RuntimeError(f"{rel}: a kernel source missing from epc_ros.models._jit.KERNEL_SOURCES")
     return njit(cache=True, error_model="numpy")(fn)
+
+
+@kernel
+def copy_into(dst, src) -> None:
+    """dst[i] = src[i] for a 1-d or 2-d array. A loop rather than ``dst[:] = src``, whose
+    shape check makes numba compile its error-message formatting (seconds per cold start)."""
+    flat_dst, flat_src = dst.reshape(-1), src.reshape(-1)
+    for i in range(flat_src.size):
+        flat_dst[i] = flat_src[i]
+
+
+@kernel
+def fill(dst, value: float) -> None:
+    """dst[...] = value for a 1-d or 2-d array (see :func:`copy_into`)."""
+    flat = dst.reshape(-1)
+    for i in range(flat.size):
+        flat[i] = value

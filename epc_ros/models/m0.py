@@ -41,7 +41,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ._jit import kernel
+from ._jit import copy_into, fill, kernel
 
 from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, clutch_load, friction_bound
@@ -198,7 +198,7 @@ def m0_mode(x, u, P, q) -> None:
 @kernel
 def m0_guards(x, u, q, P, g) -> None:
     """Guard functions for the frozen mode ``q`` into ``g`` (16; 1 where unused)."""
-    g[:] = 1.0
+    fill(g, 1.0)
     for j in range(4):
         b = P_VALVE + j * N_PV
         g[3 * j], g[3 * j + 1] = stop_guards(
@@ -226,7 +226,7 @@ def m0_reset(x, u, q, P, out) -> None:
       impact in m/k_c ~ 1 ns, which the solver would otherwise resolve as numerical
       rebound.
     """
-    out[:] = x
+    copy_into(out, x)
     after = np.empty(N_MODE, np.int64)
     m0_mode(out, u, P, after)
     for j in range(4):
@@ -348,7 +348,7 @@ def m0_jac(x, u, q, P, J) -> None:
     """Jacobian for the frozen mode ``q`` into ``J``: analytic valve blocks; the chamber and
     piston block by forward differences in (m_ch, p_ch, v_pst, x_pst, A_l, A_e), the flow
     areas' own slopes chained in analytically."""
-    J[:, :] = 0.0
+    fill(J, 0.0)
     for j in range(4):
         r, b = 3 * j, P_VALVE + j * N_PV
         i, v, xa = x[r], x[r + 1], x[r + 2]
@@ -384,7 +384,7 @@ def m0_jac(x, u, q, P, J) -> None:
     fj = np.empty(4)
     for col in range(6):
         h = 1e-7 * max(abs(z[col]), P[P_FD + col])
-        zj[:] = z
+        copy_into(zj, z)
         zj[col] += h
         fj[0], fj[1], fj[2], fj[3] = chamber(zj[0], zj[1], zj[2], zj[3], zj[4], zj[5], fr, pst, P)
         for row in range(4):

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 from collections import namedtuple
 
-from ..models._jit import kernel
+from ..models._jit import copy_into, kernel
 from ..models.m0 import KIND_HYBRID, m0_guards, m0_jac, m0_mode, m0_reset, m0_rhs
 from ..models.m1 import m1_jac, m1_rhs
 from .problems import (
@@ -116,7 +116,7 @@ def model_reset(kind, x, u, q, P, out):
     elif kind == KIND_RELAY:
         relay_reset(x, u, q, out)
     else:
-        out[:] = x
+        copy_into(out, x)
 
 
 # ---------------------------------------------------------------------- linear algebra
@@ -124,7 +124,8 @@ def model_reset(kind, x, u, q, P, out):
 def lu_factor(A, LU, piv) -> bool:
     """LU factors of A with partial pivoting into LU, piv; False if A is singular."""
     n = A.shape[0]
-    LU[:, :] = A
+    if LU is not A:
+        copy_into(LU, A)
     for k in range(n):
         p = k
         big = abs(LU[k, k])
@@ -153,7 +154,7 @@ def lu_solve(LU, piv, b, out) -> None:
     """Solve A out = b with the factors of :func:`lu_factor` (b and out may be one array)."""
     n = LU.shape[0]
     if out is not b:
-        out[:] = b
+        copy_into(out, b)
     for k in range(n):
         p = piv[k]
         if p != k:
@@ -295,10 +296,10 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
     :func:`dense`), x the new state (after any reset), sf[S_T] the new time."""
     t0 = sf[S_T]
     x0, f0 = ws[W_X0], ws[W_F0]
-    x0[:] = x
+    copy_into(x0, x)
     model_mode(kind, x0, u, P, q0)
     if si[C_FSAL] != 0 and _equal(q0, q_last) and _equal(u, u_last):
-        f0[:] = f_last  # f(x1) of the last step, same mode and inputs: first same as last
+        copy_into(f0, f_last)  # f(x1) of the last step, same mode and inputs: first same as last
     else:
         model_rhs(kind, x0, u, q0, P, f0)
     model_jac(kind, x0, u, q0, P, J)
@@ -310,8 +311,8 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
     g0, g1, lo_g, hi_g = gs[G_G0], gs[G_G1], gs[G_LO], gs[G_HI]
     model_guards(kind, x0, u, q0, P, g0)
     lo_h, hi_h = 0.0, 0.0  # bracket of the first guard crossing: [lo_h, hi_h]
-    lo_g[:] = g0
-    hi_g[:] = g0
+    copy_into(lo_g, g0)
+    copy_into(hi_g, g0)
     last_side = 0
     exhausted = False
     reset = False
@@ -327,7 +328,7 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
             si[C_REJECTED] += 1
             h *= 0.25 if not math.isfinite(err) else max(0.2, 0.8 * err ** (-1.0 / 3.0))
             lo_h, hi_h, last_side = 0.0, 0.0, 0  # restart the bracket
-            lo_g[:] = g0
+            copy_into(lo_g, g0)
             continue
         model_mode(kind, res.x1, u, P, q1)
         if _equal(q1, q0):
@@ -344,7 +345,7 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
                 ok = True
                 break
             hi_h, side = h, 1  # past the crossing, by more than its tolerance
-            hi_g[:] = g1
+            copy_into(hi_g, g1)
         located = True
         si[C_REJECTED] += 1
         h = find_event(lo_h, lo_g, hi_h, hi_g, g0, gtol, side, last_side)
@@ -358,10 +359,10 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
         model_reset(kind, x1, u, q0, P, x)
         si[C_FSAL] = 0
     else:
-        x[:] = x1
-        f_last[:] = ws[W_F2]
-        u_last[:] = u
-        q_last[:] = q0
+        copy_into(x, x1)
+        copy_into(f_last, ws[W_F2])
+        copy_into(u_last, u)
+        copy_into(q_last, q0)
         si[C_FSAL] = 1
     sf[S_T] = t_limit if t_limit - (t0 + h) < 1e-12 * max(1.0, abs(t_limit)) else t0 + h
     si[C_STEPS] += 1
@@ -400,6 +401,6 @@ def run(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J,
             for m in range(k, k_end):
                 dense(min(grid[m], t1), t0, h, ws[W_X0], ws[W_K1], ws[W_K2], out[m])
             if grid[k_end - 1] >= t1 - 1e-12:
-                out[k_end - 1, :] = x  # exact end point (after any reset)
+                copy_into(out[k_end - 1], x)  # exact end point (after any reset)
             k = k_end
     return OK, k
