@@ -79,10 +79,10 @@ class _KernelLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocato
             return None  # not ours: numba's own locators decide
         if rel.as_posix() not in KERNEL_SOURCES:
             return None
-        self = cls(py_func, py_file, rel)
         try:
+            self = cls(py_func, py_file, rel)
             self.ensure_cache_path()
-        except OSError:
+        except (OSError, RuntimeError):  # no home directory, or an unwritable cache
             return None
         return self
 
