@@ -17,3 +17,11 @@ if [ ! -f "$stamp" ] || [ setup.py -nt "$stamp" ] || [ launch_scripts/bootstrap.
   .venv/bin/python -c 'import rclpy, numpy, scipy, mcap, rosbags, epc_ros' # fail loudly if anything is missing
   touch "$stamp"
 fi
+# Compile the model kernels once (about 15 s the first time after a change to their sources;
+# cached per source version, then about 0.5 s), so no node starts its real-time run compiling.
+.venv/bin/python -c 'import numpy as np
+from epc_ros.models import make_model
+from epc_ros.simulation import Stepper
+for name in ("M0", "M1", "M2"):
+    Stepper(make_model(name)).advance_to(2e-3, np.full(4, 0.5))'
+
