@@ -147,14 +147,18 @@ class Tracking:
         return asdict(self)
 
 
-def tracking(t_ref: np.ndarray, x_ref: np.ndarray, t: np.ndarray, x_pst: np.ndarray) -> Tracking:
-    """Tracking error of x_pst (times t [s]) against set-points x_ref (times t_ref [s])."""
+def tracking(t_ref: np.ndarray, x_ref: np.ndarray, t: np.ndarray, x_pst: np.ndarray,
+             duration: float | None = None) -> Tracking:
+    """Tracking error of x_pst (times t [s]) against set-points x_ref (times t_ref [s]), each
+    set-point held until the next; over ``duration`` [s] from the first set-point (default: all)."""
     t_ref, x_ref = np.asarray(t_ref, float), np.asarray(x_ref, float)
     t, x_pst = np.asarray(t, float), np.asarray(x_pst, float)
     if t_ref.size == 0 or t.size == 0:
         raise DeviationError("tracking needs x_ref and x_pst samples")
     k = np.searchsorted(t_ref, t, side="right") - 1
     mask = k >= 0  # before the first set-point there is nothing to track
+    if duration is not None:
+        mask &= t <= t_ref[0] + duration
     if not mask.any():
         raise DeviationError("no x_pst sample after the first x_ref")
     err = x_pst[mask] - x_ref[k[mask]]

@@ -110,6 +110,7 @@ def realtime_case(model: str, tmp: Path) -> dict[str, float]:
     """clutch_ramps on the wall clock; the figures of one model."""
     from epc_ros import topics
     from epc_ros.control import clutch_ramps
+    from epc_ros.evaluation import tracking
     from epc_ros.io.bags import read_bag
     from epc_ros.testing import EpcGraph
 
@@ -138,11 +139,8 @@ def realtime_case(model: str, tmp: Path) -> dict[str, float]:
             g.stop(proc)
             logs += proc.stdout.read()
     rec = read_bag(bag, only=(topics.X_REF, topics.X_PST))
-    t_ref, x_ref = rec.times[topics.X_REF] * 1e-9, rec.values[topics.X_REF]
-    t, x = rec.times[topics.X_PST] * 1e-9, rec.values[topics.X_PST]
-    window = (t >= t_ref[0]) & (t <= t_ref[0] + profile.t_end)
-    k = np.searchsorted(t_ref, t[window], side="right") - 1
-    rms = float(np.sqrt(np.mean((x[window] - x_ref[k]) ** 2)))
+    rms = tracking(rec.times[topics.X_REF] * 1e-9, rec.values[topics.X_REF],
+                   rec.times[topics.X_PST] * 1e-9, rec.values[topics.X_PST], duration=profile.t_end).rms_error
     return {"rms_rt": rms, "rate": rate, **{f"cpu_{k}": v for k, v in cpu.items()}, **log_figures(logs)}
 
 

@@ -108,3 +108,5 @@ def test_tracking_zero_order_hold_and_offset():
     lagging = tracking(t_ref, x_ref, t, np.where(t < 1.5, 0.002, 0.008))  # 0.5 s late, 6 mm step
     assert lagging.max_error == pytest.approx(0.006)
     assert lagging.rms_error == pytest.approx(0.006 * np.sqrt(50 / 201))
+    early = tracking(t_ref, x_ref, t, np.where(t < 1.5, 0.002, 0.008), duration=1.0)  # [0, 1] s only
+    assert early.n == 101 and early.rms_error == pytest.approx(0.006 / np.sqrt(101))

@@ -13,6 +13,7 @@ import pytest
 
 from epc_ros import topics
 from epc_ros.control import PositionController, clutch_ramps, figures, run_closed_loop
+from epc_ros.evaluation import tracking
 from epc_ros.io.bags import read_bag
 from epc_ros.models import make_model
 
@@ -77,13 +78,11 @@ def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path, model):
     for proc in (plant, ctl, ev):
         assert graph.stop(proc) == 0
     rec = read_bag(bag, only=(topics.X_REF, topics.X_PST))
-    t_ref, x_ref = rec.times[topics.X_REF] * 1e-9, rec.values[topics.X_REF]
-    t, x = rec.times[topics.X_PST] * 1e-9, rec.values[topics.X_PST]
-    window = (t >= t_ref[0]) & (t <= t_ref[0] + profile.t_end)
-    k = np.searchsorted(t_ref, t[window], side="right") - 1
-    rms_rt = float(np.sqrt(np.mean((x[window] - x_ref[k]) ** 2)))
+    rt = tracking(rec.times[topics.X_REF] * 1e-9, rec.values[topics.X_REF],
+                  rec.times[topics.X_PST] * 1e-9, rec.values[topics.X_PST], duration=profile.t_end)
+    rms_rt = rt.rms_error
     offline = run_closed_loop(make_model(model), PositionController(), profile, profile.t_end)
     rms_off = figures(offline).rms_error_set
-    assert np.count_nonzero(window) >= 0.9 * 1000 * profile.t_end
+    assert rt.n >= 0.9 * 1000 * profile.t_end
     print(f"{model} ramps RMS real time {rms_rt * 1e3:.3f} mm, offline {rms_off * 1e3:.3f} mm")
     assert rms_rt <= rms_off + max(0.3e-3, 0.5 * rms_off), (rms_rt, rms_off)
