@@ -156,25 +156,28 @@ class DeadlineLoop:
         self._thread: threading.Thread | None = None
 
     def run(self) -> None:
-        """Step until ``step`` returns False or :meth:`stop` (in the calling thread)."""
+        """Step until ``step`` returns False or :meth:`stop` (in the calling thread).
+
+        The plan is made again before every step, so a step starts at most ``max_catch_up``
+        periods after its deadline even when the thread stalls in the middle of a catch-up.
+        """
         g = self.grid
         while not self._stop.is_set():
             wait = g.deadline(g.k + 1) - self._now()
             if wait > 0.0:
                 self._sleep(wait)
                 continue
-            first, last = g.plan(self._now())
-            if first > g.k + 1:
-                self.log.dropped += first - g.k - 1
+            k, _ = g.plan(self._now())
+            if k > g.k + 1:
+                self.log.dropped += k - g.k - 1
                 if self._skip is not None:
-                    self._skip(g.k + 1, first)
-            for k in range(first, last + 1):
-                late = self._now() - g.deadline(k)
-                g.k = k
-                if not self._step(k, g.t(k), late) or self._stop.is_set():
-                    self._stop.set()
-                    break
-                self.log.add(late)
+                    self._skip(g.k + 1, k)
+            late = self._now() - g.deadline(k)
+            g.k = k
+            if not self._step(k, g.t(k), late):
+                self._stop.set()
+                break
+            self.log.add(late)
 
     def start(self, name: str = "epc_deadlines") -> None:
         """Run in a daemon thread."""

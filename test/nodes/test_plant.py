@@ -53,7 +53,8 @@ def test_lockstep_outputs_match_offline_simulation(graph, duty_csv, model, t_end
 
 
 def test_wall_clock_plant_keeps_simulated_time(graph):
-    """In node-clock mode simulated time equals elapsed wall time at every step (no drift)."""
+    """On the wall clock the plant steps the grid k dt on absolute deadlines: no drift
+    accumulates, a step is never staler than max_catch_up periods, whatever the load."""
     probe = graph.probe()
     plant = graph.add(PlantNode, model="M1")
     log: list[tuple[float, float]] = []
@@ -61,9 +62,11 @@ def test_wall_clock_plant_keeps_simulated_time(graph):
     plant._publish = lambda: (log.append((time.monotonic(), plant.stepper.t)), publish())
     assert graph.wait_for(lambda: len(log) > 1500, timeout=20)
     wall, sim = np.array(log[:1500]).T
-    assert np.all(np.diff(sim) > 0.0)
-    drift = (sim - sim[0]) - (wall - wall[0])
-    assert abs(drift[-1]) < 3e-3 and np.median(np.abs(drift)) < 1e-3  # jitter, no accumulation
+    k = np.round(sim / 1e-3)
+    np.testing.assert_allclose(sim, k * 1e-3, rtol=0.0, atol=1e-12)  # on the grid
+    assert np.all(np.diff(k) >= 1) and np.sum(np.diff(k) - 1) <= plant.timing().dropped
+    assert np.all(wall - plant.loop.grid.wall0 >= sim)  # published after its deadline
+    assert plant.timing().late_max < (plant.max_catch_up + 0.5) * 1e-3  # never staler than the catch-up bound
     assert probe.count(topics.X_PST) >= 1500
 
 

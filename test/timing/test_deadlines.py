@@ -117,3 +117,12 @@ def test_grid_refuses_nonsense():
         kw = dict(zip(("rtf", "max_catch_up"), rest))
         with pytest.raises(ValueError):
             DeadlineGrid(dt, wall0, **kw)
+
+
+def test_a_stall_during_a_catch_up_is_planned_again():
+    """A second stall in the middle of a catch-up drops what is too old: no step starts more
+    than max_catch_up periods after its deadline."""
+    seen, _, fig = run_loop(200, stalls={10: 8e-3, 12: 30e-3}, max_catch_up=10)
+    _, _, late, _ = seen.T
+    assert late.max() < 10.5e-3 and fig.dropped > 0
+    assert fig.late_max == pytest.approx(late[:-1].max())
