@@ -39,9 +39,9 @@ def start_loop(graph, bag: Path, model: str):
     return probe, ev, ctl, plant
 
 
-@pytest.mark.parametrize("model", ["M1", "M0"])
+@pytest.mark.parametrize("model", ["M1", "M0", "M2"])
 def test_real_time_loop_holds_a_set_point(graph, tmp_path, model):
-    """M1 and M0 at 1 kHz on the wall clock hold 8 mm: peak to peak and offset <= 0.3 mm over
+    """Each model at 1 kHz on the wall clock hold 8 mm: peak to peak and offset <= 0.3 mm over
     the last 2 s of 4 s; the plant keeps its rate and the recorder loses nothing."""
     bag = tmp_path / "hold"
     probe, ev, ctl, plant = start_loop(graph, bag, model)
