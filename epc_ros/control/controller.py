@@ -213,7 +213,7 @@ class PositionController:
         carries what the observer's F_d has learnt: load error, friction). Exit is bumpless in
         position: the reference filter restarts at x_hat (e = 0) with its derivatives kept.
         """
-        cp, p, d = self.params, self.p, self.d
+        cp = self.params
         r = self.ref.q
         e = x_hat - r[0]
         arrived = abs(self.ref.w - self._x_set) < cp.e_hold  # the rate limiter has reached x_set

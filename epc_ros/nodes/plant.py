@@ -125,7 +125,6 @@ class PlantNode(StoppableNode):
         self.latch = InputLatch(self.u)  # real time: duty cycles by receipt time, for the next grid point
         self.n_bad_duty = 0
         self.n_steps = 0  # published steps
-        self.n_solver_steps0 = 0
         self._k = 0  # grid index in sim mode
         self._dt = 1.0 / self.rate_hz  # [s]
         self._dt_ns = round(1e9 / self.rate_hz)  # /clock step [ns]

@@ -29,7 +29,6 @@ import time
 from pathlib import Path
 from tempfile import TemporaryDirectory
 
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 TICK = 1e-3
