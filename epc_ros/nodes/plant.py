@@ -225,6 +225,7 @@ class PlantNode(StoppableNode):
             self._step_sim()
         else:
             sys.setswitchinterval(2e-4)  # the stepping thread gets the GIL soon after its deadline
+            self.latch = InputLatch(self.u)  # what came before the start holds from step 0
             grid = DeadlineGrid(self._dt, now, rtf=self.rtf, max_catch_up=self.max_catch_up)
             self.loop = DeadlineLoop(grid, self._step_realtime, now=time.monotonic, sleep=time.sleep)
             self.loop.start("epc_plant_steps")

@@ -116,3 +116,15 @@ def test_plant_takes_parameter_overrides_from_yaml_file(graph, tmp_path):
     assert plant.stepper.model.p.A_eff_sl == 1.0e-6 and plant.stepper.model.p.k_pst == 2000.0
     assert plant.get_parameter("p_sup").value == 8.0e5 and plant.stepper.model.d.p_sup == 8.0e5
     assert plant.conditions["k_pst"] == "2000.0"
+
+
+def test_duty_received_before_the_start_holds_from_step_0(graph):
+    """A duty cycle that arrives while the wall-clock plant waits to start is in force from step 0."""
+    probe = graph.probe()
+    plant = graph.add(PlantNode, model="M1", wait_for_subscribers=1, start_delay=2.0)
+    assert graph.wait_matched(list(probe.duty_pubs.values()))
+    assert plant.loop is None  # still waiting
+    probe.publish_duty(1.0, 0.0, 0.0, 0.0)
+    assert graph.wait_for(lambda: plant.u[0] == 1.0, timeout=5) and plant.loop is None
+    assert graph.wait_for(lambda: probe.count(topics.P_CH) > 50, timeout=10)
+    assert probe.array(topics.P_CH)[50] > 1.05e5 and plant.u[0] == 1.0  # loading from the start
