@@ -50,6 +50,8 @@ SIM_EPOCH_NS = BAG_EPOCH_NS
 """``/clock`` at t = 0 in ``sim`` mode (2026-01-01T00:00:00Z, as the generated bags)."""
 
 CLOCK_MODES = ("node", "sim")
+MAX_RATE_HZ = 10_000.0
+"""Highest step rate [Hz]: beyond it the per-step overhead of a Python node exceeds the period."""
 LOCKSTEP_TOPICS: dict[str, str] = {**topics.DUTY, "x_ref": topics.X_REF}
 
 
@@ -88,8 +90,8 @@ class PlantNode(StoppableNode):
 
         name = self.get_parameter("model").value
         self.rate_hz = float(self.get_parameter("rate_hz").value)
-        if not (math.isfinite(self.rate_hz) and self.rate_hz > 0.0):
-            raise ParameterError(f"rate_hz={self.rate_hz!r}: must be > 0")
+        if not (math.isfinite(self.rate_hz) and 0.0 < self.rate_hz <= MAX_RATE_HZ):
+            raise ParameterError(f"rate_hz={self.rate_hz!r}: must be in (0, {MAX_RATE_HZ:g}] Hz")
         self.clock_mode = self.get_parameter("clock_mode").value
         if self.clock_mode not in CLOCK_MODES:
             raise ParameterError(f"clock_mode={self.clock_mode!r}: expected one of {', '.join(CLOCK_MODES)}")
@@ -99,6 +101,11 @@ class PlantNode(StoppableNode):
             raise ParameterError(f"lockstep_inputs={list(lockstep_inputs)!r}: expected some of {list(LOCKSTEP_TOPICS)}")
         self.gate = LockstepGate(lockstep_inputs)
         self.t_end = float(self.get_parameter("t_end").value)
+        if not (math.isfinite(self.t_end) and self.t_end >= 0.0):
+            raise ParameterError(f"t_end={self.t_end!r}: must be >= 0 [s] (0: never stop)")
+        timeout = float(self.get_parameter("lockstep_timeout").value)
+        if not (math.isfinite(timeout) and timeout > 0.0):
+            raise ParameterError(f"lockstep_timeout={timeout!r}: must be > 0 [s]")
         self.rtf = float(self.get_parameter("real_time_factor").value)
         if not (math.isfinite(self.rtf) and self.rtf > 0.0):
             raise ParameterError(f"real_time_factor={self.rtf!r}: must be > 0")

@@ -128,3 +128,14 @@ def test_duty_received_before_the_start_holds_from_step_0(graph):
     assert graph.wait_for(lambda: plant.u[0] == 1.0, timeout=5) and plant.loop is None
     assert graph.wait_for(lambda: probe.count(topics.P_CH) > 50, timeout=10)
     assert probe.array(topics.P_CH)[50] > 1.05e5 and plant.u[0] == 1.0  # loading from the start
+
+
+@pytest.mark.parametrize("bad", [{"rate_hz": 1e7}, {"rate_hz": 0.0}, {"t_end": -1.0},
+                                 {"real_time_factor": 0.0}, {"lockstep_timeout": -1.0},
+                                 {"max_catch_up": 0}, {"clock_mode": "wall"}])
+def test_absurd_start_parameters_are_refused_with_the_name(graph, bad):
+    """A nonsensical start-up parameter is a ParameterError naming it, not a node that misbehaves."""
+    from epc_ros.models.parameters import ParameterError
+
+    with pytest.raises(ParameterError, match=next(iter(bad))):
+        graph.add(PlantNode, model="M1", **bad)
