@@ -145,9 +145,11 @@ class ReplayNode(StoppableNode):
             self.done = bool(self.get_parameter("exit_at_end").value)
             return
         for topic, s in self.series.items():
-            for t in ((t_k,) if topic in topics.DUTY.values() else t_refs):
+            duty = topic in topics.DUTY.values()
+            before_start = 0.0 if duty else float(s.values[0])  # valves closed; the first set-point
+            for t in ((t_k,) if duty else t_refs):
                 value = s.at(t)
-                self._publish(topic, (0.0 if topic in topics.DUTY.values() else s.values[0]) if value is None else value)
+                self._publish(topic, before_start if value is None else value)
         self._k += 1
         if t_k >= self.t_end - 1e-12:  # the last step answered
             self.done = bool(self.get_parameter("exit_at_end").value)
