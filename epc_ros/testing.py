@@ -43,8 +43,15 @@ from .nodes._common import QOS, StoppableNode
 _used: set[int] = set()
 
 
-def free_domain_id(low: int = 100, high: int = 230) -> int:
-    """A domain id in [low, high] not yet used by this process (pid-seeded, random)."""
+def free_domain_id(low: int | None = None, high: int | None = None) -> int:
+    """A domain id in [low, high] not yet used by this process (pid-seeded, random).
+
+    The default range is 100-230, or ``EPC_ROS_TEST_DOMAINS="LOW-HIGH"`` so that test runs
+    sharing a machine keep to disjoint domains.
+    """
+    env_low, _, env_high = os.environ.get("EPC_ROS_TEST_DOMAINS", "100-230").partition("-")
+    low = int(env_low) if low is None else low
+    high = int(env_high) if high is None else high
     rng = random.Random(os.getpid() * 7919 + time.monotonic_ns())
     while True:
         d = rng.randint(low, high)

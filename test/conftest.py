@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ.setdefault("ROS_DOMAIN_ID", str(100 + os.getpid() % 100))
+_low, _, _high = os.environ.get("EPC_ROS_TEST_DOMAINS", "100-199").partition("-")
+os.environ.setdefault("ROS_DOMAIN_ID", str(int(_low) + os.getpid() % (int(_high) - int(_low) + 1)))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -111,7 +111,7 @@ def realtime_case(model: str, tmp: Path) -> dict[str, float]:
     from epc_ros.control import clutch_ramps
     from epc_ros.evaluation import tracking
     from epc_ros.io.bags import read_bag
-    from epc_ros.testing import EpcGraph
+    from epc_ros.testing import EpcGraph, free_domain_id
 
     profile = clutch_ramps()
     csv = tmp / "clutch_ramps.csv"
@@ -161,7 +161,7 @@ def lockstep_factor() -> tuple[float, float]:
     """Main job's lockstep closed loop (M0, clutch_engagement): (real-time factor, chi)."""
     with TemporaryDirectory() as tmp:
         offline = Path(tmp) / "offline.csv"
-        env = {**os.environ, "ROS_DOMAIN_ID": str(150 + os.getpid() % 50)}
+        env = {**os.environ, "ROS_DOMAIN_ID": str(free_domain_id())}
         subprocess.run(["epc-closed-loop", "--model", "M0", "--no-step", "--out", str(offline)],
                        check=True, capture_output=True, env=env)
         res = subprocess.run([str(ROOT / "launch_scripts" / "closed_loop.sh"), "-m", "M0", "-o",
