@@ -16,6 +16,7 @@ once per model by :func:`pack`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -24,6 +25,7 @@ import numpy as np
 from ._jit import kernel
 
 from .base import Mode, Structure, as_vector
+from .deadtime import SYMBOLS as DEAD_TIME_SYMBOLS, dead_times
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .orifice import pi_crit, signed_flow, signed_flow_derivs
 from .parameters import VALVES, Disturbances, Parameters
@@ -182,7 +184,11 @@ KIND_SMOOTH = 1
 
 @dataclass(frozen=True)
 class M1:
-    """The simplified simulation model; see the module docstring."""
+    """The simplified simulation model; see the module docstring.
+
+    ``dead_times``: (td_on, td_off) per valve [s] that the stepper applies to the duty
+    commands (:mod:`epc_ros.models.deadtime`), or None when all are 0 (the paper's M1).
+    """
 
     p: Parameters = field(default_factory=Parameters)
     d: Disturbances = field(default_factory=Disturbances)
@@ -197,6 +203,12 @@ class M1:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "P", pack(self.p, self.d, self.friction))
+        td = dead_times(self.p)
+        object.__setattr__(self, "dead_times", td)
+        if td is not None and DEAD_TIME_SYMBOLS[0] not in self.structure.parameters:
+            # the command dead-times are parameters of this variant (size index)
+            object.__setattr__(self, "structure", dataclasses.replace(
+                self.structure, parameters=self.structure.parameters + DEAD_TIME_SYMBOLS))
 
     def with_disturbances(self, d: Disturbances) -> M1:
         return type(self)(self.p, d)

@@ -30,6 +30,10 @@ class ParameterError(ValueError):
     """A parameter or disturbance value that is unknown or physically impossible."""
 
 
+TD_MAX = 0.05
+"""Largest valve command dead-time accepted [s] (M0's valves close 8-15 ms late)."""
+
+
 def spec(value: Any, unit: str, check: str, doc: str) -> Any:
     """Dataclass field with unit, constraint (a key of ``CHECKS``) and doc."""
     return field(default=value, metadata={"unit": unit, "check": check, "doc": doc})
@@ -49,6 +53,7 @@ CHECKS = {
     "unit": (lambda v: 0 < v <= 1, "must be in (0, 1]"),
     "gt1": (lambda v: v > 1, "must be > 1"),
     "pos_or_none": (lambda v: v is None or v > 0, "must be > 0"),
+    "dead_time": (lambda v: 0 <= v <= TD_MAX, f"must be in [0, {TD_MAX}] s"),
 }
 
 
@@ -122,6 +127,14 @@ class Parameters:
     A_eff_bl: float | None = _opt("m^2", "M1/M2 lumped effective area bl (default alpha pi d^2/4)")
     A_eff_se: float | None = _opt("m^2", "M1/M2 lumped effective area se (default alpha pi d^2/4)")
     A_eff_be: float | None = _opt("m^2", "M1/M2 lumped effective area be (default alpha pi d^2/4)")
+    td_on_sl: float = _f(0.0, "s", "dead_time", "M1/M2 opening dead-time of valve sl (small load)")
+    td_off_sl: float = _f(0.0, "s", "dead_time", "M1/M2 closing dead-time of valve sl (small load)")
+    td_on_bl: float = _f(0.0, "s", "dead_time", "M1/M2 opening dead-time of valve bl (big load)")
+    td_off_bl: float = _f(0.0, "s", "dead_time", "M1/M2 closing dead-time of valve bl (big load)")
+    td_on_se: float = _f(0.0, "s", "dead_time", "M1/M2 opening dead-time of valve se (small exhaust)")
+    td_off_se: float = _f(0.0, "s", "dead_time", "M1/M2 closing dead-time of valve se (small exhaust)")
+    td_on_be: float = _f(0.0, "s", "dead_time", "M1/M2 opening dead-time of valve be (big exhaust)")
+    td_off_be: float = _f(0.0, "s", "dead_time", "M1/M2 closing dead-time of valve be (big exhaust)")
 
     def __post_init__(self) -> None:
         _validate(self)

@@ -9,7 +9,7 @@ PWM phases toggle a valve fully on/off (duty 0/1) as a real on/off valve is driv
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from .schedule import DutySchedule
@@ -104,6 +104,60 @@ def slow_clutching_pwm() -> DutySchedule:
     return DutySchedule.from_rows(rows)
 
 
+def pulse_sequence(t0: float, pulses: Sequence[tuple[float, int]], gap: float) -> list[Row]:
+    """Rows for single-valve pulses ``(width [s], valve)`` one after another from ``t0``,
+    each followed by ``gap`` [s] with all valves off (times rounded to 1 ms)."""
+    rows: list[Row] = []
+    t = t0
+    for width, valve in pulses:
+        rows.append((round(t, 3), *_on(valve)))
+        rows.append((round(t + width, 3), *_OFF))
+        t = round(t + width + gap, 3)
+    return rows
+
+
+WIDTHS_MS: tuple[int, ...] = (5, 10, 15, 20, 25, 30)
+"""Pulse widths [ms] of the pulse-width manoeuvres (the range the dead-times must cover)."""
+
+
+def _width_sweep(load: int, exhaust: int, repeats: int, gap: float, t_end: float) -> DutySchedule:
+    """Pulses of valve ``load`` with each width of WIDTHS_MS (``repeats`` times each,
+    widths rising), then of ``exhaust`` (widths falling), then ``exhaust`` held open."""
+    widths = [w / 1000 for w in WIDTHS_MS for _ in range(repeats)]
+    rows: list[Row] = [(0.0, *_OFF)]
+    rows += pulse_sequence(0.05, [(w, load) for w in widths], gap)
+    t_drain = round(rows[-1][0] + 0.1, 3)
+    rows += pulse_sequence(t_drain, [(w, exhaust) for w in reversed(widths)], gap)
+    t_open = round(rows[-1][0] + gap, 3)
+    rows += [(t_open, *_on(exhaust)), (t_end, *_on(exhaust))]
+    return DutySchedule.from_rows(rows)
+
+
+def pulse_widths_small() -> DutySchedule:
+    """sl pulses of 5, 10, ... 30 ms (four of each, 20 ms apart), then se pulses of
+    30 ... 5 ms, then se held open until 2.6 s."""
+    return _width_sweep(0, 2, 4, 0.020, 2.6)
+
+
+def pulse_widths_big() -> DutySchedule:
+    """bl pulses of 5, 10, ... 30 ms (one of each, 40 ms apart), then be pulses of
+    30 ... 5 ms, then be held open until 1.2 s."""
+    return _width_sweep(1, 3, 1, 0.040, 1.2)
+
+
+def mixed_valves() -> DutySchedule:
+    """Small and big valves mixed: a 12 ms bl pulse, sl pulses, a 50 ms bl pulse, sl
+    and bl together, holds; then be/se pulses of 8-50 ms and se with be held open."""
+    rows: list[Row] = [(0.0, *_OFF)]
+    rows += pulse_sequence(0.05, [(0.012, 1), (0.020, 0), (0.008, 0), (0.050, 1), (0.030, 0)], 0.04)
+    rows += [(0.40, *_on(0, 1)), (0.42, *_OFF)]
+    rows += pulse_sequence(0.55, [(0.012, 3), (0.025, 2), (0.008, 3), (0.015, 2)], 0.04)
+    rows += [(0.85, *_on(2, 3)), (0.87, *_OFF)]
+    rows += pulse_sequence(0.95, [(0.050, 3), (0.010, 2)], 0.04)
+    rows += [(1.20, *_on(2)), (1.35, *_on(2, 3)), (1.60, *_on(2, 3))]
+    return DutySchedule.from_rows(rows)
+
+
 MANOEUVRES: dict[str, Callable[[], DutySchedule]] = {
     "reference_clutch_cycle": reference_clutch_cycle,
     "steps_small": steps_small,
@@ -111,6 +165,9 @@ MANOEUVRES: dict[str, Callable[[], DutySchedule]] = {
     "pulses_small": pulses_small,
     "pulses_big": pulses_big,
     "slow_clutching_pwm": slow_clutching_pwm,
+    "pulse_widths_small": pulse_widths_small,
+    "pulse_widths_big": pulse_widths_big,
+    "mixed_valves": mixed_valves,
 }
 """Named duty-cycle manoeuvres: name -> schedule factory."""
 
@@ -139,6 +196,10 @@ REFERENCE_CASES: tuple[ReferenceCase, ...] = (
     ReferenceCase("pulses_small", "pulses_small"),
     ReferenceCase("pulses_big", "pulses_big"),
     ReferenceCase("slow_clutching_pwm", "slow_clutching_pwm"),
+    ReferenceCase("pulse_widths_small", "pulse_widths_small"),
+    ReferenceCase("pulse_widths_small_p_sup_7p5bar", "pulse_widths_small", {"p_sup": 7.5e5}),
+    ReferenceCase("pulse_widths_big", "pulse_widths_big"),
+    ReferenceCase("mixed_valves", "mixed_valves"),
 )
 """The reference bags of ``bags/`` (directory name = case name), all made with M0."""
 

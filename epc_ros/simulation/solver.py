@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.base import Model, as_vector
+from ..models.deadtime import CommandDelay
 from ..models.m0 import N_MODE
 from . import rosenbrock as rb
 
@@ -101,7 +102,10 @@ class Stepper:
     rtol: relative tolerance; the model's ``atol`` gives the absolute ones per state.
     h_max: largest step [s]. Statistics: ``n_steps``, ``n_rejected``, ``n_events``.
     ``model`` may be replaced between calls by one with the same states (the plant swaps
-    in a model with new disturbances).
+    in a model with new disturbances). A model with valve dead-times (``dead_times``, M1/M2)
+    gets its commands delayed by a :class:`~epc_ros.models.deadtime.CommandDelay`: each call
+    records its ``u`` as commanded from ``t`` on, and the steps split where a delayed
+    command takes effect.
     """
 
     def __init__(
@@ -118,6 +122,7 @@ class Stepper:
         if x.size != len(model.state_names):
             raise ValueError(f"x0 has {x.size} values, {model.name} has {len(model.state_names)} states")
         self._s = SolverState.new(x, len(model.guard_tol), float(t0), h_init, rtol, h_max)
+        self._delay: CommandDelay | None = None
         self.model = model
 
     # ----------------------------------------------------------------- state
@@ -137,6 +142,13 @@ class Stepper:
         if self._gtol.size != self._s.gs.shape[1]:
             self._s.gs = np.zeros((rb.N_GS, self._gtol.size))
         self._s.si[rb.C_FSAL] = 0  # f(x) of the old model does not carry over
+        td = getattr(model, "dead_times", None)
+        if td is None:
+            self._delay = None
+        elif self._delay is None:
+            self._delay = CommandDelay(*td)
+        else:
+            self._delay.set_dead_times(*td)  # pending commands stay pending
 
     @property
     def x(self) -> np.ndarray:
@@ -194,20 +206,39 @@ class Stepper:
         u = as_vector(u, 4, "u")  # the four duty cycles
         if grid.size and (out.shape != (grid.size, s.x.size) or not 0 <= k <= grid.size):
             raise ValueError(f"out must have shape ({grid.size}, {s.x.size}) and 0 <= k <= {grid.size}")
+        delay = self._delay
+        if delay is None:
+            return self._run(float(t_end), u, grid, k, out)
+        delay.command(self.t, u)
+        while True:
+            delay.advance(self.t)
+            t_stop = min(delay.next_change, float(t_end))
+            k = self._run(t_stop, delay.effective, grid, k, out)
+            if t_stop >= t_end:
+                return k
+
+    def _run(self, t_end: float, u: np.ndarray, grid: np.ndarray, k: int, out: np.ndarray) -> int:
+        s = self._s
         status, k = rb.run(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
-                           s.u_last, s.q_last, u, float(t_end), s.ws, s.J, s.LU, s.piv, s.gs,
+                           s.u_last, s.q_last, u, t_end, s.ws, s.J, s.LU, s.piv, s.gs,
                            s.q0, s.q1, grid, k, out)
         if status != rb.OK:
             self._fail(status)
         return k
 
     def step(self, t_limit: float, u) -> Step:
-        """Take one accepted step, not beyond ``t_limit``; returns it (for dense output)."""
+        """Take one accepted step, not beyond ``t_limit`` (nor a delayed command's taking
+        effect); returns it (for dense output)."""
         s = self._s
         u = as_vector(u, 4, "u")  # the four duty cycles
         t0 = self.t
+        t_limit = float(t_limit)
+        if self._delay is not None:
+            self._delay.command(t0, u)
+            self._delay.advance(t0)
+            u, t_limit = self._delay.effective.copy(), min(t_limit, self._delay.next_change)
         status, h = rb.step(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
-                            s.u_last, s.q_last, u, float(t_limit), s.ws, s.J, s.LU, s.piv, s.gs,
+                            s.u_last, s.q_last, u, t_limit, s.ws, s.J, s.LU, s.piv, s.gs,
                             s.q0, s.q1)
         if status != rb.OK:
             self._fail(status)
