@@ -1,8 +1,11 @@
-"""``epc-calibrate``: fit the lumped effective areas of M1/M2 (A6) to reference bags.
+"""``epc-calibrate``: fit M1/M2's effective areas (A6) and valve dead-times to reference bags.
 
-Prints chi before -> after on each calibration bag and each held-out bag, and writes the
-calibrated areas as a parameter file (``parameters:`` A_eff_* [m^2], ``meta:`` the fit)
-that the plant and ``load_parameter_file`` read. Errors: one line, exit status 2.
+Each variant (``MODEL:MODE``; default ``M1:areas``, ``M1:dead-times``, ``M2:dead-times``) is
+fitted jointly on the training bags and cross-validated leave-one-bag-out. Prints, per bag,
+chi uncalibrated, on training (fit on all bags) and held out (fit on the others), and
+writes, per model, the variant with the lowest RMS held-out chi as a parameter file
+(``parameters:`` symbol -> value, as ``--set`` takes them; ``meta:`` the fit) that the
+plant and ``load_parameter_file`` read. Errors: one line, exit status 2.
 """
 
 from __future__ import annotations
@@ -11,11 +14,13 @@ import sys
 from pathlib import Path
 
 from ..evaluation import DeviationError
-from ..evaluation.calibration import GROUPS, calibrate
+from ..evaluation.calibration import MODES, CrossValidation, cross_validate
 from ..io.bags import BagError, trace_from_bag
 from ..models.parameters import ParameterError, save_parameter_file
 from ..simulation import SolverError
 from .common import OneLineParser, fail
+
+DEFAULT_VARIANTS: tuple[str, ...] = ("M1:areas", "M1:dead-times", "M2:dead-times")
 
 
 def bag_dirs(root: Path) -> list[Path]:
@@ -23,36 +28,71 @@ def bag_dirs(root: Path) -> list[Path]:
     return sorted(p.parent for p in root.glob("*/metadata.yaml"))
 
 
+def parse_variant(text: str) -> tuple[str, str]:
+    """``MODEL:MODE`` -> (model, mode); ValueError naming what is wrong."""
+    model, sep, mode = text.partition(":")
+    if not sep or model not in ("M1", "M2") or mode not in MODES:
+        raise ValueError(f"--variant {text!r}: expected MODEL:MODE with MODEL M1 or M2 and "
+                         f"MODE one of {', '.join(MODES)}")
+    return model, mode
+
+
+def print_table(results: list[CrossValidation]) -> None:
+    """chi [%] per bag: uncalibrated, training and held-out per variant."""
+    print("chi [%] per bag: before / training / held-out (leave-one-bag-out)")
+    print(f"  {'bag':34s}" + "".join(f" {r.label:>24s}" for r in results))
+    for bag in results[0].before:
+        cells = []
+        for r in results:
+            held = f"{100 * r.held_out[bag].chi:6.2f}" if bag in r.held_out else "     -"
+            cells.append(f" {100 * r.before[bag].chi:6.2f} / {100 * r.training[bag].chi:5.2f} / {held}")
+        print(f"  {bag:34s}" + "".join(f"{c:>25s}" for c in cells))
+    print(f"  {'RMS held-out (training)':34s}" + "".join(f" {100 * r.score():24.2f}" for r in results))
+
+
 def run(argv: list[str] | None = None) -> int:
     ap = OneLineParser(prog="epc-calibrate", description=__doc__.splitlines()[0])
-    ap.add_argument("--model", choices=("M1", "M2"), default="M1", help="model to calibrate (default M1)")
-    ap.add_argument("--reference", action="append", type=Path, default=[], metavar="BAG",
-                    help="calibration bag (repeatable; default bags/reference_clutch_cycle)")
-    ap.add_argument("--held-out", type=Path, default=Path("bags"), metavar="DIR",
-                    help="evaluate on every other bag under DIR too (default bags)")
-    ap.add_argument("--mode", choices=sorted(GROUPS), default="factors",
-                    help="factors: one load and one exhaust factor; areas: all four (default factors)")
-    ap.add_argument("--out", type=Path, default=None,
-                    help="parameter file to write (default bags/calibration/<model>_calibrated.yaml)")
+    ap.add_argument("--variant", action="append", default=[], metavar="MODEL:MODE",
+                    help=f"model and fit mode (repeatable; modes: {', '.join(MODES)}; "
+                         f"default {' '.join(DEFAULT_VARIANTS)})")
+    ap.add_argument("--bags", type=Path, default=Path("bags"), metavar="DIR",
+                    help="training set: every bag under DIR (default bags)")
+    ap.add_argument("--train", action="append", type=Path, default=[], metavar="BAG",
+                    help="training bag instead of all under --bags (repeatable)")
+    ap.add_argument("--no-cv", action="store_true", help="skip the leave-one-bag-out folds")
+    ap.add_argument("--max-nfev", type=int, default=40, metavar="N",
+                    help="largest number of least-squares iterations per fit (default 40)")
+    ap.add_argument("--out-dir", type=Path, default=Path("bags/calibration"), metavar="DIR",
+                    help="writes DIR/<model>_calibrated.yaml (default bags/calibration)")
     args = ap.parse_args(argv)
-    refs_paths = args.reference or [Path("bags/reference_clutch_cycle")]
-    out = args.out or Path("bags/calibration") / f"{args.model}_calibrated.yaml"
     try:
-        refs = {p.name: trace_from_bag(p) for p in refs_paths}
-        held = {p.name: trace_from_bag(p) for p in bag_dirs(args.held_out) if p.name not in refs}
-        result = calibrate(args.model, refs, held_out=held, mode=args.mode)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        save_parameter_file(out, result.overrides, meta=result.meta())
+        variants = [parse_variant(v) for v in (args.variant or DEFAULT_VARIANTS)]
+        if args.max_nfev < 1:
+            raise ValueError(f"--max-nfev must be >= 1, got {args.max_nfev}")
+        paths = args.train or bag_dirs(args.bags)
+        if not paths:
+            raise BagError(f"{args.bags}: no bags found")
+        refs = {p.name: trace_from_bag(p) for p in paths}
+        results = [cross_validate(model, refs, mode, folds=not args.no_cv, max_nfev=args.max_nfev)
+                   for model, mode in variants]
+        best: dict[str, CrossValidation] = {}
+        for r in results:
+            if r.fit.model not in best or r.score() < best[r.fit.model].score():
+                best[r.fit.model] = r
+        args.out_dir.mkdir(parents=True, exist_ok=True)
+        written = []
+        for model, r in best.items():
+            path = args.out_dir / f"{model}_calibrated.yaml"
+            save_parameter_file(path, r.fit.overrides, meta=r.meta())
+            written.append(f"{path} ({r.label})")
     except (BagError, DeviationError, ParameterError, SolverError, OSError, ValueError) as exc:
         return fail("epc-calibrate", exc)
-    print(f"{args.model} ({args.mode}): " + ", ".join(f"{g} x{f:.4f}" for g, f in result.factors.items())
-          + f"  [{result.n_simulations} simulations]")
-    for name in result.before:
-        tag = "calibration" if name in refs else "held-out"
-        b, a = result.before[name], result.after[name]
-        print(f"  {name:38s} {tag:11s} chi {100 * b.chi:6.2f} % -> {100 * a.chi:6.2f} %"
-              f"  (chi_p {100 * a.chi_p:5.2f}, chi_x {100 * a.chi_x:5.2f})")
-    print(f"wrote {out}")
+    for r in results:
+        vals = ", ".join(f"{k} {v:.4g}" for k, v in r.fit.overrides.items())
+        print(f"{r.label}: {vals}  [{r.n_simulations} simulations]")
+    print_table(results)
+    for w in written:
+        print(f"wrote {w}")
     return 0
 
 

@@ -1,64 +1,95 @@
-"""Calibration of the lumped effective areas of M1/M2 (assumption A6) against reference traces.
+"""Calibration of M1/M2 against reference traces: the lumped effective areas (A6) and the
+valve command dead-times, jointly over a training set, with leave-one-bag-out
+cross-validation.
 
-The unknowns are factors on the default areas ``A_eff = alpha pi d^2 / 4``, one per group
-of valves: ``"factors"`` fits one load factor (sl, bl) and one exhaust factor (se, be), as
-EPC_MODEL.md describes; ``"areas"`` fits all four areas. scipy's ``least_squares``
-(trust-region reflective, finite-difference Jacobian) minimises ``sum_j chi_j^2`` over the
-calibration references j, on the residuals of :func:`epc_ros.evaluation.residuals_of`
-(the normalised output errors of eq. 34 with trapezoidal weights), in log-factor space so
-that areas stay positive.
+A fit space (:data:`MODES`) names the unknowns ``theta``: log factors on the default areas
+``A_eff = alpha pi d^2 / 4`` per group of valves (``factors``: one load and one exhaust
+factor, as EPC_MODEL.md describes; ``areas``: one per valve) and, for ``dead-times``, the
+eight ``td_on_v`` / ``td_off_v`` in ms (so that every unknown is of order 1). scipy's
+``least_squares`` (trust-region reflective, bounded) minimises ``sum_j chi_j^2`` over the
+training references j, on the residuals of :func:`epc_ros.evaluation.residuals_of` (the
+normalised output errors of eq. 34 with trapezoidal weights).
+
+Every simulation goes through :func:`evaluate_candidates`, which takes a ``map``-like
+callable (default: the builtin ``map``): the forward-difference Jacobian's
+``len(theta) + 1`` candidates times the training references are one such call, so a
+parallel map (e.g. a Dask ``map_batches``) evaluates them side by side.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..models.parameters import VALVES, Parameters
+from ..models.deadtime import SYMBOLS as DEAD_TIMES
+from ..models.parameters import TD_MAX, VALVES, Parameters
 from ..simulation import Trace
 from ..simulation.simulate import resimulate
 from .indices import Deviation, deviation_of, residuals_of
 
-GROUPS: dict[str, dict[str, tuple[str, ...]]] = {
-    "factors": {"load": ("sl", "bl"), "exhaust": ("se", "be")},
-    "areas": {v: (v,) for v in VALVES},
-}
-"""Calibration modes: group name -> valves whose default area the group's factor scales."""
-
 FIT_RTOL = 1e-5
 """Solver tolerance during the fit: tighter than the default 1e-4, so that the residuals
-are smooth enough in the factors for finite differences."""
+are smooth enough in the unknowns for finite differences."""
+
+DIFF_STEP = 1e-3
+"""Forward-difference step on theta (log factor [-], dead-time [ms]): times max(1, |theta_i|)."""
+
+FACTOR_RANGE = (0.1, 10.0)
+"""Bounds on an area factor [-]."""
+
+TD_START_MS = 2.0
+"""Start value of every dead-time in a fit [ms]."""
+
+MS = 1e-3
 
 
 @dataclass(frozen=True)
-class CalibrationResult:
-    """A fitted model: factors per group [-], the resulting area overrides [m^2], the
-    deviations before/after per reference name (calibration and held-out), the
-    calibration references' names and the number of simulations the fit took."""
+class FitSpace:
+    """The unknowns of a calibration mode: area factor groups (group -> valves whose
+    default area the factor scales) and whether the eight dead-times are fitted too."""
 
-    model: str
-    mode: str
-    factors: dict[str, float]
-    overrides: dict[str, float]
-    calibrated_on: tuple[str, ...]
-    before: dict[str, Deviation]
-    after: dict[str, Deviation]
-    n_simulations: int
+    name: str
+    groups: Mapping[str, tuple[str, ...]]
+    dead_times: bool
 
-    def meta(self) -> dict[str, object]:
-        """Provenance for the parameter file (``meta:`` section)."""
-        return {
-            "model": self.model,
-            "mode": self.mode,
-            "factors": {k: round(v, 6) for k, v in self.factors.items()},
-            "calibrated_on": list(self.calibrated_on),
-            "chi_before": {k: round(d.chi, 6) for k, d in self.before.items()},
-            "chi_after": {k: round(d.chi, 6) for k, d in self.after.items()},
-        }
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Names of the unknowns: the factor groups, then the dead-time symbols."""
+        return tuple(self.groups) + (DEAD_TIMES if self.dead_times else ())
+
+    def start(self) -> np.ndarray:
+        """Start theta: factors 1, dead-times TD_START_MS."""
+        return np.array([0.0] * len(self.groups) + [TD_START_MS] * (8 if self.dead_times else 0))
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) on theta: log FACTOR_RANGE, dead-times in [0, TD_MAX] ms."""
+        n_g, n_t = len(self.groups), 8 if self.dead_times else 0
+        lo = [math.log(FACTOR_RANGE[0])] * n_g + [0.0] * n_t
+        hi = [math.log(FACTOR_RANGE[1])] * n_g + [TD_MAX / MS] * n_t
+        return np.array(lo), np.array(hi)
+
+    def factors(self, theta: np.ndarray) -> dict[str, float]:
+        """Area factor per group [-] of theta."""
+        return {g: float(math.exp(v)) for g, v in zip(self.groups, theta)}
+
+    def overrides(self, theta: np.ndarray, p: Parameters | None = None) -> dict[str, float]:
+        """Parameter overrides of theta: ``A_eff_<valve>`` [m^2] and ``td_*`` [s]."""
+        out = area_overrides(self.factors(theta), self.name, p)
+        if self.dead_times:
+            out.update({s: float(v) * MS for s, v in zip(DEAD_TIMES, theta[len(self.groups):])})
+        return out
+
+
+MODES: dict[str, FitSpace] = {
+    "factors": FitSpace("factors", {"load": ("sl", "bl"), "exhaust": ("se", "be")}, False),
+    "areas": FitSpace("areas", {v: (v,) for v in VALVES}, False),
+    "dead-times": FitSpace("dead-times", {v: (v,) for v in VALVES}, True),
+}
+"""Calibration modes: two area factors, four areas, four areas and eight dead-times."""
 
 
 def area_overrides(factors: Mapping[str, float], mode: str = "factors",
@@ -66,48 +97,174 @@ def area_overrides(factors: Mapping[str, float], mode: str = "factors",
     """``A_eff_<valve>`` overrides [m^2]: each group's factor times the default area."""
     p = p or Parameters()
     out: dict[str, float] = {}
-    for group, valves in GROUPS[mode].items():
+    for group, valves in MODES[mode].groups.items():
         for v in valves:
             default = p.alpha * math.pi * p.valve(v, "d") ** 2 / 4.0
             out[f"A_eff_{v}"] = float(factors[group]) * default
     return out
 
 
-def calibrate(
-    model: str,
-    references: Mapping[str, Trace],
-    *,
-    held_out: Mapping[str, Trace] | None = None,
-    mode: str = "factors",
-    max_nfev: int = 40,
-) -> CalibrationResult:
-    """Fit the area factors of ``model`` (M1 or M2) to ``references`` (name -> trace
-    aligned on its first duty message; conditions from the trace's custom_data) and
-    report the deviations before and after on them and on ``held_out``."""
-    if mode not in GROUPS:
-        raise ValueError(f"unknown calibration mode {mode!r}: expected one of {', '.join(GROUPS)}")
+# ---------------------------------------------------------------------- candidate evaluation
+Mapper = Callable[[Callable[["Job"], np.ndarray], Sequence["Job"]], Iterable[np.ndarray]]
+"""A ``map``-like callable: ``mapper(fn, jobs)`` yields ``fn(job)`` for each job, in order."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One simulation: ``model`` with ``overrides`` driven like ``reference``."""
+
+    model: str
+    reference: Trace
+    overrides: Mapping[str, float]
+
+
+def run_job(job: Job) -> np.ndarray:
+    """The residuals (eq. 34, trapezoidal weights) of one job (module-level: picklable)."""
+    return residuals_of(job.reference, resimulate(job.reference, job.model, job.overrides, rtol=FIT_RTOL))
+
+
+def evaluate_candidates(model: str, references: Sequence[Trace],
+                        candidates: Sequence[Mapping[str, float]], mapper: Mapper = map) -> list[np.ndarray]:
+    """Residual vector of each candidate (overrides), concatenated over ``references``:
+    all ``len(candidates) * len(references)`` simulations in one ``mapper`` call."""
+    jobs = [Job(model, ref, dict(c)) for c in candidates for ref in references]
+    parts = list(mapper(run_job, jobs))
+    n = len(references)
+    return [np.concatenate(parts[k * n:(k + 1) * n]) for k in range(len(candidates))]
+
+
+class Objective:
+    """Residuals and forward-difference Jacobian in theta of ``model`` on ``references``,
+    every simulation through :func:`evaluate_candidates`; counts the simulations."""
+
+    def __init__(self, model: str, references: Sequence[Trace], space: FitSpace, mapper: Mapper = map) -> None:
+        self.model, self.references, self.space, self.mapper = model, list(references), space, mapper
+        self.lower, self.upper = space.bounds()
+        self.n_simulations = 0
+        self._last: tuple[bytes, np.ndarray] | None = None
+
+    def _evaluate(self, thetas: Sequence[np.ndarray]) -> list[np.ndarray]:
+        self.n_simulations += len(thetas) * len(self.references)
+        return evaluate_candidates(self.model, self.references,
+                                   [self.space.overrides(th) for th in thetas], self.mapper)
+
+    def residual(self, theta: np.ndarray) -> np.ndarray:
+        theta = np.asarray(theta, dtype=float)
+        if self._last is None or self._last[0] != theta.tobytes():
+            self._last = (theta.tobytes(), self._evaluate([theta])[0])
+        return self._last[1]
+
+    def jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """Forward differences, stepping inward at an upper bound; f(theta) from the cache."""
+        theta = np.asarray(theta, dtype=float)
+        h = DIFF_STEP * np.maximum(1.0, np.abs(theta))
+        h = np.where(theta + h > self.upper, -h, h)
+        probes = [theta + h[i] * np.eye(theta.size)[i] for i in range(theta.size)]
+        if self._last is not None and self._last[0] == theta.tobytes():
+            f0, values = self._last[1], self._evaluate(probes)
+        else:
+            f0, *values = self._evaluate([theta, *probes])
+            self._last = (theta.tobytes(), f0)
+        return np.column_stack([(f - f0) / h[i] for i, f in enumerate(values)])
+
+
+@dataclass(frozen=True)
+class Fit:
+    """A fitted theta of ``mode``, its overrides and the simulations the fit took."""
+
+    model: str
+    mode: str
+    theta: np.ndarray
+    overrides: dict[str, float]
+    factors: dict[str, float]
+    trained_on: tuple[str, ...]
+    n_simulations: int
+
+
+def fit(model: str, references: Mapping[str, Trace], mode: str = "dead-times", *,
+        max_nfev: int = 40, mapper: Mapper = map) -> Fit:
+    """Fit the unknowns of ``mode`` for ``model`` (M1 or M2) jointly to ``references``
+    (name -> trace aligned on its first duty message; conditions from its custom_data)."""
+    if mode not in MODES:
+        raise ValueError(f"unknown calibration mode {mode!r}: expected one of {', '.join(MODES)}")
     if not references:
         raise ValueError("calibration needs at least one reference trace")
-    groups = list(GROUPS[mode])
-    n_sim = 0
+    space = MODES[mode]
+    obj = Objective(model, list(references.values()), space, mapper)
+    res = least_squares(obj.residual, space.start(), jac=obj.jacobian, bounds=(obj.lower, obj.upper),
+                        method="trf", x_scale=1.0, xtol=1e-6, ftol=1e-8, max_nfev=max_nfev)
+    return Fit(model, mode, res.x, space.overrides(res.x), space.factors(res.x), tuple(references),
+               obj.n_simulations)
 
-    def residual(theta: np.ndarray) -> np.ndarray:
-        nonlocal n_sim
-        over = area_overrides(dict(zip(groups, np.exp(theta))), mode)
-        parts = []
-        for ref in references.values():
-            n_sim += 1
-            parts.append(residuals_of(ref, resimulate(ref, model, over, rtol=FIT_RTOL)))
-        return np.concatenate(parts)
 
-    fit = least_squares(residual, np.zeros(len(groups)), method="trf", diff_step=1e-3,
-                        x_scale=1.0, xtol=1e-6, ftol=1e-8, max_nfev=max_nfev)
-    factors = {g: float(f) for g, f in zip(groups, np.exp(fit.x))}
-    overrides = area_overrides(factors, mode)
-    everything = {**references, **(held_out or {})}
-    before = {name: deviation_of(ref, resimulate(ref, model)) for name, ref in everything.items()}
-    after = {name: deviation_of(ref, resimulate(ref, model, overrides)) for name, ref in everything.items()}
-    return CalibrationResult(
-        model=model, mode=mode, factors=factors, overrides=overrides,
-        calibrated_on=tuple(references), before=before, after=after, n_simulations=n_sim,
+def deviations(model: str, references: Mapping[str, Trace], overrides: Mapping[str, float],
+               mapper: Mapper = map) -> dict[str, Deviation]:
+    """chi (eq. 33-34) of ``model`` with ``overrides`` on each reference, by name."""
+    names = list(references)
+    traces = mapper(_resimulate, [Job(model, references[n], dict(overrides)) for n in names])
+    return {n: deviation_of(references[n], tr) for n, tr in zip(names, traces)}
+
+
+def _resimulate(job: Job) -> Trace:
+    return resimulate(job.reference, job.model, job.overrides)
+
+
+@dataclass(frozen=True)
+class CrossValidation:
+    """Leave-one-bag-out cross-validation of one model and mode.
+
+    ``fit``: the fit on every training reference (what a parameter file holds);
+    ``training``: its chi on each of them; ``held_out``: per reference, the chi of the fit
+    on all the *others* (its fold); ``before``: uncalibrated chi.
+    """
+
+    fit: Fit
+    before: dict[str, Deviation]
+    training: dict[str, Deviation]
+    held_out: dict[str, Deviation]
+    n_simulations: int
+
+    @property
+    def label(self) -> str:
+        return f"{self.fit.model} {self.fit.mode}"
+
+    def score(self) -> float:
+        """RMS of the held-out chi (the training chi without folds): lower is better."""
+        d = self.held_out or self.training
+        return float(np.sqrt(np.mean([x.chi ** 2 for x in d.values()])))
+
+    def meta(self) -> dict[str, object]:
+        """Provenance for the parameter file (``meta:`` section)."""
+        out: dict[str, object] = {
+            "model": self.fit.model,
+            "mode": self.fit.mode,
+            "factors": {k: round(v, 6) for k, v in self.fit.factors.items()},
+            "trained_on": list(self.fit.trained_on),
+            "chi_before": {k: round(d.chi, 6) for k, d in self.before.items()},
+            "chi_training": {k: round(d.chi, 6) for k, d in self.training.items()},
+        }
+        if self.held_out:
+            out["chi_held_out"] = {k: round(d.chi, 6) for k, d in self.held_out.items()}
+        return out
+
+
+def cross_validate(model: str, references: Mapping[str, Trace], mode: str = "dead-times", *,
+                   folds: bool = True, max_nfev: int = 40, mapper: Mapper = map) -> CrossValidation:
+    """Fit ``mode`` on all ``references`` and, with ``folds``, once more without each one
+    (from the same start, not from the full fit, so nothing of the held-out bag leaks)."""
+    full = fit(model, references, mode, max_nfev=max_nfev, mapper=mapper)
+    n_sim = full.n_simulations
+    held: dict[str, Deviation] = {}
+    if folds and len(references) > 1:
+        for name in references:
+            rest = {k: v for k, v in references.items() if k != name}
+            fold = fit(model, rest, mode, max_nfev=max_nfev, mapper=mapper)
+            n_sim += fold.n_simulations
+            held[name] = deviations(model, {name: references[name]}, fold.overrides, mapper)[name]
+    return CrossValidation(
+        fit=full,
+        before=deviations(model, references, {}, mapper),
+        training=deviations(model, references, full.overrides, mapper),
+        held_out=held,
+        n_simulations=n_sim,
     )
