@@ -2,9 +2,11 @@
 
 Both are frozen dataclasses whose field names are the symbols of EPC_MODEL.md. Valve
 parameters that differ between the small (``sl``, ``se``) and the big (``bl``, ``be``)
-valves carry the suffix ``_small`` / ``_big``. Every field has a unit and a constraint;
-:func:`replace` (``--set``, ROS parameters, YAML files) refuses physically impossible
-values with a :class:`ParameterError` that names the symbol.
+valves carry the suffix ``_small`` / ``_big``. Every field has a unit and a closed
+physical range (:func:`bounds`; docs/input_validation.md says why each); construction
+and :func:`replace` (``--set``, ROS parameters, YAML files) refuse a value outside it, and
+a supply pressure not above the ambient one, with a :class:`ParameterError` naming the
+symbol, the value and the range.
 """
 
 from __future__ import annotations
@@ -35,100 +37,109 @@ def spec(value: Any, unit: str, check: str, doc: str) -> Any:
     return field(default=value, metadata={"unit": unit, "check": check, "doc": doc})
 
 
-_f = spec
+def _r(value: Any, unit: str, lo: float, hi: float, doc: str) -> Any:
+    """Dataclass field with unit, closed physical range [lo, hi] and doc.
 
-
-def _opt(unit: str, doc: str) -> Any:
-    return field(default=None, metadata={"unit": unit, "check": "pos_or_none", "doc": doc})
+    A field whose default is ``None`` (derived, e.g. ``A_eff_sl``) also accepts ``None``.
+    """
+    return field(default=value, metadata={"unit": unit, "check": "range", "range": (lo, hi), "doc": doc})
 
 
 CHECKS = {
     "pos": (lambda v: v > 0, "must be > 0"),
     "nonneg": (lambda v: v >= 0, "must be >= 0"),
     "any": (lambda v: True, ""),
-    "unit": (lambda v: 0 < v <= 1, "must be in (0, 1]"),
-    "gt1": (lambda v: v > 1, "must be > 1"),
-    "pos_or_none": (lambda v: v is None or v > 0, "must be > 0"),
 }
+"""Sign constraints of fields declared with :func:`spec` (the controller's parameters)."""
 
 
 @dataclass(frozen=True)
 class Disturbances:
     """Disturbance inputs d = [U_sup, p_sup, T_sup, p_amb, T_amb] (paper Table 1)."""
 
-    U_sup: float = _f(24.0, "V", "pos", "supply voltage of the power stages")
-    p_sup: float = _f(9.5e5, "Pa", "pos", "supply pressure, absolute")
-    T_sup: float = _f(293.0, "K", "pos", "supply temperature")
-    p_amb: float = _f(1.0e5, "Pa", "pos", "ambient pressure, absolute")
-    T_amb: float = _f(293.0, "K", "pos", "ambient temperature")
+    U_sup: float = _r(24.0, "V", 6.0, 48.0, "supply voltage of the power stages")
+    p_sup: float = _r(9.5e5, "Pa", 1e5, 2e6, "supply pressure, absolute")
+    T_sup: float = _r(293.0, "K", 233.15, 398.15, "supply temperature")
+    p_amb: float = _r(1.0e5, "Pa", 5e4, 1.1e5, "ambient pressure, absolute")
+    T_amb: float = _r(293.0, "K", 233.15, 398.15, "ambient temperature")
 
     def __post_init__(self) -> None:
         _validate(self)
+        if self.p_sup <= self.p_amb:
+            raise ParameterError(
+                f"p_sup={self.p_sup!r} [Pa] must be above p_amb={self.p_amb!r} [Pa] (both absolute)"
+            )
 
 
 @dataclass(frozen=True)
 class Parameters:
     """Model parameters of M0/M1/M2 (paper Table 2 as read by EPC_MODEL.md), SI units."""
 
-    kappa: float = _f(1.4, "-", "gt1", "isentropic exponent of air")
-    mu0: float = _f(4e-7 * math.pi, "Vs/Am", "pos", "vacuum permeability")
-    R: float = _f(287.14, "J/kgK", "pos", "gas constant of air")
-    r_DS: float = _f(0.071, "Ohm", "nonneg", "on-resistance of the power-stage switch")
-    U_BR: float = _f(71.0, "V", "pos", "breakdown (fast demagnetisation) voltage")
-    d_small: float = _f(0.0015, "m", "pos", "inlet diameter, small valves")
-    d_big: float = _f(0.0035, "m", "pos", "inlet diameter, big valves")
-    d_arm_small: float = _f(0.010, "m", "pos", "armature diameter, small valves")
-    d_arm_big: float = _f(0.012, "m", "pos", "armature diameter, big valves")
-    s_small: float = _f(489.0, "N/m", "nonneg", "return spring rate, small valves")
-    s_big: float = _f(567.0, "N/m", "nonneg", "return spring rate, big valves")
-    x_0_small: float = _f(0.0102, "m", "nonneg", "return spring pretension, small valves")
-    x_0_big: float = _f(0.0063, "m", "nonneg", "return spring pretension, big valves")
-    x_lim1: float = _f(0.0, "m", "any", "armature seat position (all valves)")
-    x_lim2_small: float = _f(0.0009, "m", "pos", "armature stroke limit, small valves")
-    x_lim2_big: float = _f(0.0012, "m", "pos", "armature stroke limit, big valves")
-    m_small: float = _f(0.012, "kg", "pos", "armature mass, small valves")
-    m_big: float = _f(0.016, "kg", "pos", "armature mass, big valves")
-    N_small: float = _f(600.0, "-", "pos", "coil turns, small valves")
-    N_big: float = _f(910.0, "-", "pos", "coil turns, big valves")
-    R_coil_small: float = _f(11.24, "Ohm", "pos", "coil resistance, small valves")
-    R_coil_big: float = _f(9.339, "Ohm", "pos", "coil resistance, big valves")
-    Rel: float = _f(1.2e7, "A/Vs", "pos", "magnetic reluctance at closed valve")
-    alpha: float = _f(0.63, "-", "unit", "flow contraction coefficient")
-    k: float = _f(30.0, "Ns/m", "nonneg", "armature damping")
-    c1: float = _f(1e7, "N/m", "pos", "seat stiffness")
-    c2: float = _f(1e7, "N/m", "pos", "stroke-limit stiffness")
-    k1: float = _f(1e7, "Ns/m", "nonneg", "seat damping")
-    k2: float = _f(1e7, "Ns/m", "nonneg", "stroke-limit damping")
-    s_hsp: float = _f(1e4, "N/m", "nonneg", "helper spring rate")
-    x_hsp0: float = _f(0.06, "m", "any", "helper spring relaxed length offset")
-    x_dsp0: float = _f(0.33e-3, "m", "nonneg", "disc spring idle stroke (informative)")
-    A_pst: float = _f(0.0227, "m^2", "pos", "piston area")
-    V_d: float = _f(5.59e-4, "m^3", "pos", "dead volume of the chamber")
-    m_pst: float = _f(9.4, "kg", "pos", "piston mass")
-    k_ht: float = _f(0.02, "W/m^2K", "nonneg", "heat transfer coefficient")
-    A_ht: float = _f(0.07, "m^2", "nonneg", "heat transfer area")
-    k_pst: float = _f(2250.0, "Ns/m", "nonneg", "piston damping")
-    mu_pst: float = _f(0.135, "-", "nonneg", "piston friction coefficient")
-    x_pst_lim1: float = _f(-0.005, "m", "any", "piston lower stop")
-    x_pst_lim2: float = _f(0.030, "m", "any", "piston upper stop")
-    c_pst: float = _f(1e8, "N/m", "pos", "piston stop stiffness")
-    k_pst_lim: float = _f(1e8, "Ns/m", "nonneg", "piston stop damping")
-    u_fr: float = _f(1000.0, "s/m", "pos", "M1 friction sigmoid steepness")
-    a0: float = _f(600.0, "N", "any", "clutch characteristic F_l, constant")
-    a1: float = _f(1.2e6, "N/m", "any", "clutch characteristic F_l, linear")
-    a2: float = _f(-9.75e7, "N/m^2", "any", "clutch characteristic F_l, quadratic")
-    a3: float = _f(3.15e9, "N/m^3", "any", "clutch characteristic F_l, cubic")
-    A_eff_sl: float | None = _opt("m^2", "M1/M2 lumped effective area sl (default alpha pi d^2/4)")
-    A_eff_bl: float | None = _opt("m^2", "M1/M2 lumped effective area bl (default alpha pi d^2/4)")
-    A_eff_se: float | None = _opt("m^2", "M1/M2 lumped effective area se (default alpha pi d^2/4)")
-    A_eff_be: float | None = _opt("m^2", "M1/M2 lumped effective area be (default alpha pi d^2/4)")
+    kappa: float = _r(1.4, "-", 1.1, 1.67, "isentropic exponent of air")
+    mu0: float = _r(4e-7 * math.pi, "Vs/Am", 1.2e-6, 1.3e-6, "vacuum permeability")
+    R: float = _r(287.14, "J/kgK", 100.0, 1000.0, "gas constant of air")
+    r_DS: float = _r(0.071, "Ohm", 0.0, 10.0, "on-resistance of the power-stage switch")
+    U_BR: float = _r(71.0, "V", 30.0, 200.0, "breakdown (fast demagnetisation) voltage")
+    d_small: float = _r(0.0015, "m", 1e-4, 0.01, "inlet diameter, small valves")
+    d_big: float = _r(0.0035, "m", 1e-4, 0.01, "inlet diameter, big valves")
+    d_arm_small: float = _r(0.010, "m", 0.001, 0.05, "armature diameter, small valves")
+    d_arm_big: float = _r(0.012, "m", 0.001, 0.05, "armature diameter, big valves")
+    s_small: float = _r(489.0, "N/m", 0.0, 1e5, "return spring rate, small valves")
+    s_big: float = _r(567.0, "N/m", 0.0, 1e5, "return spring rate, big valves")
+    x_0_small: float = _r(0.0102, "m", 0.0, 0.05, "return spring pretension, small valves")
+    x_0_big: float = _r(0.0063, "m", 0.0, 0.05, "return spring pretension, big valves")
+    x_lim1: float = _r(0.0, "m", -0.001, 0.001, "armature seat position (all valves)")
+    x_lim2_small: float = _r(0.0009, "m", 1e-5, 0.005, "armature stroke limit, small valves")
+    x_lim2_big: float = _r(0.0012, "m", 1e-5, 0.005, "armature stroke limit, big valves")
+    m_small: float = _r(0.012, "kg", 0.001, 0.5, "armature mass, small valves")
+    m_big: float = _r(0.016, "kg", 0.001, 0.5, "armature mass, big valves")
+    N_small: float = _r(600.0, "-", 10.0, 1e5, "coil turns, small valves")
+    N_big: float = _r(910.0, "-", 10.0, 1e5, "coil turns, big valves")
+    R_coil_small: float = _r(11.24, "Ohm", 0.1, 1000.0, "coil resistance, small valves")
+    R_coil_big: float = _r(9.339, "Ohm", 0.1, 1000.0, "coil resistance, big valves")
+    Rel: float = _r(1.2e7, "A/Vs", 1e5, 1e10, "magnetic reluctance at closed valve")
+    alpha: float = _r(0.63, "-", 0.1, 1.0, "flow contraction coefficient")
+    k: float = _r(30.0, "Ns/m", 0.0, 1e4, "armature damping")
+    c1: float = _r(1e7, "N/m", 1e5, 1e10, "seat stiffness")
+    c2: float = _r(1e7, "N/m", 1e5, 1e10, "stroke-limit stiffness")
+    k1: float = _r(1e7, "Ns/m", 0.0, 1e9, "seat damping")
+    k2: float = _r(1e7, "Ns/m", 0.0, 1e9, "stroke-limit damping")
+    s_hsp: float = _r(1e4, "N/m", 0.0, 1e6, "helper spring rate")
+    x_hsp0: float = _r(0.06, "m", -0.5, 0.5, "helper spring relaxed length offset")
+    x_dsp0: float = _r(0.33e-3, "m", 0.0, 0.01, "disc spring idle stroke (informative)")
+    A_pst: float = _r(0.0227, "m^2", 1e-4, 0.1, "piston area")
+    V_d: float = _r(5.59e-4, "m^3", 1e-6, 0.01, "dead volume of the chamber")
+    m_pst: float = _r(9.4, "kg", 0.01, 100.0, "piston mass")
+    k_ht: float = _r(0.02, "W/m^2K", 0.0, 1000.0, "heat transfer coefficient")
+    A_ht: float = _r(0.07, "m^2", 0.0, 10.0, "heat transfer area")
+    k_pst: float = _r(2250.0, "Ns/m", 0.0, 1e6, "piston damping")
+    mu_pst: float = _r(0.135, "-", 0.0, 1.0, "piston friction coefficient")
+    x_pst_lim1: float = _r(-0.005, "m", -0.05, 0.05, "piston lower stop")
+    x_pst_lim2: float = _r(0.030, "m", 0.0, 0.2, "piston upper stop")
+    c_pst: float = _r(1e8, "N/m", 1e5, 1e10, "piston stop stiffness")
+    k_pst_lim: float = _r(1e8, "Ns/m", 0.0, 1e10, "piston stop damping")
+    u_fr: float = _r(1000.0, "s/m", 1.0, 1e6, "M1 friction sigmoid steepness")
+    a0: float = _r(600.0, "N", -1e6, 1e6, "clutch characteristic F_l, constant")
+    a1: float = _r(1.2e6, "N/m", -5e7, 5e7, "clutch characteristic F_l, linear")
+    a2: float = _r(-9.75e7, "N/m^2", -1e9, 1e9, "clutch characteristic F_l, quadratic")
+    a3: float = _r(3.15e9, "N/m^3", -5e10, 5e10, "clutch characteristic F_l, cubic")
+    A_eff_sl: float | None = _r(None, "m^2", 1e-9, 1e-4, "M1/M2 lumped effective area sl (default alpha pi d^2/4)")
+    A_eff_bl: float | None = _r(None, "m^2", 1e-9, 1e-4, "M1/M2 lumped effective area bl (default alpha pi d^2/4)")
+    A_eff_se: float | None = _r(None, "m^2", 1e-9, 1e-4, "M1/M2 lumped effective area se (default alpha pi d^2/4)")
+    A_eff_be: float | None = _r(None, "m^2", 1e-9, 1e-4, "M1/M2 lumped effective area be (default alpha pi d^2/4)")
 
     def __post_init__(self) -> None:
         _validate(self)
-        if self.x_lim2_small <= self.x_lim1 or self.x_lim2_big <= self.x_lim1:
-            raise ParameterError("x_lim2: the stroke limit must lie above the seat x_lim1")
+        for size in ("small", "big"):
+            x_lim2 = getattr(self, f"x_lim2_{size}")
+            if x_lim2 <= self.x_lim1:
+                raise ParameterError(
+                    f"x_lim2_{size}={x_lim2!r} [m]: the stroke limit must lie above the seat x_lim1={self.x_lim1!r}"
+                )
         if self.x_pst_lim2 <= self.x_pst_lim1:
-            raise ParameterError("x_pst_lim2: the upper piston stop must lie above x_pst_lim1")
+            raise ParameterError(
+                f"x_pst_lim2={self.x_pst_lim2!r} [m]: the upper piston stop must lie above x_pst_lim1={self.x_pst_lim1!r}"
+            )
 
     def valve(self, name: str, symbol: str) -> float:
         """Valve parameter ``symbol`` (e.g. ``"d"``, ``"N"``) of valve ``name`` (``sl`` ...)."""
@@ -158,14 +169,21 @@ class Parameters:
         return merged_load_slope(float(x_pst), self.a1, self.a2, self.a3, self.s_hsp)
 
 
-def check_value(name: str, value: Any, unit: str, check: str, verdict: str = "physically impossible") -> None:
-    """Raise ParameterError naming ``name`` unless ``value`` is a finite number passing ``check``."""
-    if value is None and check == "pos_or_none":
-        return
+def check_value(name: str, value: Any, unit: str, check: str, verdict: str = "physically impossible",
+                bounds: tuple[float, float] | None = None) -> None:
+    """Raise ParameterError naming ``name`` unless ``value`` is a finite number inside the
+    closed interval ``bounds`` (when given) or else passing ``check`` (a key of ``CHECKS``)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(f"{name}: expected a number [{unit}], got {value!r}")
     if not math.isfinite(value):
         raise ParameterError(f"{name}: must be finite, got {value!r}")
+    if bounds is not None:
+        lo, hi = bounds
+        if not lo <= value <= hi:
+            raise ParameterError(
+                f"{name}={value!r} [{unit}] is outside its physical range [{lo:g}, {hi:g}] {unit}"
+            )
+        return
     ok, reason = CHECKS[check]
     if not ok(value):
         raise ParameterError(f"{name}={value!r} [{unit}] is {verdict}: {reason}")
@@ -173,7 +191,10 @@ def check_value(name: str, value: Any, unit: str, check: str, verdict: str = "ph
 
 def _validate(obj: Any) -> None:
     for f in dataclasses.fields(obj):
-        check_value(f.name, getattr(obj, f.name), f.metadata["unit"], f.metadata["check"])
+        value = getattr(obj, f.name)
+        if value is None and f.default is None:
+            continue
+        check_value(f.name, value, f.metadata["unit"], f.metadata["check"], bounds=f.metadata.get("range"))
 
 
 T = TypeVar("T", Parameters, Disturbances)
@@ -187,6 +208,16 @@ def symbols(cls: type[Parameters] | type[Disturbances]) -> tuple[str, ...]:
 def unit(cls: type[Parameters] | type[Disturbances], name: str) -> str:
     """SI unit of field ``name``."""
     return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls)}[name]
+
+
+def bounds(cls: type[Parameters] | type[Disturbances], name: str) -> tuple[float, float]:
+    """Closed physical range (lo, hi) of field ``name`` in its SI unit (e.g. for ROS
+    parameter descriptors); raises ParameterError for an unknown name."""
+    for f in dataclasses.fields(cls):
+        if f.name == name:
+            lo, hi = f.metadata["range"]
+            return float(lo), float(hi)
+    raise ParameterError(f"unknown {cls.__name__[:-1].lower()} name: {name}")
 
 
 def replace(obj: T, overrides: Mapping[str, Any]) -> T:
