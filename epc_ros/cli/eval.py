@@ -16,7 +16,7 @@ from pathlib import Path
 from ..evaluation import FULL_COVERAGE, DeviationError, deviation_of
 from ..io.bags import BagError, trace_from_bag
 from ..io.trace_csv import load_trace_csv
-from ..simulation import Trace
+from ..trace import Trace
 from .common import OneLineParser, fail
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..models.parameters import VALVES, Parameters
-from ..simulation import Trace
+from ..trace import Trace
 from ..simulation.simulate import resimulate
 from .indices import Deviation, deviation_of, residuals_of
 

@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..simulation.simulate import Trace
+from ..trace import Trace
 
 
 FULL_COVERAGE = 0.999

@@ -10,7 +10,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ..simulation import Trace  # noqa: E402
+from ..trace import Trace  # noqa: E402
 
 STYLES: dict[str, dict[str, object]] = {
     "M0": {"color": "black", "linestyle": "-", "linewidth": 1.6},

@@ -10,7 +10,8 @@ from pathlib import Path
 
 from ..models import make_model
 from ..models.parameters import split_overrides
-from ..simulation import Trace, reference_clutch_cycle, simulate
+from ..simulation import reference_clutch_cycle, simulate
+from ..trace import Trace
 from ..simulation.simulate import resimulate
 from .indices import Deviation, deviation_of
 from .plots import plot_outputs

@@ -18,7 +18,7 @@ from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StorageP
 from rosbags.typesys import Stores, get_typestore
 
 from .. import topics
-from ..simulation.simulate import Trace
+from ..trace import Trace
 
 TYPESTORE = get_typestore(Stores.ROS2_KILTED)
 _Float64 = TYPESTORE.types[topics.FLOAT64]

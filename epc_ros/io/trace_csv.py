@@ -8,7 +8,7 @@ from typing import TextIO
 
 import numpy as np
 
-from ..simulation.simulate import Trace
+from ..trace import Trace
 from .atomic import atomic_text
 
 DUTY_COLUMNS = ("m_d_sl", "m_d_bl", "m_d_se", "m_d_be")

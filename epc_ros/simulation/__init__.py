@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from .manoeuvres import MANOEUVRES, REFERENCE_CASES, ReferenceCase, reference_case, reference_clutch_cycle
 from .schedule import DutySchedule, ScheduleError
-from .simulate import Trace, conditions_of, overrides_from_conditions, simulate
+from ..trace import Trace
+from .simulate import conditions_of, overrides_from_conditions, simulate
 from .solver import SolverError, Step, Stepper
 
 __all__ = [

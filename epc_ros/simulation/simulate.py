@@ -4,40 +4,15 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..models import make_model
 from ..models.base import Model
-from ..models.parameters import Disturbances, Parameters, non_default, split_overrides, symbols
+from ..models.parameters import Disturbances, ParameterError, Parameters, non_default, split_overrides, symbols
+from ..trace import Trace
 from .schedule import DutySchedule
 from .solver import Stepper
-
-
-@dataclass(frozen=True)
-class Trace:
-    """A simulated (or recorded) run on a uniform or non-uniform time base.
-
-    t [s]; p_ch [Pa, absolute]; x_pst [m]; duty (len(t), 4) duty cycles in force;
-    states (len(t), n) full model state named by ``state_names``; ``conditions`` are the
-    disturbances and parameter overrides it was made under (strings, as in bag custom_data).
-    """
-
-    t: np.ndarray
-    p_ch: np.ndarray
-    x_pst: np.ndarray
-    duty: np.ndarray
-    states: np.ndarray
-    state_names: tuple[str, ...]
-    model: str
-    conditions: dict[str, str] = field(default_factory=dict)
-    wall_time: float = float("nan")
-    solver_stats: dict[str, int] = field(default_factory=dict)
-
-    def state(self, name: str) -> np.ndarray:
-        """Column ``name`` of the full state."""
-        return self.states[:, self.state_names.index(name)]
 
 
 def conditions_of(model: Model) -> dict[str, str]:
@@ -53,7 +28,14 @@ def overrides_from_conditions(conditions: Mapping[str, str]) -> dict[str, float]
     """The disturbance and parameter values in ``conditions`` (inverse of
     :func:`conditions_of`); other keys (model, manoeuvre, state_names ...) are skipped."""
     known = set(symbols(Parameters)) | set(symbols(Disturbances))
-    return {k: float(v) for k, v in conditions.items() if k in known}
+    out: dict[str, float] = {}
+    for k, v in conditions.items():
+        if k in known:
+            try:
+                out[k] = float(v)
+            except (TypeError, ValueError):
+                raise ParameterError(f"{k}: expected a number in the recorded conditions, got {v!r}") from None
+    return out
 
 
 def simulate(

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from epc_ros.evaluation import DeviationError, deviation, deviation_of, residuals_of
-from epc_ros.simulation import Trace
+from epc_ros.trace import Trace
 
 
 def _trace(t, p, x, duty=None) -> Trace:
