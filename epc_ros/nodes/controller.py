@@ -12,7 +12,8 @@ beating 0-1 ms delay), and a stopped plant stops the valves' updates instead of
 integrating stale data. The measurement subscriptions keep only the latest value, so a
 controller that fell behind takes the newest sample, never a backlog. A valve's duty cycle
 is published when it changes, and all four every ``republish_period`` (the plant holds
-them). The update cost (p50/p99/max) is logged at shutdown.
+them). The update cost (p50/p99/max) is logged at shutdown; it, the measurement age and
+ignored non-finite inputs go to ``/diagnostics`` at 1 Hz (:mod:`epc_ros.nodes.diagnostics`).
 
 Lockstep (``lockstep:=true``, plant ``clock_mode:=sim lockstep:=true``): the n-th
 ``/epc/p_ch``, ``/epc/x_pst`` and ``/epc/x_ref`` belong to plant step n, answered at
@@ -34,6 +35,7 @@ from ..models.parameters import VALVES, ParameterError
 from ..timing.deadlines import LatenessLog
 from ..timing.lockstep import StepPairing
 from ._common import LATEST, QOS, StoppableNode, describe, run
+from .diagnostics import attach_controller
 
 
 class ControllerNode(StoppableNode):
@@ -69,6 +71,8 @@ class ControllerNode(StoppableNode):
         self.pairing = StepPairing(("p_ch", "x_pst", "x_ref"), 1.0 / self.rate_hz)
         self.n_steps = 0  # samples answered
         self.cost = LatenessLog(1.0 / self.rate_hz)  # update wall cost [s]
+        self.n_rejected = 0  # non-finite measurements and set-points ignored
+        self.measured_at: float | None = None  # wall time [s, monotonic] of the latest plant sample
         self._sent = [math.nan] * 4
         self._sent_at = -math.inf
         self._msgs = [Float64() for _ in VALVES]
@@ -78,6 +82,7 @@ class ControllerNode(StoppableNode):
         self.create_subscription(Float64, topics.X_REF, self._on_x_ref, qos)
         self.create_subscription(Float64, topics.P_CH, self._on_p_ch, qos)
         self.create_subscription(Float64, topics.X_PST, self._on_x_pst, qos)
+        self.diagnostics = attach_controller(self)
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         known = {f.name for f in dataclasses.fields(ControllerParams)}
@@ -93,32 +98,40 @@ class ControllerNode(StoppableNode):
         self._started = False
         return SetParametersResult(successful=True)
 
+    def _finite(self, value: float) -> bool:
+        """A usable input; a non-finite one is counted (diagnostics) and ignored."""
+        if math.isfinite(value):
+            return True
+        self.n_rejected += 1
+        return False
+
     def _on_x_ref(self, msg: Float64) -> None:
         if self.lockstep:
             self._answer_lockstep("x_ref", msg.data)
-        elif math.isfinite(msg.data):
+        elif self._finite(msg.data):
             self._x_ref = float(msg.data)
 
     def _on_p_ch(self, msg: Float64) -> None:
         if self.lockstep:
             self._answer_lockstep("p_ch", msg.data)
-        elif math.isfinite(msg.data):
+        elif self._finite(msg.data):
             self._p_ch = float(msg.data)
 
     def _on_x_pst(self, msg: Float64) -> None:
+        self.measured_at = time.monotonic()
         if self.lockstep:
             self._answer_lockstep("x_pst", msg.data)
-        elif self._p_ch is not None and math.isfinite(msg.data):
+        elif self._finite(msg.data) and self._p_ch is not None:
             self._control(self.get_clock().now().nanoseconds * 1e-9, float(msg.data))
 
     def _answer_lockstep(self, name: str, value: float) -> None:
         """Answer every counted step whose p_ch, x_pst and set-point have all arrived."""
         for t, (p_ch, x_pst, x_ref) in self.pairing.push(name, float(value)):
-            if math.isfinite(x_ref):
+            if self._finite(x_ref):
                 self._x_ref = x_ref
-            if math.isfinite(p_ch):
+            if self._finite(p_ch):
                 self._p_ch = p_ch
-            if self._p_ch is not None and math.isfinite(x_pst):
+            if self._finite(x_pst) and self._p_ch is not None:
                 self._control(t, x_pst)
             else:
                 self._publish((0.0, 0.0, 0.0, 0.0))  # an answer is owed even without data

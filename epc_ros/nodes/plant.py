@@ -20,6 +20,13 @@ Bad duty cycles (NaN, infinite, outside [0, 1]) are rejected: the last valid val
 that valve is held (initially 0), a warning is logged at most once per second, the
 message still counts as the answer in lockstep. At shutdown the step timing (lateness
 p50/p99/max, overruns, dropped steps) is logged.
+
+A solver failure (step size underflow, or more than ``max_solver_steps`` solver steps per
+step period) does not stop the plant: it holds the last valid state over the span it could
+not integrate (publishing it on the grid as usual), logs once per fault, and integrates on
+from that state at the next step; the first step that integrates ends the fault. Health
+(timing, rejected duty cycles, solver) goes to ``/diagnostics`` at 1 Hz
+(:mod:`epc_ros.nodes.diagnostics`).
 """
 
 from __future__ import annotations
@@ -40,11 +47,12 @@ from .. import topics
 from ..io.bags import BAG_EPOCH_NS
 from ..models import make_model
 from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, replace, split_overrides
-from ..simulation import Stepper
+from ..simulation import SolverError, Stepper
 from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
 from ..timing.lockstep import LockstepGate
 from ._common import DISTURBANCES, LATEST, QOS, StoppableNode, describe, multi_array, run
+from .diagnostics import SolverHealth, attach_plant
 
 SIM_EPOCH_NS = BAG_EPOCH_NS
 """``/clock`` at t = 0 in ``sim`` mode (2026-01-01T00:00:00Z, as the generated bags)."""
@@ -87,6 +95,8 @@ class PlantNode(StoppableNode):
         self.declare_parameter("start_delay", 0.0, describe(
             "wall time between start condition and step 0 [s]: lets late readers match (DDS matches the writer side first)", **ro))
         self.declare_parameter("t_end", 0.0, describe("stop stepping at this simulated time [s] (0: never)", **ro))
+        self.declare_parameter("max_solver_steps", 1000, describe(
+            "solver steps allowed per step period; beyond, the step fails and the state is held", **ro))
 
         name = self.get_parameter("model").value
         self.rate_hz = float(self.get_parameter("rate_hz").value)
@@ -112,6 +122,9 @@ class PlantNode(StoppableNode):
         self.max_catch_up = int(self.get_parameter("max_catch_up").value)
         if self.max_catch_up < 1:
             raise ParameterError(f"max_catch_up={self.max_catch_up!r}: must be >= 1")
+        self.max_solver_steps = int(self.get_parameter("max_solver_steps").value)
+        if self.max_solver_steps < 1:
+            raise ParameterError(f"max_solver_steps={self.max_solver_steps!r}: must be >= 1")
         self.follows_clock = self.clock_mode == "node" and bool(self.get_parameter("use_sim_time").value)
 
         # Parameter file first: its disturbances become the disturbance parameters' defaults.
@@ -138,7 +151,9 @@ class PlantNode(StoppableNode):
         self._t0_ns: int | None = None  # following /clock: clock at the first tick
         self._published_at = 0.0  # wall (monotonic) time of the last lockstep step
         self._started = False
+        self._stopped = False
         self._start_ready_at: float | None = None
+        self.health = SolverHealth()  # solver record: steps per period, failures, holding
         self.loop: DeadlineLoop | None = None
 
         self.pub_state = self.create_publisher(Float64MultiArray, topics.STATE, QOS)
@@ -158,6 +173,7 @@ class PlantNode(StoppableNode):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
         self._step_timer = None
+        self.diagnostics = attach_plant(self)
         self.get_logger().info(
             f"{name} at {self.rate_hz:g} Hz, clock_mode={self.clock_mode}"
             f"{' lockstep' if self.lockstep else ''}, conditions {self.conditions}")
@@ -191,7 +207,7 @@ class PlantNode(StoppableNode):
                 if value != self.u[j] and self._t0_ns is not None:
                     t = self._node_time()  # following /clock: the old value holds until receipt
                     if t > self.stepper.t:
-                        self.stepper.advance_to(t, self.u)
+                        self._advance(t)
                 self.u[j] = value
         else:
             self.n_bad_duty += 1
@@ -251,7 +267,7 @@ class PlantNode(StoppableNode):
             self._t0_ns = now_ns
         t = self._node_time()
         if t > self.stepper.t or self.n_steps == 0:
-            self.stepper.advance_to(t, self.u)
+            self._advance(t)
             self._publish()
         if self.t_end and self.stepper.t >= self.t_end:
             self._stop_stepping()
@@ -264,7 +280,7 @@ class PlantNode(StoppableNode):
         if self._pending_model is not None:
             self.stepper.model, self._pending_model = self._pending_model, None
         if k > 0:
-            self.stepper.advance_to(t_k, self.u)  # u: latched at the previous grid point
+            self._advance(t_k)  # u: latched at the previous grid point
         self._k = k
         self._publish()
         self.u = self.latch.take_until(self.loop.grid.deadline(k)).copy()
@@ -284,14 +300,39 @@ class PlantNode(StoppableNode):
             if self.t_end and t_next > self.t_end + 1e-12:
                 self._stop_stepping()
                 return False
-            self.stepper.advance_to(t_next, self.u)
+            self._advance(t_next)
             self._k += 1
         self.gate.open()
         self._publish()
         self._published_at = time.monotonic()
         return True
 
+    def _advance(self, t: float) -> None:
+        """Integrate to ``t`` [s] with the held duty cycles, within the solver step budget;
+        on a solver failure hold the last valid state up to ``t`` (logged once per fault)."""
+        t0, n0 = self.stepper.t, self.stepper.n_steps
+        periods = max(1, math.ceil((t - t0) * self.rate_hz - 1e-6))
+        try:
+            self.stepper.advance_to(t, self.u, max_steps=self.max_solver_steps * periods)
+        except SolverError as exc:
+            self.stepper.hold_to(t)
+            if self.health.fail(str(exc)):
+                self.get_logger().error(
+                    f"solver failure: {exc}; holding the last valid state (t={self.stepper.t:.6f} s, "
+                    f"duty {self.u.tolist()}) until a step integrates again", throttle_duration_sec=1.0)
+        else:
+            if self.health.ok(self.stepper.n_steps - n0, periods):
+                self.get_logger().info(
+                    f"solver recovered at t={t:.6f} s ({self.health.failures} failed steps in total)",
+                    throttle_duration_sec=1.0)
+
+    @property
+    def state(self) -> str:
+        """``waiting`` (for the start condition), ``stepping`` or ``stopped`` (t_end)."""
+        return "stopped" if self._stopped else "stepping" if self._started else "waiting"
+
     def _stop_stepping(self) -> None:
+        self._stopped = True
         if self._step_timer is not None:
             self._step_timer.cancel()
         self.gate.open()

@@ -50,8 +50,8 @@ N_WS = 10
 # Rows of the guard array gs (shape (N_GS, n_guards)).
 G_G0, G_G1, G_LO, G_HI = range(4)
 N_GS = 4
-# run()/step() status.
-OK, UNDERFLOW, NO_STEP = 0, 1, 2
+# run()/step() status (BUDGET: run() took max_steps steps and stopped short of t_end).
+OK, UNDERFLOW, NO_STEP, BUDGET = 0, 1, 2, 3
 
 Attempt = namedtuple("Attempt", ["x1", "k1", "k2", "f2", "err"])
 """One Rosenbrock attempt: end state, stages k1 and k2 (dense output), f(x1), error norm
@@ -380,14 +380,19 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
 
 @kernel
 def run(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J, LU, piv, gs, q0, q1,
-        grid, k, out):
-    """Step until sf[S_T] >= t_end with inputs u held; returns (status, k).
+        grid, k, out, max_steps):
+    """Step until sf[S_T] >= t_end with inputs u held, at most max_steps steps (then
+    status BUDGET, x and sf[S_T] at the last accepted step); returns (status, k).
 
     Dense output: grid points grid[k], grid[k+1], ... passed by a step are written to
     out[k], ... (interpolated; a point on the step end gets the end state after any reset);
     k is the index of the next grid point still to come."""
     n_out = grid.size
+    n_taken = 0
     while sf[S_T] < t_end:
+        if n_taken >= max_steps:
+            return BUDGET, k
+        n_taken += 1
         t0 = sf[S_T]
         status, h = step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J, LU,
                          piv, gs, q0, q1)

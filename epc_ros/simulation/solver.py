@@ -93,6 +93,7 @@ class SolverState:
 
 _NO_GRID = np.zeros(0)
 _NO_OUT = np.zeros((0, 0))
+_NO_BUDGET = np.iinfo(np.int64).max
 
 
 class Stepper:
@@ -178,27 +179,40 @@ class Stepper:
         return int(self._s.si[rb.C_EVENTS])
 
     # ----------------------------------------------------------------- public
-    def advance_to(self, t_end: float, u) -> np.ndarray:
-        """Integrate to ``t_end`` with inputs ``u`` held; returns the state there."""
-        self.run(t_end, u)
+    def advance_to(self, t_end: float, u, *, max_steps: int | None = None) -> np.ndarray:
+        """Integrate to ``t_end`` with inputs ``u`` held, in at most ``max_steps`` solver
+        steps (None: no bound); returns the state there.
+
+        On :class:`SolverError` (also a spent step budget) ``x`` and ``t`` are those of the
+        last accepted step, short of ``t_end``: finite, and a valid start for another call.
+        """
+        self.run(t_end, u, max_steps=max_steps)
         return self.x
+
+    def hold_to(self, t: float) -> None:
+        """Move the time to ``t`` [s] keeping the state (a span the solver could not
+        integrate, held by a real-time plant)."""
+        self._s.sf[rb.S_T] = float(t)
+        self._s.si[rb.C_FSAL] = 0
 
     def advance(self, dt: float, u) -> np.ndarray:
         """Integrate by ``dt`` [s] with inputs ``u`` held."""
         return self.advance_to(self.t + dt, u)
 
-    def run(self, t_end: float, u, grid: np.ndarray = _NO_GRID, k: int = 0, out: np.ndarray = _NO_OUT) -> int:
-        """Integrate to ``t_end`` with ``u`` held, writing the dense output at the grid
-        points ``grid[k:]`` it passes into ``out[k:]``; returns the next grid index."""
+    def run(self, t_end: float, u, grid: np.ndarray = _NO_GRID, k: int = 0, out: np.ndarray = _NO_OUT,
+            *, max_steps: int | None = None) -> int:
+        """Integrate to ``t_end`` with ``u`` held (at most ``max_steps`` steps), writing the
+        dense output at the grid points ``grid[k:]`` it passes into ``out[k:]``; returns
+        the next grid index."""
         s = self._s
         u = as_vector(u, 4, "u")  # the four duty cycles
         if grid.size and (out.shape != (grid.size, s.x.size) or not 0 <= k <= grid.size):
             raise ValueError(f"out must have shape ({grid.size}, {s.x.size}) and 0 <= k <= {grid.size}")
         status, k = rb.run(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
                            s.u_last, s.q_last, u, float(t_end), s.ws, s.J, s.LU, s.piv, s.gs,
-                           s.q0, s.q1, grid, k, out)
+                           s.q0, s.q1, grid, k, out, _NO_BUDGET if max_steps is None else int(max_steps))
         if status != rb.OK:
-            self._fail(status)
+            self._fail(status, max_steps)
         return k
 
     def step(self, t_limit: float, u) -> Step:
@@ -210,9 +224,10 @@ class Stepper:
                             s.u_last, s.q_last, u, float(t_limit), s.ws, s.J, s.LU, s.piv, s.gs,
                             s.q0, s.q1)
         if status != rb.OK:
-            self._fail(status)
+            self._fail(status, None)
         return Step(t0, h, s.ws[rb.W_X0].copy(), s.ws[rb.W_K1].copy(), s.ws[rb.W_K2].copy(), self.x)
 
-    def _fail(self, status: int) -> None:
-        what = "step size underflow" if status == rb.UNDERFLOW else "no acceptable step"
+    def _fail(self, status: int, max_steps: int | None) -> None:
+        what = {rb.UNDERFLOW: "step size underflow", rb.NO_STEP: "no acceptable step",
+                rb.BUDGET: f"step budget of {max_steps} solver steps spent"}[status]
         raise SolverError(f"{self._model.name}: {what} at t={self.t:.9f} s")

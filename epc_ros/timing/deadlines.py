@@ -63,12 +63,18 @@ class LatenessLog:
         if late > self.period:
             self.overruns += 1
 
-    def figures(self) -> Lateness:
-        n = min(self.steps, self._late.size)
-        if n == 0:
-            return Lateness(0, math.nan, math.nan, math.nan, 0, self.dropped)
-        p50, p99 = np.percentile(self._late[:n], [50.0, 99.0])
-        return Lateness(self.steps, float(p50), float(p99), float(self._late[:n].max()), self.overruns, self.dropped)
+    def figures(self, since: int = 0) -> Lateness:
+        """Figures of the steps after the first ``since`` (those still in the window);
+        ``steps``, ``overruns`` and ``dropped`` count from the start."""
+        steps = self.steps  # another thread may add meanwhile: one consistent count
+        size = self._late.size
+        n = min(steps - max(0, since), size)
+        if n <= 0:
+            return Lateness(steps, math.nan, math.nan, math.nan, self.overruns, self.dropped)
+        idx = np.arange(steps - n, steps) % size
+        late = self._late[idx] if n < size else self._late
+        p50, p99 = np.percentile(late, [50.0, 99.0])
+        return Lateness(steps, float(p50), float(p99), float(late.max()), self.overruns, self.dropped)
 
 
 class DeadlineGrid:

@@ -116,6 +116,41 @@ def test_solver_error_on_non_finite_dynamics():
         st.advance_to(1.0, U0)
 
 
+def test_step_budget_stops_at_the_last_accepted_step_and_hold_moves_on():
+    """A spent max_steps is a SolverError that leaves x, t at the last accepted step (finite,
+    short of the target); hold_to keeps that state to the target; stepping then resumes
+    from it and agrees with an unbounded run started from the same state."""
+    u = np.array([1.0, 1.0, 0.0, 0.0])  # both load valves open: the armatures' impacts need many steps
+    st = Stepper(make_model("M0"))
+    st.advance_to(0.01, np.zeros(4))
+    n0, t0 = st.n_steps, st.t
+    with pytest.raises(SolverError, match="step budget of 3 solver steps spent"):
+        for k in range(1, 20):
+            st.advance_to(t0 + k * 1e-3, u, max_steps=3)
+    assert st.n_steps - n0 >= 3 and np.all(np.isfinite(st.x))
+    t_fail, x_fail = st.t, st.x
+    target = (np.floor(t_fail / 1e-3) + 1) * 1e-3
+    assert t_fail < target
+    st.hold_to(target)
+    assert st.t == target
+    np.testing.assert_array_equal(st.x, x_fail)
+    fresh = Stepper(make_model("M0"), x_fail, target)
+    fresh.advance_to(target + 0.05, u)
+    st.advance_to(target + 0.05, u)  # no budget: integrates on from the held state
+    np.testing.assert_allclose(st.x, fresh.x, rtol=1e-3, atol=1e-9)
+    assert st.model.outputs(st.x)[0] > st.model.outputs(x_fail)[0] + 1e4  # the chamber fills
+
+
+def test_a_budget_large_enough_changes_nothing():
+    """max_steps above what a span needs gives bit for bit the unbounded result."""
+    sched = reference_clutch_cycle()
+    a, b = Stepper(make_model("M1")), Stepper(make_model("M1"))
+    for k in range(1, 201):
+        a.advance_to(k * 1e-3, sched.at((k - 1) * 1e-3))
+        b.advance_to(k * 1e-3, sched.at((k - 1) * 1e-3), max_steps=100)
+    np.testing.assert_array_equal(a.x, b.x)
+
+
 def test_step_returns_interpolable_step():
     """Stepper.step gives a Step whose interpolant ends at the new state."""
     st = Stepper(make_model("M1"))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -108,6 +110,19 @@ def test_lateness_log_percentiles_and_overruns():
     assert fig.steps == 201 and fig.late_max == pytest.approx(2e-3)
     assert fig.late_p50 == pytest.approx(1e-3) and fig.overruns == 100
     assert "p99" in fig.summary()
+
+
+def test_lateness_log_figures_since_a_step_cover_only_the_later_steps():
+    """figures(since=n): percentiles over the steps after the n-th (as a diagnostics window),
+    also once the ring buffer has wrapped; counters stay totals."""
+    log = LatenessLog(period=1e-3, window=100)
+    for k in range(250):
+        log.add(5e-3 if k < 230 else 1e-4 * (k - 229))
+    fig = log.figures(since=230)
+    assert fig.late_max == pytest.approx(2e-3) and fig.late_p50 == pytest.approx(1.05e-3)
+    assert fig.steps == 250 and fig.overruns == 240
+    assert math.isnan(log.figures(since=250).late_p50)
+    assert log.figures(since=0).late_max == pytest.approx(5e-3)  # the last 100 only
 
 
 def test_grid_refuses_nonsense():
