@@ -11,7 +11,7 @@ if [ ! -f "$stamp" ] || [ setup.py -nt "$stamp" ] || [ launch_scripts/bootstrap.
   echo "bootstrap: installing into $root/.venv (ROS 2 Kilted wheels, epc_ros)" >&2
   .venv/bin/python -m pip install -q --disable-pip-version-check --upgrade pip 2>&1 | grep -v '^WARNING: Location' >&2 || true
   .venv/bin/python -m pip install -q --disable-pip-version-check \
-    'ros-kilted-rclpy[fastrtps]' ros-kilted-std-msgs ros-kilted-std-srvs ros-kilted-rosgraph-msgs \
+    'ros-kilted-rclpy[fastrtps]' ros-kilted-std-msgs ros-kilted-std-srvs ros-kilted-rosgraph-msgs ros-kilted-diagnostic-msgs \
     colcon-common-extensions 2>&1 | grep -v '^WARNING: Location' >&2 || true
   .venv/bin/python -m pip install -q --disable-pip-version-check -e '.[test]' 2>&1 | grep -v '^WARNING: Location' >&2 || true
   .venv/bin/python -c 'import rclpy, numpy, scipy, mcap, rosbags, epc_ros' # fail loudly if anything is missing
