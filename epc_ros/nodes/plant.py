@@ -367,7 +367,8 @@ class PlantNode(StoppableNode):
         if self.loop is not None:
             self.loop.stop()
             self.get_logger().info(f"step timing: {self.loop.log.figures().summary()}, "
-                                   f"{self.stepper.n_steps} solver steps; published {self.n_steps} steps")
+                                   f"{self.stepper.n_steps} solver steps, {self.health.failures} failed solver steps; "
+                                   f"published {self.n_steps} steps")
 
 
 def main(args: list[str] | None = None) -> None:
