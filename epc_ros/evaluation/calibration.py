@@ -27,7 +27,7 @@ from scipy.optimize import least_squares
 
 from ..models.deadtime import SYMBOLS as DEAD_TIMES
 from ..models.parameters import TD_MAX, VALVES, Parameters
-from ..simulation import Trace
+from ..trace import Trace
 from ..simulation.simulate import resimulate
 from .indices import Deviation, deviation_of, residuals_of
 
@@ -41,8 +41,9 @@ DIFF_STEP = 1e-3
 FACTOR_RANGE = (0.1, 10.0)
 """Bounds on an area factor [-]."""
 
-TD_START_MS = 2.0
-"""Start value of every dead-time in a fit [ms]."""
+TD_START_MS: dict[str, float] = {"on": 2.0, "off": 10.0}
+"""Start values of the opening / closing dead-times in a fit [ms]: M0's valves open about
+1.5-2 ms and close 8-15 ms after the command (docs/model_notes.md)."""
 
 MS = 1e-3
 
@@ -63,7 +64,8 @@ class FitSpace:
 
     def start(self) -> np.ndarray:
         """Start theta: factors 1, dead-times TD_START_MS."""
-        return np.array([0.0] * len(self.groups) + [TD_START_MS] * (8 if self.dead_times else 0))
+        tds = [TD_START_MS[s.split("_")[1]] for s in DEAD_TIMES] if self.dead_times else []
+        return np.array([0.0] * len(self.groups) + tds)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) on theta: log FACTOR_RANGE, dead-times in [0, TD_MAX] ms."""

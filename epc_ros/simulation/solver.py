@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.base import Model, as_vector
-from ..models.deadtime import CommandDelay
+from ..models.deadtime import T_SNAP, CommandDelay
 from ..models.m0 import N_MODE
 from . import rosenbrock as rb
 
@@ -94,6 +94,7 @@ class SolverState:
 
 _NO_GRID = np.zeros(0)
 _NO_OUT = np.zeros((0, 0))
+_NO_BUDGET = np.iinfo(np.int64).max
 
 
 class Stepper:
@@ -190,40 +191,59 @@ class Stepper:
         return int(self._s.si[rb.C_EVENTS])
 
     # ----------------------------------------------------------------- public
-    def advance_to(self, t_end: float, u) -> np.ndarray:
-        """Integrate to ``t_end`` with inputs ``u`` held; returns the state there."""
-        self.run(t_end, u)
+    def advance_to(self, t_end: float, u, *, max_steps: int | None = None) -> np.ndarray:
+        """Integrate to ``t_end`` with inputs ``u`` held, in at most ``max_steps`` solver
+        steps (None: no bound); returns the state there.
+
+        On :class:`SolverError` (also a spent step budget) ``x`` and ``t`` are those of the
+        last accepted step, short of ``t_end``: finite, and a valid start for another call.
+        """
+        self.run(t_end, u, max_steps=max_steps)
         return self.x
+
+    def hold_to(self, t: float) -> None:
+        """Move the time to ``t`` [s] keeping the state (a span the solver could not
+        integrate, held by a real-time plant)."""
+        self._s.sf[rb.S_T] = float(t)
+        self._s.si[rb.C_FSAL] = 0
 
     def advance(self, dt: float, u) -> np.ndarray:
         """Integrate by ``dt`` [s] with inputs ``u`` held."""
         return self.advance_to(self.t + dt, u)
 
-    def run(self, t_end: float, u, grid: np.ndarray = _NO_GRID, k: int = 0, out: np.ndarray = _NO_OUT) -> int:
-        """Integrate to ``t_end`` with ``u`` held, writing the dense output at the grid
-        points ``grid[k:]`` it passes into ``out[k:]``; returns the next grid index."""
+    def run(self, t_end: float, u, grid: np.ndarray = _NO_GRID, k: int = 0, out: np.ndarray = _NO_OUT,
+            *, max_steps: int | None = None) -> int:
+        """Integrate to ``t_end`` with ``u`` held (at most ``max_steps`` steps), writing the
+        dense output at the grid points ``grid[k:]`` it passes into ``out[k:]``; returns
+        the next grid index."""
         s = self._s
         u = as_vector(u, 4, "u")  # the four duty cycles
         if grid.size and (out.shape != (grid.size, s.x.size) or not 0 <= k <= grid.size):
             raise ValueError(f"out must have shape ({grid.size}, {s.x.size}) and 0 <= k <= {grid.size}")
+        budget = _NO_BUDGET if max_steps is None else int(max_steps)
         delay = self._delay
         if delay is None:
-            return self._run(float(t_end), u, grid, k, out)
+            return self._run(float(t_end), u, grid, k, out, budget, max_steps)
         delay.command(self.t, u)
+        n0 = self.n_steps
+        t_end = float(t_end)
         while True:
             delay.advance(self.t)
-            t_stop = min(delay.next_change, float(t_end))
-            k = self._run(t_stop, delay.effective, grid, k, out)
-            if t_stop >= t_end:
-                return k
+            t_next = delay.next_change  # a change due within T_SNAP of t_end waits for the next call
+            left = budget if max_steps is None else max(budget - (self.n_steps - n0), 0)
+            if t_next >= t_end - T_SNAP:
+                return self._run(t_end, delay.effective, grid, k, out, left, max_steps)
+            k = self._run(t_next, delay.effective, grid, k, out, left, max_steps)
 
-    def _run(self, t_end: float, u: np.ndarray, grid: np.ndarray, k: int, out: np.ndarray) -> int:
+    def _run(self, t_end: float, u: np.ndarray, grid: np.ndarray, k: int, out: np.ndarray,
+             budget: int, max_steps: int | None) -> int:
+        """One ``rb.run`` with ``u`` held, at most ``budget`` steps (``max_steps``: for the message)."""
         s = self._s
         status, k = rb.run(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
                            s.u_last, s.q_last, u, t_end, s.ws, s.J, s.LU, s.piv, s.gs,
-                           s.q0, s.q1, grid, k, out)
+                           s.q0, s.q1, grid, k, out, budget)
         if status != rb.OK:
-            self._fail(status)
+            self._fail(status, max_steps)
         return k
 
     def step(self, t_limit: float, u) -> Step:
@@ -236,14 +256,17 @@ class Stepper:
         if self._delay is not None:
             self._delay.command(t0, u)
             self._delay.advance(t0)
-            u, t_limit = self._delay.effective.copy(), min(t_limit, self._delay.next_change)
+            u, t_next = self._delay.effective.copy(), self._delay.next_change
+            if t_next < t_limit - T_SNAP:
+                t_limit = t_next
         status, h = rb.step(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
                             s.u_last, s.q_last, u, t_limit, s.ws, s.J, s.LU, s.piv, s.gs,
                             s.q0, s.q1)
         if status != rb.OK:
-            self._fail(status)
+            self._fail(status, None)
         return Step(t0, h, s.ws[rb.W_X0].copy(), s.ws[rb.W_K1].copy(), s.ws[rb.W_K2].copy(), self.x)
 
-    def _fail(self, status: int) -> None:
-        what = "step size underflow" if status == rb.UNDERFLOW else "no acceptable step"
+    def _fail(self, status: int, max_steps: int | None) -> None:
+        what = {rb.UNDERFLOW: "step size underflow", rb.NO_STEP: "no acceptable step",
+                rb.BUDGET: f"step budget of {max_steps} solver steps spent"}[status]
         raise SolverError(f"{self._model.name}: {what} at t={self.t:.9f} s")

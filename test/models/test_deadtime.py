@@ -44,18 +44,25 @@ def test_zero_dead_times_are_the_papers_m1_bit_for_bit():
 @pytest.mark.parametrize("name", ["M1", "M2"])
 def test_single_pulse_is_shifted_by_its_edge_delays(name):
     """A bl pulse 50-65 ms with td_on 3 ms, td_off 10 ms is the undelayed pulse 53-75 ms:
-    p_ch stays exactly at p_amb until 53 ms, rises after it, and matches the shifted
-    pulse to rounding throughout (so the flow also ends at 75 ms, not 65 ms)."""
+    p_ch stays exactly at p_amb until 53 ms, rises right after it, and matches the
+    shifted pulse throughout (so the flow also ends at 75 ms, not 65 ms); agreement to
+    the solver's event location, far below what a 0.1 ms shift of an edge would move."""
     p, d = split_overrides({"td_on_bl": TD_ON, "td_off_bl": TD_OFF})
     delayed = simulate(make_model(name, p, d), _pulse(0.050, 0.065), dt_out=1e-4)
     shifted = simulate(make_model(name), _pulse(0.053, 0.075), dt_out=1e-4)
     plain = simulate(make_model(name), _pulse(0.050, 0.065), dt_out=1e-4)
     t = delayed.t
     assert np.all(delayed.p_ch[t <= 0.053 + 1e-9] == 1e5)
-    assert delayed.p_ch[np.searchsorted(t, 0.0535)] > 1e5 + 100.0
+    assert delayed.p_ch[np.searchsorted(t, 0.0535)] > 1e5 + 100.0  # onset at 53 ms
     assert plain.p_ch[np.searchsorted(t, 0.0505)] > 1e5 + 100.0  # undelayed: rising at once
-    np.testing.assert_allclose(delayed.states, shifted.states, rtol=1e-9, atol=1e-12)
-    assert delayed.p_ch.max() > 1.2 * plain.p_ch.max() - 1e5 * 0.2  # 22 ms open against 15 ms
+    rise = delayed.p_ch - 1e5
+    end = np.argmax(rise)  # the pressure peaks where the load flow ends: at 75 ms
+    assert t[end] == pytest.approx(0.075, abs=2e-4)
+    assert np.max(np.abs(delayed.p_ch - shifted.p_ch)) < 1e-5 * rise.max()
+    assert np.max(np.abs(delayed.x_pst - shifted.x_pst)) < 1e-4 * delayed.x_pst.max()
+    dp_per_sample = np.max(np.abs(np.diff(shifted.p_ch)))  # [Pa] in 0.1 ms: a 0.1 ms shift
+    assert np.max(np.abs(delayed.p_ch - shifted.p_ch)) < 1e-3 * dp_per_sample
+    assert rise.max() > 1.3 * (plain.p_ch.max() - 1e5)  # open 22 ms instead of 15 ms
 
 
 def test_real_time_ticks_match_the_offline_run():
