@@ -74,6 +74,11 @@ class FitSpace:
         hi = [math.log(FACTOR_RANGE[1])] * n_g + [TD_MAX / MS] * n_t
         return np.array(lo), np.array(hi)
 
+    def defaults(self) -> dict[str, float]:
+        """The paper's values of the unknowns (factors 1, dead-times 0) as overrides: the
+        uncalibrated model whatever a reference recorded (e.g. a bag of a calibrated plant)."""
+        return self.overrides(np.zeros(len(self.names)))
+
     def factors(self, theta: np.ndarray) -> dict[str, float]:
         """Area factor per group [-] of theta."""
         return {g: float(math.exp(v)) for g, v in zip(self.groups, theta)}
@@ -265,7 +270,7 @@ def cross_validate(model: str, references: Mapping[str, Trace], mode: str = "dea
             held[name] = deviations(model, {name: references[name]}, fold.overrides, mapper)[name]
     return CrossValidation(
         fit=full,
-        before=deviations(model, references, {}, mapper),
+        before=deviations(model, references, MODES[mode].defaults(), mapper),
         training=deviations(model, references, full.overrides, mapper),
         held_out=held,
         n_simulations=n_sim,

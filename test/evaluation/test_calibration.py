@@ -1,18 +1,32 @@
-"""Calibration of M1's effective areas against an M0 reference."""
+"""Calibration of M1/M2: areas and valve dead-times fitted jointly over a training set,
+leave-one-bag-out cross-validation, the parameter file and the CLI."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
-from epc_ros.evaluation.calibration import area_overrides, calibrate
-from epc_ros.models import Parameters
-from epc_ros.models.parameters import load_parameter_file, save_parameter_file
+from epc_ros.cli.calibrate import run as calibrate_cli
+from epc_ros.evaluation.calibration import MODES, area_overrides, cross_validate, deviations, fit
+from epc_ros.io.bags import trace_from_bag, write_trace_bag
+from epc_ros.models import Parameters, make_model
+from epc_ros.models.parameters import load_parameter_file, split_overrides
 from epc_ros.simulation import DutySchedule
 from epc_ros.simulation.simulate import simulate_named
 
 SHORT = DutySchedule.from_rows(
     [(0.0, 0, 0, 0, 0), (0.02, 1, 1, 0, 0), (0.25, 0, 0, 0, 0), (0.35, 0, 0, 1, 1), (0.6, 0, 0, 1, 1)]
 )
+PULSES = DutySchedule.from_rows([  # rising and falling edges of every valve, 0.45 s
+    (0.0, 0, 0, 0, 0), (0.02, 1, 0, 0, 0), (0.04, 0, 0, 0, 0), (0.07, 0, 1, 0, 0), (0.085, 0, 0, 0, 0),
+    (0.12, 1, 1, 0, 0), (0.17, 0, 0, 0, 0), (0.22, 0, 0, 1, 0), (0.24, 0, 0, 0, 0), (0.27, 0, 0, 0, 1),
+    (0.282, 0, 0, 0, 0), (0.31, 0, 0, 1, 0), (0.33, 0, 0, 0, 0), (0.36, 0, 0, 1, 1), (0.45, 0, 0, 1, 1),
+])
+TRUTH_TD = {"td_on_sl": 1.0e-3, "td_off_sl": 6.0e-3, "td_on_bl": 2.5e-3, "td_off_bl": 12.0e-3,
+            "td_on_se": 1.5e-3, "td_off_se": 8.0e-3, "td_on_be": 3.0e-3, "td_off_be": 10.0e-3}
+TRUTH_AREAS = {"sl": 1.2, "bl": 1.1, "se": 1.3, "be": 0.9}
 
 
 def test_area_overrides_scale_the_default_areas():
@@ -23,22 +37,80 @@ def test_area_overrides_scale_the_default_areas():
     assert over["A_eff_se"] == pytest.approx(0.5 * p.A_eff("se"))
 
 
-def test_calibration_improves_chi_on_a_short_case(tmp_path):
-    """Fitting load and exhaust factors lowers M1's chi against M0 on a 0.6 s manoeuvre."""
-    ref = simulate_named("M0", SHORT)
-    result = calibrate("M1", {"short": ref}, max_nfev=15)
-    before, after = result.before["short"].chi, result.after["short"].chi
-    assert after < 0.6 * before
-    assert all(f > 1.0 for f in result.factors.values())  # M0's valves pass more than alpha A
-    path = tmp_path / "M1.yaml"
-    save_parameter_file(path, result.overrides, meta=result.meta())
-    assert load_parameter_file(path) == pytest.approx(result.overrides)
+def test_calibration_recovers_known_dead_times_from_a_bag(tmp_path):
+    """An M1 bag made with known areas and dead-times (a 0.45 s pulse sequence) is fitted
+    back to them from the paper's start (areas x1, dead-times 2/10 ms): every dead-time
+    within 0.05 ms, every area within 0.5 %; the bag's own record of them is not used."""
+    truth = {**area_overrides(TRUTH_AREAS, "areas"), **TRUTH_TD}
+    made = simulate_named("M1", PULSES, truth)
+    ref = trace_from_bag(write_trace_bag(tmp_path / "made_with_dead_times", made))
+    result = fit("M1", {"bag": ref}, "dead-times", max_nfev=30)
+    for s, v in TRUTH_TD.items():
+        assert result.overrides[s] == pytest.approx(v, abs=5e-5), s
+    assert result.factors == pytest.approx(TRUTH_AREAS, rel=5e-3)
+    after = deviations("M1", {"bag": ref}, result.overrides)["bag"].chi
+    before = deviations("M1", {"bag": ref}, MODES["dead-times"].defaults())["bag"].chi
+    assert after < 1e-3 < 0.05 < before
 
 
-def test_calibration_recovers_known_factors():
-    """An M1 reference made with factors (1.3, 0.8) is fitted back to those factors."""
-    truth = {"load": 1.3, "exhaust": 0.8}
-    ref = simulate_named("M1", SHORT, area_overrides(truth))
-    result = calibrate("M1", {"ref": ref}, max_nfev=20)
-    assert result.factors == pytest.approx(truth, rel=2e-2)
-    assert result.after["ref"].chi < 5e-3
+def test_leave_one_bag_out_fits_each_fold_without_its_bag():
+    """Two M1 references made with different load/exhaust factors: the full fit is a
+    compromise, but each held-out chi is that of the *other* bag's factors (the fold
+    recovers them), so no information of the held-out bag leaks into its fold."""
+    truth = {"a": {"load": 1.3, "exhaust": 0.8}, "b": {"load": 0.9, "exhaust": 1.2}}
+    refs = {k: simulate_named("M1", SHORT, area_overrides(f)) for k, f in truth.items()}
+    cv = cross_validate("M1", refs, "factors", max_nfev=20)
+    assert set(cv.held_out) == set(refs) == set(cv.training) == set(cv.before)
+    for name, other in (("a", "b"), ("b", "a")):
+        expected = deviations("M1", {name: refs[name]}, area_overrides(truth[other]))[name].chi
+        assert cv.held_out[name].chi == pytest.approx(expected, rel=0.05)
+        assert cv.held_out[name].chi > 1.2 * cv.training[name].chi
+    assert cv.score() == pytest.approx(math.sqrt(np.mean([d.chi ** 2 for d in cv.held_out.values()])))
+
+
+def test_dead_times_improve_m1_on_m0_pulses():
+    """On an M0 pulse sequence the joint fit of areas and dead-times beats areas alone by
+    more than 2x, and lands on M0's own valve timing: every valve opens 1-4 ms after its
+    command (M0: 3-4 ms to an eighth of the full area) and the load valves close 5-15 ms
+    after it (M0: 6-17 ms). (The small exhaust valve's closing delay is not asserted: the
+    fit trades it against M1's creeping sigmoid friction, docs/model_notes.md.)"""
+    ref = {"m0": simulate_named("M0", PULSES)}
+    areas = fit("M1", ref, "areas", max_nfev=15)
+    both = fit("M1", ref, "dead-times", max_nfev=15)
+    chi_areas = deviations("M1", ref, areas.overrides)["m0"].chi
+    chi_both = deviations("M1", ref, both.overrides)["m0"].chi
+    assert chi_both < 0.5 * chi_areas
+    for v in ("sl", "bl", "se", "be"):
+        assert 1e-3 < both.overrides[f"td_on_{v}"] < 4e-3, v
+    for v in ("sl", "bl"):
+        assert 5e-3 < both.overrides[f"td_off_{v}"] < 15e-3, v
+
+
+def test_cli_writes_a_parameter_file_that_models_accept(tmp_path, capsys):
+    """epc-calibrate on two short bags: a table per bag, and <model>_calibrated.yaml whose
+    parameters are symbols --set accepts, with the fit's provenance in meta."""
+    bags = tmp_path / "bags"
+    write_trace_bag(bags / "short", simulate_named("M0", SHORT))
+    write_trace_bag(bags / "short_6bar", simulate_named("M0", SHORT, {"p_sup": 6e5}))
+    out = tmp_path / "cal"
+    assert calibrate_cli(["--bags", str(bags), "--variant", "M1:dead-times", "--max-nfev", "3",
+                          "--out-dir", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "short_6bar" in text and "held-out" in text
+    over = load_parameter_file(out / "M1_calibrated.yaml")
+    assert set(over) == set(MODES["dead-times"].names) - set(MODES["dead-times"].groups) | {
+        f"A_eff_{v}" for v in ("sl", "bl", "se", "be")}
+    p, d = split_overrides(over)
+    assert make_model("M1", p, d).dead_times is not None
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--variant", "M3:areas"], "--variant"),
+    (["--variant", "M1:everything"], "--variant"),
+    (["--max-nfev", "0"], "--max-nfev"),
+])
+def test_cli_bad_arguments_exit_2_with_one_line(tmp_path, capsys, argv, needle):
+    """Unknown variants or a non-positive iteration limit: one line on stderr, exit 2."""
+    assert calibrate_cli([*argv, "--bags", str(tmp_path), "--out-dir", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and needle in err and not (tmp_path / "o").exists()
