@@ -5,7 +5,8 @@ fitted jointly on the training bags and cross-validated leave-one-bag-out. Print
 chi uncalibrated, on training (fit on all bags) and held out (fit on the others), and
 writes, per model, the variant with the lowest RMS held-out chi as a parameter file
 (``parameters:`` symbol -> value, as ``--set`` takes them; ``meta:`` the fit) that the
-plant and ``load_parameter_file`` read. Errors: one line, exit status 2.
+plant and ``load_parameter_file`` read, and every variant's figures to
+``cross_validation.yaml`` (read by ``epc-report``). Errors: one line, exit status 2.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import sys
 from pathlib import Path
 
 from ..evaluation import DeviationError
-from ..evaluation.calibration import MODES, CrossValidation, cross_validate
+from ..evaluation.calibration import CV_FILE, MODES, CrossValidation, cross_validate, save_cross_validation
 from ..io.bags import BagError, trace_from_bag
 from ..models.parameters import ParameterError, save_parameter_file
 from ..simulation import SolverError
@@ -85,6 +86,8 @@ def run(argv: list[str] | None = None) -> int:
             path = args.out_dir / f"{model}_calibrated.yaml"
             save_parameter_file(path, r.fit.overrides, meta=r.meta())
             written.append(f"{path} ({r.label})")
+        save_cross_validation(args.out_dir / CV_FILE, results, {m: r.label for m, r in best.items()})
+        written.append(str(args.out_dir / CV_FILE))
     except (BagError, DeviationError, ParameterError, SolverError, OSError, ValueError) as exc:
         return fail("epc-calibrate", exc)
     for r in results:

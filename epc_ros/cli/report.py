@@ -1,7 +1,8 @@
 """``epc-report``: the simplification report (deviations, size index, Fig. 5-style plots).
 
-Re-simulates M1 and M2, uncalibrated and with the calibrated parameter files, on every
-reference bag, times the models, writes the PNGs and the Markdown report and prints the
+Re-simulates M1 and M2, uncalibrated and with the calibrated parameters (every variant of
+``cross_validation.yaml`` when ``epc-calibrate`` wrote one, else the parameter files), on every
+reference bag, shows the cross-validation table, times the models, writes the PNGs and the Markdown report and prints the
 Markdown on stdout. Errors: one line, exit status 2.
 """
 
@@ -11,6 +12,7 @@ import sys
 from pathlib import Path
 
 from ..evaluation import DeviationError
+from ..evaluation.calibration import CV_FILE, load_cross_validation
 from ..evaluation.report import Variant, build_report, render_markdown
 from ..io.bags import BagError, trace_from_bag
 from ..models.parameters import ParameterError, load_parameter_file
@@ -35,16 +37,28 @@ def run(argv: list[str] | None = None) -> int:
             raise BagError(f"{args.bags}: no bags found")
         variants = [Variant("M0", "M0", {})]
         calibrated: dict[str, dict[str, float]] = {}
+        cv_path = args.calibration / CV_FILE
+        cv = load_cross_validation(cv_path) if cv_path.is_file() else None
         for model in ("M1", "M2"):
             variants.append(Variant(model, model, {}))
             path = args.calibration / f"{model}_calibrated.yaml"
-            if path.is_file():
-                calibrated[f"{model} calibrated"] = load_parameter_file(path)
-                variants.append(Variant(f"{model} calibrated", model, calibrated[f"{model} calibrated"]))
+            in_file = load_parameter_file(path) if path.is_file() else None
+            if cv is None:
+                if in_file is not None:
+                    calibrated[f"{model} calibrated"] = in_file
+                    variants.append(Variant(f"{model} calibrated", model, in_file))
+                continue
+            for entry in cv["variants"]:
+                if entry["model"] == model:
+                    variants.append(Variant(str(entry["label"]), model, dict(entry["parameters"])))
+                    calibrated[str(entry["label"])] = dict(entry["parameters"])
+            best = cv.get("best", {}).get(model)
+            if best is not None and in_file != calibrated.get(best):
+                raise ValueError(f"{path} does not hold {best} of {cv_path}: re-run epc-calibrate")
         report = build_report(refs, tuple(variants), args.docs / "img")
-        text = render_markdown(report, args.docs, calibrated)
+        text = render_markdown(report, args.docs, calibrated, cv)
         (args.docs / "simplification_report.md").write_text(text + "\n")
-    except (BagError, DeviationError, ParameterError, SolverError, OSError) as exc:
+    except (BagError, DeviationError, ParameterError, SolverError, OSError, ValueError) as exc:
         return fail("epc-report", exc)
     print(text)
     return 0

@@ -21,8 +21,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+import yaml
 from scipy.optimize import least_squares
 
 from ..models.deadtime import SYMBOLS as DEAD_TIMES
@@ -216,24 +218,29 @@ def _resimulate(job: Job) -> Trace:
     return resimulate(job.reference, job.model, job.overrides)
 
 
+MODE_LABELS: dict[str, str] = {"factors": "area factors", "areas": "areas", "dead-times": "areas + dead-times"}
+"""What each mode fits, for tables."""
+
+
 @dataclass(frozen=True)
 class CrossValidation:
     """Leave-one-bag-out cross-validation of one model and mode.
 
     ``fit``: the fit on every training reference (what a parameter file holds);
     ``training``: its chi on each of them; ``held_out``: per reference, the chi of the fit
-    on all the *others* (its fold); ``before``: uncalibrated chi.
+    on all the *others* (its fold), whose overrides are ``folds``; ``before``: uncalibrated chi.
     """
 
     fit: Fit
     before: dict[str, Deviation]
     training: dict[str, Deviation]
     held_out: dict[str, Deviation]
+    folds: dict[str, dict[str, float]]
     n_simulations: int
 
     @property
     def label(self) -> str:
-        return f"{self.fit.model} {self.fit.mode}"
+        return f"{self.fit.model} {MODE_LABELS[self.fit.mode]}"
 
     def score(self) -> float:
         """RMS of the held-out chi (the training chi without folds): lower is better."""
@@ -254,6 +261,38 @@ class CrossValidation:
             out["chi_held_out"] = {k: round(d.chi, 6) for k, d in self.held_out.items()}
         return out
 
+    def summary(self) -> dict[str, object]:
+        """Everything the report shows of this variant (plain YAML types)."""
+        return {
+            "label": self.label, **self.meta(),
+            "parameters": {k: float(v) for k, v in self.fit.overrides.items()},
+            "folds": {k: {s: float(v) for s, v in o.items()} for k, o in self.folds.items()},
+            "n_simulations": self.n_simulations,
+        }
+
+
+CV_FILE = "cross_validation.yaml"
+"""Name of the cross-validation summary beside the parameter files."""
+
+
+def save_cross_validation(path: str | Path, results: Sequence[CrossValidation],
+                          best: Mapping[str, str]) -> None:
+    """Write the summaries of ``results`` and which label is in each model's parameter
+    file (``best``: model -> label) as YAML, for the report."""
+    doc = {"best": dict(best), "variants": [r.summary() for r in results]}
+    Path(path).write_text(yaml.safe_dump(doc, sort_keys=False))
+
+
+def load_cross_validation(path: str | Path) -> dict[str, object]:
+    """The document :func:`save_cross_validation` wrote; ValueError if it is not one."""
+    try:
+        doc = yaml.safe_load(Path(path).read_text())
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path}: not YAML ({exc})") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("variants"), list):
+        raise ValueError(f"{path}: expected a cross-validation summary with 'variants'")
+    return doc
+
 
 def cross_validate(model: str, references: Mapping[str, Trace], mode: str = "dead-times", *,
                    folds: bool = True, max_nfev: int = 40, mapper: Mapper = map) -> CrossValidation:
@@ -262,16 +301,19 @@ def cross_validate(model: str, references: Mapping[str, Trace], mode: str = "dea
     full = fit(model, references, mode, max_nfev=max_nfev, mapper=mapper)
     n_sim = full.n_simulations
     held: dict[str, Deviation] = {}
+    fold_overrides: dict[str, dict[str, float]] = {}
     if folds and len(references) > 1:
         for name in references:
             rest = {k: v for k, v in references.items() if k != name}
             fold = fit(model, rest, mode, max_nfev=max_nfev, mapper=mapper)
             n_sim += fold.n_simulations
             held[name] = deviations(model, {name: references[name]}, fold.overrides, mapper)[name]
+            fold_overrides[name] = fold.overrides
     return CrossValidation(
         fit=full,
         before=deviations(model, references, MODES[mode].defaults(), mapper),
         training=deviations(model, references, full.overrides, mapper),
         held_out=held,
+        folds=fold_overrides,
         n_simulations=n_sim,
     )

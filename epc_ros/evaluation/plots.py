@@ -16,8 +16,12 @@ STYLES: dict[str, dict[str, object]] = {
     "M0": {"color": "black", "linestyle": "-", "linewidth": 1.6},
     "M1": {"color": "tab:blue", "linestyle": "--", "linewidth": 1.1},
     "M1 calibrated": {"color": "tab:blue", "linestyle": "-", "linewidth": 1.1},
+    "M1 areas": {"color": "tab:cyan", "linestyle": "-.", "linewidth": 1.0},
+    "M1 areas + dead-times": {"color": "tab:blue", "linestyle": "-", "linewidth": 1.1},
     "M2": {"color": "tab:red", "linestyle": ":", "linewidth": 1.3},
     "M2 calibrated": {"color": "tab:red", "linestyle": "-.", "linewidth": 1.1},
+    "M2 areas": {"color": "tab:orange", "linestyle": ":", "linewidth": 1.0},
+    "M2 areas + dead-times": {"color": "tab:red", "linestyle": "-.", "linewidth": 1.1},
 }
 """Line style per variant (reference M0 solid black, as the measurement in Fig. 5)."""
 

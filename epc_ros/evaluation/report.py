@@ -128,8 +128,67 @@ def size_table(report: Report) -> list[str]:
     return lines
 
 
-def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[str, Mapping[str, float]]) -> str:
-    """The whole report as Markdown; figure links relative to ``docs_dir``."""
+def _ms_or_area(symbol: str, value: float) -> str:
+    """A fitted value in the report's units: dead-times in ms, areas in mm^2."""
+    return f"{value * 1e3:.2f} ms" if symbol.startswith("td_") else f"{value * 1e6:.4g} mm^2"
+
+
+def calibration_tables(cv: Mapping[str, object], target: Mapping[str, float]) -> list[str]:
+    """Markdown: training / held-out chi [%] per bag and variant of a cross-validation
+    summary (``cross_validation.yaml``), RMS and max rows, and the fitted parameters with
+    their range over the folds; ``target``: model -> held-out chi goal [-]."""
+    variants = list(cv["variants"])
+    labels = [str(v["label"]) for v in variants]
+    bags = list(variants[0]["chi_training"])
+    lines = ["| reference bag | " + " | ".join(f"{lab}: uncal. / training / held-out" for lab in labels) + " |",
+             "|---|" + "---:|" * len(labels)]
+
+    def cell(v: Mapping[str, object], bag: str) -> str:
+        held = v.get("chi_held_out", {}).get(bag)
+        return (f"{_pct(v['chi_before'][bag])} / {_pct(v['chi_training'][bag])} / "
+                + (f"**{_pct(held)}**" if held is not None else "-"))
+
+    for bag in bags:
+        lines.append(f"| {bag} | " + " | ".join(cell(v, bag) for v in variants) + " |")
+    for name, agg in (("RMS", lambda x: math.sqrt(sum(c * c for c in x) / len(x))), ("max", max)):
+        cells = []
+        for v in variants:
+            parts = [agg(list(v[k].values())) if v.get(k) else math.nan
+                     for k in ("chi_before", "chi_training", "chi_held_out")]
+            cells.append(" / ".join("-" if math.isnan(x) else _pct(x) for x in parts))
+        lines.append(f"| *{name}* | " + " | ".join(cells) + " |")
+    cells = []
+    for v in variants:
+        goal = target.get(str(v["model"]))
+        held = v.get("chi_held_out") or {}
+        cells.append(f"{sum(c <= goal for c in held.values())} of {len(held)} <= {_pct(goal)}"
+                     if goal is not None and held else "")
+    lines.append("| *bags meeting the held-out goal* | " + " | ".join(cells) + " |")
+    lines += ["", "Fitted on all bags (the parameter file), and the range over the leave-one-out folds:", "",
+              "| symbol | " + " | ".join(labels) + " |", "|---|" + "---:|" * len(labels)]
+    symbols = list(dict.fromkeys(s for v in variants for s in v["parameters"]))
+    for sym in symbols:
+        cells = []
+        for v in variants:
+            if sym not in v["parameters"]:
+                cells.append("")
+                continue
+            folds = [o[sym] for o in v.get("folds", {}).values()]
+            rng = (f" ({_ms_or_area(sym, min(folds))} - {_ms_or_area(sym, max(folds))})" if folds else "")
+            cells.append(_ms_or_area(sym, v["parameters"][sym]) + rng)
+        lines.append(f"| `{sym}` | " + " | ".join(cells) + " |")
+    return lines
+
+
+HELD_OUT_GOAL: dict[str, float] = {"M1": 0.05, "M2": 0.10}
+"""Held-out chi goals per model (issue 11): M1 5 %, M2 10 %."""
+
+
+def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[str, Mapping[str, float]],
+                    cross_validation: Mapping[str, object] | None = None) -> str:
+    """The whole report as Markdown; figure links relative to ``docs_dir``;
+    ``calibration``: label -> overrides of the calibrated variants; ``cross_validation``:
+    the summary ``epc-calibrate`` wrote (its table is included when given)."""
     docs_dir = Path(docs_dir)
     out = [
         "# Simplification report: M0, M1, M2",
@@ -141,15 +200,34 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
         "",
         "chi (eq. 33) in % against the M0 reference bag, with (chi_p / chi_x) of eq. 34. "
         "The paper's figures are against its measurement, ours against M0 (there is no "
-        "measurement here); M0 against its own bag checks the re-simulation (should be ~0).",
+        "measurement here); M0 against its own bag checks the re-simulation (should be ~0). "
+        "Calibrated variants here are fitted on all bags (training figures); held-out "
+        "figures are in the next section.",
         "",
         *deviation_table(report),
         "",
     ]
-    if calibration:
-        out += ["Calibrated effective areas (assumption A6) used above:", ""]
+    if cross_validation:
+        best = cross_validation.get("best", {})
+        out += [
+            "## Calibration: effective areas and valve dead-times, cross-validated",
+            "",
+            "`epc-calibrate` fits each variant jointly on all reference bags "
+            "(`scipy.optimize.least_squares`, trust-region reflective, bounded; sum of chi^2 over "
+            "the bags) and once more for each bag on all the others (leave-one-bag-out): the "
+            "**held-out** chi of a bag is that of a fit that never saw it. *areas*: the four "
+            "lumped effective areas (A6); *areas + dead-times*: those and the eight valve "
+            "command dead-times `td_on_*`, `td_off_*` (docs/model_notes.md). In the parameter "
+            "files: " + ", ".join(f"`{m}_calibrated.yaml` = {lab}" for m, lab in best.items())
+            + " (the lowest RMS held-out chi of its model). chi in %.",
+            "",
+            *calibration_tables(cross_validation, HELD_OUT_GOAL),
+            "",
+        ]
+    elif calibration:
+        out += ["Calibrated parameters used above:", ""]
         for label, over in calibration.items():
-            vals = ", ".join(f"{k} = {v:.4g} m^2" for k, v in over.items())
+            vals = ", ".join(f"{k} = {_ms_or_area(k, v)}" for k, v in over.items())
             out.append(f"- {label}: {vals}")
         out.append("")
     out += [
@@ -159,7 +237,9 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
         f"= solver wall-clock time / simulated time on the reference clutch cycle "
         f"({report.timed_span:.1f} s simulated, best of 3, this machine). The paper's time "
         "units are not stated and its relative degrees are not printed (n/a); its printed "
-        "xi cannot be recomputed from its printed counts, so both are given.",
+        "xi cannot be recomputed from its printed counts, so both are given. A variant with "
+        "valve dead-times counts its eight `td_*` as parameters: the table shows what the "
+        "accuracy above costs in size.",
         "",
         *size_table(report),
         "",

@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 from epc_ros.cli.calibrate import run as calibrate_cli
-from epc_ros.evaluation.calibration import MODES, area_overrides, cross_validate, deviations, fit
+from epc_ros.cli.report import run as report_cli
+from epc_ros.evaluation.calibration import (CV_FILE, MODES, area_overrides, cross_validate, deviations, fit,
+                                           load_cross_validation)
 from epc_ros.io.bags import trace_from_bag, write_trace_bag
 from epc_ros.models import Parameters, make_model
-from epc_ros.models.parameters import load_parameter_file, split_overrides
+from epc_ros.models.parameters import load_parameter_file, save_parameter_file, split_overrides
 from epc_ros.simulation import DutySchedule
 from epc_ros.simulation.simulate import simulate_named
 
@@ -86,22 +88,41 @@ def test_dead_times_improve_m1_on_m0_pulses():
         assert 5e-3 < both.overrides[f"td_off_{v}"] < 15e-3, v
 
 
-def test_cli_writes_a_parameter_file_that_models_accept(tmp_path, capsys):
-    """epc-calibrate on two short bags: a table per bag, and <model>_calibrated.yaml whose
-    parameters are symbols --set accepts, with the fit's provenance in meta."""
+def test_cli_writes_parameter_file_and_summary_the_report_shows(tmp_path, capsys):
+    """epc-calibrate on two short bags: a table per bag, <model>_calibrated.yaml whose
+    parameters are symbols --set accepts, and cross_validation.yaml; epc-report then shows
+    each bag's held-out chi, the dead-time variant's 26 parameters in the size table, and
+    refuses a parameter file that no longer matches the summary."""
     bags = tmp_path / "bags"
     write_trace_bag(bags / "short", simulate_named("M0", SHORT))
     write_trace_bag(bags / "short_6bar", simulate_named("M0", SHORT, {"p_sup": 6e5}))
-    out = tmp_path / "cal"
-    assert calibrate_cli(["--bags", str(bags), "--variant", "M1:dead-times", "--max-nfev", "3",
-                          "--out-dir", str(out)]) == 0
+    cal, docs = tmp_path / "cal", tmp_path / "docs"
+    assert calibrate_cli(["--bags", str(bags), "--variant", "M1:areas", "--variant", "M1:dead-times",
+                          "--max-nfev", "3", "--out-dir", str(cal)]) == 0
     text = capsys.readouterr().out
     assert "short_6bar" in text and "held-out" in text
-    over = load_parameter_file(out / "M1_calibrated.yaml")
-    assert set(over) == set(MODES["dead-times"].names) - set(MODES["dead-times"].groups) | {
-        f"A_eff_{v}" for v in ("sl", "bl", "se", "be")}
+    over = load_parameter_file(cal / "M1_calibrated.yaml")
+    assert {s for s in over if s.startswith("A_eff_")} == {f"A_eff_{v}" for v in ("sl", "bl", "se", "be")}
     p, d = split_overrides(over)
-    assert make_model("M1", p, d).dead_times is not None
+    cv = load_cross_validation(cal / CV_FILE)
+    best = next(v for v in cv["variants"] if v["label"] == cv["best"]["M1"])
+    assert best["parameters"] == over and len(cv["variants"]) == 2
+    assert (make_model("M1", p, d).dead_times is not None) == (best["mode"] == "dead-times")
+
+    assert report_cli(["--bags", str(bags), "--calibration", str(cal), "--docs", str(docs)]) == 0
+    report = (docs / "simplification_report.md").read_text()
+    capsys.readouterr()
+    dt = next(v for v in cv["variants"] if v["mode"] == "dead-times")
+    for bag, chi in dt["chi_held_out"].items():
+        row = next(line for line in report.splitlines() if line.startswith(f"| {bag} | ") and "**" in line)
+        assert f"**{100 * chi:.2f}**" in row
+    params_row = next(line for line in report.splitlines() if line.startswith("| parameters (1)"))
+    assert " 26 " in params_row and " 18 " in params_row
+
+    other = next(v for v in cv["variants"] if v["label"] != cv["best"]["M1"])
+    save_parameter_file(cal / "M1_calibrated.yaml", other["parameters"])
+    assert report_cli(["--bags", str(bags), "--calibration", str(cal), "--docs", str(docs)]) == 2
+    assert "re-run epc-calibrate" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("argv, needle", [
