@@ -4,7 +4,7 @@ and calibrated), measured here, beside the published ones; Fig. 5-style plots pe
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -133,13 +133,15 @@ def _ms_or_area(symbol: str, value: float) -> str:
     return f"{value * 1e3:.2f} ms" if symbol.startswith("td_") else f"{value * 1e6:.4g} mm^2"
 
 
-def calibration_tables(cv: Mapping[str, object], target: Mapping[str, float]) -> list[str]:
+def calibration_tables(cv: Mapping[str, object], target: Mapping[str, float],
+                       order: Sequence[str] = ()) -> list[str]:
     """Markdown: training / held-out chi [%] per bag and variant of a cross-validation
     summary (``cross_validation.yaml``), RMS and max rows, and the fitted parameters with
-    their range over the folds; ``target``: model -> held-out chi goal [-]."""
+    their range over the folds; ``target``: model -> held-out chi goal [-]; bags in
+    ``order`` first."""
     variants = list(cv["variants"])
     labels = [str(v["label"]) for v in variants]
-    bags = list(variants[0]["chi_training"])
+    bags = sorted(variants[0]["chi_training"], key=lambda b: (list(order).index(b) if b in order else len(order), b))
     lines = ["| reference bag | " + " | ".join(f"{lab}: uncal. / training / held-out" for lab in labels) + " |",
              "|---|" + "---:|" * len(labels)]
 
@@ -221,7 +223,7 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
             "files: " + ", ".join(f"`{m}_calibrated.yaml` = {lab}" for m, lab in best.items())
             + " (the lowest RMS held-out chi of its model). chi in %.",
             "",
-            *calibration_tables(cross_validation, HELD_OUT_GOAL),
+            *calibration_tables(cross_validation, HELD_OUT_GOAL, list(next(iter(report.deviations.values())))),
             "",
         ]
     elif calibration:
