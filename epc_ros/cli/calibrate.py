@@ -62,7 +62,7 @@ def run(argv: list[str] | None = None) -> int:
                     help="training bag instead of all under --bags (repeatable)")
     ap.add_argument("--no-cv", action="store_true", help="skip the leave-one-bag-out folds")
     ap.add_argument("--max-nfev", type=int, default=40, metavar="N",
-                    help="largest number of least-squares iterations per fit (default 40)")
+                    help="largest number of residual evaluations per least-squares fit (default 40)")
     ap.add_argument("--out-dir", type=Path, default=Path("bags/calibration"), metavar="DIR",
                     help="writes DIR/<model>_calibrated.yaml (default bags/calibration)")
     args = ap.parse_args(argv)

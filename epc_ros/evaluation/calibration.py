@@ -13,7 +13,7 @@ normalised output errors of eq. 34 with trapezoidal weights).
 Every simulation goes through :func:`evaluate_candidates`, which takes a ``map``-like
 callable (default: the builtin ``map``): the forward-difference Jacobian's
 ``len(theta) + 1`` candidates times the training references are one such call, so a
-parallel map (e.g. a Dask ``map_batches``) evaluates them side by side.
+parallel map (a process pool's, a Dask client's) evaluates them side by side.
 """
 
 from __future__ import annotations
@@ -44,8 +44,8 @@ FACTOR_RANGE = (0.1, 10.0)
 """Bounds on an area factor [-]."""
 
 TD_START_MS: dict[str, float] = {"on": 2.0, "off": 10.0}
-"""Start values of the opening / closing dead-times in a fit [ms]: M0's valves open about
-1.5-2 ms and close 8-15 ms after the command (docs/model_notes.md)."""
+"""Start values of the opening / closing dead-times in a fit [ms]: M0's valves open 3-4 ms
+and close 6-17 ms after the command (docs/model_notes.md)."""
 
 MS = 1e-3
 

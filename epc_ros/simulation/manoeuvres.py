@@ -203,10 +203,6 @@ REFERENCE_CASES: tuple[ReferenceCase, ...] = (
 )
 """The reference bags of ``bags/`` (directory name = case name), all made with M0."""
 
-CALIBRATION_CASE = "reference_clutch_cycle"
-"""The case M1/M2 are calibrated on; the others are held out."""
-
-
 def reference_case(name: str) -> ReferenceCase:
     """The reference case called ``name``; KeyError naming the known ones otherwise."""
     for case in REFERENCE_CASES:
