@@ -1,24 +1,24 @@
 parameters:
-  A_eff_sl: 1.3655612685933112e-06
-  A_eff_bl: 7.396047694690824e-06
-  A_eff_se: 1.4228428991055772e-06
-  A_eff_be: 7.749629070762158e-06
-  td_on_sl: 0.022643083768497267
-  td_off_sl: 0.0279960685507453
-  td_on_bl: 0.007211573533654127
-  td_off_bl: 0.014084466816148476
-  td_on_se: 0.003460923957571344
-  td_off_se: 3.9546088858323767e-16
-  td_on_be: 0.003291029522100117
-  td_off_be: 0.005071762166255663
+  A_eff_sl: 1.3468314275791865e-06
+  A_eff_bl: 7.403465308096395e-06
+  A_eff_se: 1.198254825560621e-06
+  A_eff_be: 7.893122520776367e-06
+  td_on_sl: 0.022746807487821253
+  td_off_sl: 0.02840053217287138
+  td_on_bl: 0.007222886561008894
+  td_off_bl: 0.014091636372665592
+  td_on_se: 1.3502848297468025e-08
+  td_off_se: 0.0003048128309195895
+  td_on_be: 0.0026829944957140433
+  td_off_be: 0.00408449665685623
 meta:
   model: M2
   mode: dead-times
   factors:
-    sl: 1.226587
-    bl: 1.220206
-    se: 1.278039
-    be: 1.27854
+    sl: 1.209763
+    bl: 1.22143
+    se: 1.076307
+    be: 1.302214
   trained_on:
   - mixed_valves
   - pulse_widths_big
@@ -32,6 +32,7 @@ meta:
   - slow_clutching_pwm
   - steps_big
   - steps_small
+  - steps_small_p_sup_7p5bar
   chi_before:
     mixed_valves: 0.531919
     pulse_widths_big: 0.644635
@@ -45,29 +46,32 @@ meta:
     slow_clutching_pwm: 0.204256
     steps_big: 0.208019
     steps_small: 0.257182
+    steps_small_p_sup_7p5bar: 0.303347
   chi_training:
-    mixed_valves: 0.113891
-    pulse_widths_big: 0.119487
-    pulse_widths_small: 0.085317
-    pulse_widths_small_p_sup_7p5bar: 0.085252
-    pulses_big: 0.115959
-    pulses_small: 0.097327
-    reference_clutch_cycle: 0.08924
-    reference_clutch_cycle_p_sup_10bar: 0.087102
-    reference_clutch_cycle_p_sup_6bar: 0.138012
-    slow_clutching_pwm: 0.078481
-    steps_big: 0.097235
-    steps_small: 0.112055
+    mixed_valves: 0.113776
+    pulse_widths_big: 0.120038
+    pulse_widths_small: 0.090292
+    pulse_widths_small_p_sup_7p5bar: 0.091816
+    pulses_big: 0.116034
+    pulses_small: 0.09896
+    reference_clutch_cycle: 0.092301
+    reference_clutch_cycle_p_sup_10bar: 0.090156
+    reference_clutch_cycle_p_sup_6bar: 0.140532
+    slow_clutching_pwm: 0.077248
+    steps_big: 0.104022
+    steps_small: 0.09727
+    steps_small_p_sup_7p5bar: 0.116397
   chi_held_out:
-    mixed_valves: 0.1246
-    pulse_widths_big: 0.125097
-    pulse_widths_small: 0.086434
-    pulse_widths_small_p_sup_7p5bar: 0.09198
-    pulses_big: 0.196649
-    pulses_small: 0.10418
-    reference_clutch_cycle: 0.091775
-    reference_clutch_cycle_p_sup_10bar: 0.089518
-    reference_clutch_cycle_p_sup_6bar: 0.142615
-    slow_clutching_pwm: 0.08174
-    steps_big: 0.117045
-    steps_small: 0.369484
+    mixed_valves: 0.124219
+    pulse_widths_big: 0.126377
+    pulse_widths_small: 0.093135
+    pulse_widths_small_p_sup_7p5bar: 0.102158
+    pulses_big: 0.19754
+    pulses_small: 0.104281
+    reference_clutch_cycle: 0.095891
+    reference_clutch_cycle_p_sup_10bar: 0.093648
+    reference_clutch_cycle_p_sup_6bar: 0.146515
+    slow_clutching_pwm: 0.0774
+    steps_big: 0.131329
+    steps_small: 0.101832
+    steps_small_p_sup_7p5bar: 0.140608

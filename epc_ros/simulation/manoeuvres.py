@@ -193,6 +193,7 @@ REFERENCE_CASES: tuple[ReferenceCase, ...] = (
     ReferenceCase("reference_clutch_cycle_p_sup_10bar", "reference_clutch_cycle", {"p_sup": 10e5}),
     ReferenceCase("steps_small", "steps_small"),
     ReferenceCase("steps_big", "steps_big"),
+    ReferenceCase("steps_small_p_sup_7p5bar", "steps_small", {"p_sup": 7.5e5}),
     ReferenceCase("pulses_small", "pulses_small"),
     ReferenceCase("pulses_big", "pulses_big"),
     ReferenceCase("slow_clutching_pwm", "slow_clutching_pwm"),
