@@ -21,6 +21,7 @@ TOOLS = {
     "epc-calibrate": "epc_ros.cli.calibrate:main",
     "epc-report": "epc_ros.cli.report:main",
     "epc-closed-loop": "epc_ros.cli.closed_loop:main",
+    "epc-bag-recover": "epc_ros.cli.bag_recover:main",
 }
 
 setup(

@@ -74,7 +74,7 @@ def bag_info(file_name: str, channels: Iterable[tuple[str, str, str, str]], coun
     entries = []
     for topic, msgtype, digest, qos in channels:
         try:
-            qos_value = yaml.safe_load(qos) if qos else []
+            qos_value = _load(qos) if qos else []
         except yaml.YAMLError:
             qos_value = qos
         entries.append({"topic_metadata": {"name": topic, "type": msgtype, "serialization_format": "cdr",
@@ -91,8 +91,16 @@ def bag_info(file_name: str, channels: Iterable[tuple[str, str, str, str]], coun
     }
 
 
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml: ~20x faster
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _load(text: str) -> object:
+    return yaml.load(text, Loader=_LOADER)
+
+
 def _dump(info: dict) -> str:
-    return yaml.safe_dump(info, sort_keys=False, width=1 << 16)
+    return yaml.dump(info, Dumper=_DUMPER, sort_keys=False, width=1 << 16)
 
 
 def _replace(path: Path, text: str, *, durable: bool) -> None:
@@ -297,7 +305,7 @@ def _load_info(path: Path) -> dict:
     if not path.is_dir():
         raise BagError(f"{path}: not a rosbag2 bag directory")
     try:
-        info = yaml.safe_load((path / "metadata.yaml").read_text(encoding="utf-8"))[_INFO]
+        info = _load((path / "metadata.yaml").read_text(encoding="utf-8"))[_INFO]
     except FileNotFoundError:
         raise BagError(f"{path}: not a rosbag2 bag directory (no metadata.yaml)") from None
     except (OSError, UnicodeDecodeError, KeyError, TypeError, yaml.YAMLError) as exc:
@@ -320,9 +328,11 @@ def _custom_data(info: Mapping, where: object) -> dict[str, str]:
     return dict(custom)
 
 
-def _topic_counts(info: Mapping, where: object) -> dict[str, int]:
+def _topics(info: Mapping, where: object) -> dict[str, tuple[str, int]]:
+    """(type, message count) by topic of a bag's metadata."""
     try:
-        return {e["topic_metadata"]["name"]: int(e["message_count"]) for e in info["topics_with_message_count"]}
+        return {e["topic_metadata"]["name"]: (str(e["topic_metadata"]["type"]), int(e["message_count"]))
+                for e in info["topics_with_message_count"]}
     except (KeyError, TypeError, ValueError) as exc:
         raise BagError(f"{where}: malformed topics_with_message_count ({type(exc).__name__}: {exc})") from None
 
@@ -342,7 +352,7 @@ def _serialized_info(summary: StorageSummary | object, where: object) -> dict | 
     if text is None:
         return None
     try:
-        info = yaml.safe_load(text)
+        info = _load(text)
     except yaml.YAMLError as exc:
         raise BagError(f"{where}: malformed serialized_metadata ({exc})") from None
     info = info.get(_INFO, info) if isinstance(info, dict) else info
@@ -372,7 +382,8 @@ def check_bag(path: str | Path) -> CheckedBag:
     path = Path(path)
     info = _load_info(path)
     custom = _custom_data(info, path / "metadata.yaml")
-    counts = _topic_counts(info, path / "metadata.yaml")
+    listed = _topics(info, path / "metadata.yaml")
+    counts = {topic: n for topic, (_, n) in listed.items()}
     storage = _storage_file(path, info)
     try:
         summary = check(storage)
@@ -381,6 +392,10 @@ def check_bag(path: str | Path) -> CheckedBag:
     inner = _serialized_info(summary, storage)
     if inner is not None and _custom_data(inner, storage) != custom:
         raise BagError(f"{path}: metadata.yaml custom_data differs from the MCAP's copy (corrupted metadata.yaml)")
+    types = {c.topic: summary.schemas[c.schema_id].name if c.schema_id in summary.schemas else ""
+             for c in summary.channels.values()}
+    if types and types != {topic: t for topic, (t, _) in listed.items()}:
+        raise BagError(f"{path}: metadata.yaml topics or types differ from the MCAP's channels (corrupted metadata.yaml)")
     held = summary.topic_counts()
     if held is not None:
         for topic in sorted(set(held) | set(counts)):

@@ -6,7 +6,9 @@ raw subscriptions of this node that no executor serves (no Python callback per m
 at 1 kHz on 8 topics that dispatch alone cost more than the recording) and records each
 batch in order of reception (the DDS reception timestamps; those received within
 ``RECEPTION_CUT_NS`` of the take wait for the next one, so a batch is complete up to its
-cut across all topics).
+cut across all topics). Crash-safe: a chunk is written once its oldest message is
+``FLUSH_PERIOD`` old and metadata.yaml (counts, conditions) is rewritten every second, so a
+SIGKILL loses at most the last ~0.5 s, and ``epc-bag-recover`` makes such a bag readable.
 
 Stamps (:class:`epc_ros.timing.stamps.StepStamper`, unchanged semantics): the outputs of
 plant step k (the k-th message on each of ``/epc/state``, ``/epc/p_ch``, ``/epc/x_pst``)
@@ -52,7 +54,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
 from ..evaluation import DeviationError, deviation_of, tracking
-from ..io.bags import BagError, BagWriter, read_bag, trace_from_bag
+from ..io.bags import FLUSH_PERIOD, BagError, BagWriter, read_bag, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
 from ..timing.stamps import INPUT_STAMPS, Stamped, StepStamper
@@ -121,7 +123,8 @@ class EvaluatorNode(StoppableNode):
         self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time, inputs=self.stamp_inputs)
         self._wall_clock = not use_sim_time  # node clock = system clock: receipt = reception timestamp
         self.add_post_set_parameters_callback(self._on_set_parameters)
-        self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
+        self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value),
+                                flush_period=FLUSH_PERIOD)
         self.counts: dict[str, int] = {}
         self.conditions: dict[str, str] = {}
         self.deviation: dict[str, float] | None = None
@@ -136,6 +139,7 @@ class EvaluatorNode(StoppableNode):
             self._add_taker(topic, Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray)
         if self.sim_time:
             self._add_taker(topics.CLOCK, ClockMsg)
+        self.writer.write_metadata(durable=True)  # the topics, before the first message
         self._held: list[tuple[int, str, bytes]] = []  # taken, received after the last take's cut
         self._stop_taking = threading.Event()
         self._taking = threading.Thread(target=self._take_loop, name="epc_evaluator_recorder", daemon=True)
@@ -166,6 +170,7 @@ class EvaluatorNode(StoppableNode):
         try:
             while not self._stop_taking.wait(TAKE_PERIOD):
                 self._take(time.time_ns() - RECEPTION_CUT_NS)
+                self.writer.flush_due()
         except Exception as exc:  # a full disk, say: stop the node rather than drop messages silently
             self.get_logger().error(f"recorder thread: {exc!r}")
             self.done = True
@@ -204,6 +209,8 @@ class EvaluatorNode(StoppableNode):
             if topic == topics.STATE and self.state_label is None:  # the label, from the first message
                 msg = deserialize_message(data, Float64MultiArray)
                 self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
+                if self.state_label:
+                    self.writer.set_custom_data("state_names", self.state_label)
             out += stamper.message(topic, data, received if now_ns is None else now_ns)
         if out:
             self._write(out)
@@ -263,6 +270,10 @@ class EvaluatorNode(StoppableNode):
             else:
                 self.conditions.update({k: _fmt(v) for k, v in overrides.items() if k in p_names})
         self.conditions.update({k: _fmt(v) for k, v in values.items() if v not in (None, "")})
+        writer = self.writer
+        if writer is not None:  # into metadata.yaml while recording: a killed recorder's bag has them
+            for key, value in self.conditions.items():
+                writer.set_custom_data(key, value)
 
     # ------------------------------------------------------------ end
     def finish(self) -> None:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -156,3 +158,169 @@ def test_write_raw_stores_the_bytes_as_given(tmp_path):
     got = [m.ros_msg.data for m in read_ros2_messages(str(next((tmp_path / "raw").glob("*.mcap"))))
            if m.channel.topic == topics.P_CH]
     assert np.array(got).tobytes() == np.array(values).tobytes()
+
+
+# ------------------------------------------------------------------ integrity and recovery
+def _contents(bag) -> tuple:
+    """A bag's decoded contents, comparable with ==."""
+    return ({t: v.tobytes() for t, v in bag.times.items()}, {t: v.tobytes() for t, v in bag.values.items()},
+            bag.labels, bag.custom_data)
+
+
+@pytest.mark.parametrize("compress", [True, False])
+def test_bit_flipped_copies_are_refused(tmp_path, short_bag, compress):
+    """A flipped bit anywhere in the MCAP is refused (BagError naming the file); one in
+    metadata.yaml is refused or changes nothing read: no copy is accepted with changed values."""
+    _, trace = short_bag
+    ref = write_trace_bag(tmp_path / "ref", trace, extra={"manoeuvre": "short"}, compress=compress)
+    want = _contents(read_bag(ref))
+    mcap, meta = ref / "ref.mcap", ref / "metadata.yaml"
+    originals = {mcap: mcap.read_bytes(), meta: meta.read_bytes()}
+    refused = accepted = 0
+    for target, n_flips in ((mcap, 200), (meta, 120)):
+        data = originals[target]
+        for i in range(n_flips):
+            pos = (i * 7919) % len(data)
+            flipped = bytearray(data)
+            flipped[pos] ^= 1 << (i % 8)
+            target.write_bytes(bytes(flipped))
+            try:
+                got = _contents(read_bag(ref))
+            except BagError as exc:
+                assert str(ref) in str(exc)
+                refused += 1
+            else:
+                assert target is meta, f"MCAP byte {pos} flipped, accepted"
+                assert got == want, f"metadata.yaml byte {pos} flipped: accepted with changed contents"
+                accepted += 1
+        target.write_bytes(data)
+    assert refused >= 200 and accepted < 120, (refused, accepted)
+    assert _contents(read_bag(ref)) == want
+
+
+@pytest.mark.parametrize("custom, what", [
+    ("[a, b]", "custom_data is a list"),
+    ("just text", "custom_data is a str"),
+    ("{p_sup: 950000.0}", "custom_data 'p_sup': float value"),
+    ("{model: {a: 1}}", "custom_data 'model': dict value"),
+])
+def test_custom_data_of_wrong_shape_is_a_bag_error(tmp_path, short_bag, custom, what):
+    """custom_data that is not a mapping of strings is a BagError from every reader, never a traceback."""
+    from epc_ros.io.bags import read_custom_data
+
+    path = tmp_path / "bad"
+    shutil.copytree(short_bag[0], path)
+    meta = path / "metadata.yaml"
+    info = yaml.safe_load(meta.read_text())
+    info["rosbag2_bagfile_information"]["custom_data"] = yaml.safe_load(custom)
+    meta.write_text(yaml.safe_dump(info))
+    for reader in (read_custom_data, read_bag, trace_from_bag):
+        with pytest.raises(BagError, match=re.escape(what)):
+            reader(path)
+
+
+def _chunked_bag(path: Path, trace, compress: bool, every: int = 40) -> Path:
+    """The trace as a recorder writes it: a chunk every ``every`` samples (flush_due)."""
+    with BagWriter(path, {"model": trace.model}, compress=compress, flush_period=0.0) as w:
+        for topic in (topics.P_CH, topics.X_PST):
+            w.add_topic(topic)
+        for k in range(trace.t.size):
+            w.write(topics.P_CH, BAG_EPOCH_NS + k * 1_000_000, trace.p_ch[k])
+            w.write(topics.X_PST, BAG_EPOCH_NS + k * 1_000_000, trace.x_pst[k])
+            if k % every == every - 1:
+                w.flush_due()
+    return path
+
+
+@pytest.mark.parametrize("compress", [False, True])
+def test_cut_short_bag_is_refused_then_recovered(tmp_path, short_bag, compress):
+    """A bag cut anywhere is refused by the readers; recover_bag keeps every message of the
+    chunks before the cut (and whole messages of the cut one), rosbags and mcap read it."""
+    from mcap.reader import make_reader
+
+    from epc_ros.io.bags import recover_bag
+
+    _, trace = short_bag
+    full = _chunked_bag(tmp_path / "full", trace, compress)
+    data = (full / "full.mcap").read_bytes()
+    with open(full / "full.mcap", "rb") as fh:
+        summary = make_reader(fh).get_summary()
+    chunks = [(c.chunk_start_offset + c.chunk_length, (c.message_index_length - 15 * len(c.message_index_offsets)) // 16)
+              for c in summary.chunk_indexes]  # (end, messages) of each chunk
+    assert len(chunks) == 8 and sum(n for _, n in chunks) == 2 * trace.t.size
+    n_total = 2 * trace.t.size
+    for cut in sorted({*range(200, len(data), len(data) // 23), len(data) - 30, len(data) - 1}):
+        bag = tmp_path / f"cut_{compress}_{cut}"
+        shutil.copytree(full, bag)
+        (bag / "full.mcap").write_bytes(data[:cut])
+        with pytest.raises(BagError, match="epc-bag-recover"):
+            read_bag(bag)
+        result = recover_bag(bag)
+        assert result.changed
+        whole = sum(n for end, n in chunks if end <= cut)
+        assert min(whole, n_total) <= result.messages <= n_total, (cut, whole, result)
+        got = read_bag(bag)
+        n_p, n_x = (result.messages + 1) // 2, result.messages // 2  # written alternately, p_ch first
+        assert got.values.get(topics.P_CH, np.zeros(0)).tobytes() == trace.p_ch[:n_p].tobytes()
+        assert got.values.get(topics.X_PST, np.zeros(0)).tobytes() == trace.x_pst[:n_x].tobytes()
+        assert got.custom_data == {"model": trace.model}
+        assert sum(1 for _ in read_ros2_messages(str(bag / "full.mcap"))) == result.messages
+        again = recover_bag(bag)
+        assert not again.changed and again.messages == result.messages
+
+
+def test_recover_leaves_an_intact_bag_unchanged(tmp_path, short_bag, bags_dir):
+    """recover_bag on an intact bag (ours, or a committed one) changes no byte."""
+    from epc_ros.io.bags import recover_bag
+
+    for src in (short_bag[0], bags_dir / "steps_small"):
+        bag = tmp_path / src.name
+        shutil.copytree(src, bag)
+        before = {f.name: (f.read_bytes(), f.stat().st_mtime_ns) for f in bag.iterdir()}
+        result = recover_bag(bag)
+        assert not result.changed and result.messages == sum(v.size for v in read_bag(src).times.values())
+        assert {f.name: (f.read_bytes(), f.stat().st_mtime_ns) for f in bag.iterdir()} == before
+
+
+def test_recover_rewrites_only_a_stale_metadata_yaml(tmp_path, short_bag):
+    """A complete MCAP whose metadata.yaml is stale (killed between the two) gets its
+    metadata.yaml back from the MCAP's own copy; the MCAP is not touched."""
+    from epc_ros.io.bags import recover_bag
+
+    bag = tmp_path / "stale"
+    shutil.copytree(short_bag[0], bag)
+    mcap = next(bag.glob("*.mcap"))
+    before = mcap.read_bytes()
+    meta = bag / "metadata.yaml"
+    info = yaml.safe_load(meta.read_text())
+    for entry in info["rosbag2_bagfile_information"]["topics_with_message_count"]:
+        entry["message_count"] = 10
+    meta.write_text(yaml.safe_dump(info))
+    with pytest.raises(BagError, match="counts 10 messages"):
+        read_bag(bag)
+    result = recover_bag(bag)
+    assert result.changed and mcap.read_bytes() == before
+    assert _contents(read_bag(bag)) == _contents(read_bag(short_bag[0]))
+
+
+def test_recorder_bag_has_metadata_while_recording(tmp_path):
+    """A recording bag has metadata.yaml from the start; flush_due writes chunks and keeps
+    it current: counts of the messages on disk and the custom_data set meanwhile."""
+    import time
+
+    with BagWriter(tmp_path / "live", {"model": "M2"}, flush_period=0.0) as w:
+        w.add_topic(topics.P_CH)
+        w.write_metadata()
+        info = yaml.safe_load((tmp_path / "live" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        assert info["custom_data"] == {"model": "M2"} and info["message_count"] == 0
+        assert [e["topic_metadata"]["name"] for e in info["topics_with_message_count"]] == [topics.P_CH]
+        for k in range(100):
+            w.write(topics.P_CH, BAG_EPOCH_NS + k, float(k))
+        w.set_custom_data("p_sup", "700000.0")
+        time.sleep(1.05)  # METADATA_PERIOD
+        w.flush_due()
+        info = yaml.safe_load((tmp_path / "live" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        assert info["message_count"] == 100 and info["custom_data"] == {"model": "M2", "p_sup": "700000.0"}
+        with pytest.raises(BagError, match="epc-bag-recover"):
+            read_bag(tmp_path / "live")
+    assert read_bag(tmp_path / "live").values[topics.P_CH].tolist() == [float(k) for k in range(100)]
