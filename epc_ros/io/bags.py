@@ -26,7 +26,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from .. import topics
-from ..simulation.simulate import Trace
+from ..trace import Trace
 from .mcap_storage import IncompleteError, NotMcapError, StorageError, StorageSummary, StorageWriter, check, salvage
 
 TYPESTORE = get_typestore(Stores.ROS2_KILTED)
