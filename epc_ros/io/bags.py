@@ -38,8 +38,10 @@ _Dim = TYPESTORE.types["std_msgs/msg/MultiArrayDimension"]
 BAG_EPOCH_NS = 1_767_225_600 * 10**9
 """Start time of generated bags (2026-01-01T00:00:00Z): fixed, so regeneration is byte-stable
 (the MCAP bytes repeat for the same bag directory name and the same zstandard version)."""
-FLUSH_PERIOD = 0.5
-"""[s] a recorder's open chunk waits at most before it is written (``BagWriter.flush_due``)."""
+FLUSH_PERIOD = 0.25
+"""[s] a recorder's open chunk waits at most before it is written (``BagWriter.flush_due``):
+a quarter of the one second a killed recorder may lose, the rest is margin for a late
+recorder thread on a loaded machine."""
 METADATA_PERIOD = 1.0
 """[s] between a recorder's rewrites of metadata.yaml (and syncs of the bag to the disk)."""
 ROSBAG2_METADATA = "rosbag2"
@@ -471,8 +473,9 @@ def recover_bag(path: str | Path) -> Recovery:
     """Rebuild, in place, the bag at ``path`` left by a writer that died (SIGKILL, power
     loss): every whole message in its MCAP file goes into a new, complete MCAP file (written
     beside it, synced, then renamed over it), and metadata.yaml gets the counts and the
-    recorder's ``custom_data``. An intact bag is left unchanged; a complete MCAP whose
-    metadata.yaml disagrees gets a new metadata.yaml. Running it again after it was itself
+    recorder's ``custom_data``. An intact bag is left unchanged (but for a temporary file a
+    killed recorder left, removed); a complete MCAP whose metadata.yaml disagrees gets a new
+    metadata.yaml. Running it again after it was itself
     interrupted finishes the job. BagError if ``path`` is not a bag."""
     path = Path(path)
     if not path.is_dir():
@@ -503,13 +506,16 @@ def recover_bag(path: str | Path) -> Recovery:
         raise BagError(f"{path}: not a bag ({exc})") from None
     except StorageError:  # corrupted: rebuilt from what passes its CRC
         summary = None
+    leftover = path / ".metadata.yaml.tmp"  # a recorder killed while rewriting metadata.yaml
+    tidied = leftover.is_file()
+    leftover.unlink(missing_ok=True)
     if summary is not None:
         try:
             checked = check_bag(path)
         except BagError:
             pass
         else:
-            return Recovery(path, sum(checked.counts.values()), changed=False)
+            return Recovery(path, sum(checked.counts.values()), changed=tidied)
         inner = _serialized_info(summary, storage)
         custom = _custom_data(inner, storage) if inner is not None else (yaml_custom or {})
         counts = summary.topic_counts() or {}

@@ -7,8 +7,9 @@ at 1 kHz on 8 topics that dispatch alone cost more than the recording) and recor
 batch in order of reception (the DDS reception timestamps; those received within
 ``RECEPTION_CUT_NS`` of the take wait for the next one, so a batch is complete up to its
 cut across all topics). Crash-safe: a chunk is written once its oldest message is
-``FLUSH_PERIOD`` old and metadata.yaml (counts, conditions) is rewritten every second, so a
-SIGKILL loses at most the last ~0.5 s, and ``epc-bag-recover`` makes such a bag readable.
+``FLUSH_PERIOD`` (0.25 s) old and metadata.yaml (counts, conditions) is rewritten every
+second, so a SIGKILL loses at most the last ~0.3 s (bound: 1 s), and ``epc-bag-recover``
+makes such a bag readable.
 
 Stamps (:class:`epc_ros.timing.stamps.StepStamper`, unchanged semantics): the outputs of
 plant step k (the k-th message on each of ``/epc/state``, ``/epc/p_ch``, ``/epc/x_pst``)
