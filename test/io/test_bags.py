@@ -56,25 +56,87 @@ def test_roundtrip_through_mcap_ros2(short_bag):
     assert np.array_equal(np.array(got[topics.STATE]), trace.states)
 
 
-def test_metadata_has_ros2_bag_info_fields(short_bag):
-    """metadata.yaml carries what `ros2 bag info` reads, and the conditions in custom_data."""
-    path, trace = short_bag
+def _rosbag2_v9(info: dict, where: str) -> None:
+    """``info`` decodes as rosbag2 (version 9, ``YAML::convert<BagMetadata>::decode``) reads
+    it: every field it requires, of the type it converts to, and counts that add up."""
+    def uint(v, what):
+        assert isinstance(v, int) and not isinstance(v, bool) and v >= 0, f"{where}: {what} = {v!r}"
+
+    assert info["version"] == 9 and info["storage_identifier"] == "mcap", where
+    uint(info["duration"]["nanoseconds"], "duration")
+    uint(info["starting_time"]["nanoseconds_since_epoch"], "starting_time")
+    uint(info["message_count"], "message_count")
+    assert isinstance(info["compression_format"], str) and isinstance(info["compression_mode"], str), where
+    paths = info["relative_file_paths"]
+    assert isinstance(paths, list) and len(paths) == 1 and isinstance(paths[0], str), where
+    (file,) = info["files"]
+    assert file["path"] == paths[0] and file["message_count"] == info["message_count"], where
+    uint(file["starting_time"]["nanoseconds_since_epoch"], "files.starting_time")
+    uint(file["duration"]["nanoseconds"], "files.duration")
+    assert isinstance(info["custom_data"], dict), where
+    assert all(isinstance(k, str) and isinstance(v, str) for k, v in info["custom_data"].items()), where
+    assert isinstance(info["ros_distro"], str), where
+    total = 0
+    for entry in info["topics_with_message_count"]:
+        meta = entry["topic_metadata"]
+        assert all(isinstance(meta[k], str) for k in ("name", "type", "serialization_format",
+                                                       "type_description_hash")), (where, meta)
+        assert meta["serialization_format"] == "cdr", where
+        assert isinstance(meta["offered_qos_profiles"], list), (where, meta)  # version 9: a sequence, not a string
+        uint(entry["message_count"], f"{meta['name']} message_count")
+        total += entry["message_count"]
+    assert total == info["message_count"], where
+
+
+def _ros2_bag_compatible(path: Path, *, complete: bool = True) -> dict:
+    """metadata.yaml of the bag at ``path`` as rosbag2 reads it (:func:`_rosbag2_v9`) and,
+    for a complete MCAP, what rosbag2's MCAP storage reads: profile ``ros2``, ``ros2msg``
+    schemas, ``cdr`` channels with ``offered_qos_profiles`` (and ``topic_type_hash``, where
+    given, equal to metadata.yaml's), statistics equal to metadata.yaml's counts, and the
+    ``rosbag2`` metadata record's ``serialized_metadata`` a version-9 BagMetadata equal to
+    metadata.yaml. Returns metadata.yaml's bag information."""
+    from mcap.reader import make_reader
+
     info = yaml.safe_load((path / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    for key in ("version", "storage_identifier", "duration", "starting_time", "message_count",
-                "topics_with_message_count", "relative_file_paths", "files", "custom_data"):
-        assert key in info, key
-    assert info["storage_identifier"] == "mcap"
+    _rosbag2_v9(info, f"{path}/metadata.yaml")
+    if not complete:
+        return info
+    listed = {e["topic_metadata"]["name"]: e for e in info["topics_with_message_count"]}
+    with open(path / info["relative_file_paths"][0], "rb") as fh:
+        reader = make_reader(fh)
+        assert reader.get_header().profile == "ros2"
+        summary = reader.get_summary()
+        for cid, channel in summary.channels.items():
+            meta = listed[channel.topic]["topic_metadata"]
+            schema = summary.schemas[channel.schema_id]
+            assert channel.message_encoding == "cdr" and schema.encoding == "ros2msg" and schema.name == meta["type"]
+            assert yaml.safe_load(channel.metadata["offered_qos_profiles"]) == meta["offered_qos_profiles"]
+            assert channel.metadata.get("topic_type_hash", meta["type_description_hash"]) == meta["type_description_hash"]
+            assert summary.statistics.channel_message_counts.get(cid, 0) == listed[channel.topic]["message_count"]
+        assert set(listed) == {c.topic for c in summary.channels.values()}
+        records = [m for m in reader.iter_metadata() if m.name == "rosbag2"]
+    if records:
+        inner = yaml.safe_load(records[0].metadata["serialized_metadata"])
+        _rosbag2_v9(inner, f"{path}: serialized_metadata")
+        assert inner == info
+    return info
+
+
+def test_metadata_is_what_ros2_bag_reads(short_bag, bags_dir):
+    """metadata.yaml and the MCAP carry what rosbag2 (version 9) reads, as rosbags' own
+    writer gives it too (a committed bag), and the conditions in custom_data."""
+    path, trace = short_bag
+    info = _ros2_bag_compatible(path)
+    _ros2_bag_compatible(bags_dir / "steps_small")
     assert info["starting_time"]["nanoseconds_since_epoch"] == BAG_EPOCH_NS
     assert info["duration"]["nanoseconds"] == 300_000_000
     assert info["message_count"] == 7 * trace.t.size
-    for entry in info["topics_with_message_count"]:
-        meta = entry["topic_metadata"]
-        assert {"name", "type", "serialization_format", "offered_qos_profiles"} <= set(meta)
-        assert meta["serialization_format"] == "cdr" and entry["message_count"] == trace.t.size
+    assert all(e["message_count"] == trace.t.size for e in info["topics_with_message_count"])
+    assert all(e["topic_metadata"]["type_description_hash"].startswith("RIHS01_")
+               for e in info["topics_with_message_count"])
     assert (path / info["relative_file_paths"][0]).is_file()
     cd = info["custom_data"]
     assert cd["model"] == "M1" and float(cd["p_sup"]) == 8e5 and cd["manoeuvre"] == "short"
-    assert all(isinstance(v, str) for v in cd.values())
 
 
 def test_time_shift_removed_by_duty_alignment(tmp_path, short_bag):
@@ -265,6 +327,7 @@ def test_cut_short_bag_is_refused_then_recovered(tmp_path, short_bag, compress):
         assert got.values.get(topics.X_PST, np.zeros(0)).tobytes() == trace.x_pst[:n_x].tobytes()
         assert got.custom_data == {"model": trace.model}
         assert sum(1 for _ in read_ros2_messages(str(bag / "full.mcap"))) == result.messages
+        assert _ros2_bag_compatible(bag)["message_count"] == result.messages
         again = recover_bag(bag)
         assert not again.changed and again.messages == result.messages
 
@@ -300,6 +363,7 @@ def test_recover_rewrites_only_a_stale_metadata_yaml(tmp_path, short_bag):
         read_bag(bag)
     result = recover_bag(bag)
     assert result.changed and mcap.read_bytes() == before
+    _ros2_bag_compatible(bag)
     assert _contents(read_bag(bag)) == _contents(read_bag(short_bag[0]))
 
 
@@ -319,7 +383,7 @@ def test_recorder_bag_has_metadata_while_recording(tmp_path):
         w.set_custom_data("p_sup", "700000.0")
         time.sleep(1.05)  # METADATA_PERIOD
         w.flush_due()
-        info = yaml.safe_load((tmp_path / "live" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        info = _ros2_bag_compatible(tmp_path / "live", complete=False)
         assert info["message_count"] == 100 and info["custom_data"] == {"model": "M2", "p_sup": "700000.0"}
         with pytest.raises(BagError, match="epc-bag-recover"):
             read_bag(tmp_path / "live")
