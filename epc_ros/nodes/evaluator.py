@@ -142,6 +142,7 @@ class EvaluatorNode(StoppableNode):
             self._add_taker(topics.CLOCK, ClockMsg)
         self.writer.write_metadata(durable=True)  # the topics, before the first message
         self._held: list[tuple[int, str, bytes]] = []  # taken, received after the last take's cut
+        self._last_received: dict[str, int] = {}  # per topic [ns]: reception times made monotonic
         self._stop_taking = threading.Event()
         self._taking = threading.Thread(target=self._take_loop, name="epc_evaluator_recorder", daemon=True)
         self.pub_deviation = self.create_publisher(Float64MultiArray, topics.DEVIATION, QOS)
@@ -178,15 +179,21 @@ class EvaluatorNode(StoppableNode):
 
     def _take(self, cut_ns: int | None) -> None:
         """Take every message that has come, record those received up to ``cut_ns`` (None:
-        all) in reception order, hold the others for the next take."""
-        batch = self._held
+        all) in reception order, hold the others for the next take. Within a topic the order
+        is DDS's (its reception times made non-decreasing; the sort is stable)."""
+        batch, last = self._held, self._last_received
         for topic, sub, msgtype in self._takers:
             take = sub.take_message
+            latest = last.get(topic, 0)
             got = take(msgtype, True)
             while got is not None:
                 data, info = got
-                batch.append((info["received_timestamp"] or time.time_ns(), topic, data))
+                # a topic's order is DDS's; its reception times only place it among the others
+                # (a sample repaired by a retransmission arrives after its successors)
+                latest = max(info["received_timestamp"] or time.time_ns(), latest)
+                batch.append((latest, topic, data))
                 got = take(msgtype, True)
+            last[topic] = latest
         if not batch:
             return
         batch.sort(key=_RECEIVED)
