@@ -29,7 +29,6 @@ import argparse
 import json
 import math
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -263,8 +262,10 @@ def main() -> None:
     if args.publisher:
         publisher(args.seconds, args.rate, args.modes[0] != "wall", args.publisher)
         return
+    from epc_ros.testing import free_domain_id  # within EPC_ROS_TEST_DOMAINS: never another run's domain
+
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-           "ROS_DOMAIN_ID": os.environ.get("BENCH_DOMAIN_ID", str(random.randint(100, 230)))}
+           "ROS_DOMAIN_ID": os.environ.get("BENCH_DOMAIN_ID") or str(free_domain_id())}
     with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmpdir:
         tmp = Path(tmpdir)
         recorders: list[tuple[str, Path]] = []
