@@ -388,3 +388,21 @@ def test_recorder_bag_has_metadata_while_recording(tmp_path):
         with pytest.raises(BagError, match="epc-bag-recover"):
             read_bag(tmp_path / "live")
     assert read_bag(tmp_path / "live").values[topics.P_CH].tolist() == [float(k) for k in range(100)]
+
+
+def test_recover_leaves_only_the_bag_files(tmp_path, short_bag):
+    """A recorder killed while rewriting metadata.yaml leaves its temporary file, a recovery
+    killed before its rename its new MCAP: recover_bag removes both, the bag directory then
+    holds metadata.yaml and the MCAP file only."""
+    from epc_ros.io.bags import recover_bag
+
+    _, trace = short_bag
+    bag = _chunked_bag(tmp_path / "killed", trace, compress=False)
+    data = (bag / "killed.mcap").read_bytes()
+    (bag / "killed.mcap").write_bytes(data[:len(data) // 2])
+    (bag / ".metadata.yaml.tmp").write_text("rosbag2_bagfile_information: {version: 9")
+    (bag / ".killed.mcap.recover").write_bytes(data[:100])
+    result = recover_bag(bag)
+    assert result.changed and result.messages > 0
+    assert sorted(p.name for p in bag.iterdir()) == ["killed.mcap", "metadata.yaml"]
+    assert sum(v.size for v in read_bag(bag).times.values()) == result.messages
