@@ -1,8 +1,8 @@
 """``epc-bag-recover BAG_DIR``: make a bag left by a killed recorder readable again.
 
 Rebuilds, in place, the MCAP file of a bag whose writer died (SIGKILL, power loss) from
-every whole message that reached the disk, and its metadata.yaml (counts, the recorder's
-``custom_data``); prints how many messages it kept. An intact bag is left unchanged (exit
+every message that reached the disk in a chunk whose CRC holds, and its metadata.yaml
+(counts, the recorder's ``custom_data``); prints how many messages it kept. An intact bag is left unchanged (exit
 0); a directory that is not a bag: one line on stderr, exit 2. The recovery itself writes
 a new file and renames it (interrupted, run it again).
 """

@@ -457,26 +457,27 @@ class Recovery:
     changed: bool
     """False: the bag was intact and was left as it was."""
     torn: int = 0
-    """Messages taken from a last chunk cut short."""
+    """Messages dropped with a last chunk cut short (no CRC to check them by)."""
     bad_chunks: int = 0
     """Chunks dropped because they failed their CRC."""
 
     def __str__(self) -> str:
         if not self.changed:
             return f"{self.path}: intact, {self.messages} messages (unchanged)"
-        extra = (f", {self.torn} of them from a chunk cut short" if self.torn else "") + (
-            f"; dropped {self.bad_chunks} chunks failing their CRC" if self.bad_chunks else "")
+        extra = (f"; dropped {self.torn} of a last chunk cut short (no CRC to check them by)"
+                 if self.torn else "") + (f"; dropped {self.bad_chunks} chunks failing their CRC"
+                                         if self.bad_chunks else "")
         return f"{self.path}: recovered, kept {self.messages} messages{extra}"
 
 
 def recover_bag(path: str | Path) -> Recovery:
     """Rebuild, in place, the bag at ``path`` left by a writer that died (SIGKILL, power
-    loss): every whole message in its MCAP file goes into a new, complete MCAP file (written
-    beside it, synced, then renamed over it), and metadata.yaml gets the counts and the
-    recorder's ``custom_data``. An intact bag is left unchanged (but for a temporary file a
-    killed recorder left, removed); a complete MCAP whose metadata.yaml disagrees gets a new
-    metadata.yaml. Running it again after it was itself
-    interrupted finishes the job. BagError if ``path`` is not a bag."""
+    loss): every message of its MCAP file under a CRC that holds goes into a new, complete
+    MCAP file (written beside it, synced, then renamed over it), and metadata.yaml gets the
+    counts and the recorder's ``custom_data``. An intact bag is left unchanged (but for a
+    temporary file a killed recorder left, removed); a complete MCAP whose metadata.yaml
+    disagrees gets a new metadata.yaml. Running it again after it was itself interrupted
+    finishes the job. BagError if ``path`` is not a bag."""
     path = Path(path)
     if not path.is_dir():
         raise BagError(f"{path}: not a bag directory")
@@ -538,8 +539,8 @@ def _time_span(info: dict | None) -> tuple[int, int]:
 
 
 def _rebuild(path: Path, storage: Path, yaml_custom: dict[str, str] | None) -> Recovery:
-    """Write every whole message of ``storage`` into a complete MCAP file beside it, then
-    rename it over ``storage`` and rewrite metadata.yaml."""
+    """Write every message of ``storage`` that a CRC vouches for into a complete MCAP file
+    beside it, then rename it over ``storage`` and rewrite metadata.yaml."""
     try:
         found = salvage(storage)
     except StorageError as exc:

@@ -9,7 +9,7 @@ statistics, chunk indexes, metadata index, summary offsets) and the Footer with 
 summary's CRC-32. Every byte is thus under a CRC, and every chunk under its own. The file is
 unbuffered: what :meth:`StorageWriter.flush` wrote is in the OS when the process dies, so a
 file cut short holds whole chunks up to the last flush (and maybe part of the next):
-:func:`salvage` reads them back. Only the message records are packed here (31-byte header:
+:func:`salvage` reads back those whose CRC holds. Only the message records are packed here (31-byte header:
 the recorder's hot path); every other record is ``mcap.records``'.
 """
 
@@ -372,16 +372,17 @@ class Salvage:
     bad_chunks: int = 0
     """Chunks dropped: failing their CRC, or not decodable."""
     torn: int = 0
-    """Messages taken from a chunk cut short (no CRC to check them by)."""
+    """Whole messages in a last chunk cut short, dropped: no CRC to check them by (a file
+    cut by a power loss may end in garbage)."""
     complete: bool = False
     """The scan reached the DataEnd record."""
 
 
 def salvage(path: str | Path) -> Salvage:
-    """Every schema, channel and whole message of the MCAP file at ``path``, read
-    record by record from its start (no summary needed), up to where it ends or turns to
-    garbage; chunks failing their CRC are dropped, a last chunk cut short gives its whole
-    messages. StorageError if the file is not MCAP."""
+    """Every schema, channel and message of the MCAP file at ``path`` that a CRC vouches
+    for, read record by record from its start (no summary needed), up to where it ends or
+    turns to garbage; chunks failing their CRC are dropped, and so is a last chunk cut
+    short (its whole messages are counted in ``torn``). StorageError if the file is not MCAP."""
     path = Path(path)
     buf, size = _open_map(path)
     try:
@@ -439,7 +440,7 @@ def _scan(buf, pos: int, end: int, out: Salvage, *, top: bool) -> None:
 
 
 def _torn_chunk(buf, body: int, end: int, out: Salvage) -> None:
-    """The whole messages of a chunk record cut short at ``end``."""
+    """Count into ``out.torn`` the whole messages of a chunk record cut short at ``end``."""
     head = body + _CHUNK_HEAD.size
     if head + 4 > end:
         return
@@ -449,7 +450,6 @@ def _torn_chunk(buf, body: int, end: int, out: Salvage) -> None:
         return
     compression = bytes(buf[head + 4:head + 4 + n])
     part = bytes(buf[data:end])
-    n_before = len(out.messages)
     if compression == b"zstd":
         try:
             part = zstandard.ZstdDecompressor().decompressobj().decompress(part)
@@ -457,5 +457,6 @@ def _torn_chunk(buf, body: int, end: int, out: Salvage) -> None:
             return
     elif compression:
         return
-    _scan(part, 0, len(part), out, top=False)
-    out.torn += len(out.messages) - n_before
+    inner = Salvage(channels=out.channels)
+    _scan(part, 0, len(part), inner, top=False)
+    out.torn += len(inner.messages)

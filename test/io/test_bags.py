@@ -297,7 +297,8 @@ def _chunked_bag(path: Path, trace, compress: bool, every: int = 40) -> Path:
 @pytest.mark.parametrize("compress", [False, True])
 def test_cut_short_bag_is_refused_then_recovered(tmp_path, short_bag, compress):
     """A bag cut anywhere is refused by the readers; recover_bag keeps every message of the
-    chunks before the cut (and whole messages of the cut one), rosbags and mcap read it."""
+    chunks before the cut (the cut one has no CRC to check its messages by: dropped), rosbags
+    and mcap read it."""
     from mcap.reader import make_reader
 
     from epc_ros.io.bags import recover_bag
@@ -320,7 +321,7 @@ def test_cut_short_bag_is_refused_then_recovered(tmp_path, short_bag, compress):
         result = recover_bag(bag)
         assert result.changed
         whole = sum(n for end, n in chunks if end <= cut)
-        assert min(whole, n_total) <= result.messages <= n_total, (cut, whole, result)
+        assert result.messages == whole, (cut, whole, result)
         got = read_bag(bag)
         n_p, n_x = (result.messages + 1) // 2, result.messages // 2  # written alternately, p_ch first
         assert got.values.get(topics.P_CH, np.zeros(0)).tobytes() == trace.p_ch[:n_p].tobytes()
