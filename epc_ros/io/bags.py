@@ -460,13 +460,16 @@ class Recovery:
     """Messages dropped with a last chunk cut short (no CRC to check them by)."""
     bad_chunks: int = 0
     """Chunks dropped because they failed their CRC."""
+    skipped: int = 0
+    """Bytes skipped as garbage (to the next chunk whose CRC holds)."""
 
     def __str__(self) -> str:
         if not self.changed:
             return f"{self.path}: intact, {self.messages} messages (unchanged)"
-        extra = (f"; dropped {self.torn} of a last chunk cut short (no CRC to check them by)"
-                 if self.torn else "") + (f"; dropped {self.bad_chunks} chunks failing their CRC"
-                                         if self.bad_chunks else "")
+        extra = "".join((f"; dropped {self.torn} of a last chunk cut short (no CRC to check them by)"
+                         if self.torn else "", f"; dropped {self.bad_chunks} chunks failing their CRC"
+                         if self.bad_chunks else "", f"; skipped {self.skipped} bytes of garbage"
+                         if self.skipped else ""))
         return f"{self.path}: recovered, kept {self.messages} messages{extra}"
 
 
@@ -567,7 +570,8 @@ def _rebuild(path: Path, storage: Path, yaml_custom: dict[str, str] | None) -> R
     writer.close({ROSBAG2_METADATA: {"serialized_metadata": _dump(info)}})
     os.replace(tmp, storage)
     _replace(path / "metadata.yaml", _dump({_INFO: info}), durable=True)
-    return Recovery(path, len(found.messages), changed=True, torn=found.torn, bad_chunks=found.bad_chunks)
+    return Recovery(path, len(found.messages), changed=True, torn=found.torn, bad_chunks=found.bad_chunks,
+                    skipped=found.skipped)
 
 
 def write_trace_bag(path: str | Path, trace: Trace, *, start_ns: int = BAG_EPOCH_NS,

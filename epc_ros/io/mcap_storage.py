@@ -1,16 +1,17 @@
 """The MCAP file of a rosbag2 bag (profile ``ros2``): a crash-safe writer, an integrity
 check and a salvage scan (record layouts of the MCAP specification, ``mcap.records``).
 
-Written layout: magic, Header; each Schema and Channel at top level as soon as declared;
-Chunks, each written in one ``write`` with its MessageIndex records right after it; at
-close the ``rosbag2`` Metadata record (``serialized_metadata``, as rosbag2 writes it),
-DataEnd with the CRC-32 of every byte before it, the summary (schemas, channels,
-statistics, chunk indexes, metadata index, summary offsets) and the Footer with the
-summary's CRC-32. Every byte is thus under a CRC, and every chunk under its own. The file is
-unbuffered: what :meth:`StorageWriter.flush` wrote is in the OS when the process dies, so a
-file cut short holds whole chunks up to the last flush (and maybe part of the next):
-:func:`salvage` reads back those whose CRC holds. Only the message records are packed here (31-byte header:
-the recorder's hot path); every other record is ``mcap.records``'.
+Written layout: magic, Header; each Schema and Channel at top level as soon as declared,
+and again inside the next Chunk (under its CRC: a salvage trusts those copies); Chunks,
+each written in one ``write`` with its MessageIndex records right after it; at close the
+``rosbag2`` Metadata record (``serialized_metadata``, as rosbag2 writes it), DataEnd with
+the CRC-32 of every byte before it, the summary (schemas, channels, statistics, chunk
+indexes, metadata index, summary offsets) and the Footer with the summary's CRC-32. Every
+byte is thus under a CRC, and every chunk under its own. The file is unbuffered: what
+:meth:`StorageWriter.flush` wrote is in the OS when the process dies, so a file cut short
+holds whole chunks up to the last flush (and maybe part of the next): :func:`salvage` reads
+back those whose CRC holds. Only the message records are packed here (31-byte header: the
+recorder's hot path); every other record is ``mcap.records``'.
 """
 
 from __future__ import annotations
@@ -85,6 +86,7 @@ class StorageWriter:
         self._channels: list[Channel] = []
         self._chunk_indexes: list[ChunkIndex] = []
         self._chunk = bytearray()
+        self._declared = bytearray()  # schema and channel records for the next chunk (under its CRC)
         self._index: dict[int, list[tuple[int, int]]] = {}
         self._chunk_counts: dict[int, int] = {}
         self._t0, self._t1 = 2**64 - 1, 0
@@ -109,7 +111,7 @@ class StorageWriter:
         self._schemas.append(schema)
         rec = RecordBuilder()
         schema.write(rec)
-        self._emit(rec.end())
+        self._declare(rec.end())
         return schema.id
 
     def add_channel(self, topic: str, schema_id: int, metadata: Mapping[str, str], encoding: str = "cdr") -> int:
@@ -122,8 +124,14 @@ class StorageWriter:
         self.counts[channel.id] = 0
         rec = RecordBuilder()
         channel.write(rec)
-        self._emit(rec.end())
+        self._declare(rec.end())
         return channel.id
+
+    def _declare(self, record: bytes) -> None:
+        """A schema or channel record: into the file now (a reader finds it before any chunk)
+        and into the next chunk (a CRC vouches for it there: what recovery trusts)."""
+        self._emit(record)
+        self._declared += record
 
     @property
     def pending(self) -> int:
@@ -133,6 +141,9 @@ class StorageWriter:
     def write(self, channel_id: int, t_ns: int, data: bytes) -> None:
         """Append a message (log and publish time ``t_ns`` [ns]) to the open chunk."""
         chunk = self._chunk
+        if self._declared:
+            chunk += self._declared
+            self._declared.clear()
         self._index[channel_id].append((t_ns, len(chunk)))
         chunk += _MESSAGE.pack(Opcode.MESSAGE, 22 + len(data), channel_id, 0, t_ns, t_ns)
         chunk += data
@@ -376,6 +387,10 @@ class Salvage:
     cut by a power loss may end in garbage)."""
     complete: bool = False
     """The scan reached the DataEnd record."""
+    skipped: int = 0
+    """Bytes skipped as garbage (to the next chunk whose CRC holds)."""
+    verified: set[tuple[int, int]] = field(default_factory=set)
+    """(opcode, id) of the schemas and channels read inside a chunk whose CRC held."""
 
 
 def salvage(path: str | Path) -> Salvage:
@@ -390,34 +405,44 @@ def salvage(path: str | Path) -> Salvage:
             raise NotMcapError(f"{path}: not an MCAP file (no MCAP magic at its start)")
         out = Salvage()
         _scan(buf, len(MAGIC), size, out, top=True)
+        if out.verified:  # the writer declares in chunks too: what no CRC vouches for goes, unless needed
+            used = {cid for cid, _, _ in out.messages}
+            out.channels = {i: c for i, c in out.channels.items() if (Opcode.CHANNEL, i) in out.verified or i in used}
+            needed = {c.schema_id for c in out.channels.values()}
+            out.schemas = {i: s for i, s in out.schemas.items() if (Opcode.SCHEMA, i) in out.verified or i in needed}
         return out
     finally:
         if isinstance(buf, mmap.mmap):
             buf.close()
 
 
-def _scan(buf, pos: int, end: int, out: Salvage, *, top: bool) -> None:
-    """Scan records of ``buf[pos:end]`` into ``out`` until the end, a cut or garbage."""
+def _scan(buf, pos: int, end: int, out: Salvage, *, top: bool, verified: bool = False) -> None:
+    """Scan records of ``buf[pos:end]`` into ``out`` until the end or a cut; ``top``: the
+    file's own records (garbage is skipped up to the next chunk whose CRC holds), else a
+    chunk's (``verified``: its CRC held, its declarations replace unverified ones)."""
     while pos + _RECORD.size <= end:
         opcode, length = _RECORD.unpack_from(buf, pos)
         body = pos + _RECORD.size
-        if opcode == 0 or (opcode > Opcode.DATA_END and opcode < 0x80):
-            return  # garbage (e.g. the zeros a power loss leaves)
-        if body + length > end:
-            if top and opcode == Opcode.CHUNK:
-                _torn_chunk(buf, body, end, out)
-            return
+        sound = opcode != 0 and not (Opcode.DATA_END < opcode < 0x80) and body + length <= end
         try:
-            if opcode == Opcode.MESSAGE:
+            if not sound:
+                pass
+            elif opcode == Opcode.MESSAGE:
                 cid, _, t_ns = struct.unpack_from("<HIQ", buf, body)
                 if length >= 22 and cid in out.channels:
                     out.messages.append((cid, t_ns, bytes(buf[body + 22:body + length])))
             elif opcode == Opcode.SCHEMA:
                 schema = Schema.read(ReadDataStream(BytesIO(buf[body:body + length])))
-                out.schemas[schema.id] = schema
+                if verified or (opcode, schema.id) not in out.verified:
+                    out.schemas[schema.id] = schema
+                    if verified:
+                        out.verified.add((opcode, schema.id))
             elif opcode == Opcode.CHANNEL:
                 channel = Channel.read(ReadDataStream(BytesIO(buf[body:body + length])))
-                out.channels[channel.id] = channel
+                if verified or (opcode, channel.id) not in out.verified:
+                    out.channels[channel.id] = channel
+                    if verified:
+                        out.verified.add((opcode, channel.id))
             elif top and opcode == Opcode.METADATA:
                 meta = Metadata.read(ReadDataStream(BytesIO(buf[body:body + length])))
                 out.metadata[meta.name] = meta.metadata
@@ -430,13 +455,48 @@ def _scan(buf, pos: int, end: int, out: Salvage, *, top: bool) -> None:
                 if raw is None or (chunk.uncompressed_crc and zlib.crc32(raw) != chunk.uncompressed_crc):
                     out.bad_chunks += 1
                 else:
-                    _scan(raw, 0, len(raw), out, top=False)
+                    _scan(raw, 0, len(raw), out, top=False, verified=bool(chunk.uncompressed_crc))
             elif top and opcode in (Opcode.DATA_END, Opcode.FOOTER):
                 out.complete = True
                 return
-        except Exception:  # a record that does not parse: the file turns to garbage here
+        except Exception:  # a record that does not parse
+            sound = False
+        if sound:
+            pos = body + length
+            continue
+        if not top:
             return
-        pos = body + length
+        resume = _next_chunk(buf, pos, end)  # garbage: a bit flip, the zeros of a power loss
+        if resume is None:
+            if opcode == Opcode.CHUNK and body + length > end:
+                _torn_chunk(buf, body, end, out)
+            return
+        out.skipped += resume - pos
+        pos = resume
+
+
+def _next_chunk(buf, pos: int, end: int) -> int | None:
+    """Offset of the first Chunk record after ``pos`` that is well formed and whose CRC
+    holds (None: there is none)."""
+    while (pos := buf.find(b"\x06", pos + 1, end)) >= 0:
+        body = pos + _RECORD.size
+        if body + _CHUNK_HEAD.size + 4 > end:
+            return None
+        _, length = _RECORD.unpack_from(buf, pos)
+        crc = _CHUNK_HEAD.unpack_from(buf, body)[3]
+        (n,) = struct.unpack_from("<I", buf, body + _CHUNK_HEAD.size)
+        if not crc or n not in (0, 3, 4) or body + length > end or length < 40 + n:
+            continue
+        (size,) = struct.unpack_from("<Q", buf, body + _CHUNK_HEAD.size + 4 + n)
+        if length != 40 + n + size:
+            continue
+        try:
+            chunk = Chunk.read(ReadDataStream(BytesIO(buf[body:body + length])))
+            if zlib.crc32(_decompress(chunk)) == crc:
+                return pos
+        except Exception:  # not a chunk after all
+            continue
+    return None
 
 
 def _torn_chunk(buf, body: int, end: int, out: Salvage) -> None:
@@ -457,6 +517,6 @@ def _torn_chunk(buf, body: int, end: int, out: Salvage) -> None:
             return
     elif compression:
         return
-    inner = Salvage(channels=out.channels)
+    inner = Salvage(channels=dict(out.channels))
     _scan(part, 0, len(part), inner, top=False)
     out.torn += len(inner.messages)

@@ -407,3 +407,43 @@ def test_recover_leaves_only_the_bag_files(tmp_path, short_bag):
     assert result.changed and result.messages > 0
     assert sorted(p.name for p in bag.iterdir()) == ["killed.mcap", "metadata.yaml"]
     assert sum(v.size for v in read_bag(bag).times.values()) == result.messages
+
+
+@pytest.mark.parametrize("compress", [False, True])
+def test_recovery_keeps_only_what_a_crc_vouches_for(tmp_path, short_bag, compress):
+    """A killed recorder's bag with a bit flipped in its declarations (schema and channel
+    records outside any chunk: no CRC until the file's end), or zeros over part of a chunk:
+    recover_bag keeps the declarations and messages of the chunks whose CRC holds, exactly
+    as written (their own copies of the declarations), skipping garbage to the next sound chunk."""
+    from mcap.reader import make_reader
+
+    from epc_ros.io.bags import recover_bag
+
+    _, trace = short_bag
+    full = _chunked_bag(tmp_path / "full", trace, compress)  # chunk i: samples 40 i .. 40 i + 39
+    data = (full / "full.mcap").read_bytes()
+    with open(full / "full.mcap", "rb") as fh:
+        starts = [c.chunk_start_offset for c in make_reader(fh).get_summary().chunk_indexes]
+
+    def recovered(mcap: bytes) -> tuple:
+        bag = tmp_path / f"case{len(list(tmp_path.iterdir()))}"
+        shutil.copytree(full, bag)
+        (bag / "full.mcap").write_bytes(mcap)
+        recover_bag(bag)
+        return _contents(read_bag(bag))
+
+    killed = data[:starts[-1] + 60]  # cut while writing the last chunk
+    want = recovered(killed)
+    assert want[1][topics.P_CH] == trace.p_ch[:40 * (len(starts) - 1)].tobytes()
+    for pos in range(len(MAGIC := b"\x89MCAP0\r\n"), starts[0], 7):
+        flipped = bytearray(killed)
+        flipped[pos] ^= 1 << (pos % 8)
+        assert recovered(bytes(flipped)) == want, pos
+    with pytest.raises(BagError, match="not an MCAP file"):
+        recovered(b"\x89MCAP1\r\n" + killed[len(MAGIC):])
+    holed = bytearray(killed)
+    holed[starts[2] + 20:starts[3] + 20] = bytes(starts[3] - starts[2])  # chunk 2 and the head of 3 zeroed
+    got = recovered(bytes(holed))
+    assert got[1][topics.P_CH] == np.concatenate([trace.p_ch[:80], trace.p_ch[160:40 * (len(starts) - 1)]]).tobytes()
+    assert got[1][topics.X_PST] == np.concatenate([trace.x_pst[:80], trace.x_pst[160:40 * (len(starts) - 1)]]).tobytes()
+    assert got[3] == want[3]
