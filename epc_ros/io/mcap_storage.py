@@ -10,7 +10,7 @@ indexes, metadata index, summary offsets) and the Footer with the summary's CRC-
 byte is thus under a CRC, and every chunk under its own. The file is unbuffered: what
 :meth:`StorageWriter.flush` wrote is in the OS when the process dies, so a file cut short
 holds whole chunks up to the last flush (and maybe part of the next): :func:`salvage` reads
-back those whose CRC holds. Only the message records are packed here (31-byte header: the
+back those whose CRC holds. Only the message and message index records are packed here (the
 recorder's hot path); every other record is ``mcap.records``'.
 """
 
@@ -21,6 +21,7 @@ import os
 import struct
 import zlib
 from collections.abc import Iterator, Mapping
+from itertools import chain
 from dataclasses import dataclass, field
 from io import BytesIO
 from pathlib import Path
@@ -34,7 +35,6 @@ from mcap.records import (
     ChunkIndex,
     DataEnd,
     Header,
-    MessageIndex,
     Metadata,
     MetadataIndex,
     Schema,
@@ -48,6 +48,7 @@ CHUNK_BYTES = 1 << 20
 """A chunk is written once it holds this many bytes of records (or at :meth:`flush`)."""
 _MESSAGE = struct.Struct("<BQHIQQ")  # opcode, record length, channel id, sequence, log time, publish time
 _RECORD = struct.Struct("<BQ")  # opcode, record length
+_INDEX_HEAD = struct.Struct("<BQHI")  # MessageIndex: opcode, record length, channel id, entries' bytes
 _CHUNK_HEAD = struct.Struct("<QQQI")  # start, end, uncompressed size, uncompressed CRC
 _FOOTER = struct.Struct("<BQQQI")  # opcode, length (20), summary start, summary offset start, CRC
 _FOOTER_LEN = _FOOTER.size + len(MAGIC)
@@ -164,18 +165,22 @@ class StorageWriter:
         rec = RecordBuilder()
         Chunk(compression=self._compression, data=data, message_start_time=self._t0,
               message_end_time=self._t1, uncompressed_crc=zlib.crc32(raw), uncompressed_size=len(raw)).write(rec)
-        chunk_len = rec.count
+        parts = [rec.end()]
+        chunk_len = end = len(parts[0])
         offsets: dict[int, int] = {}
-        for cid, entries in self._index.items():
+        for cid, entries in self._index.items():  # MessageIndex records, packed here (thousands of entries)
             if entries:
-                offsets[cid] = self._pos + rec.count
-                MessageIndex(channel_id=cid, records=sorted(entries)).write(rec)
+                entries.sort()
+                body = struct.pack(f"<{2 * len(entries)}Q", *chain.from_iterable(entries))
+                offsets[cid] = self._pos + end
+                parts.append(_INDEX_HEAD.pack(Opcode.MESSAGE_INDEX, 6 + len(body), cid, len(body)) + body)
+                end += len(parts[-1])
                 entries.clear()
         self._chunk_indexes.append(ChunkIndex(
             message_start_time=self._t0, message_end_time=self._t1, chunk_start_offset=self._pos,
-            chunk_length=chunk_len, message_index_offsets=offsets, message_index_length=rec.count - chunk_len,
+            chunk_length=chunk_len, message_index_offsets=offsets, message_index_length=end - chunk_len,
             compression=self._compression, compressed_size=len(data), uncompressed_size=len(raw)))
-        self._emit(rec.end())
+        self._emit(b"".join(parts))
         for cid, n in self._chunk_counts.items():
             self.counts[cid] += n
             self._chunk_counts[cid] = 0
