@@ -77,11 +77,12 @@ def ros_args(params: Mapping[str, Any]) -> list[str]:
 
 
 class Probe(Node):
-    """Test client: records EPC topics (values in receipt order) and publishes inputs."""
+    """Test client: records EPC topics (values in receipt order) and publishes inputs, in
+    its ``namespace`` (keys: the contract names, ``topics.X_PST`` ...)."""
 
     def __init__(self, *, context: Context, name: str = "epc_probe",
-                 record: Sequence[str] | None = None) -> None:
-        super().__init__(name, context=context)
+                 record: Sequence[str] | None = None, namespace: str = "") -> None:
+        super().__init__(name, context=context, namespace=namespace)
         self._lock = threading.Lock()
         self.messages: dict[str, list] = {t: [] for t in topics.TYPES}
         self.received_at: dict[str, list[float]] = {t: [] for t in topics.TYPES}  # monotonic [s]
@@ -89,9 +90,9 @@ class Probe(Node):
             if record is not None and topic not in record:
                 continue
             cls = Float64 if msgtype == topics.FLOAT64 else Float64MultiArray
-            self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), QOS)
-        self.duty_pubs = {v: self.create_publisher(Float64, topics.DUTY[v], QOS) for v in VALVES}
-        self.x_ref_pub = self.create_publisher(Float64, topics.X_REF, QOS)
+            self.create_subscription(cls, topics.local(topic), lambda m, t=topic: self._on(t, m), QOS)
+        self.duty_pubs = {v: self.create_publisher(Float64, topics.local(topics.DUTY[v]), QOS) for v in VALVES}
+        self.x_ref_pub = self.create_publisher(Float64, topics.local(topics.X_REF), QOS)
         self.sent: dict[str, int] = {t: 0 for t in (*topics.DUTY.values(), topics.X_REF)}
 
     def _on(self, topic: str, msg: Float64 | Float64MultiArray) -> None:
@@ -163,25 +164,28 @@ class EpcGraph:
         except Exception:  # context shut down under us
             pass
 
-    def add(self, node_class: Callable[..., Node], **params: Any) -> Node:
-        """Create ``node_class`` in this graph's context with ``params`` as overrides."""
+    def add(self, node_class: Callable[..., Node], *, namespace: str | None = None, **params: Any) -> Node:
+        """Create ``node_class`` in this graph's context (in ``namespace``) with ``params`` as overrides."""
         overrides = [Parameter(k, value=list(v) if isinstance(v, tuple) else v) for k, v in params.items()]
-        node = node_class(context=self.context, parameter_overrides=overrides)
+        ns = {} if namespace is None else {"namespace": namespace}
+        node = node_class(context=self.context, parameter_overrides=overrides, **ns)
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
 
-    def probe(self, name: str = "epc_probe", record: Sequence[str] | None = None) -> Probe:
-        """A :class:`Probe` on this graph recording ``record`` (default: every EPC topic)."""
-        node = Probe(context=self.context, name=name, record=record)
+    def probe(self, name: str = "epc_probe", record: Sequence[str] | None = None, namespace: str = "") -> Probe:
+        """A :class:`Probe` on this graph recording ``record`` (default: every EPC topic) in ``namespace``."""
+        node = Probe(context=self.context, name=name, record=record, namespace=namespace)
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
 
-    def spawn(self, name: str, params: Mapping[str, Any] | None = None, *,
+    def spawn(self, name: str, params: Mapping[str, Any] | None = None, *, namespace: str | None = None,
               extra_args: Sequence[str] = (), stdout: Any = subprocess.PIPE) -> subprocess.Popen:
-        """Start node ``name`` (plant, controller, evaluator, replay) as a subprocess."""
-        cmd = [sys.executable, "-m", f"epc_ros.nodes.{name}", *ros_args(params or {}), *extra_args]
+        """Start node ``name`` (plant, controller, evaluator, replay, loop) as a subprocess
+        (``-r __ns:=namespace`` with ``namespace``; stderr joins stdout)."""
+        ns = [] if namespace is None else ["-r", f"__ns:={namespace}"]
+        cmd = [sys.executable, "-m", f"epc_ros.nodes.{name}", *ros_args(params or {}), *ns, *extra_args]
         proc = subprocess.Popen(cmd, env=self.env, stdout=stdout, stderr=subprocess.STDOUT, text=True)
         self.processes.append(proc)
         return proc

@@ -1,4 +1,11 @@
-"""Default fully qualified topic names of the external contract (ROS_INTERFACE.md)."""
+"""Topics of the external contract (ROS_INTERFACE.md).
+
+The constants are the names a node in the root namespace uses (``/epc/p_ch`` ...): what
+bags store and readers look up. Nodes create their publishers and subscriptions with
+:func:`local` names (``epc/p_ch``), which ROS resolves in the node's namespace, so that
+``-r __ns:=/left`` moves a whole actuator to ``/left/epc/...``; ``/clock`` and
+``/diagnostics`` stay global.
+"""
 
 from __future__ import annotations
 
@@ -11,7 +18,11 @@ X_PST = "/epc/x_pst"  # std_msgs/msg/Float64, m
 STATE = "/epc/state"  # std_msgs/msg/Float64MultiArray, SI, the model's full state
 X_REF = "/epc/x_ref"  # std_msgs/msg/Float64, m
 DEVIATION = "/epc/deviation"  # std_msgs/msg/Float64MultiArray, [chi_p, chi_x, chi]
-CLOCK = "/clock"  # rosgraph_msgs/msg/Clock
+CLOCK = "/clock"  # rosgraph_msgs/msg/Clock, global
+DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/msg/DiagnosticArray, global
+
+GLOBAL: frozenset[str] = frozenset({CLOCK, DIAGNOSTICS})
+"""Topics that stay in the root namespace whatever the node's namespace."""
 
 FLOAT64 = "std_msgs/msg/Float64"
 FLOAT64_MULTI_ARRAY = "std_msgs/msg/Float64MultiArray"
@@ -25,3 +36,18 @@ TYPES: dict[str, str] = {
     DEVIATION: FLOAT64_MULTI_ARRAY,
 }
 """Message type of each EPC topic (what the evaluator records)."""
+
+
+def local(topic: str) -> str:
+    """The name a node creates ``topic`` with: relative for the EPC topics (resolved in the
+    node's namespace), absolute for :data:`GLOBAL` ones."""
+    return topic if topic in GLOBAL else topic.lstrip("/")
+
+
+def canonical(name: str) -> str:
+    """The contract name (``/epc/...``) of an EPC topic given relative or absolute; raises
+    ValueError for a name that is not an EPC topic."""
+    topic = "/" + name.lstrip("/")
+    if topic not in TYPES:
+        raise ValueError(f"{name!r} is not an EPC topic ({', '.join(local(t) for t in TYPES)})")
+    return topic

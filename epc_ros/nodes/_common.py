@@ -1,22 +1,36 @@
-"""What the nodes share: QoS, message helpers, start-up and signal-safe shutdown."""
+"""What the nodes share: QoS, typed parameters from config dataclasses, message helpers,
+start-up (one-line errors, unique node names) and signal-safe shutdown."""
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import os
+import re
 import signal
 import sys
+import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, TypeVar
 
 import rclpy
-from rclpy.exceptions import InvalidParameterTypeException
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException, NameValidationException,
+                              ParameterException, ParameterUninitializedException)
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
+from rclpy.qos_overriding_options import _declare_qos_parameters  # what create_subscription calls
+from rclpy.subscription import Subscription
 from rclpy.signals import SignalHandlerOptions
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
+from .. import topics
+from ..control.params import POLE_SHAPES
 from ..models.parameters import ParameterError
 
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
@@ -26,13 +40,219 @@ LATEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=Reliab
 """QoS of a real-time input (controller measurements, set-point): only the latest value
 counts, a node that fell behind never works through a backlog of stale samples."""
 
+OVERRIDABLE = QoSOverridingOptions.with_default_policies()
+"""Every publisher and subscription takes rclpy's QoS override parameters (history, depth,
+reliability): ``-p qos_overrides./epc/x_pst.subscription.reliability:=best_effort``."""
+
 DISTURBANCES: tuple[str, ...] = ("U_sup", "p_sup", "T_sup", "p_amb", "T_amb")
 """Disturbance symbols that are plant parameters (EPC_MODEL.md)."""
 
+MAX_RATE_HZ = 10_000.0
+"""Highest step rate [Hz]: beyond it the per-step overhead of a Python node exceeds the period."""
 
-def describe(text: str, *, read_only: bool = False) -> ParameterDescriptor:
-    """A parameter descriptor with a description (units in the text)."""
-    return ParameterDescriptor(description=text, read_only=read_only)
+UNIQUE_NAME_WAIT = 0.5
+"""[s] after start-up before a node spins: time for discovery to show a node of the same name."""
+UNIQUE_NAME_WINDOW = 4.0
+"""[s] after start-up during which a node of the same name makes a node refuse to run (exit 2);
+a node older than this keeps running and the newcomer refuses (discovery here: 0-3 s)."""
+
+_MAX = sys.float_info.max
+_TINY = math.ulp(0.0)  # smallest positive double: a closed range from it is "> 0"
+_CHECK_BOUNDS: dict[str, tuple[float, float]] = {
+    "pos": (_TINY, _MAX), "nonneg": (0.0, _MAX), "any": (-_MAX, _MAX),
+    "unit": (_TINY, 1.0), "gt1": (math.nextafter(1.0, 2.0), _MAX), "order": (0, 2),
+}
+"""Closed ranges equal to the ``check`` constraints of models.parameters / control.params
+fields (finite)."""
+_CHECK_CHOICES: dict[str, tuple[str, ...]] = {"shape": POLE_SHAPES}
+
+
+# ------------------------------------------------------------------ typed parameters
+def setting(default: Any = dataclasses.MISSING, doc: str = "", *, unit: str = "",
+            lo: float | None = None, hi: float | None = None, choices: Sequence[str] = (),
+            read_only: bool = True, factory: Callable[[], Any] | None = None) -> Any:
+    """A field of a node's config dataclass: a ROS parameter of the same name, with its
+    description (``doc [unit]``), closed range ``[lo, hi]`` (numbers), allowed ``choices``
+    (strings, or the elements of a string list) and read-only flag."""
+    meta = {"doc": doc, "unit": unit, "bounds": None if lo is None else (lo, hi),
+            "choices": tuple(choices), "read_only": read_only}
+    if factory is not None:
+        return dataclasses.field(default_factory=factory, metadata=meta)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def bounds(f: dataclasses.Field) -> tuple[float, float] | None:
+    """Closed range [lo, hi] of a numeric config field (``setting`` or models' ``spec``)."""
+    if f.metadata.get("bounds") is not None:
+        return f.metadata["bounds"]
+    return _CHECK_BOUNDS.get(f.metadata.get("check", ""))
+
+
+def default_of(f: dataclasses.Field) -> Any:
+    """The default value of a dataclass field."""
+    return f.default_factory() if f.default is dataclasses.MISSING else f.default
+
+
+def validate_settings(obj: Any) -> None:
+    """Check every ``setting`` field of ``obj`` (type, finite, range, choices); raises
+    ParameterError naming the field. Call from a config's ``__post_init__``."""
+    for f in dataclasses.fields(obj):
+        value, meta = getattr(obj, f.name), f.metadata
+        kind = type(default_of(f))
+        if kind is tuple:
+            if isinstance(value, str) or not isinstance(value, (tuple, list)) or not value:
+                raise ParameterError(f"{f.name}: expected a non-empty list, got {value!r}")
+            bad = [v for v in value if not isinstance(v, str) or (meta["choices"] and v not in meta["choices"])]
+            if bad:
+                raise ParameterError(f"{f.name}: {bad[0]!r} is not one of {', '.join(meta['choices'])}")
+        elif kind is str:
+            if not isinstance(value, str):
+                raise ParameterError(f"{f.name}: expected a string, got {value!r}")
+            if meta["choices"] and value not in meta["choices"]:
+                raise ParameterError(f"{f.name}={value!r}: expected one of {', '.join(meta['choices'])}")
+        elif kind is bool:
+            if not isinstance(value, bool):
+                raise ParameterError(f"{f.name}: expected true or false, got {value!r}")
+        else:
+            number = (int, float) if kind is float else (int,)
+            if isinstance(value, bool) or not isinstance(value, number):
+                raise ParameterError(f"{f.name}: expected {'a number' if kind is float else 'an integer'}, got {value!r}")
+            rng = bounds(f)
+            if rng is not None and not rng[0] <= value <= rng[1]:
+                raise ParameterError(f"{f.name}={value!r}{_unit(f)}: must be in {interval(rng)}")
+
+
+def _unit(f: dataclasses.Field) -> str:
+    unit = f.metadata.get("unit")
+    return f" [{unit}]" if unit not in (None, "", "-") else ""
+
+
+def interval(rng: tuple[float, float]) -> str:
+    """``[lo, hi]`` as text; the ends standing for > 0 and finite as ``(0`` and ``inf)``."""
+    lo, hi = rng
+    left = "(0" if lo == _TINY else f"[{lo:g}"
+    right = "inf)" if hi == _MAX else f"{hi:g}]"
+    return f"{'(-inf' if lo == -_MAX else left}, {right}"
+
+
+def descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
+    """The ROS descriptor of a config field: description with unit, range, read-only."""
+    meta = f.metadata
+    d = ParameterDescriptor(description=f"{meta.get('doc', '')}{_unit(f)}", read_only=meta.get("read_only", False))
+    rng = bounds(f)
+    if rng is not None and isinstance(default, float):
+        d.floating_point_range = [FloatingPointRange(from_value=float(rng[0]), to_value=float(rng[1]), step=0.0)]
+    elif rng is not None and isinstance(default, int) and not isinstance(default, bool):
+        d.integer_range = [IntegerRange(from_value=int(rng[0]), to_value=int(rng[1]), step=1)]
+    choices = meta.get("choices") or _CHECK_CHOICES.get(meta.get("check", ""))
+    if choices:
+        d.additional_constraints = f"one of: {', '.join(choices)}"
+    return d
+
+
+C = TypeVar("C")
+
+
+def build(cls: type[C], values: Mapping[str, Any], base: C | None = None) -> C:
+    """A validated ``cls`` from ROS parameter values (lists as tuples), over ``base``."""
+    names = {f.name for f in dataclasses.fields(cls)}
+    kw = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in names}
+    obj = dataclasses.replace(base, **kw) if base is not None else cls(**kw)
+    return obj
+
+
+# ------------------------------------------------------------------ nodes
+class StoppableNode(Node):
+    """A node that can ask :func:`run` to stop (``self.done = True``) and finalise
+    (``finish``); declares its parameters from config dataclasses (:meth:`declare_config`),
+    validates changes in the set-parameters callback and applies them after it
+    (:meth:`apply_config`); creates EPC topics with namespace-relative names and QoS overrides."""
+
+    done: bool = False
+
+    def declare_config(self, cls: type[C], defaults: C | None = None) -> C:
+        """Declare a parameter per field of ``cls`` (defaults from ``defaults`` or ``cls()``);
+        the validated values as a ``cls``. Changes to non-read-only fields later pass
+        ``cls`` validation in the set-parameters callback, then reach :meth:`apply_config`."""
+        if not hasattr(self, "_configs"):
+            self._configs: dict[type, Any] = {}
+            self.add_on_set_parameters_callback(self._validate_parameters)
+            self.add_post_set_parameters_callback(self._apply_parameters)
+        values = {}
+        for f in dataclasses.fields(cls):
+            value = getattr(defaults, f.name) if defaults is not None else default_of(f)
+            value = list(value) if isinstance(value, tuple) else value
+            try:
+                self.declare_parameter(f.name, value, descriptor(f, value))
+            except InvalidParameterTypeException as exc:
+                got = re.search(r"to '(.*)' of type '(\w+)', expecting type '(\w+)'", str(exc))
+                raise ParameterError(f"{f.name}={got[1]}: expected {got[3].lower()}, got {got[2].lower()}" if got
+                                     else str(exc)) from None
+            except InvalidParameterValueException as exc:
+                got = re.search(r"Invalid parameter value \((.*?)\) for", str(exc))
+                raise ParameterError(f"{f.name}={got[1] if got else '?'}{_unit(f)}: must be in {interval(bounds(f))}"
+                                     if bounds(f) else str(exc)) from None
+            try:
+                values[f.name] = self.get_parameter(f.name).value
+            except ParameterUninitializedException:  # ROS gives an empty list no type
+                raise ParameterError(f"{f.name}: no value (an empty list?)") from None
+        config = build(cls, values)
+        self._configs[cls] = config
+        return config
+
+    def _updates(self, params: Sequence[Parameter]) -> dict[type, dict[str, Any]]:
+        out: dict[type, dict[str, Any]] = {}
+        for cls in getattr(self, "_configs", {}):
+            names = {f.name for f in dataclasses.fields(cls)}
+            mine = {p.name: p.value for p in params if p.name in names}
+            if mine:
+                out[cls] = mine
+        return out
+
+    def _validate_parameters(self, params: Sequence[Parameter]) -> SetParametersResult:
+        for cls, values in self._updates(params).items():
+            try:
+                build(cls, values, self._configs[cls])
+            except (ParameterError, ValueError, TypeError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, params: Sequence[Parameter]) -> None:
+        for cls, values in self._updates(params).items():
+            self._configs[cls] = new = build(cls, values, self._configs[cls])
+            self.apply_config(new, set(values))
+
+    def apply_config(self, config: Any, changed: set[str]) -> None:
+        """A config whose fields ``changed`` were set while running, validated (override)."""
+
+    def epc_publisher(self, msgtype: type, topic: str, qos: QoSProfile = QOS) -> Any:
+        """A publisher of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable."""
+        return self.create_publisher(msgtype, topics.local(topic), QoSProfile(**_qos_kw(qos)),
+                                     qos_overriding_options=OVERRIDABLE)
+
+    def epc_subscription(self, msgtype: type, topic: str, callback: Callable[[Any], None],
+                         qos: QoSProfile = QOS) -> Any:
+        """A subscription of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable."""
+        return self.create_subscription(msgtype, topics.local(topic), callback, QoSProfile(**_qos_kw(qos)),
+                                        qos_overriding_options=OVERRIDABLE)
+
+    def finish(self) -> None:
+        """Called once after spinning ends, with the context still valid (override)."""
+
+
+def overridable_qos(node: Node, topic: str, qos: QoSProfile) -> QoSProfile:
+    """A copy of ``qos`` with the node's QoS override parameters for a subscription on EPC
+    topic ``topic`` applied (declaring them, as ``create_subscription`` does): for raw
+    subscriptions that bypass it (the evaluator's recorder)."""
+    profile = QoSProfile(**_qos_kw(qos))
+    _declare_qos_parameters(Subscription, node, node.resolve_topic_name(topics.local(topic)), profile, OVERRIDABLE)
+    return profile
+
+
+def _qos_kw(qos: QoSProfile) -> dict[str, Any]:
+    """A copy's arguments (overrides modify the profile they are given)."""
+    return {"history": qos.history, "depth": qos.depth, "reliability": qos.reliability,
+            "durability": qos.durability}
 
 
 def multi_array(values: Sequence[float], label: str = "") -> Float64MultiArray:
@@ -42,26 +262,106 @@ def multi_array(values: Sequence[float], label: str = "") -> Float64MultiArray:
     return Float64MultiArray(layout=MultiArrayLayout(dim=[dim], data_offset=0), data=data)
 
 
-class StoppableNode(Node):
-    """A node that can ask :func:`run` to stop (``self.done = True``) and finalise (``finish``)."""
+# ------------------------------------------------------------------ start-up and run
+START_ERRORS = (ParameterException, NameValidationException, InvalidQosOverridesError,
+                ValueError, OSError, RuntimeError)
+"""What bad user input raises while the nodes are built (ParameterError, BagError and
+ProfileError are ValueErrors; rcl's argument errors RuntimeErrors)."""
 
-    done: bool = False
+_RCL_LOCATION = re.compile(r",? at (?:/[^,]*|[\w./-]+\.(?:c|cpp|hpp)):\d+")
 
-    def finish(self) -> None:
-        """Called once after spinning ends, with the context still valid (override)."""
+
+def error_line(exc: BaseException) -> str:
+    """One line naming the problem: rcl's source locations and prefixes dropped."""
+    text = _RCL_LOCATION.sub("", str(exc)).replace("failed to initialize rcl: ", "")
+    if type(exc).__name__ == "UnknownROSArgsError":
+        text = f"unknown --ros-args flag(s): {text}"
+    text = " ".join(text.split()) or type(exc).__name__
+    return text
+
+
+def fail(prog: str, exc: BaseException | str) -> int:
+    """Print ``prog: error: ...`` (one line) on stderr; exit status 2."""
+    print(f"{prog}: error: {exc if isinstance(exc, str) else error_line(exc)}", file=sys.stderr)
+    return 2
+
+
+def fully_qualified(node: Node) -> str:
+    """``/ns/name`` of a node."""
+    ns = node.get_namespace()
+    return f"{ns.rstrip('/')}/{node.get_name()}"
+
+
+def duplicates(nodes: Sequence[Node]) -> list[str]:
+    """Fully qualified names of ``nodes`` that another node on the graph also has."""
+    seen = nodes[0].get_node_names_and_namespaces() if nodes else []
+    out = []
+    for node in nodes:
+        me = (node.get_name(), node.get_namespace())
+        if sum(1 for entry in seen if tuple(entry) == me) > 1:
+            out.append(fully_qualified(node))
+    return out
+
+
+def _init(args: Sequence[str] | None, context: Any) -> RuntimeError | None:
+    """rclpy.init; its error, if any. rcl also logs an argument error on fd 2: that copy is
+    held back (the caller prints one line), other output passes on."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as held:
+        os.dup2(held.fileno(), 2)
+        try:
+            rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.NO)
+            error = None
+        except RuntimeError as exc:
+            error = exc
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        if error is None:
+            held.seek(0)
+            sys.stderr.write(held.read().decode(errors="replace"))
+    return error
+
+
+def start(makers: Sequence[Callable[..., StoppableNode]], args: Sequence[str] | None,
+          prog: str, context: Any = None) -> list[StoppableNode] | int:
+    """rclpy.init (``context``, default the global one) and build the nodes; on bad input
+    (arguments, parameters, files) one line on stderr and the exit status 2 (the context
+    shut down again)."""
+    error = _init(args, context)
+    if error is not None:
+        return fail(prog, error)
+    nodes: list[StoppableNode] = []
+    try:
+        for make in makers:
+            nodes.append(make() if context is None else make(context=context))
+    except START_ERRORS as exc:
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        return fail(prog, exc)
+    return nodes
 
 
 def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., StoppableNode]],
-        args: Sequence[str] | None = None, *, drain_s: float = 0.2) -> int:
+        args: Sequence[str] | None = None, *, drain_s: float = 0.2, prog: str | None = None) -> int:
     """Spin a node (or several in one process, one executor, as a component container
     would) until SIGINT/SIGTERM or a node's ``done``; then drain queued messages for
-    ``drain_s`` [s] of quiet, call each ``finish()`` and shut down. Returns the exit status.
+    ``drain_s`` [s] of quiet, call each ``finish()`` and shut down. Returns the exit status:
+    0, or 2 for bad input at start-up and for a node whose fully qualified name another node
+    on the graph already has (:data:`UNIQUE_NAME_WINDOW`).
 
     rclpy's own signal handlers are off: a signal only sets a flag, so the nodes' context
     stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
     """
+    prog = prog or sys.argv[0].rsplit("/", 1)[-1]
     makers = list(make_node) if isinstance(make_node, Sequence) else [make_node]
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    started_at = time.monotonic()
+    built = start(makers, args, prog)
+    if isinstance(built, int):
+        return built
+    nodes = built
     stop = {"signal": 0}
 
     def on_signal(signum: int, _frame: object) -> None:
@@ -69,19 +369,29 @@ def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., Stoppab
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     status = 0
-    nodes: list[StoppableNode] = []
     executor = EventsExecutor()
+    added: list[StoppableNode] = []
     try:
-        try:
-            for make in makers:
-                nodes.append(make())
-        except (ParameterError, ValueError, InvalidParameterTypeException) as exc:
-            print(f"{sys.argv[0]}: error: {exc}", file=sys.stderr)
-            return 2
+        while time.monotonic() - started_at < UNIQUE_NAME_WAIT and not stop["signal"]:
+            if duplicates(nodes):
+                break
+            time.sleep(0.02)
+        if dup := duplicates(nodes):
+            return fail(prog, f"a node named {dup[0]} is already on the graph "
+                              "(rename with -r __node:=NAME or move with -r __ns:=/NS)")
         for node in nodes:
             executor.add_node(node)
+            added.append(node)
+        checked = time.monotonic()
         while not stop["signal"] and not any(node.done for node in nodes) and rclpy.ok():
             executor.spin_once(timeout_sec=0.05)
+            now = time.monotonic()
+            if now - started_at < UNIQUE_NAME_WINDOW and now - checked > 0.1:
+                checked = now
+                if dup := duplicates(nodes):
+                    status = fail(prog, f"another node named {dup[0]} appeared on the graph while "
+                                        "starting: stopping (rename with -r __node:=NAME)")
+                    break
         quiet_since = give_up = time.monotonic()
         give_up += 10.0 * drain_s
         while rclpy.ok() and time.monotonic() - quiet_since < drain_s and time.monotonic() < give_up:
@@ -92,11 +402,12 @@ def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., Stoppab
         for node in nodes:
             node.finish()
     except (KeyboardInterrupt, ExternalShutdownException):
-        for node in nodes:
+        for node in added:
             node.finish()
     finally:
-        for node in nodes:
+        for node in added:
             executor.remove_node(node)
+        for node in nodes:
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()

@@ -21,19 +21,31 @@ Lockstep (``lockstep:=true``, plant ``clock_mode:=sim lockstep:=true``): the n-t
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
+from dataclasses import dataclass
 
-from rcl_interfaces.msg import SetParametersResult
 from std_msgs.msg import Float64
 
 from .. import topics
-from ..control import ControllerParams, PositionController, replace_params
-from ..models.parameters import VALVES, ParameterError
+from ..control import ControllerParams, PositionController
+from ..models.parameters import VALVES
 from ..timing.deadlines import LatenessLog
 from ..timing.lockstep import StepPairing
-from ._common import LATEST, QOS, StoppableNode, describe, run
+from ._common import LATEST, MAX_RATE_HZ, QOS, StoppableNode, run, setting, validate_settings
+
+
+@dataclass(frozen=True)
+class ControllerNodeConfig:
+    """The node's own parameters (read-only); the control law's are ControllerParams'."""
+
+    lockstep: bool = setting(False, "count step times (n / rate_hz) and take the n-th x_ref for step n")
+    rate_hz: float = setting(1000.0, "lockstep: the plant's step rate", unit="Hz", lo=1.0, hi=MAX_RATE_HZ)
+    republish_period: float = setting(0.1, "real time: all four duty cycles again after this long "
+                                      "(changes go out at once)", unit="s", lo=1e-3, hi=3600.0)
+
+    def __post_init__(self) -> None:
+        validate_settings(self)
 
 
 class ControllerNode(StoppableNode):
@@ -41,28 +53,16 @@ class ControllerNode(StoppableNode):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_controller", **kwargs)
-        defaults = ControllerParams()
-        for f in dataclasses.fields(ControllerParams):
-            self.declare_parameter(f.name, getattr(defaults, f.name))
-        self.declare_parameter("lockstep", False, describe(
-            "count step times (n / rate_hz) and take the n-th x_ref for step n", read_only=True))
-        self.declare_parameter("rate_hz", 1000.0, describe("lockstep: the plant's step rate [Hz]", read_only=True))
-        self.declare_parameter("republish_period", 0.1, describe(
-            "real time: all four duty cycles again after this long [s] (changes go out at once)", read_only=True))
-        values = {f.name: self.get_parameter(f.name).value for f in dataclasses.fields(ControllerParams)}
-        self.params = replace_params(defaults, values)
+        cfg = self.declare_config(ControllerNodeConfig)
+        self.params = self.declare_config(ControllerParams)
         self.controller = PositionController(self.params)
         warm = PositionController(self.params)  # first calls load compiled code: not on the first sample
         warm.reset(0.0, 1e5, 0.0)
         for k in (1, 2):
             warm.update(k * 1e-3, 1e5 + 1e5 * k, 1e-4 * k, 8e-3)
-        self.lockstep = bool(self.get_parameter("lockstep").value)
-        self.rate_hz = float(self.get_parameter("rate_hz").value)
-        if not (math.isfinite(self.rate_hz) and self.rate_hz > 0.0):
-            raise ParameterError(f"rate_hz={self.rate_hz!r}: must be > 0")
-        self.republish_period = float(self.get_parameter("republish_period").value)
-        if not (math.isfinite(self.republish_period) and self.republish_period > 0.0):
-            raise ParameterError(f"republish_period={self.republish_period!r}: must be > 0")
+        self.lockstep = cfg.lockstep
+        self.rate_hz = cfg.rate_hz
+        self.republish_period = cfg.republish_period
         self._started = False
         self._p_ch: float | None = None
         self._x_ref: float | None = None
@@ -72,26 +72,18 @@ class ControllerNode(StoppableNode):
         self._sent = [math.nan] * 4
         self._sent_at = -math.inf
         self._msgs = [Float64() for _ in VALVES]
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.pub = [self.create_publisher(Float64, topics.DUTY[v], QOS) for v in VALVES]
+        self.pub = [self.epc_publisher(Float64, topics.DUTY[v]) for v in VALVES]
         qos = QOS if self.lockstep else LATEST
-        self.create_subscription(Float64, topics.X_REF, self._on_x_ref, qos)
-        self.create_subscription(Float64, topics.P_CH, self._on_p_ch, qos)
-        self.create_subscription(Float64, topics.X_PST, self._on_x_pst, qos)
+        self.epc_subscription(Float64, topics.X_REF, self._on_x_ref, qos)
+        self.epc_subscription(Float64, topics.P_CH, self._on_p_ch, qos)
+        self.epc_subscription(Float64, topics.X_PST, self._on_x_pst, qos)
 
-    def _on_set_parameters(self, params) -> SetParametersResult:
-        known = {f.name for f in dataclasses.fields(ControllerParams)}
-        overrides = {p.name: p.value for p in params if p.name in known}
-        if not overrides:
-            return SetParametersResult(successful=True)
-        try:
-            new = replace_params(self.params, overrides)
-        except ParameterError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        self.params = new
-        self.controller = PositionController(new)
-        self._started = False
-        return SetParametersResult(successful=True)
+    def apply_config(self, config: object, changed: set[str]) -> None:
+        """Validated ControllerParams: a new controller (state reset at the next sample)."""
+        if isinstance(config, ControllerParams):
+            self.params = config
+            self.controller = PositionController(config)
+            self._started = False
 
     def _on_x_ref(self, msg: Float64) -> None:
         if self.lockstep:

@@ -38,6 +38,7 @@ import threading
 import time
 from bisect import bisect_right
 from collections.abc import Sequence
+from dataclasses import dataclass
 from operator import itemgetter
 from pathlib import Path
 
@@ -56,12 +57,14 @@ from ..io.bags import BagError, BagWriter, read_bag, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
 from ..timing.stamps import INPUT_STAMPS, Stamped, StepStamper
-from ._common import DISTURBANCES, QOS, StoppableNode, describe, multi_array, run
+from ._common import DISTURBANCES, QOS, StoppableNode, multi_array, overridable_qos, run, setting, validate_settings
 
 RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, topics.STATE, topics.P_CH, topics.X_PST)
 """Topics recorded by default."""
 OUTPUTS: tuple[str, ...] = (topics.STATE, topics.P_CH, topics.X_PST)
 """The plant's per-step outputs, stamped alike."""
+TOPIC_NAMES: tuple[str, ...] = (*(topics.local(t) for t in topics.TYPES), *topics.TYPES)
+"""What ``topics`` may list: relative (in the node's namespace) or absolute EPC topic names."""
 PLANT_PARAMETERS: tuple[str, ...] = ("model", *DISTURBANCES, "model_params_file")
 
 
@@ -80,48 +83,59 @@ the next take), so that every topic's messages of that span are in: reception or
 _RECEIVED = itemgetter(0)
 
 
+@dataclass(frozen=True)
+class EvaluatorConfig:
+    """Parameters of the evaluator node (read-only)."""
+
+    bag: str = setting(doc="bag directory to write", factory=lambda: f"epc_{time.strftime('%Y%m%d_%H%M%S')}")
+    overwrite: bool = setting(False, "replace an existing bag directory")
+    topics: tuple[str, ...] = setting(tuple(topics.local(t) for t in RECORDED),
+                                      "topics to record (relative names: in the node's namespace)", choices=TOPIC_NAMES)
+    reference_bag: str = setting("", "bag (or trace CSV, as epc-sim / epc-closed-loop write) to score against "
+                                 "(empty: no scoring)")
+    report: str = setting("", "JSON report path (default <bag>.json)")
+    plant_node: str = setting("epc_plant", "node whose parameters are the conditions (relative: in this namespace)")
+    stamp_outputs: str = setting("auto", "outputs stamped with: clock_count (k-th /clock, for a clock_mode:=sim "
+                                 "plant) | receipt | auto (clock_count under use_sim_time)",
+                                 choices=("auto", "clock_count", "receipt"))
+    stamp_inputs: str = setting("step", "inputs stamped with: step (latest step) | count (n-th message: step n) | "
+                                "receipt", choices=INPUT_STAMPS)
+    duration: float = setting(0.0, "stop after this node-clock time since the first message (0: at SIGINT/SIGTERM)",
+                              unit="s", lo=0.0, hi=1e9)
+
+    def __post_init__(self) -> None:
+        validate_settings(self)
+        if not self.bag:
+            raise ParameterError("bag: a directory to write is required")
+        if not self.plant_node.strip("/"):
+            raise ParameterError("plant_node: a node name is required")
+
+
 class EvaluatorNode(StoppableNode):
     """Recorder (one BagWriter) and scorer (trace_from_bag + deviation_of)."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_evaluator", **kwargs)
-        ro = {"read_only": True}
-        self.declare_parameter("bag", f"epc_{time.strftime('%Y%m%d_%H%M%S')}", describe("bag directory to write", **ro))
-        self.declare_parameter("overwrite", False, describe("replace an existing bag directory", **ro))
-        self.declare_parameter("topics", list(RECORDED), describe("topics to record", **ro))
-        self.declare_parameter("reference_bag", "", describe(
-            "bag (or trace CSV, as epc-sim / epc-closed-loop write) to score against (empty: no scoring)", **ro))
-        self.declare_parameter("report", "", describe("JSON report path (default <bag>.json)", **ro))
-        self.declare_parameter("plant_node", "epc_plant", describe("node whose parameters are the conditions", **ro))
-        self.declare_parameter("stamp_outputs", "auto", describe(
-            "outputs stamped with: clock_count (k-th /clock, for a clock_mode:=sim plant) | receipt | "
-            "auto (clock_count under use_sim_time)", **ro))
-        self.declare_parameter("stamp_inputs", "step", describe(
-            "inputs stamped with: step (latest step) | count (n-th message: step n) | receipt", **ro))
-        self.declare_parameter("duration", 0.0, describe(
-            "stop after this node-clock time since the first message [s] (0: at SIGINT/SIGTERM)", **ro))
-
-        self.path = Path(self.get_parameter("bag").value)
-        self.reference = self.get_parameter("reference_bag").value
-        self.report_path = Path(self.get_parameter("report").value or f"{self.path}.json")
-        self.duration = float(self.get_parameter("duration").value)
-        self.stamp_inputs = self.get_parameter("stamp_inputs").value
-        if self.stamp_inputs not in INPUT_STAMPS:
-            raise ParameterError(f"stamp_inputs={self.stamp_inputs!r}: expected step, count or receipt")
-        self.plant = self.get_parameter("plant_node").value.lstrip("/")
-        mode = self.get_parameter("stamp_outputs").value
-        if mode not in ("auto", "clock_count", "receipt"):
-            raise ParameterError(f"stamp_outputs={mode!r}: expected auto, clock_count or receipt")
-        recorded = list(self.get_parameter("topics").value)
-        for topic in recorded:
-            if topic not in topics.TYPES:
-                raise ParameterError(f"topics: {topic} is not an EPC topic ({', '.join(topics.TYPES)})")
+        cfg = self.declare_config(EvaluatorConfig)
+        self.path = Path(cfg.bag)
+        self.reference = cfg.reference_bag
+        self.report_path = Path(cfg.report or f"{self.path}.json")
+        self.duration = cfg.duration
+        self.stamp_inputs = cfg.stamp_inputs
+        self.plant = cfg.plant_node  # as the parameter client resolves it: relative to this namespace
+        ns = self.get_namespace().rstrip("/")
+        self.plant_fqn = self.plant if self.plant.startswith("/") else f"{ns}/{self.plant}"
+        mode = cfg.stamp_outputs
+        recorded = {topics.canonical(name): name for name in cfg.topics}  # bag name: name subscribed
         use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
         self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time, inputs=self.stamp_inputs)
         self._wall_clock = not use_sim_time  # node clock = system clock: receipt = reception timestamp
         self.add_post_set_parameters_callback(self._on_set_parameters)
-        self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
+        try:
+            self.writer = BagWriter(self.path, overwrite=cfg.overwrite)
+        except OSError as exc:
+            raise ParameterError(f"bag={str(self.path)!r}: {exc.strerror or exc}") from None
         self.counts: dict[str, int] = {}
         self.conditions: dict[str, str] = {}
         self.deviation: dict[str, float] | None = None
@@ -130,16 +144,16 @@ class EvaluatorNode(StoppableNode):
 
         # raw subscriptions, taken by the recorder thread: the CDR bytes are what the bag stores
         self._takers: list[tuple[str, object, type]] = []
-        for topic in recorded:
+        for topic, name in recorded.items():
             self.writer.add_topic(topic)
             self.counts[topic] = 0
-            self._add_taker(topic, Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray)
+            self._add_taker(topic, name, Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray)
         if self.sim_time:
-            self._add_taker(topics.CLOCK, ClockMsg)
+            self._add_taker(topics.CLOCK, topics.CLOCK, ClockMsg)
         self._held: list[tuple[int, str, bytes]] = []  # taken, received after the last take's cut
         self._stop_taking = threading.Event()
         self._taking = threading.Thread(target=self._take_loop, name="epc_evaluator_recorder", daemon=True)
-        self.pub_deviation = self.create_publisher(Float64MultiArray, topics.DEVIATION, QOS)
+        self.pub_deviation = self.epc_publisher(Float64MultiArray, topics.DEVIATION)
         self._params = AsyncParameterClient(self, self.plant)
         self._query = None
         self.create_subscription(ParameterEvent, "/parameter_events", self._on_parameter_event, 100)
@@ -148,12 +162,14 @@ class EvaluatorNode(StoppableNode):
         self._taking.start()
 
     # ------------------------------------------------------------ recording
-    def _add_taker(self, topic: str, msgtype: type) -> None:
+    def _add_taker(self, topic: str, name: str, msgtype: type) -> None:
         """A raw subscription of this node that no executor serves (the recorder thread
-        takes from it); rcl resolves ``topic`` with the node's namespace and remappings."""
+        takes from it) on ``name`` (rcl resolves it with the node's namespace and remappings;
+        QoS overridable), recorded as ``topic``."""
         check_is_valid_msg_type(msgtype)
+        qos = overridable_qos(self, name, QOS)
         with self.handle:
-            sub = _rclpy.Subscription(self.handle, msgtype, topic, QOS.get_c_qos_profile(), None)
+            sub = _rclpy.Subscription(self.handle, msgtype, name, qos.get_c_qos_profile(), None)
         self._takers.append((topic, sub, msgtype))
 
     def _on_set_parameters(self, params: list[Parameter]) -> None:
@@ -247,7 +263,7 @@ class EvaluatorNode(StoppableNode):
         self._set_conditions({n: parameter_value_to_python(v) for n, v in zip(PLANT_PARAMETERS, result.values)})
 
     def _on_parameter_event(self, event: ParameterEvent) -> None:
-        if event.node.lstrip("/") != self.plant:
+        if event.node != self.plant_fqn:
             return
         changed = {p.name: parameter_value_to_python(p.value) for p in (*event.new_parameters, *event.changed_parameters)}
         self._set_conditions({k: v for k, v in changed.items() if k in PLANT_PARAMETERS})

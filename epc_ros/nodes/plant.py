@@ -27,37 +27,60 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
 from ..io.bags import BAG_EPOCH_NS
-from ..models import make_model
-from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, replace, split_overrides
+from ..models import MODELS, make_model
+from ..models.parameters import VALVES, Disturbances, load_parameter_file, split_overrides
 from ..simulation import Stepper
 from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
 from ..timing.lockstep import LockstepGate
-from ._common import DISTURBANCES, LATEST, QOS, StoppableNode, describe, multi_array, run
+from ._common import LATEST, MAX_RATE_HZ, QOS, StoppableNode, multi_array, run, setting, validate_settings
 
 SIM_EPOCH_NS = BAG_EPOCH_NS
 """``/clock`` at t = 0 in ``sim`` mode (2026-01-01T00:00:00Z, as the generated bags)."""
 
 CLOCK_MODES = ("node", "sim")
-MAX_RATE_HZ = 10_000.0
-"""Highest step rate [Hz]: beyond it the per-step overhead of a Python node exceeds the period."""
 LOCKSTEP_TOPICS: dict[str, str] = {**topics.DUTY, "x_ref": topics.X_REF}
 
 
 def valid_duty(value: float) -> bool:
     """A duty cycle the model may see: a finite number in [0, 1]."""
     return math.isfinite(value) and 0.0 <= value <= 1.0
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """Start parameters of the plant node (all read-only but ``lockstep_timeout``)."""
+
+    model: str = setting("M0", "model", choices=tuple(MODELS))
+    rate_hz: float = setting(1000.0, "step rate", unit="Hz", lo=1.0, hi=MAX_RATE_HZ)
+    model_params_file: str = setting("", "YAML parameter overrides (epc_ros.models.parameters.load_parameter_file); "
+                                     "its disturbances become the disturbance parameters' defaults")
+    clock_mode: str = setting("node", "node (wall clock or /clock of another source) | sim (plant publishes /clock)",
+                              choices=CLOCK_MODES)
+    lockstep: bool = setting(False, "sim mode: wait for the answer to each step")
+    lockstep_inputs: tuple[str, ...] = setting(VALVES, "inputs (valves, x_ref) that answer a step in lockstep",
+                                               choices=tuple(LOCKSTEP_TOPICS))
+    lockstep_timeout: float = setting(1.0, "lockstep: wall time to wait for an answer", unit="s",
+                                      lo=1e-3, hi=3600.0, read_only=False)
+    real_time_factor: float = setting(1.0, "sim mode without lockstep: sim s per wall s", lo=1e-3, hi=1e3)
+    max_catch_up: int = setting(20, "real time: most late steps computed and published after a stall; a longer "
+                                "backlog is integrated in one step (counted as dropped)", unit="steps", lo=1, hi=100_000)
+    wait_for_subscribers: int = setting(0, "start stepping once /epc/x_pst has this many subscribers", lo=0, hi=1000)
+    start_delay: float = setting(0.0, "wall time between start condition and step 0: lets late readers match "
+                                 "(DDS matches the writer side first)", unit="s", lo=0.0, hi=3600.0)
+    t_end: float = setting(0.0, "stop stepping at this simulated time (0: never)", unit="s", lo=0.0, hi=1e9)
+
+    def __post_init__(self) -> None:
+        validate_settings(self)
 
 
 class PlantNode(StoppableNode):
@@ -67,66 +90,25 @@ class PlantNode(StoppableNode):
 
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_plant", **kwargs)
-        ro = {"read_only": True}
-        self.declare_parameter("model", "M0", describe("model: M0, M1 or M2", **ro))
-        self.declare_parameter("rate_hz", 1000.0, describe("step rate [Hz]", **ro))
-        self.declare_parameter("model_params_file", "", describe(
-            "YAML parameter overrides (epc_ros.models.parameters.load_parameter_file)", **ro))
-        self.declare_parameter("clock_mode", "node", describe("node | sim (plant publishes /clock)", **ro))
-        self.declare_parameter("lockstep", False, describe("sim mode: wait for the duty answer to each step", **ro))
-        self.declare_parameter("lockstep_inputs", list(VALVES), describe(
-            "inputs (valves, x_ref) that answer a step in lockstep", **ro))
-        self.declare_parameter("lockstep_timeout", 1.0, describe("lockstep: wall time to wait for an answer [s]"))
-        self.declare_parameter("real_time_factor", 1.0, describe(
-            "sim mode without lockstep: sim s per wall s", **ro))
-        self.declare_parameter("max_catch_up", 20, describe(
-            "real time: most late steps computed and published after a stall; a longer backlog "
-            "is integrated in one step (counted as dropped)", **ro))
-        self.declare_parameter("wait_for_subscribers", 0, describe(
-            "start stepping once /epc/x_pst has this many subscribers", **ro))
-        self.declare_parameter("start_delay", 0.0, describe(
-            "wall time between start condition and step 0 [s]: lets late readers match (DDS matches the writer side first)", **ro))
-        self.declare_parameter("t_end", 0.0, describe("stop stepping at this simulated time [s] (0: never)", **ro))
-
-        name = self.get_parameter("model").value
-        self.rate_hz = float(self.get_parameter("rate_hz").value)
-        if not (math.isfinite(self.rate_hz) and 0.0 < self.rate_hz <= MAX_RATE_HZ):
-            raise ParameterError(f"rate_hz={self.rate_hz!r}: must be in (0, {MAX_RATE_HZ:g}] Hz")
-        self.clock_mode = self.get_parameter("clock_mode").value
-        if self.clock_mode not in CLOCK_MODES:
-            raise ParameterError(f"clock_mode={self.clock_mode!r}: expected one of {', '.join(CLOCK_MODES)}")
-        self.lockstep = bool(self.get_parameter("lockstep").value) and self.clock_mode == "sim"
-        lockstep_inputs = tuple(self.get_parameter("lockstep_inputs").value)
-        if not set(lockstep_inputs) <= set(LOCKSTEP_TOPICS) or not lockstep_inputs:
-            raise ParameterError(f"lockstep_inputs={list(lockstep_inputs)!r}: expected some of {list(LOCKSTEP_TOPICS)}")
-        self.gate = LockstepGate(lockstep_inputs)
-        self.t_end = float(self.get_parameter("t_end").value)
-        if not (math.isfinite(self.t_end) and self.t_end >= 0.0):
-            raise ParameterError(f"t_end={self.t_end!r}: must be >= 0 [s] (0: never stop)")
-        timeout = float(self.get_parameter("lockstep_timeout").value)
-        if not (math.isfinite(timeout) and timeout > 0.0):
-            raise ParameterError(f"lockstep_timeout={timeout!r}: must be > 0 [s]")
-        self.rtf = float(self.get_parameter("real_time_factor").value)
-        if not (math.isfinite(self.rtf) and self.rtf > 0.0):
-            raise ParameterError(f"real_time_factor={self.rtf!r}: must be > 0")
-        self.max_catch_up = int(self.get_parameter("max_catch_up").value)
-        if self.max_catch_up < 1:
-            raise ParameterError(f"max_catch_up={self.max_catch_up!r}: must be >= 1")
+        self.config = cfg = self.declare_config(PlantConfig)
+        self.rate_hz = cfg.rate_hz
+        self.clock_mode = cfg.clock_mode
+        self.lockstep = cfg.lockstep and self.clock_mode == "sim"
+        self.gate = LockstepGate(cfg.lockstep_inputs)
+        self.t_end = cfg.t_end
+        self.rtf = cfg.real_time_factor
+        self.max_catch_up = cfg.max_catch_up
         self.follows_clock = self.clock_mode == "node" and bool(self.get_parameter("use_sim_time").value)
 
         # Parameter file first: its disturbances become the disturbance parameters' defaults.
-        path = self.get_parameter("model_params_file").value
-        overrides = load_parameter_file(path) if path else {}
+        overrides = load_parameter_file(cfg.model_params_file) if cfg.model_params_file else {}
         p, d_file = split_overrides(overrides)
-        for sym in DISTURBANCES:
-            self.declare_parameter(sym, float(getattr(d_file, sym)), describe(f"disturbance {sym} [SI]"))
-        d = replace(Disturbances(), {s: self.get_parameter(s).value for s in DISTURBANCES})
-        model = make_model(name, p, d)
+        d = self.declare_config(Disturbances, d_file)
+        model = make_model(cfg.model, p, d)
         self.stepper = Stepper(model)
         Stepper(model).advance_to(self._warm_up_dt, np.full(4, 0.5))  # load the compiled kernels now, not at step 1
         self.conditions = conditions_of(model)
         self._pending_model: object | None = None  # a disturbance change for the stepping thread
-        self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self.u = np.zeros(4)  # held duty cycles [sl, bl, se, be]
         self.latch = InputLatch(self.u)  # real time: duty cycles by receipt time, for the next grid point
@@ -141,46 +123,40 @@ class PlantNode(StoppableNode):
         self._start_ready_at: float | None = None
         self.loop: DeadlineLoop | None = None
 
-        self.pub_state = self.create_publisher(Float64MultiArray, topics.STATE, QOS)
-        self.pub_p_ch = self.create_publisher(Float64, topics.P_CH, QOS)
-        self.pub_x_pst = self.create_publisher(Float64, topics.X_PST, QOS)
-        self.pub_clock = (self.create_publisher(ClockMsg, topics.CLOCK, QOS)
-                          if self.clock_mode == "sim" else None)
+        self.pub_state = self.epc_publisher(Float64MultiArray, topics.STATE)
+        self.pub_p_ch = self.epc_publisher(Float64, topics.P_CH)
+        self.pub_x_pst = self.epc_publisher(Float64, topics.X_PST)
+        self.pub_clock = self.epc_publisher(ClockMsg, topics.CLOCK) if self.clock_mode == "sim" else None
         self._msg_state = multi_array(self.stepper.x, ",".join(model.state_names))
         self._msg_p_ch, self._msg_x_pst, self._msg_clock = Float64(), Float64(), ClockMsg()
         qos_in = QOS if self.lockstep else LATEST
         for j, valve in enumerate(VALVES):
-            self.create_subscription(Float64, topics.DUTY[valve],
-                                     lambda msg, j=j: self._on_duty(j, msg.data), qos_in)
-        if self.lockstep and "x_ref" in lockstep_inputs:  # only counted, as an answer
-            self.create_subscription(Float64, topics.X_REF, lambda _msg: self._on_answer("x_ref"), QOS)
+            self.epc_subscription(Float64, topics.DUTY[valve], lambda msg, j=j: self._on_duty(j, msg.data), qos_in)
+        if self.lockstep and "x_ref" in cfg.lockstep_inputs:  # only counted, as an answer
+            self.epc_subscription(Float64, topics.X_REF, lambda _msg: self._on_answer("x_ref"))
 
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
         self._step_timer = None
         self.get_logger().info(
-            f"{name} at {self.rate_hz:g} Hz, clock_mode={self.clock_mode}"
+            f"{cfg.model} at {self.rate_hz:g} Hz, clock_mode={self.clock_mode}"
             f"{' lockstep' if self.lockstep else ''}, conditions {self.conditions}")
 
     # ------------------------------------------------------------ parameters
-    def _on_set_parameters(self, params: Sequence[Parameter]) -> SetParametersResult:
-        updates = {p.name: p.value for p in params if p.name in DISTURBANCES}
-        for p in params:
-            if p.name == "lockstep_timeout" and not (isinstance(p.value, float) and p.value > 0.0):
-                return SetParametersResult(successful=False, reason="lockstep_timeout must be > 0 [s]")
-        if updates:
-            try:
-                d = replace(self.stepper.model.d, updates)
-            except ParameterError as exc:
-                return SetParametersResult(successful=False, reason=str(exc))
-            model = self.stepper.model.with_disturbances(d)
-            if self.loop is not None and self.loop.running:
-                self._pending_model = model  # the stepping thread swaps it in between steps
-            else:
-                self.stepper.model = model
-            self.conditions = conditions_of(model)
-            self.get_logger().info(f"disturbances now {updates}")
-        return SetParametersResult(successful=True)
+    def apply_config(self, config: object, changed: set[str]) -> None:
+        """Validated changes: a lockstep timeout, or disturbances (the stepping thread swaps
+        the model between steps)."""
+        if isinstance(config, PlantConfig):
+            self.config = config
+            return
+        assert isinstance(config, Disturbances)
+        model = self.stepper.model.with_disturbances(config)
+        if self.loop is not None and self.loop.running:
+            self._pending_model = model
+        else:
+            self.stepper.model = model
+        self.conditions = conditions_of(model)
+        self.get_logger().info(f"disturbances now {({k: getattr(config, k) for k in sorted(changed)})}")
 
     # ------------------------------------------------------------ inputs
     def _on_duty(self, j: int, value: float) -> None:
@@ -210,17 +186,17 @@ class PlantNode(StoppableNode):
         """Wait for the start condition (subscribers, lockstep peers), then start stepping."""
         if self._started:
             return
-        n = int(self.get_parameter("wait_for_subscribers").value)
-        ready = self.count_subscribers(topics.X_PST) >= n
+        ready = self.pub_x_pst.get_subscription_count() >= self.config.wait_for_subscribers
         if self.lockstep:
-            ready = ready and all(self.count_publishers(LOCKSTEP_TOPICS[v]) >= 1 for v in self.gate.required)
+            ready = ready and all(self.count_publishers(self.resolve_topic_name(topics.local(LOCKSTEP_TOPICS[v]))) >= 1
+                                  for v in self.gate.required)
         if not ready:
             self._start_ready_at = None
             return
         now = time.monotonic()
         if self._start_ready_at is None:
             self._start_ready_at = now
-        if now - self._start_ready_at < float(self.get_parameter("start_delay").value):
+        if now - self._start_ready_at < self.config.start_delay:
             return
         self._started = True
         self._wall_start = now
@@ -271,7 +247,7 @@ class PlantNode(StoppableNode):
         return True
 
     def _check_timeout(self) -> None:
-        if time.monotonic() - self._published_at > float(self.get_parameter("lockstep_timeout").value):
+        if time.monotonic() - self._published_at > self.config.lockstep_timeout:
             self.get_logger().warning(
                 f"lockstep: no answer on {', '.join(self.gate.missing())} within the timeout; stepping on",
                 throttle_duration_sec=1.0)

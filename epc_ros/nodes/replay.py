@@ -29,7 +29,7 @@ from ..io.bags import BagError, first_duty_ns, read_bag
 from ..models.parameters import ParameterError
 from ..simulation import DutySchedule
 from ..timing.lockstep import replay_times
-from ._common import QOS, StoppableNode, describe, run
+from ._common import MAX_RATE_HZ, StoppableNode, run, setting, validate_settings
 
 INPUTS: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF)
 """Topics a replay publishes by default: the inputs of the plant and of the controller."""
@@ -77,43 +77,52 @@ def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS,
     return {topics.DUTY[v]: Series(sched.t, sched.duty[:, j]) for j, v in enumerate(topics.DUTY)}, 0
 
 
+@dataclass(frozen=True)
+class ReplayConfig:
+    """Parameters of the replay node (read-only)."""
+
+    file: str = setting("", "bag directory, t,sl,bl,se,be CSV or t,x_ref CSV (required)")
+    topics: tuple[str, ...] = setting(tuple(topics.local(t) for t in INPUTS),
+                                      "topics to play (those present; relative names: in the node's namespace)",
+                                      choices=(*(topics.local(t) for t in INPUTS), *INPUTS))
+    rate: float = setting(1.0, "playback speed factor", lo=1e-3, hi=1e3)
+    publish_clock: bool = setting(False, "publish /clock from the recording's time")
+    clock_hz: float = setting(1000.0, "/clock publication rate (wall)", unit="Hz", lo=1.0, hi=MAX_RATE_HZ)
+    lockstep: bool = setting(False, "answer each plant step instead of timing")
+    rate_hz: float = setting(1000.0, "lockstep: the plant's step rate; sampling rate of x_ref profiles",
+                             unit="Hz", lo=1.0, hi=MAX_RATE_HZ)
+    wait_for_subscribers: int = setting(1, "timed mode: start once every played topic (and /clock) has this many "
+                                        "subscribers", lo=0, hi=1000)
+    start_delay: float = setting(1.5, "wall time from matched to start: lets the readers match too (DDS matches "
+                                 "the writer side first)", unit="s", lo=0.0, hi=3600.0)
+    t_end: float = setting(0.0, "stop at this recording time (0: its end)", unit="s", lo=0.0, hi=1e9)
+    skip_repeats: bool = setting(True, "timed mode: leave out a message repeating its topic's previous value")
+    exit_at_end: bool = setting(True, "stop the node after the last message")
+
+    def __post_init__(self) -> None:
+        validate_settings(self)
+        if not self.file:
+            raise ParameterError("file: a bag directory or CSV file to play is required")
+        if not Path(self.file).exists():
+            raise ParameterError(f"file={self.file!r}: no such file or directory")
+
+
 class ReplayNode(StoppableNode):
     """Publishes a recording's input topics at their recorded timing or in lockstep."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_replay", **kwargs)
-        ro = {"read_only": True}
-        self.declare_parameter("file", "", describe("bag directory, t,sl,bl,se,be CSV or t,x_ref CSV", **ro))
-        self.declare_parameter("topics", list(INPUTS), describe("topics to play (those present)", **ro))
-        self.declare_parameter("rate", 1.0, describe("playback speed factor", **ro))
-        self.declare_parameter("publish_clock", False, describe("publish /clock from the recording's time", **ro))
-        self.declare_parameter("clock_hz", 1000.0, describe("/clock publication rate [Hz, wall]", **ro))
-        self.declare_parameter("lockstep", False, describe("answer each plant step instead of timing", **ro))
-        self.declare_parameter("rate_hz", 1000.0, describe(
-            "lockstep: the plant's step rate; sampling rate of x_ref profiles [Hz]", **ro))
-        self.declare_parameter("wait_for_subscribers", 1, describe(
-            "timed mode: start once every played topic (and /clock) has this many subscribers", **ro))
-        self.declare_parameter("start_delay", 1.5, describe(
-            "wall time from matched to start [s]: lets the readers match too (DDS matches the writer side first)", **ro))
-        self.declare_parameter("t_end", 0.0, describe("stop at this recording time [s] (0: its end)", **ro))
-        self.declare_parameter("skip_repeats", True, describe(
-            "timed mode: leave out a message repeating its topic's previous value (same hold)", **ro))
-        self.declare_parameter("exit_at_end", True, describe("stop the node after the last message", **ro))
-
-        path = self.get_parameter("file").value
-        if not path:
-            raise ParameterError("file: a bag directory or CSV file to play is required")
-        wanted = tuple(self.get_parameter("topics").value)
-        self.series, self.t0_ns = load_recording(path, wanted, 1.0 / float(self.get_parameter("rate_hz").value))
-        self.rate = float(self.get_parameter("rate").value)
-        if not self.rate > 0.0:
-            raise ParameterError(f"rate={self.rate!r}: must be > 0")
-        self.lockstep = bool(self.get_parameter("lockstep").value)
-        self.dt = 1.0 / float(self.get_parameter("rate_hz").value)
-        self.t_end = float(self.get_parameter("t_end").value) or max(float(s.t[-1]) for s in self.series.values())
-        self.pubs = {t: self.create_publisher(Float64, t, QOS) for t in self.series}
+        self.config = cfg = self.declare_config(ReplayConfig)
+        path = cfg.file
+        played = {topics.canonical(name): name for name in cfg.topics}  # recording's name: name published
+        self.series, self.t0_ns = load_recording(path, tuple(played), 1.0 / cfg.rate_hz)
+        self.rate = cfg.rate
+        self.lockstep = cfg.lockstep
+        self.dt = 1.0 / cfg.rate_hz
+        self.t_end = cfg.t_end or max(float(s.t[-1]) for s in self.series.values())
+        self.pubs = {t: self.epc_publisher(Float64, played[t]) for t in self.series}
         self.n_published = {t: 0 for t in self.series}
-        skip = bool(self.get_parameter("skip_repeats").value)
+        skip = cfg.skip_repeats
         self._events = sorted(
             (float(s.t[i]), topic, float(s.values[i]))
             for topic, s in self.series.items() for i in range(s.t.size)
@@ -123,13 +132,11 @@ class ReplayNode(StoppableNode):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._wall0: float | None = None
         self._ready_at: float | None = None
-        self.pub_clock = (self.create_publisher(ClockMsg, topics.CLOCK, QOS)
-                          if self.get_parameter("publish_clock").value else None)
+        self.pub_clock = self.epc_publisher(ClockMsg, topics.CLOCK) if cfg.publish_clock else None
         if self.lockstep:
-            self.create_subscription(Float64, topics.X_PST, self._on_step, QOS)
+            self.epc_subscription(Float64, topics.X_PST, self._on_step)
         else:
-            hz = float(self.get_parameter("clock_hz").value)
-            self.create_timer(min(1e-3, 1.0 / hz), self._tick, clock=self._steady)
+            self.create_timer(min(1e-3, 1.0 / cfg.clock_hz), self._tick, clock=self._steady)
         self.get_logger().info(
             f"{path}: {len(self._events)} messages on {', '.join(self.series)} over {self.t_end:g} s"
             f"{' (lockstep)' if self.lockstep else f' at rate {self.rate:g}'}")
@@ -142,7 +149,7 @@ class ReplayNode(StoppableNode):
         """Lockstep: answer plant step k with the duties at t_k and x_ref(t_k+1) (epc_ros.timing.lockstep)."""
         t_k, t_refs = replay_times(self._k, self.dt, self.t_end)
         if t_k > self.t_end + 1e-12:
-            self.done = bool(self.get_parameter("exit_at_end").value)
+            self.done = self.config.exit_at_end
             return
         for topic, s in self.series.items():
             duty = topic in topics.DUTY.values()
@@ -152,19 +159,19 @@ class ReplayNode(StoppableNode):
                 self._publish(topic, before_start if value is None else value)
         self._k += 1
         if t_k >= self.t_end - 1e-12:  # the last step answered
-            self.done = bool(self.get_parameter("exit_at_end").value)
+            self.done = self.config.exit_at_end
 
     def _tick(self) -> None:
         """Timed mode: publish everything due by now (wall time x rate)."""
         now = time.monotonic()
         if self._wall0 is None:
-            n = int(self.get_parameter("wait_for_subscribers").value)
+            n = self.config.wait_for_subscribers
             outputs = list(self.pubs.values()) + ([self.pub_clock] if self.pub_clock is not None else [])
             if min(pub.get_subscription_count() for pub in outputs) < n:  # every topic matched
                 self._ready_at = None
                 return
             self._ready_at = self._ready_at or now
-            if now - self._ready_at < float(self.get_parameter("start_delay").value):
+            if now - self._ready_at < self.config.start_delay:
                 return
             self._wall0 = now
         t = (now - self._wall0) * self.rate
@@ -177,7 +184,7 @@ class ReplayNode(StoppableNode):
             self._publish(topic, value)
             self._next += 1
         if t > self.t_end and self._next >= len(self._events):
-            self.done = bool(self.get_parameter("exit_at_end").value)
+            self.done = self.config.exit_at_end
 
 
 def main(args: list[str] | None = None) -> None:
