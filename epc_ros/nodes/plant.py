@@ -37,7 +37,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from .. import topics
 from ..io.bags import BAG_EPOCH_NS
 from ..models import MODELS, make_model
-from ..models.parameters import VALVES, Disturbances, load_parameter_file, split_overrides
+from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, split_overrides
 from ..simulation import Stepper
 from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
@@ -101,7 +101,10 @@ class PlantNode(StoppableNode):
         self.follows_clock = self.clock_mode == "node" and bool(self.get_parameter("use_sim_time").value)
 
         # Parameter file first: its disturbances become the disturbance parameters' defaults.
-        overrides = load_parameter_file(cfg.model_params_file) if cfg.model_params_file else {}
+        try:
+            overrides = load_parameter_file(cfg.model_params_file) if cfg.model_params_file else {}
+        except ValueError as exc:  # ParameterError, or bytes that are not text
+            raise ParameterError(f"model_params_file={cfg.model_params_file!r}: {exc}") from None
         p, d_file = split_overrides(overrides)
         d = self.declare_config(Disturbances, d_file)
         model = make_model(cfg.model, p, d)

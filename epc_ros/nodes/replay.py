@@ -115,7 +115,10 @@ class ReplayNode(StoppableNode):
         self.config = cfg = self.declare_config(ReplayConfig)
         path = cfg.file
         played = {topics.canonical(name): name for name in cfg.topics}  # recording's name: name published
-        self.series, self.t0_ns = load_recording(path, tuple(played), 1.0 / cfg.rate_hz)
+        try:
+            self.series, self.t0_ns = load_recording(path, tuple(played), 1.0 / cfg.rate_hz)
+        except (ValueError, OSError, csv.Error) as exc:  # BagError, ScheduleError, bytes that are not text
+            raise ParameterError(f"file={path!r}: {exc}") from None
         self.rate = cfg.rate
         self.lockstep = cfg.lockstep
         self.dt = 1.0 / cfg.rate_hz

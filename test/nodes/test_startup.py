@@ -1,0 +1,118 @@
+"""Node start-up: bad arguments, parameter files and parameters end in one line on stderr
+and exit 2 (issue 13), in-process through ``_common.start`` and as real processes."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+from rclpy.context import Context
+
+from epc_ros.nodes._common import start
+from epc_ros.nodes.controller import ControllerNode
+from epc_ros.nodes.evaluator import EvaluatorNode
+from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.replay import ReplayNode
+
+NODES = {"plant": PlantNode, "controller": ControllerNode, "evaluator": EvaluatorNode, "replay": ReplayNode}
+
+
+@pytest.fixture
+def files(tmp_path, duty_csv, monkeypatch):
+    """Bad parameter files beside a good duty CSV; the cwd is tmp_path (default bag names land there)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "binary.yaml").write_bytes(b"\x00\x01\x7fELF\xff\xfe" * 20)
+    (tmp_path / "malformed.yaml").write_text("epc_plant:\n  ros__parameters:\n    model: [M0\n")
+    (tmp_path / "a_file").write_text("not a directory\n")
+    return {"duty": str(duty_csv), "dir": tmp_path}
+
+
+def start_status(capfd, node: str, ros_args: list[str]) -> tuple[int | None, list[str]]:
+    """Start ``node`` in-process with ``ros_args``: (2 and the stderr lines) or (None, [])
+    for a node that came up (then destroyed)."""
+    context = Context()
+    built = start([NODES[node]], [node, "--ros-args", *ros_args], node, context=context)
+    if isinstance(built, int):
+        return built, [line for line in capfd.readouterr().err.splitlines() if line.strip()]
+    for n in built:
+        n.destroy_node()
+    context.try_shutdown()
+    return None, []
+
+
+def required(node: str, files: dict) -> list[str]:
+    """What ``node`` needs to start at all."""
+    return {"replay": ["-p", f"file:={files['duty']}"],
+            "evaluator": ["-p", f"bag:={files['dir'] / 'bag'}"]}.get(node, [])
+
+
+BAD_ARGS = {
+    "missing params file": ["--params-file", "/nonexistent/epc_params.yaml"],
+    "malformed params file": ["--params-file", "malformed.yaml"],
+    "binary params file": ["--params-file", "binary.yaml"],
+    "trailing -p": ["-p"],
+    "trailing -r": ["-r"],
+    "unknown flag": ["--no-such-flag"],
+    "bad remap": ["-r", "no_separator"],
+    "bad namespace": ["-r", "__ns:=not/absolute"],
+    "bad node name": ["-r", "__node:=9lives"],
+    "unparsable value": ["-p", "x:={["],
+    "bad QoS override": ["-p", "qos_overrides./epc/x_ref.publisher.reliability:=sometimes",
+                         "-p", "qos_overrides./epc/x_ref.subscription.reliability:=sometimes",
+                         "-p", "qos_overrides./epc/duty/sl.publisher.reliability:=sometimes",
+                         "-p", "qos_overrides./epc/duty/sl.subscription.reliability:=sometimes"],
+}
+
+
+@pytest.mark.parametrize("node", NODES)
+@pytest.mark.parametrize("case", BAD_ARGS)
+def test_bad_ros_args_give_one_line_and_exit_2(capfd, files, node, case):
+    """Each node: a bad --ros-args item is one line naming it on stderr, exit 2."""
+    status, lines = start_status(capfd, node, [*required(node, files), *BAD_ARGS[case]])
+    assert status == 2 and len(lines) == 1, lines
+    assert lines[0].startswith(f"{node}: error: ") and "Traceback" not in lines[0]
+
+
+BAD_PARAMETERS = {
+    "plant": [("rate_hz:=1e7", "rate_hz"), ("rate_hz:=1000", "rate_hz"), ("t_end:=-1.0", "t_end"),
+              ("real_time_factor:=0.0", "real_time_factor"), ("lockstep_timeout:=-1.0", "lockstep_timeout"),
+              ("lockstep_inputs:=[]", "lockstep_inputs"), ("lockstep_inputs:=[sl,valve9]", "valve9"),
+              ("model:=M7", "model"), ("p_sup:=-1.0", "p_sup"), ("T_amb:=.nan", "T_amb"),
+              ("model_params_file:=/nonexistent.yaml", "nonexistent"), ("model_params_file:=binary.yaml", "binary")],
+    "controller": [("lambda_c:=0.0", "lambda_c"), ("pole_shape:=square", "pole_shape"), ("force_order:=3", "force_order"),
+                   ("e_hold_exit:=1.0e-5", "e_hold_exit"), ("rate_hz:=-5.0", "rate_hz"),
+                   ("republish_period:=.inf", "republish_period")],
+    "evaluator": [("topics:=[]", "topics"), ("topics:=[/epc/nothing]", "/epc/nothing"),
+                  ("stamp_inputs:=sometimes", "stamp_inputs"), ("duration:=-2.0", "duration"),
+                  ("bag:=/proc/epc_bag", "bag"), ("bag:=a_file", "a_file"), ("bag:=''", "bag")],
+    "replay": [("file:=/nonexistent/duty.csv", "nonexistent"), ("file:=binary.yaml", "binary"),
+               ("file:=''", "file"), ("rate:=0.0", "rate"), ("topics:=[]", "topics"), ("clock_hz:=0.0", "clock_hz")],
+}
+
+
+@pytest.mark.parametrize("node,assignment,named",
+                         [(n, a, w) for n, cases in BAD_PARAMETERS.items() for a, w in cases])
+def test_bad_parameters_give_one_line_naming_them(capfd, files, node, assignment, named):
+    """An impossible, mistyped or missing parameter (or file it names) is one line naming it, exit 2."""
+    status, lines = start_status(capfd, node, [*required(node, files), "-p", assignment])
+    assert status == 2 and len(lines) == 1, lines
+    assert named in lines[0] and lines[0].startswith(f"{node}: error: "), lines
+
+
+@pytest.mark.parametrize("node", NODES)
+def test_nodes_start_with_their_defaults(capfd, files, node):
+    """The counter-check: the same path starts each node with good arguments."""
+    assert start_status(capfd, node, required(node, files)) == (None, [])
+
+
+def test_process_exit_status_and_stderr(graph, tmp_path):
+    """As a process (`python -m epc_ros.nodes.plant`): exit 2, one line on stderr, no traceback."""
+    bad = tmp_path / "binary.yaml"
+    bad.write_bytes(os.urandom(256))
+    for args in (["--params-file", str(bad)], ["-p", "rate_hz:=0.0"]):
+        res = subprocess.run([sys.executable, "-m", "epc_ros.nodes.plant", "--ros-args", *args], env=graph.env,
+                             capture_output=True, text=True, timeout=60)
+        lines = res.stderr.strip().splitlines()
+        assert res.returncode == 2 and len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
