@@ -303,7 +303,7 @@ def duplicates(nodes: Sequence[Node]) -> list[str]:
     return out
 
 
-def _init(args: Sequence[str] | None, context: Any) -> RuntimeError | None:
+def _init(args: Sequence[str] | None, context: Any) -> Exception | None:
     """rclpy.init; its error, if any. rcl also logs an argument error on fd 2: that copy is
     held back (the caller prints one line), other output passes on."""
     sys.stderr.flush()
@@ -313,7 +313,7 @@ def _init(args: Sequence[str] | None, context: Any) -> RuntimeError | None:
         try:
             rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.NO)
             error = None
-        except RuntimeError as exc:
+        except (RuntimeError, ValueError) as exc:  # rcl's argument errors; ValueError: a NUL in an argument
             error = exc
         finally:
             os.dup2(saved, 2)
