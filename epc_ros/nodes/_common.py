@@ -59,11 +59,9 @@ a node older than this keeps running and the newcomer refuses (discovery here: 0
 _MAX = sys.float_info.max
 _TINY = math.ulp(0.0)  # smallest positive double: a closed range from it is "> 0"
 _CHECK_BOUNDS: dict[str, tuple[float, float]] = {
-    "pos": (_TINY, _MAX), "nonneg": (0.0, _MAX), "any": (-_MAX, _MAX),
-    "unit": (_TINY, 1.0), "gt1": (math.nextafter(1.0, 2.0), _MAX), "order": (0, 2),
+    "pos": (_TINY, _MAX), "nonneg": (0.0, _MAX), "any": (-_MAX, _MAX), "order": (0, 2),
 }
-"""Closed ranges equal to the ``check`` constraints of models.parameters / control.params
-fields (finite)."""
+"""Closed ranges equal to the sign ``check`` constraints of control.params fields (finite)."""
 _CHECK_CHOICES: dict[str, tuple[str, ...]] = {"shape": POLE_SHAPES}
 
 
@@ -82,9 +80,11 @@ def setting(default: Any = dataclasses.MISSING, doc: str = "", *, unit: str = ""
 
 
 def bounds(f: dataclasses.Field) -> tuple[float, float] | None:
-    """Closed range [lo, hi] of a numeric config field (``setting`` or models' ``spec``)."""
-    if f.metadata.get("bounds") is not None:
-        return f.metadata["bounds"]
+    """Closed range [lo, hi] of a numeric config field (``setting``, the models' physical
+    ``range`` or a sign ``check``)."""
+    for key in ("bounds", "range"):
+        if f.metadata.get(key) is not None:
+            return f.metadata[key]
     return _CHECK_BOUNDS.get(f.metadata.get("check", ""))
 
 

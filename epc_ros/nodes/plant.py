@@ -20,6 +20,13 @@ Bad duty cycles (NaN, infinite, outside [0, 1]) are rejected: the last valid val
 that valve is held (initially 0), a warning is logged at most once per second, the
 message still counts as the answer in lockstep. At shutdown the step timing (lateness
 p50/p99/max, overruns, dropped steps) is logged.
+
+A solver failure (step size underflow, or more than ``max_solver_steps`` solver steps per
+step period) does not stop the plant: it holds the last valid state over the span it could
+not integrate (publishing it on the grid as usual), logs once per fault, and integrates on
+from that state at the next step; the first step that integrates ends the fault. Health
+(timing, rejected duty cycles, solver) goes to ``/diagnostics`` at 1 Hz
+(:mod:`epc_ros.nodes.diagnostics`).
 """
 
 from __future__ import annotations
@@ -38,11 +45,12 @@ from .. import topics
 from ..io.bags import BAG_EPOCH_NS
 from ..models import MODELS, make_model
 from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, split_overrides
-from ..simulation import Stepper
+from ..simulation import SolverError, Stepper
 from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
 from ..timing.lockstep import LockstepGate
 from ._common import LATEST, MAX_RATE_HZ, QOS, StoppableNode, multi_array, run, setting, validate_settings
+from .diagnostics import SolverHealth, attach_plant
 
 SIM_EPOCH_NS = BAG_EPOCH_NS
 """``/clock`` at t = 0 in ``sim`` mode (2026-01-01T00:00:00Z, as the generated bags)."""
@@ -78,6 +86,8 @@ class PlantConfig:
     start_delay: float = setting(0.0, "wall time between start condition and step 0: lets late readers match "
                                  "(DDS matches the writer side first)", unit="s", lo=0.0, hi=3600.0)
     t_end: float = setting(0.0, "stop stepping at this simulated time (0: never)", unit="s", lo=0.0, hi=1e9)
+    max_solver_steps: int = setting(1000, "solver steps allowed per step period; beyond, the step fails and the "
+                                    "state is held", unit="steps", lo=1, hi=10_000_000)
 
     def __post_init__(self) -> None:
         validate_settings(self)
@@ -98,6 +108,7 @@ class PlantNode(StoppableNode):
         self.t_end = cfg.t_end
         self.rtf = cfg.real_time_factor
         self.max_catch_up = cfg.max_catch_up
+        self.max_solver_steps = cfg.max_solver_steps
         self.follows_clock = self.clock_mode == "node" and bool(self.get_parameter("use_sim_time").value)
 
         # Parameter file first: its disturbances become the disturbance parameters' defaults.
@@ -123,7 +134,9 @@ class PlantNode(StoppableNode):
         self._t0_ns: int | None = None  # following /clock: clock at the first tick
         self._published_at = 0.0  # wall (monotonic) time of the last lockstep step
         self._started = False
+        self._stopped = False
         self._start_ready_at: float | None = None
+        self.health = SolverHealth()  # solver record: steps per period, failures, holding
         self.loop: DeadlineLoop | None = None
 
         self.pub_state = self.epc_publisher(Float64MultiArray, topics.STATE)
@@ -141,6 +154,7 @@ class PlantNode(StoppableNode):
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
         self._step_timer = None
+        self.diagnostics = attach_plant(self)
         self.get_logger().info(
             f"{cfg.model} at {self.rate_hz:g} Hz, clock_mode={self.clock_mode}"
             f"{' lockstep' if self.lockstep else ''}, conditions {self.conditions}")
@@ -170,7 +184,7 @@ class PlantNode(StoppableNode):
                 if value != self.u[j] and self._t0_ns is not None:
                     t = self._node_time()  # following /clock: the old value holds until receipt
                     if t > self.stepper.t:
-                        self.stepper.advance_to(t, self.u)
+                        self._advance(t)
                 self.u[j] = value
         else:
             self.n_bad_duty += 1
@@ -230,7 +244,7 @@ class PlantNode(StoppableNode):
             self._t0_ns = now_ns
         t = self._node_time()
         if t > self.stepper.t or self.n_steps == 0:
-            self.stepper.advance_to(t, self.u)
+            self._advance(t)
             self._publish()
         if self.t_end and self.stepper.t >= self.t_end:
             self._stop_stepping()
@@ -243,7 +257,7 @@ class PlantNode(StoppableNode):
         if self._pending_model is not None:
             self.stepper.model, self._pending_model = self._pending_model, None
         if k > 0:
-            self.stepper.advance_to(t_k, self.u)  # u: latched at the previous grid point
+            self._advance(t_k)  # u: latched at the previous grid point
         self._k = k
         self._publish()
         self.u = self.latch.take_until(self.loop.grid.deadline(k)).copy()
@@ -263,14 +277,39 @@ class PlantNode(StoppableNode):
             if self.t_end and t_next > self.t_end + 1e-12:
                 self._stop_stepping()
                 return False
-            self.stepper.advance_to(t_next, self.u)
+            self._advance(t_next)
             self._k += 1
         self.gate.open()
         self._publish()
         self._published_at = time.monotonic()
         return True
 
+    def _advance(self, t: float) -> None:
+        """Integrate to ``t`` [s] with the held duty cycles, within the solver step budget;
+        on a solver failure hold the last valid state up to ``t`` (logged once per fault)."""
+        t0, n0 = self.stepper.t, self.stepper.n_steps
+        periods = max(1, math.ceil((t - t0) * self.rate_hz - 1e-6))
+        try:
+            self.stepper.advance_to(t, self.u, max_steps=self.max_solver_steps * periods)
+        except SolverError as exc:
+            self.stepper.hold_to(t)
+            if self.health.fail(str(exc)):
+                self.get_logger().error(
+                    f"solver failure: {exc}; holding the last valid state (t={self.stepper.t:.6f} s, "
+                    f"duty {self.u.tolist()}) until a step integrates again", throttle_duration_sec=1.0)
+        else:
+            if self.health.ok(self.stepper.n_steps - n0, periods):
+                self.get_logger().info(
+                    f"solver recovered at t={t:.6f} s ({self.health.failures} failed steps in total)",
+                    throttle_duration_sec=1.0)
+
+    @property
+    def state(self) -> str:
+        """``waiting`` (for the start condition), ``stepping`` or ``stopped`` (t_end)."""
+        return "stopped" if self._stopped else "stepping" if self._started else "waiting"
+
     def _stop_stepping(self) -> None:
+        self._stopped = True
         if self._step_timer is not None:
             self._step_timer.cancel()
         self.gate.open()
@@ -305,7 +344,8 @@ class PlantNode(StoppableNode):
         if self.loop is not None:
             self.loop.stop()
             self.get_logger().info(f"step timing: {self.loop.log.figures().summary()}, "
-                                   f"{self.stepper.n_steps} solver steps; published {self.n_steps} steps")
+                                   f"{self.stepper.n_steps} solver steps, {self.health.failures} failed solver steps; "
+                                   f"published {self.n_steps} steps")
 
 
 def main(args: list[str] | None = None) -> None:
