@@ -286,12 +286,6 @@ def fail(prog: str, exc: BaseException | str) -> int:
     return 2
 
 
-def fully_qualified(node: Node) -> str:
-    """``/ns/name`` of a node."""
-    ns = node.get_namespace()
-    return f"{ns.rstrip('/')}/{node.get_name()}"
-
-
 def duplicates(nodes: Sequence[Node]) -> list[str]:
     """Fully qualified names of ``nodes`` that another node on the graph also has."""
     seen = nodes[0].get_node_names_and_namespaces() if nodes else []
@@ -299,7 +293,7 @@ def duplicates(nodes: Sequence[Node]) -> list[str]:
     for node in nodes:
         me = (node.get_name(), node.get_namespace())
         if sum(1 for entry in seen if tuple(entry) == me) > 1:
-            out.append(fully_qualified(node))
+            out.append(node.get_fully_qualified_name())
     return out
 
 
