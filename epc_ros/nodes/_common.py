@@ -349,7 +349,7 @@ def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., Stoppab
     rclpy's own signal handlers are off: a signal only sets a flag, so the nodes' context
     stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
     """
-    prog = prog or sys.argv[0].rsplit("/", 1)[-1]
+    prog = prog or os.path.basename(sys.argv[0]).removesuffix(".py")  # epc-plant, or plant (python -m)
     makers = list(make_node) if isinstance(make_node, Sequence) else [make_node]
     started_at = time.monotonic()
     built = start(makers, args, prog)

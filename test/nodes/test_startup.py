@@ -1,16 +1,19 @@
 """Node start-up: bad arguments, parameter files and parameters end in one line on stderr
-and exit 2 (issue 13), in-process through ``_common.start`` and as real processes."""
+and exit 2 (issue 13), in-process through ``_common.start`` and as real processes; a node
+whose fully qualified name is already on the graph refuses to run."""
 
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
+import time
 
 import pytest
 from rclpy.context import Context
 
-from epc_ros.nodes._common import start
+from epc_ros import topics
+from epc_ros.nodes._common import UNIQUE_NAME_WINDOW, start
 from epc_ros.nodes.controller import ControllerNode
 from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.plant import PlantNode
@@ -117,3 +120,26 @@ def test_process_exit_status_and_stderr(graph, tmp_path):
                              capture_output=True, text=True, timeout=60)
         lines = res.stderr.strip().splitlines()
         assert res.returncode == 2 and len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
+
+
+def test_second_node_of_the_same_name_refuses_to_start(graph):
+    """A plant started while another /epc_plant runs: exit 2, one error line naming it; the first runs on."""
+    probe = graph.probe(record=[topics.X_PST])
+    params = {"model": "M1", "rate_hz": 50.0}
+    first = graph.spawn("plant", params)
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=60)
+    time.sleep(UNIQUE_NAME_WINDOW)  # the first is past its own start-up check
+    second = graph.spawn("plant", params)
+    try:
+        out, _ = second.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        second.kill()
+        raise AssertionError("the second /epc_plant did not refuse to start") from None
+    errors = [line for line in out.splitlines() if ": error: " in line]
+    assert second.returncode == 2 and "Traceback" not in out, out
+    assert len(errors) == 1 and errors[0].startswith("plant: error: a node named /epc_plant is already"), out
+    n = probe.count(topics.X_PST)
+    assert first.poll() is None and graph.wait_for(lambda: probe.count(topics.X_PST) > n + 10, timeout=10)
+    third = graph.spawn("plant", params, extra_args=["-r", "__node:=epc_plant_2"])  # the counter-check
+    assert graph.wait_for(lambda: "/epc_plant_2" in probe.get_fully_qualified_node_names(), timeout=60)
+    assert not graph.wait_for(lambda: third.poll() is not None, timeout=UNIQUE_NAME_WINDOW + 1.0)
