@@ -225,16 +225,25 @@ class EpcGraph:
         node = self.nodes[0] if self.nodes else self.probe()
         return node.count_subscribers(topic)
 
-    def set_parameters(self, node_name: str, timeout: float = 10.0, **values: Any) -> list:
-        """Set parameters of node ``node_name`` through its services; the SetParametersResults."""
-        client_node = self.nodes[0] if self.nodes else self.probe()
-        client = AsyncParameterClient(client_node, node_name)
+    def _parameter_call(self, node_name: str, call: str, arg: Any, timeout: float) -> Any:
+        """``AsyncParameterClient.<call>(arg)`` on node ``node_name``; its response."""
+        client = AsyncParameterClient(self.nodes[0] if self.nodes else self.probe(), node_name)
         if not client.wait_for_services(timeout_sec=timeout):
             raise TimeoutError(f"{node_name}: parameter services not available")
-        future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
+        future = getattr(client, call)(arg)
         if not self.wait_for(future.done, timeout):
-            raise TimeoutError(f"{node_name}: set_parameters timed out")
-        return list(future.result().results)
+            raise TimeoutError(f"{node_name}: {call} timed out")
+        return future.result()
+
+    def set_parameters(self, node_name: str, timeout: float = 10.0, **values: Any) -> list:
+        """Set parameters of node ``node_name`` (``/ns/name`` or ``name``) through its services; the SetParametersResults."""
+        params = [Parameter(k, value=v) for k, v in values.items()]
+        return list(self._parameter_call(node_name, "set_parameters", params, timeout).results)
+
+    def describe_parameters(self, node_name: str, *names: str, timeout: float = 10.0) -> dict[str, Any]:
+        """ParameterDescriptors of ``names`` of node ``node_name`` through its services (``ros2 param describe``)."""
+        response = self._parameter_call(node_name, "describe_parameters", list(names), timeout)
+        return {d.name: d for d in response.descriptors}
 
     def close(self) -> None:
         """Stop subprocesses, destroy in-process nodes, shut the context down."""

@@ -200,6 +200,16 @@ class StoppableNode(Node):
         self._configs[cls] = config
         return config
 
+    def set_parameters_atomically(self, parameter_list: list[Parameter]) -> SetParametersResult:
+        """rclpy's, with its reason for a value of the wrong type (what the parameter services
+        answer) naming the parameter: ``U_sup='high': expected double, got string``."""
+        result = super().set_parameters_atomically(parameter_list)
+        if not result.successful and result.reason.startswith("Wrong parameter type"):
+            wrong = [(p, self.get_parameter(p.name).type_) for p in parameter_list if self.has_parameter(p.name)]
+            result.reason = "; ".join(f"{p.name}={p.value!r}: expected {t.name.lower()}, got {p.type_.name.lower()}"
+                                      for p, t in wrong if p.type_ != t) or result.reason
+        return result
+
     def _updates(self, params: Sequence[Parameter]) -> dict[type, dict[str, Any]]:
         out: dict[type, dict[str, Any]] = {}
         for cls in getattr(self, "_configs", {}):

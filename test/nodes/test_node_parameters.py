@@ -1,0 +1,99 @@
+"""Typed parameters and QoS overrides on the real graph (issue 14): the descriptors carry the
+ranges the nodes enforce, out-of-range values set at run time through the parameter services
+are refused with a reason and the old value kept, a QoS override lets a best-effort sensor match."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import pytest
+from rclpy.node import Node
+from rclpy.qos import ReliabilityPolicy, qos_profile_sensor_data
+from std_msgs.msg import Float64
+
+from epc_ros import topics
+from epc_ros.nodes.controller import ControllerNode
+from epc_ros.nodes.plant import PlantNode
+
+QUIET_PLANT = {"model": "M1", "clock_mode": "sim", "lockstep": True}
+"""A plant that waits for lockstep partners that never come: parameters served, no stepping load."""
+
+
+def test_descriptors_carry_ranges_and_read_only_flags(graph):
+    """What `ros2 param describe` shows: the physical range of p_sup, rate_hz's limits and
+    read-only flag, the model's choices, the controller's gains as > 0."""
+    graph.add(PlantNode, **QUIET_PLANT)
+    graph.add(ControllerNode)
+    d = graph.describe_parameters("epc_plant", "p_sup", "rate_hz", "lockstep_timeout", "model", "max_catch_up")
+    (p_sup,) = d["p_sup"].floating_point_range
+    assert (p_sup.from_value, p_sup.to_value) == (1e5, 2e6) and not d["p_sup"].read_only
+    (rate,) = d["rate_hz"].floating_point_range
+    assert (rate.from_value, rate.to_value) == (1.0, 1e4) and d["rate_hz"].read_only
+    assert not d["lockstep_timeout"].read_only and d["lockstep_timeout"].floating_point_range[0].from_value == 1e-3
+    assert d["model"].additional_constraints == "one of: M0, M1, M2" and d["model"].read_only
+    assert d["max_catch_up"].integer_range[0].from_value == 1
+    (lam,) = graph.describe_parameters("epc_controller", "lambda_c")["lambda_c"].floating_point_range
+    assert 0.0 < lam.from_value < 1e-300 and lam.to_value == sys.float_info.max
+
+
+@pytest.mark.parametrize("values,named", [
+    ({"p_sup": 3.0e6}, "p_sup"),                 # above its physical range (ROS' range check)
+    ({"p_sup": 1.0e5}, "p_sup"),                 # in range, but not above p_amb (the node's check)
+    ({"p_amb": 1.0e4}, "p_amb"),
+    ({"T_amb": math.nan}, "T_amb"),
+    ({"U_sup": "high"}, "U_sup='high': expected double, got string"),  # wrong type
+    ({"rate_hz": 500.0}, "rate_hz"),             # read-only
+    ({"model": "M0"}, "model"),                  # read-only
+    ({"lockstep_timeout": -1.0}, "lockstep_timeout"),
+])
+def test_out_of_range_values_at_run_time_are_refused(graph, values, named):
+    """Through /epc_plant/set_parameters: refused, the reason names the parameter, nothing changes."""
+    plant = graph.add(PlantNode, **QUIET_PLANT)
+    before = {name: plant.get_parameter(name).value for name in values}
+    d_before, config_before = plant.stepper.model.d, plant.config
+    (res,) = graph.set_parameters("epc_plant", **values)
+    assert not res.successful and named in res.reason, res.reason
+    assert {name: plant.get_parameter(name).value for name in values} == before
+    assert plant.stepper.model.d == d_before and plant.config == config_before
+
+
+def test_valid_changes_at_run_time_are_applied(graph):
+    """The counter-check: an in-range disturbance reaches the model, a timeout the config,
+    a controller gain a rebuilt controller; an impossible gain is refused."""
+    plant = graph.add(PlantNode, **QUIET_PLANT)
+    ctrl = graph.add(ControllerNode)
+    (res,) = graph.set_parameters("epc_plant", p_sup=8.0e5)
+    assert res.successful and plant.stepper.model.d.p_sup == 8.0e5 and plant.conditions["p_sup"] == "800000.0"
+    (res,) = graph.set_parameters("epc_plant", lockstep_timeout=2.5)
+    assert res.successful and plant.config.lockstep_timeout == 2.5
+    (res,) = graph.set_parameters("epc_controller", lambda_c=0.0)
+    assert not res.successful and "lambda_c" in res.reason
+    old = ctrl.controller
+    lam = ctrl.params.lambda_c * 2.0
+    (res,) = graph.set_parameters("epc_controller", lambda_c=lam)
+    assert res.successful and ctrl.params.lambda_c == lam and ctrl.controller is not old
+
+
+def test_qos_override_lets_a_best_effort_sensor_match(graph):
+    """A best-effort sensor (rclpy's sensor-data QoS) on p_ch / x_pst: a controller started with
+    ``qos_overrides.<topic>.subscription.reliability:=best_effort`` matches and controls on its
+    samples; one with the defaults (reliable) never matches it."""
+    override = {f"qos_overrides./sensor{t}.subscription.reliability": "best_effort" for t in (topics.P_CH, topics.X_PST)}
+    tuned = graph.add(ControllerNode, namespace="/sensor", **override)
+    plain = graph.add(ControllerNode)
+    sensor = graph.add(lambda **kw: Node("sensor", **kw))
+    pubs = {ns: [sensor.create_publisher(Float64, f"{ns}{t}", qos_profile_sensor_data) for t in (topics.P_CH, topics.X_PST)]
+            for ns in ("/sensor", "")}
+    (info,) = sensor.get_subscriptions_info_by_topic("/sensor" + topics.P_CH)
+    assert info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+    assert graph.wait_matched(pubs["/sensor"])
+    assert [p.get_subscription_count() for p in pubs[""]] == [0, 0]  # reliable reader, best-effort writer
+    for _ in range(20):
+        for ns in pubs:
+            p_ch, x_pst = pubs[ns]
+            p_ch.publish(Float64(data=3.0e5))
+            x_pst.publish(Float64(data=0.004))
+        graph.wait_for(lambda: False, timeout=0.01)
+    assert graph.wait_for(lambda: tuned.n_steps > 0, timeout=10)
+    assert plain.n_steps == 0
