@@ -28,6 +28,7 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..timing.deadlines import Lateness
+from ._common import OVERRIDABLE
 
 TOPIC = "/diagnostics"
 """Global (not namespaced): where ROS 2 tools (rqt_robot_monitor, the aggregator) look."""
@@ -302,7 +303,7 @@ class DiagnosticsPublisher:
 
     def __post_init__(self) -> None:
         self._name = f"{self.node.get_fully_qualified_name()}: {self.task}"
-        self._pub = self.node.create_publisher(DiagnosticArray, TOPIC, QOS)
+        self._pub = self.node.create_publisher(DiagnosticArray, TOPIC, QOS, qos_overriding_options=OVERRIDABLE)
         self._prev = self.sample(None)
         self._timer = self.node.create_timer(self.period, self._publish,
                                              clock=Clock(clock_type=ClockType.STEADY_TIME))

@@ -4,8 +4,10 @@ are refused with a reason and the old value kept, a QoS override lets a best-eff
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
+from pathlib import Path
 
 import pytest
 from rclpy.node import Node
@@ -13,8 +15,13 @@ from rclpy.qos import ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64
 
 from epc_ros import topics
-from epc_ros.nodes.controller import ControllerNode
-from epc_ros.nodes.plant import PlantNode
+from epc_ros.control import ControllerParams
+from epc_ros.models.parameters import Disturbances
+from epc_ros.nodes._common import bounds, default_of, interval
+from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
+from epc_ros.nodes.evaluator import EvaluatorConfig
+from epc_ros.nodes.plant import PlantConfig, PlantNode
+from epc_ros.nodes.replay import ReplayConfig
 
 QUIET_PLANT = {"model": "M1", "clock_mode": "sim", "lockstep": True}
 """A plant that waits for lockstep partners that never come: parameters served, no stepping load."""
@@ -97,3 +104,20 @@ def test_qos_override_lets_a_best_effort_sensor_match(graph):
         graph.wait_for(lambda: False, timeout=0.01)
     assert graph.wait_for(lambda: tuned.n_steps > 0, timeout=10)
     assert plain.n_steps == 0
+
+
+def test_docs_list_every_parameter_with_its_range():
+    """docs/nodes.md has a table row for every parameter a node declares from its configs,
+    with the range (or choices) the descriptor carries."""
+    text = (Path(__file__).resolve().parents[2] / "docs" / "nodes.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| `")]
+    for cls in (PlantConfig, Disturbances, ControllerNodeConfig, ControllerParams, EvaluatorConfig, ReplayConfig):
+        for f in dataclasses.fields(cls):
+            mine = [row for row in rows if row.startswith(f"| `{f.name}` |")]
+            assert mine, f"{cls.__name__}.{f.name} missing from docs/nodes.md"
+            default, rng = default_of(f), bounds(f)
+            if rng is not None and isinstance(default, (int, float)) and not isinstance(default, bool):
+                assert any(f"| {interval(rng)} |" in row for row in mine), (f.name, interval(rng), mine)
+            for choice in f.metadata.get("choices") or ():
+                if "/" not in choice:  # topic lists are summarised
+                    assert any(f"`{choice}`" in row for row in mine), (f.name, choice)
