@@ -51,10 +51,10 @@ MAX_RATE_HZ = 10_000.0
 """Highest step rate [Hz]: beyond it the per-step overhead of a Python node exceeds the period."""
 
 UNIQUE_NAME_WAIT = 0.5
-"""[s] after start-up before a node spins: time for discovery to show a node of the same name."""
+"""[s] after the nodes are built before they spin: time for discovery to show a node of the same name."""
 UNIQUE_NAME_WINDOW = 4.0
-"""[s] after start-up during which a node of the same name makes a node refuse to run (exit 2);
-a node older than this keeps running and the newcomer refuses (discovery here: 0-3 s)."""
+"""[s] after the nodes are built during which a node of the same name makes a node refuse to
+run (exit 2); a node older than this keeps running and the newcomer refuses (discovery here: 0-3 s)."""
 
 _MAX = sys.float_info.max
 _TINY = math.ulp(0.0)  # smallest positive double: a closed range from it is "> 0"
@@ -307,6 +307,10 @@ def duplicates(nodes: Sequence[Node]) -> list[str]:
     return out
 
 
+def _duplicate_message(name: str) -> str:
+    return f"another node named {name} is on the graph (rename with -r __node:=NAME or move with -r __ns:=/NS)"
+
+
 def _init(args: Sequence[str] | None, context: Any) -> Exception | None:
     """rclpy.init; its error, if any. rcl also logs an argument error on fd 2: that copy is
     held back (the caller prints one line), other output passes on."""
@@ -361,11 +365,11 @@ def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., Stoppab
     """
     prog = prog or os.path.basename(sys.argv[0]).removesuffix(".py")  # epc-plant, or plant (python -m)
     makers = list(make_node) if isinstance(make_node, Sequence) else [make_node]
-    started_at = time.monotonic()
     built = start(makers, args, prog)
     if isinstance(built, int):
         return built
     nodes = built
+    started_at = time.monotonic()  # the nodes are on the graph (a slow build does not eat the window)
     stop = {"signal": 0}
 
     def on_signal(signum: int, _frame: object) -> None:
@@ -381,8 +385,7 @@ def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., Stoppab
                 break
             time.sleep(0.02)
         if dup := duplicates(nodes):
-            return fail(prog, f"a node named {dup[0]} is already on the graph "
-                              "(rename with -r __node:=NAME or move with -r __ns:=/NS)")
+            return fail(prog, _duplicate_message(dup[0]))
         for node in nodes:
             executor.add_node(node)
             added.append(node)
@@ -393,8 +396,7 @@ def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., Stoppab
             if now - started_at < UNIQUE_NAME_WINDOW and now - checked > 0.1:
                 checked = now
                 if dup := duplicates(nodes):
-                    status = fail(prog, f"another node named {dup[0]} appeared on the graph while "
-                                        "starting: stopping (rename with -r __node:=NAME)")
+                    status = fail(prog, _duplicate_message(dup[0]))
                     break
         quiet_since = give_up = time.monotonic()
         give_up += 10.0 * drain_s

@@ -137,7 +137,7 @@ def test_second_node_of_the_same_name_refuses_to_start(graph):
         raise AssertionError("the second /epc_plant did not refuse to start") from None
     errors = [line for line in out.splitlines() if ": error: " in line]
     assert second.returncode == 2 and "Traceback" not in out, out
-    assert len(errors) == 1 and errors[0].startswith("plant: error: a node named /epc_plant is already"), out
+    assert len(errors) == 1 and errors[0].startswith("plant: error: another node named /epc_plant is on the graph"), out
     n = probe.count(topics.X_PST)
     assert first.poll() is None and graph.wait_for(lambda: probe.count(topics.X_PST) > n + 10, timeout=10)
     third = graph.spawn("plant", params, extra_args=["-r", "__node:=epc_plant_2"])  # the counter-check
