@@ -3,6 +3,7 @@ start-up (one-line errors, unique node names) and signal-safe shutdown."""
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import os
@@ -11,7 +12,7 @@ import signal
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any, TypeVar
 
 import rclpy
@@ -200,6 +201,11 @@ class StoppableNode(Node):
         self._configs[cls] = config
         return config
 
+    @property
+    def configs(self) -> dict[type, Any]:
+        """The node's current configs by class (what its parameters hold, validated)."""
+        return dict(getattr(self, "_configs", {}))
+
     def set_parameters_atomically(self, parameter_list: list[Parameter]) -> SetParametersResult:
         """rclpy's, with its reason for a value of the wrong type (what the parameter services
         answer) naming the parameter: ``U_sup='high': expected double, got string``."""
@@ -237,14 +243,16 @@ class StoppableNode(Node):
 
     def epc_publisher(self, msgtype: type, topic: str, qos: QoSProfile = QOS) -> Any:
         """A publisher of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable."""
-        return self.create_publisher(msgtype, topics.local(topic), QoSProfile(**_qos_kw(qos)),
-                                     qos_overriding_options=OVERRIDABLE)
+        with _untyped_overrides(self, topic, "publisher"):
+            return self.create_publisher(msgtype, topics.local(topic), QoSProfile(**_qos_kw(qos)),
+                                         qos_overriding_options=OVERRIDABLE)
 
     def epc_subscription(self, msgtype: type, topic: str, callback: Callable[[Any], None],
                          qos: QoSProfile = QOS) -> Any:
         """A subscription of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable."""
-        return self.create_subscription(msgtype, topics.local(topic), callback, QoSProfile(**_qos_kw(qos)),
-                                        qos_overriding_options=OVERRIDABLE)
+        with _untyped_overrides(self, topic, "subscription"):
+            return self.create_subscription(msgtype, topics.local(topic), callback, QoSProfile(**_qos_kw(qos)),
+                                            qos_overriding_options=OVERRIDABLE)
 
     def finish(self) -> None:
         """Called once after spinning ends, with the context still valid (override)."""
@@ -255,8 +263,24 @@ def overridable_qos(node: Node, topic: str, qos: QoSProfile) -> QoSProfile:
     topic ``topic`` applied (declaring them, as ``create_subscription`` does): for raw
     subscriptions that bypass it (the evaluator's recorder)."""
     profile = QoSProfile(**_qos_kw(qos))
-    _declare_qos_parameters(Subscription, node, node.resolve_topic_name(topics.local(topic)), profile, OVERRIDABLE)
+    with _untyped_overrides(node, topic, "subscription"):
+        _declare_qos_parameters(Subscription, node, node.resolve_topic_name(topics.local(topic)), profile, OVERRIDABLE)
     return profile
+
+
+@contextlib.contextmanager
+def _untyped_overrides(node: Node, topic: str, kind: str) -> Iterator[None]:
+    """rclpy's QoS override code fails on an override without a type (``depth:=[]``) with an
+    AssertionError or AttributeError: an InvalidQosOverridesError naming it instead."""
+    try:
+        yield
+    except (AssertionError, AttributeError, TypeError):
+        prefix = f"qos_overrides.{node.resolve_topic_name(topics.local(topic))}.{kind}"
+        untyped = [f"{prefix}.{name}" for name, p in node.get_parameters_by_prefix(prefix).items()
+                   if p.type_ == Parameter.Type.NOT_SET]
+        if not untyped:
+            raise
+        raise InvalidQosOverridesError(f"{', '.join(untyped)}: no value (an empty list?)") from None
 
 
 def _qos_kw(qos: QoSProfile) -> dict[str, Any]:
@@ -332,7 +356,7 @@ def _init(args: Sequence[str] | None, context: Any) -> Exception | None:
     return error
 
 
-def start(makers: Sequence[Callable[..., StoppableNode]], args: Sequence[str] | None,
+def start(makers: Sequence[type[StoppableNode]], args: Sequence[str] | None,
           prog: str, context: Any = None) -> list[StoppableNode] | int:
     """rclpy.init (``context``, default the global one) and build the nodes; on bad input
     (arguments, parameters, files) one line on stderr and the exit status 2 (the context
@@ -341,9 +365,16 @@ def start(makers: Sequence[Callable[..., StoppableNode]], args: Sequence[str] | 
     if error is not None:
         return fail(prog, error)
     nodes: list[StoppableNode] = []
+    kwargs = {} if context is None else {"context": context}
     try:
         for make in makers:
-            nodes.append(make() if context is None else make(context=context))
+            node = make.__new__(make)  # kept, so that a constructor that fails can be undone
+            try:
+                node.__init__(**kwargs)
+            except BaseException:
+                _destroy_half_built(node)
+                raise
+            nodes.append(node)
     except START_ERRORS as exc:
         for node in nodes:
             node.destroy_node()
@@ -352,7 +383,16 @@ def start(makers: Sequence[Callable[..., StoppableNode]], args: Sequence[str] | 
     return nodes
 
 
-def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., StoppableNode]],
+def _destroy_half_built(node: Node) -> None:
+    """Destroy a node whose constructor failed (its rcl node, publishers, rosout logger),
+    as far as it got: a later node of the same name in this process then starts clean."""
+    try:
+        node.destroy_node()
+    except Exception:  # noqa: BLE001 - failed before rclpy's Node.__init__ created a handle: nothing to undo
+        pass
+
+
+def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
         args: Sequence[str] | None = None, *, drain_s: float = 0.2, prog: str | None = None) -> int:
     """Spin a node (or several in one process, one executor, as a component container
     would) until SIGINT/SIGTERM or a node's ``done``; then drain queued messages for

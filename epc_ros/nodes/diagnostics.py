@@ -24,11 +24,10 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..timing.deadlines import Lateness
-from ._common import OVERRIDABLE
+from ._common import StoppableNode
 
 TOPIC = "/diagnostics"
 """Global (not namespaced): where ROS 2 tools (rqt_robot_monitor, the aggregator) look."""
@@ -293,7 +292,7 @@ class DiagnosticsPublisher:
     is named ``<node's full name>: <task>``; ``last`` is the last one published.
     """
 
-    node: Node
+    node: StoppableNode
     task: str
     hardware_id: str
     sample: Callable[[Any], Any]
@@ -303,7 +302,7 @@ class DiagnosticsPublisher:
 
     def __post_init__(self) -> None:
         self._name = f"{self.node.get_fully_qualified_name()}: {self.task}"
-        self._pub = self.node.create_publisher(DiagnosticArray, TOPIC, QOS, qos_overriding_options=OVERRIDABLE)
+        self._pub = self.node.epc_publisher(DiagnosticArray, TOPIC, QOS)  # global name, QoS overridable
         self._prev = self.sample(None)
         self._timer = self.node.create_timer(self.period, self._publish,
                                              clock=Clock(clock_type=ClockType.STEADY_TIME))

@@ -1,5 +1,6 @@
-"""Hostile ``-p name:=value`` for every node (hypothesis): a node that comes up, or one line
-on stderr and exit 2 - never a traceback (in-process through ``_common.start``)."""
+"""Hostile ``-p name:=value`` for every node (hypothesis): a node that comes up with parameters
+equal to its validated configs, or one line on stderr and exit 2 - never a traceback
+(in-process through ``_common.start``)."""
 
 from __future__ import annotations
 
@@ -69,7 +70,11 @@ def test_hostile_parameter_values_never_give_a_traceback(node, duty_csv, tmp_pat
             assert built == 2 and len(lines) == 1 and lines[0].startswith(f"{node}: error: "), (args, err)
         else:
             assert "Traceback" not in err, (args, err)
-            for n in built:
+            for n in built:  # what tools see is what the node uses: its validated configs
+                for cls, config in n.configs.items():
+                    for f in dataclasses.fields(cls):
+                        value = n.get_parameter(f.name).value
+                        assert (tuple(value) if isinstance(value, list) else value) == getattr(config, f.name), f.name
                 n.destroy_node()
             context.try_shutdown()
 

@@ -66,6 +66,10 @@ BAD_ARGS = {
                          "-p", "qos_overrides./epc/x_ref.subscription.reliability:=sometimes",
                          "-p", "qos_overrides./epc/duty/sl.publisher.reliability:=sometimes",
                          "-p", "qos_overrides./epc/duty/sl.subscription.reliability:=sometimes"],
+    "untyped QoS override": ["-p", "qos_overrides./epc/x_pst.publisher.depth:=[]",
+                             "-p", "qos_overrides./epc/x_pst.subscription.depth:=[]",
+                             "-p", "qos_overrides./epc/duty/sl.publisher.reliability:=[]",
+                             "-p", "qos_overrides./epc/duty/sl.subscription.reliability:=[]"],
 }
 
 
