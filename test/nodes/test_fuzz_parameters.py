@@ -26,8 +26,9 @@ NODES = {
     "evaluator": (EvaluatorNode, (EvaluatorConfig,)),
     "replay": (ReplayNode, (ReplayConfig,)),
 }
-EXTRA_NAMES = ("use_sim_time", "qos_overrides./epc/x_pst.subscription.depth",
-               "qos_overrides./epc/duty/sl.publisher.reliability", "qos_overrides./epc/p_ch.subscription.history",
+EXTRA_NAMES = ("use_sim_time", "qos_overrides./epc/x_pst.subscription.depth", "qos_overrides./epc/x_pst.publisher.depth",
+               "qos_overrides./epc/duty/sl.publisher.reliability", "qos_overrides./epc/duty/sl.subscription.reliability",
+               "qos_overrides./epc/p_ch.subscription.history", "qos_overrides./diagnostics.publisher.durability",
                "no_such_parameter", "")
 HOSTILE_TEXT = ["", "''", "-", "nan", ".nan", "-.inf", "1e400", "-0.0", "0", "-1", "1e-320", "9" * 40,
                 "true", "~", "null", "[]", "[[]]", "[1, 'a']", "{a: 1}", "!!binary AAAA", "&a x", "*a",
