@@ -153,6 +153,7 @@ class EpcGraph:
         self.executor = EventsExecutor(context=self.context)
         self.nodes: list[Node] = []
         self.processes: list[subprocess.Popen] = []
+        self._parameter_clients: dict[str, AsyncParameterClient] = {}
         self._running = True
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
@@ -226,8 +227,12 @@ class EpcGraph:
         return node.count_subscribers(topic)
 
     def _parameter_call(self, node_name: str, call: str, arg: Any, timeout: float) -> Any:
-        """``AsyncParameterClient.<call>(arg)`` on node ``node_name``; its response."""
-        client = AsyncParameterClient(self.nodes[0] if self.nodes else self.probe(), node_name)
+        """``AsyncParameterClient.<call>(arg)`` on node ``node_name``; its response. One client per
+        node name (rclpy cannot destroy one: a client per call would pile up service clients)."""
+        if node_name not in self._parameter_clients:
+            self._parameter_clients[node_name] = AsyncParameterClient(self.nodes[0] if self.nodes else self.probe(),
+                                                                      node_name)
+        client = self._parameter_clients[node_name]
         if not client.wait_for_services(timeout_sec=timeout):
             raise TimeoutError(f"{node_name}: parameter services not available")
         future = getattr(client, call)(arg)

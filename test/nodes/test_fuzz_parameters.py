@@ -1,11 +1,14 @@
-"""Hostile ``-p name:=value`` for every node (hypothesis): a node that comes up with parameters
-equal to its validated configs, or one line on stderr and exit 2 - never a traceback
-(in-process through ``_common.start``)."""
+"""Hostile parameter values (hypothesis). At start-up (``-p name:=value``, every node,
+in-process through ``_common.start``): a node that comes up with parameters equal to its
+validated configs, or one line on stderr and exit 2, never a traceback. At run time (the
+real set_parameters service of a stepping plant and of a controller): refused with nothing
+changed or applied consistently, never a dead node."""
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -14,7 +17,7 @@ from rclpy.context import Context
 
 from epc_ros.control import ControllerParams
 from epc_ros.models.parameters import Disturbances
-from epc_ros.nodes._common import start
+from epc_ros.nodes._common import default_of, start
 from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
 from epc_ros.nodes.evaluator import EvaluatorConfig, EvaluatorNode
 from epc_ros.nodes.plant import PlantConfig, PlantNode
@@ -80,3 +83,63 @@ def test_hostile_parameter_values_never_give_a_traceback(node, duty_csv, tmp_pat
             context.try_shutdown()
 
     check()
+
+
+RUN_TIME_VALUES = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(min_value=-1e7, max_value=1e7),
+    st.integers(min_value=-(2**63), max_value=2**63 - 1),
+    st.booleans(),
+    st.text(max_size=8),
+    st.lists(st.sampled_from(["triple", "butterworth", "sl", "x_ref", ""]), max_size=3),
+    st.lists(st.floats(allow_nan=True), min_size=1, max_size=3),
+)
+
+
+@pytest.mark.parametrize("node", ["plant", "controller"])
+def test_hostile_values_at_run_time_are_refused_or_applied_consistently(graph, node):
+    """Any value for any parameter through the real set_parameters service, while the plant
+    steps: refused with nothing changed, or applied with the config equal to the parameter;
+    the node never dies (it still steps and answers)."""
+    cls, config_classes = NODES[node]
+    target = graph.add(cls, **({"model": "M1", "rate_hz": 200.0} if node == "plant" else {}))
+    fqn = target.get_fully_qualified_name()
+
+    def config_value(name):
+        (config,) = [c for k, c in target.configs.items() if name in {f.name for f in dataclasses.fields(k)}]
+        return getattr(config, name)
+
+    defaults = {f.name: default_of(f) for c in config_classes for f in dataclasses.fields(c)}
+    outcomes = {True: 0, False: 0}
+
+    @st.composite
+    def assignment(draw):
+        """A parameter and a hostile value, or one near its default (so that some are applied)."""
+        name = draw(st.sampled_from(sorted(defaults)))
+        d = defaults[name]
+        near = (st.floats(0.5, 2.0).map(lambda k: d * k) if isinstance(d, float) and not isinstance(d, bool)
+                else st.just(d))
+        return name, draw(st.one_of(RUN_TIME_VALUES, near))
+
+    @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+    @given(assignment())
+    def check(name_value):
+        name, value = name_value
+        before = target.get_parameter(name).value
+        (res,) = graph.set_parameters(fqn, **{name: value})
+        now = target.get_parameter(name).value
+        held = tuple(now) if isinstance(now, list) else now
+        outcomes[res.successful] += 1
+        if res.successful:
+            assert held == (tuple(value) if isinstance(value, list) else value) == config_value(name), (name, value)
+        else:
+            assert res.reason and now == before and config_value(name) == held, (name, value, res.reason)
+
+    check()
+    assert outcomes[True] and outcomes[False], outcomes  # both ways were taken
+    if node == "plant":
+        n = target.n_steps
+        assert graph.wait_for(lambda: target.n_steps > n + 20, timeout=10)  # still stepping
+        assert all(math.isfinite(v) for v in target.stepper.x)
+    (res,) = graph.set_parameters(fqn, **({"p_sup": 9.0e5} if node == "plant" else {"lambda_c": 50.0}))
+    assert res.successful  # still answering
