@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -96,14 +97,18 @@ def test_qos_override_lets_a_best_effort_sensor_match(graph):
     assert info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
     assert graph.wait_matched(pubs["/sensor"])
     assert [p.get_subscription_count() for p in pubs[""]] == [0, 0]  # reliable reader, best-effort writer
-    for _ in range(20):
-        for ns in pubs:
-            p_ch, x_pst = pubs[ns]
+
+    def sample_and_check() -> bool:
+        """One sensor sample into both namespaces (best effort: repeated until one gets through)."""
+        for p_ch, x_pst in pubs.values():
             p_ch.publish(Float64(data=3.0e5))
             x_pst.publish(Float64(data=0.004))
-        graph.wait_for(lambda: False, timeout=0.01)
-    assert graph.wait_for(lambda: tuned.n_steps > 0, timeout=10)
-    assert plain.n_steps == 0
+        time.sleep(0.01)
+        return tuned.n_steps > 0
+    assert graph.wait_for(sample_and_check, timeout=20)
+    for _ in range(50):
+        sample_and_check()
+    assert tuned.n_steps >= 10 and plain.n_steps == 0
 
 
 def test_docs_list_every_parameter_with_its_range():
