@@ -23,15 +23,7 @@ def full_flows(p: Parameters, d: Disturbances, p_ch: float) -> tuple[float, floa
     Load flows are >= 0 while p_ch < p_sup; exhaust flows (as flows into the chamber) <= 0
     while p_ch > p_amb.
     """
-    RT = (d.T_amb, d.T_amb)
-
-    def load(name: str) -> float:
-        return signed_flow(p.A_eff(name), d.p_sup, RT[0], p_ch, RT[1], p.kappa, p.R)
-
-    def exhaust(name: str) -> float:
-        return -signed_flow(p.A_eff(name), p_ch, RT[0], d.p_amb, RT[1], p.kappa, p.R)
-
-    return load("sl"), load("bl"), exhaust("se"), exhaust("be")
+    return ValveFlows(p, d)(p_ch)
 
 
 class ValveFlows:

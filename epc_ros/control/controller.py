@@ -8,13 +8,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.m1 import M1
+from ..models.m2 import flow_for_rate, lie_derivatives, load_pressure, reachable_speed
 from ..models.parameters import Disturbances, Parameters
 from .allocation import Pwm, ValveFlows, allocate_flows
-from .law import error_polynomial, lie_derivatives, linearising_sigma
+from .law import error_polynomial, linearising_sigma
 from .observer import PistonObserver, PressureObserver
 from .params import ControllerParams
 from .predictor import DelayPredictor
-from .reference import ReferenceFilter
+from .reference import ReferenceShaper
+
+
+BREAK = 0.0
+REV = 0.0
 
 
 @dataclass(frozen=True)
@@ -62,14 +67,15 @@ class PositionController:
         cp = self.params
         poly = error_polynomial(cp.lambda_c, cp.pole_shape, cp.lambda_i)
         self.coef = tuple(float(c) for c in poly[1:])
-        self.ref = ReferenceFilter(cp.omega_ref, cp.v_ref_up, cp.v_ref_down)
+        self.ref = ReferenceShaper(cp.omega_ref, cp.omega_track, cp.a_ref, cp.t_vset, cp.v_step)
         self.obs = PistonObserver(self.p, self.d, cp.omega_obs, cp.force_order)
         self.pobs = PressureObserver(self.p, self.d, cp.omega_p) if cp.omega_p > 0.0 else None
         self.pwm = Pwm(cp.pwm_period) if cp.pwm_period > 0.0 else None
         self._friction = M1(self.p, self.d)  # its sigmoid friction model, for the hold's trim
         self._flows = ValveFlows(self.p, self.d)  # M1's valves fully open at a p_ch
         self._pred = DelayPredictor(self.p, self.d, cp.t_delay) if cp.t_delay > 0.0 else None
-        self._hold_up = self._hold_down = False  # the reference's rate limiter stopped (saturation)
+        self._hold_up = self._hold_down = False  # the reference limited to the plant's speed (saturation)
+        self._v_bounds = (-cp.v_ref_down, cp.v_ref_up)  # reference speeds reachable now [m/s]
         self._t: float | None = None
         self._x_set = 0.0
         self._p_ch = self.d.p_amb
@@ -123,6 +129,8 @@ class PositionController:
         p_old, x_old = self._p_ch, self._x_meas
         if math.isfinite(p_ch) and math.isfinite(x_pst):
             self._p_ch, self._x_meas = float(p_ch), float(x_pst)
+        if math.isfinite(x_ref):
+            self._x_set = float(x_ref)
         if dt > 0.0:
             # measurements enter as the interval's mean (first-order hold): no half-sample lag
             if self.pobs is not None:
@@ -135,11 +143,32 @@ class PositionController:
             sat = self.last.saturated if self.last is not None else False
             raw = self.last.sigma_v_raw if self.last is not None else 0.0
             self._hold_up, self._hold_down = sat and raw > 0.0, sat and raw < 0.0
-            self.ref.advance(self._x_set, dt, hold_up=self._hold_up, hold_down=self._hold_down)
+            self._v_bounds = self._speed_bounds()
+            self.ref.advance(self._x_set, dt, *self._v_bounds)
         self._t = t
-        if math.isfinite(x_ref):
-            self._x_set = float(x_ref)
         return self._decide(t, dt)
+
+    def _speed_bounds(self) -> tuple[float, float]:
+        """(v_lo, v_hi) [m/s]: the reference speeds the actuator can reach now.
+
+        M2's :func:`~epc_ros.models.m2.reachable_speed` with all load / all exhaust valves at the
+        observed p_ch and x_pst, times ``v_margin``, within ``[-v_ref_down, v_ref_up]``; while sigma_v is
+        clipped in the direction of travel and the reference leads the piston by more than ``e_lead``,
+        no faster than the piston moves now (the reference waits).
+        """
+        cp, p, d, obs = self.params, self.p, self.d, self.obs
+        p_ch = self.pobs.p_ch if self.pobs is not None else self._p_ch
+        q = self._flows(p_ch)
+        up = reachable_speed(p, d, p_ch, obs.x_pst, q[0] + q[1])
+        down = reachable_speed(p, d, p_ch, obs.x_pst, q[2] + q[3])
+        v_hi = min(cp.v_ref_up, cp.v_margin * max(up, 0.0))
+        v_lo = -min(cp.v_ref_down, cp.v_margin * max(-down, 0.0))
+        lead = self.ref.q[0] - obs.x_pst
+        if self._hold_up and lead > cp.e_lead:
+            v_hi = min(v_hi, max(obs.v_pst, 0.0))
+        if self._hold_down and lead < -cp.e_lead:
+            v_lo = max(v_lo, min(obs.v_pst, 0.0))
+        return v_lo, v_hi
 
     def lti_parts(self) -> list:
         """The parts that step an exact LTI discretisation (attribute ``_lti``): reference filter, observers."""
@@ -168,7 +197,7 @@ class PositionController:
         # what the new command will meet: the state and reference t_delay ahead (Smith predictor)
         if self._pred is not None:
             p_T, v_T, x_T, F_T = self._pred.predict(t, p_ch, v_hat, x_hat, F_d, obs.dF_d, delta_p)
-            rT = ref.preview(self._x_set, cp.t_delay, self._hold_up, self._hold_down)
+            rT = ref.preview(self._x_set, cp.t_delay, *self._v_bounds)
         else:
             p_T, v_T, x_T, F_T = p_ch, v_hat, x_hat, F_d
             rT = (r0, r1, r2, r3)
@@ -181,8 +210,13 @@ class PositionController:
             a, Lf3, LgLf2 = lie_derivatives(p, d, p_T, v_T, x_T, F_T, obs.dF_d, delta_p)
             errors = (a - rT[2], v_T - rT[1], x_T - rT[0], self.e_int)
             raw, _ = linearising_sigma(self.coef, errors, rT[3], Lf3, LgLf2)
+            if BREAK and abs(v_hat) < cp.v_hold and abs(rT[1]) > cp.v_hold and raw * rT[1] > 0.0:
+                # breakaway: the piston sticks while the reference moves off; cross the friction band at full flow
+                raw = raw * BREAK
             sigma = min(max(raw, lo), hi)
             saturated = sigma != raw
+            if REV and abs(rT[1]) > cp.v_hold and sigma * rT[1] < 0.0 and math.copysign(x_T - rT[0], rT[1]) < REV:
+                sigma = 0.0
             if cp.lambda_i > 0.0 and dt > 0.0:
                 # conditional integration: freeze while saturated in the direction e would push
                 pushes_out = (raw > hi and e < 0.0) or (raw < lo and e > 0.0)
@@ -214,9 +248,11 @@ class PositionController:
         position: the reference filter restarts at x_hat (e = 0) with its derivatives kept.
         """
         cp = self.params
-        r = self.ref.q
+        ref = self.ref
+        r = ref.q
         e = x_hat - r[0]
-        arrived = abs(self.ref.w - self._x_set) < cp.e_hold  # the rate limiter has reached x_set
+        # the tracker has reached a set-point that holds still
+        arrived = abs(ref.w - self._x_set) < cp.e_hold and abs(ref.v_set) < cp.v_hold
         steady = abs(r[1]) < cp.v_hold and arrived
         # stuck near the set-point: tracking would only stick-slip around it (Coulomb friction)
         if abs(self.obs.v_pst) >= cp.v_stuck:
@@ -240,15 +276,15 @@ class PositionController:
             F_fr = min(max(F_fr, min(0.0, -self.obs.F_d)), max(0.0, -self.obs.F_d))
             self.F_trim = -self.obs.F_d - F_fr
             self._valves_open = False
-            r[:] = (self._x_set, 0.0, 0.0)  # hold around the set-point itself
+            ref.q = (self._x_set, 0.0, 0.0)  # hold around the set-point itself
         elif self.holding and not holding:
-            r[0] = x_hat
+            ref.move_to(x_hat)
         self.holding = holding
 
     @property
     def p_star(self) -> float:
         """Hold pressure [Pa] balancing the load at the set-point: ``p_amb + (F_l1(x_set) + F_trim) / A_pst``."""
-        return self.d.p_amb + (self.p.F_l1(self._x_set) + self.F_trim) / self.p.A_pst
+        return load_pressure(self.p, self.d, self._x_set, self.F_trim)
 
     def _hold_sigma(
         self, p_ch: float, delta_p: float, e: float, x_hat: float, dt: float, lo: float, hi: float
@@ -273,6 +309,5 @@ class PositionController:
             self._valves_open = abs(dp) > cp.dp_hold and self._t - self._t_closed >= cp.t_dwell
         if not self._valves_open:
             return 0.0
-        V = p.V_d + x_hat * p.A_pst
-        sigma = V / (p.R * d.T_amb) * cp.omega_hold * dp
+        sigma = flow_for_rate(p, d, p_ch, 0.0, x_hat, cp.omega_hold * dp)
         return min(max(sigma, lo), hi)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..models.m2 import chamber_rate, piston_accel
 from ..models.parameters import Disturbances, Parameters
 from .lti import ZohLti
 
@@ -64,9 +65,8 @@ class PistonObserver:
         self.q = [float(x_pst), float(v_pst)] + [0.0] * (self._n - 2)
 
     def a_known(self, p_ch: float, x_pst: float) -> float:
-        """Known part of the piston acceleration [m/s^2] at measured p_ch, x_pst."""
-        p = self.p
-        return ((p_ch - self.d.p_amb) * p.A_pst - p.F_l1(x_pst)) / p.m_pst
+        """Known part of the piston acceleration [m/s^2] at measured p_ch, x_pst (M2's at v_pst = 0)."""
+        return piston_accel(self.p, self.d, p_ch, 0.0, x_pst)
 
     def advance(self, p_ch: float, x_pst: float, dt: float) -> None:
         """Advance by ``dt`` [s] with the measurements held (zero-order hold)."""
@@ -110,14 +110,9 @@ class PressureObserver:
     def reset(self, p_ch: float) -> None:
         self.q = [float(p_ch), 0.0]
 
-    def dp_model(self, sigma_v: float, p_ch: float, v_pst: float, x_pst: float) -> float:
-        """M2's dp_ch/dt [Pa/s]."""
-        p = self.p
-        return (p.R * self.d.T_amb * sigma_v - p_ch * p.A_pst * v_pst) / (p.V_d + x_pst * p.A_pst)
-
     def advance(self, p_ch: float, sigma_v: float, v_pst: float, x_pst: float, dt: float) -> None:
         """Advance by ``dt`` [s]: measured ``p_ch`` [Pa], applied ``sigma_v`` [kg/s], estimates."""
-        u = self.dp_model(sigma_v, self.q[0], v_pst, x_pst)
+        u = chamber_rate(self.p, self.d, self.q[0], v_pst, x_pst, sigma_v)
         self.q = self._lti.step(self.q, (p_ch, u), dt)
 
     @property

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from collections import deque
 
+from ..models.m2 import chamber_rate, piston_accel
 from ..models.parameters import Disturbances, Parameters
 
 H_MAX = 1e-3
@@ -34,7 +35,6 @@ class DelayPredictor:
         self.p, self.d = p, d
         self.T = float(t_delay)
         self._hist: deque[tuple[float, float]] = deque([(-math.inf, 0.0)])
-        self._RT = p.R * d.T_amb
 
     def reset(self) -> None:
         """Valves closed before the first command."""
@@ -69,13 +69,9 @@ class DelayPredictor:
     ) -> tuple[float, float, float, float]:
         """``(p_ch, v_pst, x_pst, F_d)`` [Pa, m/s, m, N] at ``t + T`` from the estimates at ``t``."""
         p, d = self.p, self.d
-        A, Vd, m, k, p_amb, RT = p.A_pst, p.V_d, p.m_pst, p.k_pst, d.p_amb, self._RT
-        F_l1 = p.F_l1
 
         def rhs(pc: float, v: float, x: float, F: float, sigma: float) -> tuple[float, float]:
-            dp = (RT * sigma - pc * A * v) / (Vd + x * A) + delta_p
-            dv = ((pc - p_amb) * A - k * v - F_l1(x) + F) / m
-            return dp, dv
+            return chamber_rate(p, d, pc, v, x, sigma) + delta_p, piston_accel(p, d, pc, v, x, F)
 
         pc, v, x, F = p_ch, v_pst, x_pst, F_d
         for dur, sigma in self._pieces(t - self.T, t):

@@ -1,75 +1,142 @@
-"""Reference filter: smooth x_r and its first three derivatives from a step set-point.
+"""Reference shaping: x_r and its first three derivatives from the raw set-point, only as slow as the physics.
 
-Two stages: a rate limiter moves an intermediate set-point w toward x_set at no more than
-``v_up`` (x rising) / ``v_down`` (x falling) [m/s] and stops while the valves are saturated
-in the direction of travel (saturation awareness: the reference waits for the plant); then
-the linear filter ``(s + omega)^3`` with state ``[x_r, x_r', x_r'']`` and
-``x_r''' = omega^3 (w - x_r) - 3 omega^2 x_r' - 3 omega x_r''`` (unit DC gain, no overshoot).
-``preview`` gives the reference a loop delay ahead (delay compensation), ``w_rate`` the speed of
-w (the pressure hold is entered from a tracked reference only while w holds still).
+Two stages.
+
+1. **Tracker** ``w`` (position, speed ``w'``, acceleration ``w''``): follows the set-point x_set with
+   its rate as feedforward, within the speeds ``[v_lo, v_hi]`` the caller says the actuator can reach
+   now (from M2 at the present pressure, :func:`epc_ros.models.m2.reachable_speed`) and the acceleration
+   bound ``a_ref``. The set-point rate ``v_set`` is its mean slope over the last ``t_vset`` seconds; a
+   rate above ``v_step`` is a step, not a ramp, and gets no feedforward. With ``e = w - x_set``:
+   ``w'* = clip(v_set + c(e), v_lo, v_hi)``, ``w'' = clip(4 k (w'* - w'), -a_ref, a_ref)`` where
+   ``c(e) = -sign(e) sqrt(2 a_b |e|)`` (the time-optimal braking curve, ``a_b = 0.8 a_ref``) and, inside
+   the zone where that is steeper than ``k``, ``c(e) = -k e`` (double pole at ``-2k``, ``k = omega_track``).
+   A feasible ramp is thus followed with no lag (w = x_set, w' = v_set); a faster one at the reachable
+   speed, braking time-optimally onto the set-point.
+2. **Smoothing** ``eps`` so that x_r'' stays continuous: ``x_r = w + eps`` where eps is the free response
+   of ``(s + omega_ref)^3``, kicked by ``-delta w''`` whenever the tracker's acceleration changes. Then
+   ``x_r''' = eps'''`` (w''' is 0 between changes). A change of w'' by ``da`` costs at most
+   ``0.27 da / omega_ref^2`` of position.
+
+``preview`` gives the reference a loop delay ahead (delay compensation), ``w_rate`` the tracker's speed
+(the pressure hold is entered from a tracked reference only while the tracker holds still).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 
 from .lti import ZohLti
 
+H_MAX = 5e-4
+"""Longest integration step [s] of the tracker."""
 
-class ReferenceFilter:
-    """See the module docstring. ``omega`` [rad/s]; ``v_up``, ``v_down`` [m/s] (inf: no limit)."""
+BRAKE = 0.8
+"""Braking acceleration of the tracker as a fraction of a_ref (the rest is margin for its speed loop)."""
 
-    def __init__(self, omega: float, v_up: float = math.inf, v_down: float = math.inf) -> None:
-        w = float(omega)
+
+class ReferenceShaper:
+    """See the module docstring. ``omega_ref``, ``omega_track`` [rad/s]; ``a_ref`` [m/s^2];
+    ``t_vset`` [s]; ``v_step`` [m/s]."""
+
+    def __init__(self, omega_ref: float, omega_track: float = 40.0, a_ref: float = 4.0,
+                 t_vset: float = 0.004, v_step: float = 0.5) -> None:
+        w = float(omega_ref)
         self.omega = w
-        self.v_up, self.v_down = float(v_up), float(v_down)
+        self.k = float(omega_track)
+        self.a_ref, self.a_brake = float(a_ref), BRAKE * float(a_ref)
+        self.e_lin = 2.0 * self.a_brake / self.k**2  # |e| below which c(e) is linear
+        self.t_vset, self.v_step = float(t_vset), float(v_step)
         self._coef = (w**3, 3.0 * w**2, 3.0 * w)
         A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-w**3, -3.0 * w**2, -3.0 * w]])
         self._lti = ZohLti(A, np.array([0.0, 0.0, w**3]), omega=w)
-        self.q = [0.0, 0.0, 0.0]  # [x_r, x_r', x_r'']: Python floats (the hot path avoids tiny numpy arrays)
-        self.w = 0.0
-        self.w_rate = 0.0  # speed of w over the last interval [m/s]
+        self.reset(0.0)
 
+    # ----------------------------------------------------------------- state
     def reset(self, x: float) -> None:
-        """At rest at position ``x`` [m]."""
-        self.q = [float(x), 0.0, 0.0]
-        self.w = float(x)
-        self.w_rate = 0.0
+        """At rest at position ``x`` [m], the set-point history forgotten."""
+        self.w, self.w_v, self.w_a = float(x), 0.0, 0.0
+        self.eps = [0.0, 0.0, 0.0]
+        self.v_set = 0.0
+        self._clock = 0.0
+        self._hist: deque[tuple[float, float]] = deque([(0.0, float(x))])
+
+    @property
+    def q(self) -> list[float]:
+        """``[x_r, x_r', x_r'']`` [m, m/s, m/s^2]."""
+        e = self.eps
+        return [self.w + e[0], self.w_v + e[1], self.w_a + e[2]]
+
+    @q.setter
+    def q(self, value) -> None:
+        """Put the reference at ``[x_r, x_r', x_r'']`` (the tracker there, no smoothing transient)."""
+        self.w, self.w_v, self.w_a = (float(v) for v in value)
+        self.eps = [0.0, 0.0, 0.0]
+
+    def move_to(self, x: float) -> None:
+        """Shift the reference to x_r = ``x`` [m], its derivatives kept (bumpless restart)."""
+        self.w = float(x) - self.eps[0]
+
+    @property
+    def w_rate(self) -> float:
+        """Speed of the tracker w [m/s]."""
+        return self.w_v
 
     def jerk(self) -> float:
         """x_r''' [m/s^3] for the current state."""
-        return self._jerk(self.q, self.w)
-
-    def _jerk(self, q: list[float], w: float) -> float:
-        c = self._coef
-        return c[0] * (w - q[0]) - c[1] * q[1] - c[2] * q[2]
-
-    def advance(self, x_set: float, dt: float, hold_up: bool = False, hold_down: bool = False) -> None:
-        """Advance by ``dt`` [s] toward ``x_set`` [m]; ``hold_up``/``hold_down`` stop w rising/falling."""
-        w_new = self._limited(x_set, dt, hold_up, hold_down)
-        # w ramps linearly over the interval: its mean enters the zero-order-hold filter
-        self.q = self._lti.step(self.q, (0.5 * (self.w + w_new),), dt)
-        self.w_rate = (w_new - self.w) / dt if dt > 0.0 else 0.0
-        self.w = w_new
-
-    def preview(
-        self, x_set: float, dt: float, hold_up: bool = False, hold_down: bool = False
-    ) -> tuple[float, float, float, float]:
-        """x_r and its first three derivatives ``dt`` [s] ahead with ``x_set`` held; the state is unchanged."""
-        w_new = self._limited(x_set, dt, hold_up, hold_down)
-        q = self._lti.step(self.q, (0.5 * (self.w + w_new),), dt)
-        return q[0], q[1], q[2], self._jerk(q, w_new)
-
-    def _limited(self, x_set: float, dt: float, hold_up: bool, hold_down: bool) -> float:
-        """The rate limiter's w after ``dt`` [s] toward ``x_set`` [m]."""
-        w_old = self.w
-        step = x_set - w_old
-        if step > 0.0:
-            return w_old if hold_up else w_old + min(step, self.v_up * dt)
-        return w_old if hold_down else w_old + max(step, -self.v_down * dt)
+        c, e = self._coef, self.eps
+        return -c[0] * e[0] - c[1] * e[1] - c[2] * e[2]
 
     def derivatives(self) -> np.ndarray:
         """``[x_r, x_r', x_r'', x_r''']`` [m, m/s, m/s^2, m/s^3]."""
-        return np.array([self.q[0], self.q[1], self.q[2], self.jerk()])
+        return np.array([*self.q, self.jerk()])
+
+    # ------------------------------------------------------------- stepping
+    def advance(self, x_set: float, dt: float, v_lo: float = -math.inf, v_hi: float = math.inf) -> None:
+        """Advance by ``dt`` [s] toward the set-point ``x_set`` [m] (its value at the end of the interval)
+        with speeds in ``[v_lo, v_hi]`` [m/s] (``v_lo <= 0 <= v_hi``)."""
+        if dt <= 0.0:
+            return
+        self._clock += dt
+        h = self._hist
+        h.append((self._clock, float(x_set)))
+        while len(h) > 2 and h[1][0] <= self._clock - self.t_vset:
+            h.popleft()
+        t0, x0 = h[0]
+        self.v_set = (x_set - x0) / (self._clock - t0) if self._clock > t0 else 0.0
+        x_prev = h[-2][1]
+        w, w_v, w_a = self._track(x_prev, x_set, dt, v_lo, v_hi)
+        self.eps = self._lti.step(self.eps, (0.0,), dt)
+        self.eps[2] -= w_a - self.w_a  # x_r'' stays continuous across the change of w''
+        self.w, self.w_v, self.w_a = w, w_v, w_a
+
+    def preview(self, x_set: float, dt: float, v_lo: float = -math.inf, v_hi: float = math.inf
+                ) -> tuple[float, float, float, float]:
+        """x_r and its first three derivatives ``dt`` [s] ahead with ``x_set`` held; the state is unchanged."""
+        if dt <= 0.0:
+            r = self.q
+            return r[0], r[1], r[2], self.jerk()
+        w, w_v, w_a = self._track(x_set, x_set, dt, v_lo, v_hi)
+        e = self._lti.step(self.eps, (0.0,), dt)
+        e[2] -= w_a - self.w_a
+        c = self._coef
+        return w + e[0], w_v + e[1], w_a + e[2], -c[0] * e[0] - c[1] * e[1] - c[2] * e[2]
+
+    def _track(self, x_from: float, x_to: float, dt: float, v_lo: float, v_hi: float) -> tuple[float, float, float]:
+        """The tracker's (w, w', w'') after ``dt`` [s], the set-point moving linearly from x_from to x_to."""
+        v_ff = self.v_set if abs(self.v_set) <= self.v_step else 0.0
+        v_ff = min(max(v_ff, v_lo), v_hi)
+        k, k_v, a_max, a_b, e_lin = self.k, 4.0 * self.k, self.a_ref, self.a_brake, self.e_lin
+        n = max(1, math.ceil(dt / H_MAX - 1e-9))
+        hstep = dt / n
+        w, w_v, w_a = self.w, self.w_v, self.w_a
+        for j in range(1, n + 1):
+            e = w - (x_from + (x_to - x_from) * j / n)
+            c = -k * e if abs(e) <= e_lin else -math.copysign(math.sqrt(2.0 * a_b * abs(e)), e)
+            v_star = min(max(v_ff + c, v_lo), v_hi)
+            w_a = min(max(k_v * (v_star - w_v), -a_max), a_max)
+            w_v += w_a * hstep
+            w += w_v * hstep - 0.5 * w_a * hstep * hstep  # exact for the step's constant w''
+        return w, w_v, w_a

@@ -21,6 +21,7 @@ import numpy as np
 from .base import Structure
 from .clutch import chamber_volume
 from .m1 import M1, P_A_PST, P_R, P_T_AMB, P_V_D, drift
+from .parameters import Disturbances, Parameters
 
 STRUCTURE = Structure(
     balance_volumes=("chamber", "piston"),
@@ -53,3 +54,56 @@ class M2(M1):
         """Chamber volume [m^3]."""
         return chamber_volume(float(x_pst), self.P[P_V_D], self.P[P_A_PST])
 
+
+
+# ------------------------------------------------------------------ control-design functions
+# M2's equations for the controller (law, observers, prediction, pressure hold, reference
+# shaping): scalar floats in and out, on the Parameters/Disturbances the controller models.
+def chamber_rate(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float, sigma_v: float) -> float:
+    """M2's dp_ch/dt [Pa/s] = (R T_amb sigma_v - p_ch A_pst v_pst) / V(x_pst) (f_1 + g_1 sigma_v)."""
+    return (p.R * d.T_amb * sigma_v - p_ch * p.A_pst * v_pst) / chamber_volume(x_pst, p.V_d, p.A_pst)
+
+
+def flow_for_rate(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float, dp_dt: float) -> float:
+    """sigma_v [kg/s] that gives M2's chamber the pressure rate ``dp_dt`` [Pa/s] (inverse of :func:`chamber_rate`)."""
+    return (dp_dt * chamber_volume(x_pst, p.V_d, p.A_pst) + p_ch * p.A_pst * v_pst) / (p.R * d.T_amb)
+
+
+def piston_accel(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float, F_d: float = 0.0) -> float:
+    """M2's dv_pst/dt [m/s^2] = ((p_ch - p_amb) A_pst - k_pst v_pst - F_l1(x_pst) + F_d) / m_pst (f_2).
+
+    ``F_d`` [N]: a lumped force M2 lacks (0: M2 itself).
+    """
+    return ((p_ch - d.p_amb) * p.A_pst - p.k_pst * v_pst - p.F_l1(x_pst) + F_d) / p.m_pst
+
+
+def lie_derivatives(
+    p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float,
+    F_d: float = 0.0, dF_d: float = 0.0, delta_p: float = 0.0,
+) -> tuple[float, float, float]:
+    """(L_f^2 h = y'' [m/s^2], L_f^3 h [m/s^3], L_g L_f^2 h [m/(kg s^2)]) of M2 for h = x_pst.
+
+    ``y''' = L_f^3 h + L_g L_f^2 h sigma_v``. Extended by estimates M2 lacks (all 0: M2 itself):
+    ``F_d`` [N] a lumped piston force, ``dF_d`` [N/s] its rate, ``delta_p`` [Pa/s] a pressure rate.
+    """
+    a = piston_accel(p, d, p_ch, v_pst, x_pst, F_d)
+    dp_f = chamber_rate(p, d, p_ch, v_pst, x_pst, 0.0) + delta_p
+    Lf3 = (p.A_pst * dp_f - p.k_pst * a - p.dF_l1(x_pst) * v_pst + dF_d) / p.m_pst
+    LgLf2 = p.A_pst * p.R * d.T_amb / (p.m_pst * chamber_volume(x_pst, p.V_d, p.A_pst))
+    return a, Lf3, LgLf2
+
+
+def load_pressure(p: Parameters, d: Disturbances, x_pst: float, F: float = 0.0) -> float:
+    """Chamber pressure [Pa] holding the piston at rest at x_pst against F_l1 and an extra force ``F`` [N]."""
+    return d.p_amb + (p.F_l1(x_pst) + F) / p.A_pst
+
+
+def reachable_speed(p: Parameters, d: Disturbances, p_ch: float, x_pst: float, sigma_v: float) -> float:
+    """Piston speed [m/s] that the valve flow ``sigma_v`` [kg/s] sustains in M2 with p_ch on the load curve.
+
+    Moving at v with ``p_ch = load_pressure(x_pst)`` needs ``dp_ch/dt = dF_l1 v / A_pst``; M2's chamber
+    gives that for ``R T_amb sigma_v = v (p_ch A_pst + V dF_l1 / A_pst)``. With the valves' full flow at
+    p_ch this is the fastest stroke the actuator can keep up now (negative for an exhaust flow).
+    """
+    V = chamber_volume(x_pst, p.V_d, p.A_pst)
+    return p.R * d.T_amb * sigma_v / (p_ch * p.A_pst + V * max(p.dF_l1(x_pst), 0.0) / p.A_pst)
