@@ -18,9 +18,6 @@ from .predictor import DelayPredictor
 from .reference import ReferenceShaper
 
 
-BREAK = 0.0
-REV = 0.0
-
 
 @dataclass(frozen=True)
 class ControllerState:
@@ -210,12 +207,15 @@ class PositionController:
             a, Lf3, LgLf2 = lie_derivatives(p, d, p_T, v_T, x_T, F_T, obs.dF_d, delta_p)
             errors = (a - rT[2], v_T - rT[1], x_T - rT[0], self.e_int)
             raw, _ = linearising_sigma(self.coef, errors, rT[3], Lf3, LgLf2)
-            if BREAK and abs(v_hat) < cp.v_hold and abs(rT[1]) > cp.v_hold and raw * rT[1] > 0.0:
-                # breakaway: the piston sticks while the reference moves off; cross the friction band at full flow
-                raw = raw * BREAK
             sigma = min(max(raw, lo), hi)
             saturated = sigma != raw
-            if REV and abs(rT[1]) > cp.v_hold and sigma * rT[1] < 0.0 and math.copysign(x_T - rT[0], rT[1]) < REV:
+            moving = abs(rT[1]) > cp.v_hold
+            if moving and raw * rT[1] > 0.0 and abs(rT[1]) > cp.v_break and abs(v_hat) < cp.v_hold:
+                # breakaway: the piston sticks while the reference moves off fast: cross the friction band at full flow
+                sigma = hi if raw > 0.0 else lo
+            elif moving and sigma * rT[1] < 0.0 and math.copysign(x_T - rT[0], rT[1]) < cp.e_reverse:
+                # no push back against the travel within e_reverse: the moving reference catches up (with
+                # Coulomb friction a reversal costs the whole friction band and starts stick-slip hunting)
                 sigma = 0.0
             if cp.lambda_i > 0.0 and dt > 0.0:
                 # conditional integration: freeze while saturated in the direction e would push

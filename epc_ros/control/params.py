@@ -29,6 +29,8 @@ class ControllerParams:
     v_margin: float = _p(0.9, "-", "pos", "fraction of M2's reachable speed (full valves at the observed p_ch) the shaped reference may use")
     t_vset: float = _p(0.004, "s", "pos", "window of the set-point rate estimate (the reference's speed feedforward)")
     e_lead: float = _p(1e-3, "m", "nonneg", "lead of the shaped reference over the piston beyond which, while sigma_v is clipped, it moves no faster than the piston")
+    v_break: float = _p(0.01, "m/s", "pos", "reference speed above which a stuck piston (|v_hat| < v_hold) gets full flow in the direction of travel (breakaway)")
+    e_reverse: float = _p(0.5e-3, "m", "nonneg", "a moving reference gets valve flow against its direction only once the piston is this far ahead")
     v_step: float = _p(0.5, "m/s", "pos", "set-point rates above this are steps: no speed feedforward")
     omega_obs: float = _p(300.0, "rad/s", "pos", "observer bandwidth (triple/double pole)")
     omega_p: float = _p(300.0, "rad/s", "nonneg", "pressure observer bandwidth (0: M2's chamber taken as exact)")
