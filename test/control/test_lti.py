@@ -8,7 +8,7 @@ from scipy.linalg import expm, matrix_balance
 
 from epc_ros.control.lti import NotNilpotentError, ZohLti
 from epc_ros.control.observer import PistonObserver, PressureObserver
-from epc_ros.control.reference import ReferenceFilter
+from epc_ros.control.reference import ReferenceShaper
 from epc_ros.models import Disturbances, Parameters
 
 P, D = Parameters(), Disturbances()
@@ -16,7 +16,7 @@ DTS = [0.0, *np.geomspace(1e-7, 0.05, 25)]
 
 
 def _parts() -> dict[str, ZohLti]:
-    parts = {"reference 40": ReferenceFilter(40.0)._lti, "pressure 300": PressureObserver(P, D, 300.0)._lti,
+    parts = {"reference 120": ReferenceShaper(120.0)._lti, "pressure 300": PressureObserver(P, D, 300.0)._lti,
              "pressure 3000": PressureObserver(P, D, 3000.0)._lti}
     for order in (0, 1, 2):
         for w in (30.0, 300.0, 3000.0):
