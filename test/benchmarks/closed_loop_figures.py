@@ -1,57 +1,144 @@
-"""Closed-loop figures of the M2-based controller (issue 5), printed as Markdown tables.
+"""Closed-loop figures of the M2-based controller, printed as Markdown tables (docs/controller.md).
 
-For each plant (M0, M1, M2) and case (nominal; p_sup 6 and 10 bar; clutch load F_l scaled
-+-20 %, plant only): RMS/max error over the ``clutch_engagement`` profile against the
-filtered reference x_r and against the raw set-point x_ref, settling of the 5 mm step
-(``step_5mm``) within +-0.25 and +-0.5 mm, valve switchings. Then constant set-point holds
-(0 -> 8 mm, 3 -> 8 mm, 0 -> 15 mm; windows 2-4 s and 4-6 s): position peak-to-peak, duty changes per
-second, offset. Default ControllerParams throughout; the controller keeps the nominal model.
+1. ``clutch_ramps`` (issue 12): RMS |x_pst - x_ref| against the raw set-point for M0, M1, M2 at the
+   defaults and M0 at 6 and 10 bar, beside the *physically rate-limited bound*: the set-point passed
+   through a rate limiter whose speeds are the plant's own open-loop speeds with all load / all exhaust
+   valves open (``speed_curves``, as a function of x_pst), i.e. what an actuator that always moves at
+   full flow in the right direction, with no delay and no friction transient, would reach. Also the
+   RMS error against the shaped reference x_r, the lag on the slow ramp (8 -> 3 mm at 6.25 mm/s), and
+   the valve switchings.
+2. Robustness on ``clutch_ramps`` (M0, M1; the controller keeps its nominal model): p_sup 6-10 bar,
+   clutch load F_l +-20 % (a0..a3 scaled), sensor noise, 2 ms loop delay with 0.5 ms jitter; and the
+   5 mm step 3 -> 8 mm: settling into +-0.25 / +-0.5 mm and the offset at the end.
+3. Constant set-points held 6 s (no limit cycle): position p-p and duty changes per second.
+4. ``clutch_engagement`` (issue 5's profile) and the loop-delay tables (issue 8).
 
-Then the real-time loop's delay and jitter (issue 8; ``run_closed_loop(delay=, jitter=)``):
-RMS errors on ``clutch_engagement`` and ``clutch_ramps`` in lockstep and with loop delays of
-1, 2 and 3 ms and 0.5 ms jitter (3 seeds each), for the default parameters and with the delay
-compensation ``t_delay`` = 2 ms; constant set-points held 4 s with delay, last 2 s.
-
-Run: ``python test/benchmarks/closed_loop_figures.py [--delay-only]`` (about 30 s here with the
-compiled models; ``--delay-only`` prints the delay tables alone).
+Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--plots DIR]`` (about a minute
+here with the compiled models); ``--plots`` writes ``DIR/controller_ramps_{M0,M1}.png`` (x_ref, the
+shaped reference x_r and x_pst; p_ch; duty cycles).
 """
 
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from epc_ros.control import ControllerParams, PositionController, replace_params
-from epc_ros.control.closed_loop import figures, run_closed_loop, settling_time
-from epc_ros.control.profiles import clutch_engagement, clutch_ramps, from_knots, step_5mm
+from epc_ros.control.closed_loop import ClosedLoopResult, figures, run_closed_loop, settling_time
+from epc_ros.control.profiles import XRefProfile, clutch_engagement, clutch_ramps, from_knots, step_5mm
 from epc_ros.models import make_model
+from epc_ros.models.base import Model
 from epc_ros.models.parameters import Disturbances, Parameters, replace
+from epc_ros.simulation import Stepper
 
-CASES: dict[str, tuple[dict[str, float], dict[str, float]]] = {
-    "nominal": ({}, {}),
-    "p_sup=6e5": ({}, {"p_sup": 6e5}),
-    "p_sup=10e5": ({}, {"p_sup": 10e5}),
-    **{
-        f"F_l {'+' if s > 1 else '-'}20%": ({f"a{k}": s * getattr(Parameters(), f"a{k}") for k in range(4)}, {})
-        for s in (1.2, 0.8)
-    },
+FULL_LOAD, CLOSED, FULL_EXHAUST = np.array([1.0, 1.0, 0.0, 0.0]), np.zeros(4), np.array([0.0, 0.0, 1.0, 1.0])
+
+SLOW_RAMP = (1.3, 1.85, -5e-3 / 0.8)
+"""Window [s] of ``clutch_ramps``' slow clutching ramp (after its start transient) and its slope [m/s]."""
+
+
+def load_scaled(s: float) -> dict[str, float]:
+    return {f"a{k}": s * getattr(Parameters(), f"a{k}") for k in range(4)}
+
+
+CASES: dict[str, tuple[dict[str, float], dict[str, float], dict[str, float]]] = {
+    # name: (plant parameters, plant disturbances, run_closed_loop timing/noise)
+    "nominal": ({}, {}, {}),
+    **{f"p_sup={b} bar": ({}, {"p_sup": b * 1e5}, {}) for b in (6, 7, 8, 9, 10)},
+    "F_l +20%": (load_scaled(1.2), {}, {}),
+    "F_l -20%": (load_scaled(0.8), {}, {}),
+    "noise 0.02 bar, 20 um": ({}, {}, {"noise_p": 2e3, "noise_x": 20e-6}),
+    "delay 2 ms, jitter 0.5 ms": ({}, {}, {"delay": 2e-3, "jitter": 5e-4}),
 }
 
 
-def plant(name: str, case: str):
-    p_ov, d_ov = CASES[case]
+def plant(name: str, case: str) -> Model:
+    p_ov, d_ov, _ = CASES[case]
     return make_model(name, replace(Parameters(), p_ov), replace(Disturbances(), d_ov))
 
 
-def profile_row(name: str, case: str) -> str:
-    prof, step = clutch_engagement(), step_5mm()
-    res = run_closed_loop(plant(name, case), PositionController(), prof, prof.t_end)
+# ------------------------------------------------------------------ the physical bound
+def speed_curves(model: Model, x_top: float = 0.016, dt: float = 1e-3) -> tuple[np.ndarray, ...]:
+    """Open-loop speeds of ``model`` (from rest at 0): ``(x_up, v_up, x_down, v_down)`` [m, m/s].
+
+    All load valves open until x_pst reaches ``x_top``; valves closed 0.1 s; all exhaust valves open
+    until x_pst is back near 0. Speeds by central differences on the 1 ms samples, sorted by x.
+    """
+    st = Stepper(model)
+    io = list(model.state_names).index("x_pst")
+    t, xs = 0.0, [st.x[io]]
+    while st.x[io] < x_top and t < 1.0:
+        t += dt
+        xs.append(st.advance_to(t, FULL_LOAD)[io])
+    x_up = np.array(xs)
+    for _ in range(100):
+        t += dt
+        st.advance_to(t, CLOSED)
+    xs = [st.x[io]]
+    while st.x[io] > 2e-4 and t < 4.0:
+        t += dt
+        xs.append(st.advance_to(t, FULL_EXHAUST)[io])
+    x_down = np.array(xs)
+    v_up, v_down = np.gradient(x_up, dt), np.gradient(x_down, dt)
+    iu, i_d = np.argsort(x_up), np.argsort(x_down)
+    return x_up[iu], v_up[iu], x_down[i_d], v_down[i_d]
+
+
+def rate_limited_bound(model: Model, profile: XRefProfile, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, y)``: the set-point through a rate limiter at the plant's open-loop full-valve speeds at y."""
+    x_up, v_up, x_down, v_down = speed_curves(model)
+    t = np.arange(int(round(profile.t_end / dt)) + 1) * dt
+    r = profile(t)
+    y = np.empty_like(r)
+    y[0] = r[0]
+    for k in range(1, t.size):
+        v_hi = max(float(np.interp(y[k - 1], x_up, v_up)), 1e-4)
+        v_lo = min(float(np.interp(y[k - 1], x_down, v_down)), -1e-4)
+        y[k] = y[k - 1] + min(max(r[k] - y[k - 1], v_lo * dt), v_hi * dt)
+    return t, y
+
+
+def bound_rms(model: Model, profile: XRefProfile) -> float:
+    t, y = rate_limited_bound(model, profile)
+    return float(np.sqrt(np.mean((y - profile(t)) ** 2)))
+
+
+def slow_ramp_lag(res: ClosedLoopResult) -> float:
+    """Mean lag [s] of x_pst behind the slow clutching ramp of clutch_ramps (mean offset / slope)."""
+    a, b, slope = SLOW_RAMP
+    m = (res.t > a) & (res.t < b)
+    return float(np.mean(res.x_pst[m] - res.x_set[m]) / slope)
+
+
+def ramps_run(name: str, case: str) -> ClosedLoopResult:
+    prof = clutch_ramps()
+    return run_closed_loop(plant(name, case), PositionController(), prof, prof.t_end, **CASES[case][2])
+
+
+# ------------------------------------------------------------------ tables
+def ramps_row(name: str, case: str) -> str:
+    res = ramps_run(name, case)
     fig = figures(res)
-    res_s = run_closed_loop(plant(name, case), PositionController(), step, step.t_end)
-    ts = [settling_time(res_s, 0.4, band) * 1e3 for band in (0.25e-3, 0.5e-3)]
-    return (f"| {name} | {case} | {fig.rms_error * 1e3:.3f} | {fig.max_error * 1e3:.3f} | "
-            f"{fig.rms_error_set * 1e3:.2f} | {ts[0]:.0f} / {ts[1]:.0f} | {fig.switches} |")
+    bound = bound_rms(plant(name, case), clutch_ramps())
+    return (f"| {name} | {case} | {fig.rms_error_set * 1e3:.3f} | {bound * 1e3:.3f} | {fig.rms_error_set / bound:.2f} | "
+            f"{fig.rms_error * 1e3:.3f} | {slow_ramp_lag(res) * 1e3:.1f} | {fig.switches} |")
+
+
+def step_cells(name: str, case: str) -> str:
+    step = step_5mm(0.4, 1.5)
+    res = run_closed_loop(plant(name, case), PositionController(), step, step.t_end, **CASES[case][2])
+    ts = [settling_time(res, 0.4, band) * 1e3 for band in (0.25e-3, 0.5e-3)]
+    return f"{ts[0]:.0f} / {ts[1]:.0f} | {(res.x_pst[-1] - 8e-3) * 1e3:+.3f}"
+
+
+def robustness_row(name: str, case: str) -> str:
+    res = ramps_run(name, case)
+    fig = figures(res)
+    bound = bound_rms(plant(name, case), clutch_ramps())
+    return (f"| {name} | {case} | {fig.rms_error_set * 1e3:.3f} | {bound * 1e3:.3f} | {fig.rms_error * 1e3:.3f} | "
+            f"{slow_ramp_lag(res) * 1e3:.1f} | {step_cells(name, case)} | {fig.switches} |")
 
 
 def hold_row(name: str, x_from: float, x_to: float) -> str:
@@ -64,6 +151,13 @@ def hold_row(name: str, x_from: float, x_to: float) -> str:
         cells.append(f"{np.ptp(res.x_pst[w]) * 1e3:.3f} | {changes:.1f}")
     return (f"| {name} | {x_from * 1e3:.0f} -> {x_to * 1e3:.0f} mm | {' | '.join(cells)} | "
             f"{abs(res.x_pst[-1] - x_to) * 1e3:.3f} |")
+
+
+def engagement_row(name: str, case: str) -> str:
+    prof = clutch_engagement()
+    fig = figures(run_closed_loop(plant(name, case), PositionController(), prof, prof.t_end))
+    return (f"| {name} | {case} | {fig.rms_error * 1e3:.3f} | {fig.max_error * 1e3:.3f} | "
+            f"{fig.rms_error_set * 1e3:.2f} | {fig.switches} |")
 
 
 DELAYS = (1e-3, 2e-3, 3e-3)
@@ -107,6 +201,25 @@ def delay_hold_row(name: str, x_from: float, x_to: float) -> str:
     return f"| {name} | {x_from * 1e3:.0f} -> {x_to * 1e3:.0f} mm | {' | '.join(cells)} |"
 
 
+def ramps_tables() -> None:
+    print("clutch_ramps: RMS |x_pst - x_ref| [mm] against the physically rate-limited bound")
+    print()
+    print("| plant | case | RMS vs set-point [mm] | bound [mm] | ratio | RMS vs x_r [mm] | slow-ramp lag [ms] | switchings |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, case in (("M0", "nominal"), ("M0", "p_sup=6 bar"), ("M0", "p_sup=10 bar"), ("M1", "nominal"),
+                       ("M2", "nominal")):
+        print(ramps_row(name, case), flush=True)
+    print()
+    print("Robustness on clutch_ramps (plant changed, controller nominal); 5 mm step 3 -> 8 mm at 0.4 s")
+    print()
+    print("| plant | case | RMS vs set-point [mm] | bound [mm] | RMS vs x_r [mm] | slow-ramp lag [ms] | "
+          "step settling ±0.25 / ±0.5 mm [ms] | step offset at 1.5 s [mm] | switchings |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name in ("M0", "M1"):
+        for case in CASES:
+            print(robustness_row(name, case), flush=True)
+
+
 def delay_tables() -> None:
     print("RMS e / RMS vs set-point [mm]; with delay: mean (max) over 3 seeds of RMS e / mean RMS vs set-point;"
           " last column: largest change against lockstep at 2 ms (either measure, any seed)")
@@ -127,15 +240,22 @@ def delay_tables() -> None:
             print(delay_hold_row(name, x_from, x_to), flush=True)
 
 
-def main() -> None:
-    if "--delay-only" in sys.argv[1:]:
-        delay_tables()
+def plots(folder: Path) -> None:
+    from epc_ros.cli.closed_loop import plot_result
+
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in ("M0", "M1"):
+        path = folder / f"controller_ramps_{name}.png"
+        plot_result(ramps_run(name, "nominal"), path, f"{name}: clutch_ramps, default ControllerParams")
+        print(f"wrote {path}", file=sys.stderr)
+
+
+def main(argv: list[str]) -> None:
+    if "--plots" in argv:
+        plots(Path(argv[argv.index("--plots") + 1]))
+    ramps_tables()
+    if "--ramps-only" in argv:
         return
-    print("| plant | case | RMS e [mm] | max e [mm] | RMS vs set-point [mm] | 5 mm step settling ±0.25 / ±0.5 mm [ms] | switchings |")
-    print("|---|---|---|---|---|---|---|")
-    for name in ("M0", "M1", "M2"):
-        for case in CASES:
-            print(profile_row(name, case), flush=True)
     print()
     print("| plant | hold | p-p 2-4 s [mm] | duty changes/s 2-4 s | p-p 4-6 s [mm] | duty changes/s 4-6 s | offset at 6 s [mm] |")
     print("|---|---|---|---|---|---|---|")
@@ -143,8 +263,16 @@ def main() -> None:
         for x_from, x_to in ((0.0, 8e-3), (3e-3, 8e-3), (0.0, 15e-3)):
             print(hold_row(name, x_from, x_to), flush=True)
     print()
+    print("clutch_engagement (steps): RMS / max |x_pst - x_r|, RMS |x_pst - x_ref| [mm]")
+    print()
+    print("| plant | case | RMS e [mm] | max e [mm] | RMS vs set-point [mm] | switchings |")
+    print("|---|---|---|---|---|---|")
+    for name in ("M0", "M1", "M2"):
+        for case in ("nominal", "p_sup=6 bar", "p_sup=10 bar", "F_l +20%", "F_l -20%"):
+            print(engagement_row(name, case), flush=True)
+    print()
     delay_tables()
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])
