@@ -210,9 +210,11 @@ class PositionController:
             sigma = min(max(raw, lo), hi)
             saturated = sigma != raw
             moving = abs(rT[1]) > cp.v_hold
-            if moving and raw * rT[1] > 0.0 and abs(rT[1]) > cp.v_break and abs(v_hat) < cp.v_hold:
-                # breakaway: the piston sticks while the reference moves off fast: cross the friction band at full flow
-                sigma = hi if raw > 0.0 else lo
+            v_set = ref.v_set
+            if abs(v_set) > cp.v_break and (self._x_set - x_hat) * v_set > 0.0 and abs(v_hat) < abs(v_set):
+                # breakaway: the set-point runs off faster than v_break while the piston is (still) slow:
+                # full flow in its direction (crosses the friction band and accelerates at the actuator's limit)
+                sigma = hi if v_set > 0.0 else lo
             elif moving and sigma * rT[1] < 0.0 and math.copysign(x_T - rT[0], rT[1]) < cp.e_reverse:
                 # no push back against the travel within e_reverse: the moving reference catches up (with
                 # Coulomb friction a reversal costs the whole friction band and starts stick-slip hunting)
