@@ -52,8 +52,13 @@ def allocate(p: Parameters, d: Disturbances, sigma_v: float, p_ch: float, deadba
     return np.array(allocate_flows(full_flows(p, d, p_ch), sigma_v, deadband))
 
 
-def allocate_flows(flows: tuple[float, float, float, float], sigma_v: float, deadband: float = 0.0) -> list[float]:
-    """:func:`allocate` given the full flows ``(q_sl, q_bl, q_se, q_be)`` [kg/s] at p_ch (floats in and out)."""
+def allocate_flows(
+    flows: tuple[float, float, float, float], sigma_v: float, deadband: float = 0.0, big_min: float = 0.0
+) -> list[float]:
+    """:func:`allocate` given the full flows ``(q_sl, q_bl, q_se, q_be)`` [kg/s] at p_ch (floats in and out).
+
+    ``big_min`` in [0, 1): a big valve's duty below this stays 0 (the small valve alone, at full opening).
+    """
     u = [0.0, 0.0, 0.0, 0.0]
     if not math.isfinite(sigma_v) or abs(sigma_v) <= deadband or sigma_v == 0.0:
         return u
@@ -70,7 +75,8 @@ def allocate_flows(flows: tuple[float, float, float, float], sigma_v: float, dea
         u[i] = demand / small
     else:
         u[i] = 1.0
-        u[i + 1] = min(1.0, (demand - small) / big)
+        share = min(1.0, (demand - small) / big)
+        u[i + 1] = share if share >= big_min else 0.0
     return u
 
 

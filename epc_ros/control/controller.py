@@ -224,7 +224,9 @@ class PositionController:
                 pushes_out = (raw > hi and e < 0.0) or (raw < lo and e > 0.0)
                 if not pushes_out:
                     self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
-        u = allocate_flows(flows, sigma, cp.sigma_deadband)
+        # on a ramp the shaper follows, no big-valve slivers: an M0 armature snaps fully open (stick-slip jumps)
+        ramp = cp.v_hold < abs(ref.v_set) <= cp.v_step
+        u = allocate_flows(flows, sigma, cp.sigma_deadband, cp.u_big_min if ramp else 0.0)
         if self.holding:
             u = [float(math.ceil(v)) for v in u]  # the hold pulses whole valves: fractional duty may not lift an armature
         if self.pwm is not None:

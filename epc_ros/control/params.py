@@ -20,7 +20,7 @@ POLE_SHAPES: tuple[str, ...] = ("triple", "butterworth")
 class ControllerParams:
     """Parameters of :class:`~epc_ros.control.controller.PositionController` (SI units)."""
 
-    lambda_c: float = _p(70.0, "rad/s", "pos", "bandwidth of the designed x_pst error dynamics")
+    lambda_c: float = _p(100.0, "rad/s", "pos", "bandwidth of the designed x_pst error dynamics")
     pole_shape: str = _p("triple", "-", "shape", "error-dynamics poles: triple or butterworth")
     lambda_i: float = _p(0.0, "rad/s", "nonneg", "integral-action pole (0: no integrator on e)")
     omega_ref: float = _p(120.0, "rad/s", "pos", "smoothing of the shaped reference: triple pole of its acceleration transients")
@@ -49,6 +49,7 @@ class ControllerParams:
     e_trim: float = _p(0.05e-3, "m", "nonneg", "deadband of the hold's position trim: integrates only while |e| > e_trim")
     tau_trim: float = _p(1.0, "s", "pos", "time constant of the hold's position trim (slower than the friction creep)")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
+    u_big_min: float = _p(0.2, "-", "nonneg", "on a set-point ramp, the smallest duty cycle given to a big valve (below: the small valve alone); an M0 armature snaps fully open above ~0.16")
     pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
     t_delay: float = _p(0.0, "s", "nonneg", "loop delay compensated (Smith predictor): duty cycles act this long after their sample (0: off)")
@@ -68,6 +69,8 @@ class ControllerParams:
                     raise ParameterError(f"{f.name}: expected 0, 1 or 2, got {value!r}")
                 continue
             check_value(f.name, value, f.metadata["unit"], check, verdict="refused")
+        if not self.u_big_min < 1.0:
+            raise ParameterError(f"u_big_min={self.u_big_min!r} [-] is refused: must be < 1")
         if self.e_hold_exit <= self.e_hold:
             raise ParameterError(f"e_hold_exit={self.e_hold_exit!r} [m] must be > e_hold={self.e_hold!r}")
 
