@@ -95,7 +95,7 @@ def plot_result(res: ClosedLoopResult, path: Path, title: str) -> None:
 
     fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1.2, 1.2]})
     ax[0].plot(res.t, res.x_set * 1e3, "k:", label="set-point x_ref")
-    ax[0].plot(res.t, res.x_r * 1e3, "b--", label="filtered reference x_r")
+    ax[0].plot(res.t, res.x_r * 1e3, "b--", label="shaped reference x_r")
     ax[0].plot(res.t, res.x_pst * 1e3, "r", label="x_pst")
     ax[0].set_ylabel("x [mm]")
     ax[0].legend(loc="upper right")
