@@ -89,10 +89,6 @@ class ReferenceShaper:
         c, e = self._coef, self.eps
         return -c[0] * e[0] - c[1] * e[1] - c[2] * e[2]
 
-    def derivatives(self) -> np.ndarray:
-        """``[x_r, x_r', x_r'', x_r''']`` [m, m/s, m/s^2, m/s^3]."""
-        return np.array([*self.q, self.jerk()])
-
     # ------------------------------------------------------------- stepping
     def advance(self, x_set: float, dt: float, v_lo: float = -math.inf, v_hi: float = math.inf) -> None:
         """Advance by ``dt`` [s] toward the set-point ``x_set`` [m] (its value at the end of the interval)

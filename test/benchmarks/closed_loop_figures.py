@@ -13,8 +13,8 @@
 3. Constant set-points held 6 s (no limit cycle): position p-p and duty changes per second.
 4. ``clutch_engagement`` (issue 5's profile) and the loop-delay tables (issue 8).
 
-Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--plots DIR]`` (about a minute
-here with the compiled models); ``--plots`` writes ``DIR/controller_ramps_{M0,M1}.png`` (x_ref, the
+Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--plots DIR]`` (2-3 min here with
+the compiled models, 30 s with ``--ramps-only``: the first two tables); ``--plots`` writes ``DIR/controller_ramps_{M0,M1}.png`` (x_ref, the
 shaped reference x_r and x_pst; p_ch; duty cycles).
 """
 
