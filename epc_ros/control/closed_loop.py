@@ -20,7 +20,7 @@ from .controller import PositionController
 class ClosedLoopResult:
     """Samples k at the plant's sampling instants t [s] (``t_k = k dt``).
 
-    x_set: set-point the controller was given [m]; x_r: its filtered reference [m]; p_ch [Pa],
+    x_set: set-point the controller was given [m]; x_r: its shaped reference [m]; p_ch [Pa],
     x_pst [m]: plant outputs at t_k (true, before noise); v_pst [m/s] true; v_hat [m/s], F_d_hat
     [N]: estimates; sigma_v [kg/s]: clipped demand; duty (n, 4): duty cycles computed from
     sample k. ``t_seen``: the controller's time stamp of sample k; ``t_apply``: when its duty
@@ -155,7 +155,7 @@ def _advance(stepper: Stepper, t: float, u: np.ndarray) -> None:
 
 @dataclass(frozen=True)
 class Figures:
-    """Closed-loop figures: errors against the filtered reference x_r and the set-point [m]."""
+    """Closed-loop figures: errors against the shaped reference x_r and the set-point [m]."""
 
     rms_error: float
     max_error: float

@@ -1,4 +1,4 @@
-"""The M2-based position controller: reference filter, observer, linearising law, allocation."""
+"""The M2-based position controller: reference shaping, observers, linearising law, friction rules, allocation."""
 
 from __future__ import annotations
 
@@ -18,12 +18,11 @@ from .predictor import DelayPredictor
 from .reference import ReferenceShaper
 
 
-
 @dataclass(frozen=True)
 class ControllerState:
     """What one update saw and decided (for logging).
 
-    x_r: filtered reference and its derivatives [m, m/s, m/s^2, m/s^3]; x_hat, v_hat, F_d_hat:
+    x_r: shaped reference and its derivatives [m, m/s, m/s^2, m/s^3]; x_hat, v_hat, F_d_hat:
     observer estimates [m, m/s, N]; p_hat [Pa], delta_p [Pa/s]: pressure observer; e_int: integral of the tracking error [m s];
     sigma_v: demand after clipping, sigma_v_raw: before,
     sigma_applied: what the duty cycles give by M1's valve model [kg/s]; saturated: clipped or not;
@@ -88,7 +87,7 @@ class PositionController:
     def reset(self, t: float, p_ch: float, x_pst: float, x_ref: float | None = None) -> None:
         """Start at time ``t`` [s], at rest at the measured ``p_ch`` [Pa], ``x_pst`` [m].
 
-        The reference filter starts at ``x_pst`` (so a distant set-point is approached smoothly).
+        The reference starts at ``x_pst`` (so a distant set-point is approached smoothly).
         """
         self._t = float(t)
         self.ref.reset(x_pst)
@@ -168,7 +167,7 @@ class PositionController:
         return v_lo, v_hi
 
     def lti_parts(self) -> list:
-        """The parts that step an exact LTI discretisation (attribute ``_lti``): reference filter, observers."""
+        """The parts that step an exact LTI discretisation (attribute ``_lti``): reference smoothing, observers."""
         return [part for part in (self.ref, self.obs, self.pobs) if part is not None]
 
     @property
@@ -249,7 +248,7 @@ class PositionController:
 
         Entry is bumpless in pressure: F_trim starts so that p* equals the present p_ch (it thus
         carries what the observer's F_d has learnt: load error, friction). Exit is bumpless in
-        position: the reference filter restarts at x_hat (e = 0) with its derivatives kept.
+        position: the shaped reference restarts at x_hat (e = 0) with its derivatives kept.
         """
         cp = self.params
         ref = self.ref

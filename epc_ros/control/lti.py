@@ -1,6 +1,6 @@
 """Exact zero-order-hold discretisation of small LTI systems for irregular sample times.
 
-Every LTI part of the controller (reference filter, piston observer, pressure observer) has
+Every LTI part of the controller (reference smoothing, piston observer, pressure observer) has
 a system matrix ``A`` with ONE repeated eigenvalue ``-w`` (all its poles are placed there).
 Then ``N = A + w I`` is nilpotent, ``N^n = 0``, and exactly
 

@@ -19,7 +19,7 @@ class ProfileError(ValueError):
 class XRefProfile:
     """Set-point x_ref(t) [m], linear between knots ``(t[k], x_ref[k])`` [s, m], held outside.
 
-    A step is two knots ``step`` apart; the controller's reference filter smooths it.
+    A step is two knots ``step`` apart; the controller's reference shaping takes it at the actuator's speed.
     """
 
     t: np.ndarray
