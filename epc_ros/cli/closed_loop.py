@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..control import PROFILES, ControllerParams, PositionController, XRefProfile, replace_params
-from ..control.closed_loop import ClosedLoopResult, figures, run_closed_loop, settling_time
+from ..control.closed_loop import ClosedLoopResult, bound_rms, figures, run_closed_loop, settling_time
 from ..control.profiles import ProfileError, step_5mm
 from ..io.atomic import atomic_text
 from ..models import MODELS, ParameterError, make_model
@@ -135,7 +135,8 @@ def run(argv: list[str] | None = None) -> int:
         print(f"model {args.model}, profile {profile.name}, {t_end:g} s{loop}, wall {res.wall_time:.2f} s")
         print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
         print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
-        print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm")
+        print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm"
+              f" (bound {bound_rms(make_model(args.model, p, d), profile, t_end) * 1e3:.3f} mm: rate-limited at full valves)")
         print(f"  valve switchings    {fig.switches:8d}")
         if not args.no_step:
             step = step_5mm()

@@ -14,6 +14,7 @@ from ..models.base import Model
 from ..models.parameters import ParameterError
 from ..simulation import Stepper
 from .controller import PositionController
+from .profiles import XRefProfile
 
 
 @dataclass(frozen=True)
@@ -201,3 +202,60 @@ def settling_time(res: ClosedLoopResult, t_step: float, band: float) -> float:
         return 0.0
     k = int(np.nonzero(outside)[0][-1]) + 1
     return float(t[k] - t_step)
+
+
+_FULL_LOAD, _CLOSED, _FULL_EXHAUST = np.array([1.0, 1.0, 0.0, 0.0]), np.zeros(4), np.array([0.0, 0.0, 1.0, 1.0])
+
+
+def speed_curves(model: Model, x_top: float = 0.016, dt: float = 1e-3) -> tuple[np.ndarray, ...]:
+    """Open-loop speeds of ``model`` (from rest at 0): ``(x_up, v_up, x_down, v_down)`` [m, m/s].
+
+    All load valves open until x_pst reaches ``x_top``; valves closed 0.1 s; all exhaust valves open
+    until x_pst is back near 0. Speeds by central differences on the 1 ms samples, sorted by x.
+    """
+    st = Stepper(model)
+    io = list(model.state_names).index("x_pst")
+    t, xs = 0.0, [st.x[io]]
+    while st.x[io] < x_top and t < 1.0:
+        t += dt
+        xs.append(st.advance_to(t, _FULL_LOAD)[io])
+    x_up = np.array(xs)
+    for _ in range(100):
+        t += dt
+        st.advance_to(t, _CLOSED)
+    xs = [st.x[io]]
+    while st.x[io] > 2e-4 and t < 4.0:
+        t += dt
+        xs.append(st.advance_to(t, _FULL_EXHAUST)[io])
+    x_down = np.array(xs)
+    v_up, v_down = np.gradient(x_up, dt), np.gradient(x_down, dt)
+    iu, i_d = np.argsort(x_up), np.argsort(x_down)
+    return x_up[iu], v_up[iu], x_down[i_d], v_down[i_d]
+
+
+def rate_limited_bound(
+    model: Model, profile: XRefProfile, t_end: float | None = None, dt: float = 1e-3
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, y)`` [s, m]: the set-point ``profile`` through a rate limiter at the plant's open-loop
+    full-valve speeds (:func:`speed_curves`) at y, on ``[0, t_end]`` (default ``profile.t_end``).
+
+    What an actuator that always moves at full flow in the right direction, without delay, friction
+    crossing or braking distance, would do: the neighbourhood of the best tracking, not a strict bound.
+    """
+    x_up, v_up, x_down, v_down = speed_curves(model)
+    t_end = profile.t_end if t_end is None else float(t_end)
+    t = np.arange(int(round(t_end / dt)) + 1) * dt
+    r = profile(t)
+    y = np.empty_like(r)
+    y[0] = r[0]
+    for k in range(1, t.size):
+        v_hi = max(float(np.interp(y[k - 1], x_up, v_up)), 1e-4)
+        v_lo = min(float(np.interp(y[k - 1], x_down, v_down)), -1e-4)
+        y[k] = y[k - 1] + min(max(r[k] - y[k - 1], v_lo * dt), v_hi * dt)
+    return t, y
+
+
+def bound_rms(model: Model, profile: XRefProfile, t_end: float | None = None) -> float:
+    """RMS [m] of :func:`rate_limited_bound` against the set-point itself (same grid as ``figures``)."""
+    t, y = rate_limited_bound(model, profile, t_end)
+    return float(np.sqrt(np.mean((y - profile(t)) ** 2)))

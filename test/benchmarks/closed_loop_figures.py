@@ -3,7 +3,7 @@
 1. ``clutch_ramps`` (issue 12): RMS |x_pst - x_ref| against the raw set-point for M0, M1, M2 at the
    defaults and M0 at 6 and 10 bar, beside the *physically rate-limited bound*: the set-point passed
    through a rate limiter whose speeds are the plant's own open-loop speeds with all load / all exhaust
-   valves open (``speed_curves``, as a function of x_pst), i.e. what an actuator that always moves at
+   valves open (``epc_ros.control.closed_loop.rate_limited_bound``, as a function of x_pst), i.e. what an actuator that always moves at
    full flow in the right direction, with no delay and no friction transient, would reach. Also the
    RMS error against the shaped reference x_r, the lag on the slow ramp (8 -> 3 mm at 6.25 mm/s), and
    the valve switchings.
@@ -26,14 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from epc_ros.control import ControllerParams, PositionController, replace_params
-from epc_ros.control.closed_loop import ClosedLoopResult, figures, run_closed_loop, settling_time
-from epc_ros.control.profiles import XRefProfile, clutch_engagement, clutch_ramps, from_knots, step_5mm
+from epc_ros.control.closed_loop import ClosedLoopResult, bound_rms, figures, run_closed_loop, settling_time
+from epc_ros.control.profiles import clutch_engagement, clutch_ramps, from_knots, step_5mm
 from epc_ros.models import make_model
 from epc_ros.models.base import Model
 from epc_ros.models.parameters import Disturbances, Parameters, replace
-from epc_ros.simulation import Stepper
-
-FULL_LOAD, CLOSED, FULL_EXHAUST = np.array([1.0, 1.0, 0.0, 0.0]), np.zeros(4), np.array([0.0, 0.0, 1.0, 1.0])
 
 SLOW_RAMP = (1.3, 1.85, -5e-3 / 0.8)
 """Window [s] of ``clutch_ramps``' slow clutching ramp (after its start transient) and its slope [m/s]."""
@@ -57,52 +54,6 @@ CASES: dict[str, tuple[dict[str, float], dict[str, float], dict[str, float]]] = 
 def plant(name: str, case: str) -> Model:
     p_ov, d_ov, _ = CASES[case]
     return make_model(name, replace(Parameters(), p_ov), replace(Disturbances(), d_ov))
-
-
-# ------------------------------------------------------------------ the physical bound
-def speed_curves(model: Model, x_top: float = 0.016, dt: float = 1e-3) -> tuple[np.ndarray, ...]:
-    """Open-loop speeds of ``model`` (from rest at 0): ``(x_up, v_up, x_down, v_down)`` [m, m/s].
-
-    All load valves open until x_pst reaches ``x_top``; valves closed 0.1 s; all exhaust valves open
-    until x_pst is back near 0. Speeds by central differences on the 1 ms samples, sorted by x.
-    """
-    st = Stepper(model)
-    io = list(model.state_names).index("x_pst")
-    t, xs = 0.0, [st.x[io]]
-    while st.x[io] < x_top and t < 1.0:
-        t += dt
-        xs.append(st.advance_to(t, FULL_LOAD)[io])
-    x_up = np.array(xs)
-    for _ in range(100):
-        t += dt
-        st.advance_to(t, CLOSED)
-    xs = [st.x[io]]
-    while st.x[io] > 2e-4 and t < 4.0:
-        t += dt
-        xs.append(st.advance_to(t, FULL_EXHAUST)[io])
-    x_down = np.array(xs)
-    v_up, v_down = np.gradient(x_up, dt), np.gradient(x_down, dt)
-    iu, i_d = np.argsort(x_up), np.argsort(x_down)
-    return x_up[iu], v_up[iu], x_down[i_d], v_down[i_d]
-
-
-def rate_limited_bound(model: Model, profile: XRefProfile, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
-    """``(t, y)``: the set-point through a rate limiter at the plant's open-loop full-valve speeds at y."""
-    x_up, v_up, x_down, v_down = speed_curves(model)
-    t = np.arange(int(round(profile.t_end / dt)) + 1) * dt
-    r = profile(t)
-    y = np.empty_like(r)
-    y[0] = r[0]
-    for k in range(1, t.size):
-        v_hi = max(float(np.interp(y[k - 1], x_up, v_up)), 1e-4)
-        v_lo = min(float(np.interp(y[k - 1], x_down, v_down)), -1e-4)
-        y[k] = y[k - 1] + min(max(r[k] - y[k - 1], v_lo * dt), v_hi * dt)
-    return t, y
-
-
-def bound_rms(model: Model, profile: XRefProfile) -> float:
-    t, y = rate_limited_bound(model, profile)
-    return float(np.sqrt(np.mean((y - profile(t)) ** 2)))
 
 
 def slow_ramp_lag(res: ClosedLoopResult) -> float:

@@ -7,8 +7,8 @@ import pytest
 
 from epc_ros.control import PositionController, run_closed_loop
 from epc_ros.control.allocation import allocate_flows
-from epc_ros.control.closed_loop import figures, settling_time
-from epc_ros.control.profiles import clutch_ramps, step_5mm
+from epc_ros.control.closed_loop import bound_rms, figures, rate_limited_bound, settling_time, speed_curves
+from epc_ros.control.profiles import clutch_ramps, from_knots, step_5mm
 from epc_ros.models import Disturbances, Parameters, make_model
 
 SLOW = (1.3, 1.85, -5e-3 / 0.8)  # clutch_ramps' slow clutching ramp: window [s], slope [m/s]
@@ -57,3 +57,16 @@ def test_big_valve_slivers_are_left_out_on_request() -> None:
     assert allocate_flows(flows, 1.5e-3, 0.0, 0.2) == [1.0, 0.0, 0.0, 0.0]
     assert allocate_flows(flows, 1.5e-3) == pytest.approx([1.0, 0.1, 0.0, 0.0])
     assert allocate_flows(flows, -3e-3, 0.0, 0.2) == pytest.approx([0.0, 0.0, 1.0, 0.4])
+
+
+def test_rate_limited_bound_follows_feasible_ramps_and_caps_steps_at_full_valve_speed() -> None:
+    """The physical bound equals a slow ramp; on a 10 mm step it rises no faster than M1's full-load run."""
+    plant = make_model("M1")
+    x_up, v_up, _, _ = speed_curves(plant)
+    slow = from_knots([(0.0, 0.0), (0.1, 0.0), (1.1, 0.005), (1.5, 0.005)])
+    assert bound_rms(plant, slow) < 1e-6
+    step = from_knots([(0.0, 0.0), (0.1, 0.0), (0.101, 0.010), (0.6, 0.010)])
+    t, y = rate_limited_bound(plant, step)
+    allowed = np.interp(y[:-1], x_up, v_up) * 1e-3  # each 1 ms step at the full-load speed where it starts
+    assert np.all(np.diff(y) <= np.maximum(allowed, 1e-7) + 1e-12)
+    assert y[-1] == pytest.approx(0.010) and 0.1 < bound_rms(plant, step) / 0.010 < 0.5
