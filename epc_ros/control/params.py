@@ -49,7 +49,7 @@ class ControllerParams:
     e_trim: float = _p(0.05e-3, "m", "nonneg", "deadband of the hold's position trim: integrates only while |e| > e_trim")
     tau_trim: float = _p(1.0, "s", "pos", "time constant of the hold's position trim (slower than the friction creep)")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
-    u_big_min: float = _p(0.2, "-", "nonneg", "on a set-point ramp, the smallest duty cycle given to a big valve (below: the small valve alone); an M0 armature snaps fully open above ~0.16")
+    u_big_min: float = _p(0.2, "-", "nonneg", "on a set-point ramp, the smallest duty cycle given to a big valve (below: the small valve alone); an M0 big valve snaps fully open from ~0.17")
     pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
     t_delay: float = _p(0.0, "s", "nonneg", "loop delay compensated (Smith predictor): duty cycles act this long after their sample (0: off)")
