@@ -23,15 +23,7 @@ def full_flows(p: Parameters, d: Disturbances, p_ch: float) -> tuple[float, floa
     Load flows are >= 0 while p_ch < p_sup; exhaust flows (as flows into the chamber) <= 0
     while p_ch > p_amb.
     """
-    RT = (d.T_amb, d.T_amb)
-
-    def load(name: str) -> float:
-        return signed_flow(p.A_eff(name), d.p_sup, RT[0], p_ch, RT[1], p.kappa, p.R)
-
-    def exhaust(name: str) -> float:
-        return -signed_flow(p.A_eff(name), p_ch, RT[0], d.p_amb, RT[1], p.kappa, p.R)
-
-    return load("sl"), load("bl"), exhaust("se"), exhaust("be")
+    return ValveFlows(p, d)(p_ch)
 
 
 class ValveFlows:
@@ -60,8 +52,13 @@ def allocate(p: Parameters, d: Disturbances, sigma_v: float, p_ch: float, deadba
     return np.array(allocate_flows(full_flows(p, d, p_ch), sigma_v, deadband))
 
 
-def allocate_flows(flows: tuple[float, float, float, float], sigma_v: float, deadband: float = 0.0) -> list[float]:
-    """:func:`allocate` given the full flows ``(q_sl, q_bl, q_se, q_be)`` [kg/s] at p_ch (floats in and out)."""
+def allocate_flows(
+    flows: tuple[float, float, float, float], sigma_v: float, deadband: float = 0.0, big_min: float = 0.0
+) -> list[float]:
+    """:func:`allocate` given the full flows ``(q_sl, q_bl, q_se, q_be)`` [kg/s] at p_ch (floats in and out).
+
+    ``big_min`` in [0, 1): a big valve's duty below this stays 0 (the small valve alone, at full opening).
+    """
     u = [0.0, 0.0, 0.0, 0.0]
     if not math.isfinite(sigma_v) or abs(sigma_v) <= deadband or sigma_v == 0.0:
         return u
@@ -78,7 +75,8 @@ def allocate_flows(flows: tuple[float, float, float, float], sigma_v: float, dea
         u[i] = demand / small
     else:
         u[i] = 1.0
-        u[i + 1] = min(1.0, (demand - small) / big)
+        share = min(1.0, (demand - small) / big)
+        u[i + 1] = share if share >= big_min else 0.0
     return u
 
 
