@@ -6,7 +6,8 @@
 # profile; the report gives the tracking error measured on the recording.
 # Plant (clock_mode sim, lockstep), controller (lockstep) and replay of the x_ref profile
 # (lockstep) composed in one process (epc-loop), evaluator (sim time, count stamps) beside. Ends when the evaluator has recorded
-# T_END (default: the profile's end); prints the evaluator's report.
+# T_END (default: the profile's end); prints the evaluator's report and, with -r, writes
+# OUT_BAG.png (set-point, position, pressure, valve commands against the reference) and its path.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 source "$here/env.sh"
@@ -49,3 +50,6 @@ else
 fi
 stop_all
 cat "$out.json"
+if [ -n "$reference" ]; then  # the picture: reference against the recording, and the difference
+  epc-eval --reference "$reference" --candidate "$out" --plot "$out.png" > /dev/null  # prints its path
+fi

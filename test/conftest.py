@@ -4,6 +4,7 @@ shared fixtures (the repository root and its reference bags)."""
 from __future__ import annotations
 
 import os
+import struct
 from pathlib import Path
 
 import pytest
@@ -21,3 +22,16 @@ BAGS = ROOT / "bags"
 def bags_dir() -> Path:
     """The committed reference bags."""
     return BAGS
+
+
+@pytest.fixture(scope="session")
+def png_size():
+    """A function: (width, height) [px] of a complete PNG file, read from its IHDR chunk
+    (an assertion fails on anything that is not one)."""
+    def size(path: Path) -> tuple[int, int]:
+        data = Path(path).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR", f"{path}: not a PNG"
+        assert data[-12:] == b"\x00\x00\x00\x00IEND\xaeB`\x82", f"{path}: truncated PNG"
+        width, height = struct.unpack(">II", data[16:24])
+        return width, height
+    return size

@@ -19,6 +19,7 @@ from ..control.profiles import ProfileError, step_5mm
 from ..io.atomic import atomic_text
 from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
+from ..plotting import plot_closed_loop
 from ..simulation import SolverError
 from .common import OneLineParser, fail
 
@@ -86,32 +87,6 @@ def write_result_csv(res: ClosedLoopResult, path: Path) -> None:
         w.writerows(data.tolist())
 
 
-def plot_result(res: ClosedLoopResult, path: Path, title: str) -> None:
-    """x_set, x_r and x_pst [mm] over t, p_ch [bar] and the duty cycles below."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True, gridspec_kw={"height_ratios": [3, 1.2, 1.2]})
-    ax[0].plot(res.t, res.x_set * 1e3, "k:", label="set-point x_ref")
-    ax[0].plot(res.t, res.x_r * 1e3, "b--", label="filtered reference x_r")
-    ax[0].plot(res.t, res.x_pst * 1e3, "r", label="x_pst")
-    ax[0].set_ylabel("x [mm]")
-    ax[0].legend(loc="upper right")
-    ax[0].set_title(title)
-    ax[1].plot(res.t, res.p_ch / 1e5)
-    ax[1].set_ylabel("p_ch [bar]")
-    for j, name in enumerate(("sl", "bl", "se", "be")):
-        ax[2].plot(res.t, res.duty[:, j], label=name)
-    ax[2].set_ylabel("duty")
-    ax[2].set_xlabel("t [s]")
-    ax[2].legend(loc="upper right", ncol=4)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-
-
 def run(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -146,7 +121,7 @@ def run(argv: list[str] | None = None) -> int:
         if args.out is not None:
             write_result_csv(res, args.out)
         if args.plot is not None:
-            plot_result(res, args.plot, f"{args.model}: {profile.name}")
+            plot_closed_loop(res, args.plot, f"{args.model}: {profile.name}")
     except (ParameterError, ProfileError, SolverError) as exc:
         return fail("epc-closed-loop", exc)
     except OSError as exc:

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from ..evaluation import FULL_COVERAGE, DeviationError, deviation_of
-from ..io.bags import BagError, trace_from_bag
+from ..io.bags import BagError, setpoint_from_bag, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..simulation import Trace
 from .common import OneLineParser, fail
@@ -39,6 +39,8 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--reference", required=True, type=Path, help="reference bag or CSV")
     ap.add_argument("--candidate", required=True, type=Path, help="candidate bag or CSV")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--plot", type=Path, default=None, metavar="PNG",
+                    help="draw reference against candidate (and their difference) into PNG")
     args = ap.parse_args(argv)
     try:
         ref, cand = load_trace(args.reference), load_trace(args.candidate)
@@ -53,7 +55,26 @@ def run(argv: list[str] | None = None) -> int:
     else:
         print(f"chi_p = {dev.chi_p:.4f}  chi_x = {dev.chi_x:.4f}  chi = {dev.chi:.4f}"
               f"  ({100 * dev.chi:.2f} %, over {dev.t_start:.3f}-{dev.t_end:.3f} s)")
+    if args.plot is not None:
+        try:
+            path = plot_comparison(args.reference, args.candidate, ref, cand, args.plot)
+        except (BagError, OSError) as exc:
+            return fail("epc-eval", f"cannot write {args.plot}: {exc}")
+        print(f"epc-eval: plot {path}", file=sys.stderr)
     return 0
+
+
+def plot_comparison(ref_path: Path, cand_path: Path, ref: Trace, cand: Trace, png: Path) -> Path:
+    """The PNG of ``cand`` against ``ref``, with the set-point of whichever is a bag
+    recording ``/epc/x_ref`` (the candidate's first)."""
+    from ..plotting import plot_run
+
+    setpoint = None
+    for path in (cand_path, ref_path):
+        if setpoint is None and path.is_dir():
+            setpoint = setpoint_from_bag(path)
+    title = f"{cand_path.name} against {ref_path.name}"
+    return plot_run(cand, png, reference=ref, setpoint=setpoint, title=title)[0]
 
 
 def main(argv: list[str] | None = None) -> None:

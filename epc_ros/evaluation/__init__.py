@@ -11,11 +11,12 @@ from .indices import (
     chi,
     deviation,
     deviation_of,
+    differences_of,
     residuals_of,
     tracking,
 )
 
 __all__ = [
     "FULL_COVERAGE", "Deviation", "DeviationError", "Tracking", "chi", "deviation", "deviation_of",
-    "residuals_of", "tracking",
+    "differences_of", "residuals_of", "tracking",
 ]

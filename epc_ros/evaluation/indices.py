@@ -134,6 +134,17 @@ def residuals_of(reference: Trace, candidate: Trace) -> np.ndarray:
     return np.concatenate([r_p, r_x])
 
 
+def differences_of(reference: Trace, candidate: Trace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Candidate minus reference on the reference's time base where :func:`deviation_of`
+    compares them: t [s], p_ch difference [Pa], x_pst difference [m]."""
+    keep = _from_alignment(reference)
+    t_ref = reference.t[keep]
+    mask = _overlap(t_ref, np.asarray(candidate.t, float))
+    t = t_ref[mask]
+    return (t, np.interp(t, candidate.t, candidate.p_ch) - reference.p_ch[keep][mask],
+            np.interp(t, candidate.t, candidate.x_pst) - reference.x_pst[keep][mask])
+
+
 @dataclass(frozen=True)
 class Tracking:
     """Set-point tracking of a recorded run: RMS and max |x_pst - x_ref| [m] on x_pst's

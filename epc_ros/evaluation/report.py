@@ -10,10 +10,10 @@ from pathlib import Path
 
 from ..models import make_model
 from ..models.parameters import split_overrides
+from ..plotting import plot_outputs
 from ..simulation import Trace, reference_clutch_cycle, simulate
 from ..simulation.simulate import resimulate
 from .indices import Deviation, deviation_of
-from .plots import plot_outputs
 from .size import LABELS, PAPER, QUANTITIES, WEIGHTS, SizeCounts, size_counts
 
 PAPER_DEVIATION: dict[str, float] = {"M0": 0.029, "M1": 0.0418, "M2": 0.149}

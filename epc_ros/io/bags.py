@@ -265,6 +265,15 @@ def trace_from_bag(path: str | Path, *, align: str = "duty") -> Trace:
     )
 
 
+def setpoint_from_bag(path: str | Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """The bag's ``/epc/x_ref`` messages as (t [s], x_ref [m]) on :func:`trace_from_bag`'s
+    time base (t = 0 at the first duty-cycle message); None if it has none."""
+    bag = read_bag(path, only=(topics.X_REF, *topics.DUTY.values()))
+    if topics.X_REF not in bag.times or bag.times[topics.X_REF].size == 0:
+        return None
+    return (bag.times[topics.X_REF] - first_duty_ns(bag)) * 1e-9, bag.values[topics.X_REF]
+
+
 def diff_bags(a: str | Path, b: str | Path, *, rtol: float = 1e-9, atol: float = 1e-12) -> list[str]:
     """Differences between two bags' decoded contents (empty if equivalent).
 

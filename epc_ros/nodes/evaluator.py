@@ -153,7 +153,7 @@ class EvaluatorNode(StoppableNode):
         takes from it); rcl resolves ``topic`` with the node's namespace and remappings."""
         check_is_valid_msg_type(msgtype)
         with self.handle:
-            sub = _rclpy.Subscription(self.handle, msgtype, topic, QOS.get_c_qos_profile(), None)
+            sub = _rclpy.Subscription(self.handle, msgtype, topic, QOS.get_c_qos_profile())  # Jazzy: 4 arguments
         self._takers.append((topic, sub, msgtype))
 
     def _on_set_parameters(self, params: list[Parameter]) -> None:
