@@ -1,8 +1,24 @@
 #!/usr/bin/env bash
-# Set up the environment if needed, then run the whole test suite. Extra args go to pytest.
+# Set up the environment(s) if needed, then run the tests (.ci/run runs exactly this).
+#   run_tests.sh               the whole suite on ROS 2 Kilted, then the node tests and the bag
+#                              compatibility test on ROS 2 Jazzy (its own .venv-jazzy)
+#   run_tests.sh PYTEST_ARGS   only those, on EPC_ROS_DISTRO (default kilted)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-"$here/bootstrap.sh"
-source "$here/env.sh"
 cd "$here/.."
-exec python -m pytest -q "$@"
+on() {  # on DISTRO PYTEST_ARGS...: pytest in that distribution's environment
+  local distro="$1"; shift
+  (
+    export EPC_ROS_DISTRO="$distro"
+    "$here/bootstrap.sh"
+    source "$here/env.sh"
+    echo "run_tests: ROS 2 $distro: pytest $*" >&2
+    python -m pytest -q "$@"
+  )
+}
+if [ $# -gt 0 ]; then
+  on "${EPC_ROS_DISTRO:-kilted}" "$@"
+else
+  on kilted
+  on jazzy test/nodes test/io/test_bag_distros.py
+fi
