@@ -17,7 +17,7 @@ FLOAT64 = "std_msgs/msg/Float64"
 FLOAT64_MULTI_ARRAY = "std_msgs/msg/Float64MultiArray"
 
 TYPES: dict[str, str] = {
-    **{t: FLOAT64 for t in DUTY.values()},
+    **dict.fromkeys(DUTY.values(), FLOAT64),
     P_CH: FLOAT64,
     X_PST: FLOAT64,
     X_REF: FLOAT64,

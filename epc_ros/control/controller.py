@@ -22,7 +22,8 @@ class ControllerState:
     """What one update saw and decided (for logging).
 
     x_r: filtered reference and its derivatives [m, m/s, m/s^2, m/s^3]; x_hat, v_hat, F_d_hat:
-    observer estimates [m, m/s, N]; p_hat [Pa], delta_p [Pa/s]: pressure observer; e_int: integral of the tracking error [m s];
+    observer estimates [m, m/s, N]; p_hat [Pa], delta_p [Pa/s]: pressure observer;
+    e_int: integral of the tracking error [m s];
     sigma_v: demand after clipping, sigma_v_raw: before,
     sigma_applied: what the duty cycles give by M1's valve model [kg/s]; saturated: clipped or not;
     holding: in the pressure hold; p_star: its pressure target [Pa] (NaN outside the hold).
@@ -190,7 +191,8 @@ class PositionController:
                     self.e_int = min(max(self.e_int + e * dt, -cp.int_limit), cp.int_limit)
         u = allocate_flows(flows, sigma, cp.sigma_deadband)
         if self.holding:
-            u = [float(math.ceil(v)) for v in u]  # the hold pulses whole valves: fractional duty may not lift an armature
+            # the hold pulses whole valves: a fractional duty may not lift an armature
+            u = [float(math.ceil(v)) for v in u]
         if self.pwm is not None:
             u = self.pwm(t, np.array(u)).tolist()
         # M1's valve model (eq. 42-44): the flow is linear in the duty cycles

@@ -181,7 +181,7 @@ def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callab
     src.append(f"    return [{', '.join(f'z{i}' for i in range(n))}]")
     text = "\n".join(src)
     namespace: dict[str, Callable] = {}
-    exec(text, namespace)  # noqa: S102 - source generated from numbers only, see above
+    exec(text, namespace)  # source generated from numbers only, see above
     step = namespace["step"]
     step.source = text  # for inspection
     return step

@@ -30,20 +30,29 @@ class ControllerParams:
     v_ref_up: float = _p(0.06, "m/s", "pos", "largest set-point speed toward disengagement (x_pst rising)")
     v_ref_down: float = _p(0.04, "m/s", "pos", "largest set-point speed toward engagement (x_pst falling)")
     int_limit: float = _p(0.01, "m s", "pos", "anti-windup bound of the integral of e")
-    e_hold: float = _p(0.15e-3, "m", "nonneg", "in-position window: pressure hold entered when |e| < e_hold at a steady reference (0: off)")
-    e_hold_exit: float = _p(0.6e-3, "m", "pos", "pressure hold left when |e| > e_hold_exit (> e_hold) or the set-point moves")
-    v_hold: float = _p(2e-3, "m/s", "pos", "reference (and, to enter the hold, piston) speed below which they count as steady")
-    v_stuck: float = _p(0.3e-3, "m/s", "pos", "|v_hat| below which the piston counts as stuck (enters the hold within e_hold_exit)")
+    e_hold: float = _p(0.15e-3, "m", "nonneg",
+                       "in-position window: pressure hold entered when |e| < e_hold at a steady reference (0: off)")
+    e_hold_exit: float = _p(0.6e-3, "m", "pos",
+                            "pressure hold left when |e| > e_hold_exit (> e_hold) or the set-point moves")
+    v_hold: float = _p(2e-3, "m/s", "pos",
+                       "reference (and, to enter the hold, piston) speed below which they count as steady")
+    v_stuck: float = _p(0.3e-3, "m/s", "pos",
+                        "|v_hat| below which the piston counts as stuck (enters the hold within e_hold_exit)")
     t_stuck: float = _p(0.03, "s", "pos", "time |v_hat| must stay below v_stuck for the piston to count as stuck")
     omega_hold: float = _p(20.0, "rad/s", "pos", "bandwidth of the hold's first-order p_ch loop")
     dp_hold: float = _p(4000.0, "Pa", "nonneg", "hold valves reopen at |p* - p_ch| > dp_hold, close below dp_hold / 4")
-    t_dwell: float = _p(0.02, "s", "nonneg", "hold valves stay closed at least this long before reopening (M0's valves flow on 8-15 ms after closing)")
-    e_trim: float = _p(0.05e-3, "m", "nonneg", "deadband of the hold's position trim: integrates only while |e| > e_trim")
+    t_dwell: float = _p(0.02, "s", "nonneg",
+                        "hold valves stay closed at least this long before reopening"
+                        " (M0's valves flow on 8-15 ms after closing)")
+    e_trim: float = _p(0.05e-3, "m", "nonneg",
+                       "deadband of the hold's position trim: integrates only while |e| > e_trim")
     tau_trim: float = _p(1.0, "s", "pos", "time constant of the hold's position trim (slower than the friction creep)")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
     pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
-    t_delay: float = _p(0.0, "s", "nonneg", "loop delay compensated (Smith predictor): duty cycles act this long after their sample (0: off)")
+    t_delay: float = _p(0.0, "s", "nonneg",
+                        "loop delay compensated (Smith predictor):"
+                        " duty cycles act this long after their sample (0: off)")
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -22,7 +22,6 @@ import numpy as np
 
 from ..simulation.simulate import Trace
 
-
 FULL_COVERAGE = 0.999
 """Coverage (evaluated span / reference span) from which a comparison counts as complete."""
 

@@ -166,6 +166,7 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
         "",
     ]
     for name, path in report.figures.items():
-        rel = Path(path).resolve().relative_to(docs_dir.resolve()) if Path(path).resolve().is_relative_to(docs_dir.resolve()) else path
+        full = Path(path).resolve()
+        rel = full.relative_to(docs_dir.resolve()) if full.is_relative_to(docs_dir.resolve()) else path
         out += [f"### {name}", "", f"![{name}]({rel})", ""]
     return "\n".join(out)

@@ -42,7 +42,6 @@ from typing import ClassVar
 import numpy as np
 
 from ._jit import copy_into, fill, kernel
-
 from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, clutch_load, friction_bound
 from .orifice import signed_flow
@@ -257,7 +256,8 @@ def m0_reset(x, u, q, P, out) -> None:
 
 
 @kernel
-def valve(i: float, v: float, xa: float, m_d: float, ps: int, stop: int, P, b: int) -> tuple[float, float, float, float]:
+def valve(i: float, v: float, xa: float, m_d: float, ps: int, stop: int, P,
+          b: int) -> tuple[float, float, float, float]:
     """Valve with constants at P[b:]: (di/dt, dv/dt, coil voltage term E [V], Rel(x) [A/Vs])."""
     c, N2, x_lim2 = P[b + V_C], P[b + V_N2], P[b + V_X_LIM2]
     g = 1.0 if xa < x_lim2 else 0.0  # the air gap ends at the stroke limit

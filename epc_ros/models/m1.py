@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
-from ._jit import kernel
 
+from ._jit import kernel
 from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .orifice import pi_crit, signed_flow, signed_flow_derivs

@@ -249,7 +249,8 @@ class EvaluatorNode(StoppableNode):
     def _on_parameter_event(self, event: ParameterEvent) -> None:
         if event.node.lstrip("/") != self.plant:
             return
-        changed = {p.name: parameter_value_to_python(p.value) for p in (*event.new_parameters, *event.changed_parameters)}
+        params = (*event.new_parameters, *event.changed_parameters)
+        changed = {p.name: parameter_value_to_python(p.value) for p in params}
         self._set_conditions({k: v for k, v in changed.items() if k in PLANT_PARAMETERS})
 
     def _set_conditions(self, values: dict[str, object]) -> None:

@@ -17,10 +17,10 @@ It stops when the replay has answered the last step (or at SIGINT/SIGTERM). For 
 
 from __future__ import annotations
 
+from ._common import run
 from .controller import ControllerNode
 from .plant import PlantNode
 from .replay import ReplayNode
-from ._common import run
 
 
 def main(args: list[str] | None = None) -> None:

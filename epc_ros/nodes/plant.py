@@ -85,7 +85,8 @@ class PlantNode(StoppableNode):
         self.declare_parameter("wait_for_subscribers", 0, describe(
             "start stepping once /epc/x_pst has this many subscribers", **ro))
         self.declare_parameter("start_delay", 0.0, describe(
-            "wall time between start condition and step 0 [s]: lets late readers match (DDS matches the writer side first)", **ro))
+            "wall time between start condition and step 0 [s]: lets late readers match"
+            " (DDS matches the writer side first)", **ro))
         self.declare_parameter("t_end", 0.0, describe("stop stepping at this simulated time [s] (0: never)", **ro))
 
         name = self.get_parameter("model").value
@@ -311,7 +312,8 @@ class PlantNode(StoppableNode):
         self._msg_x_pst.data = float(x_pst)
         self.pub_x_pst.publish(self._msg_x_pst)
         if self.pub_clock is not None:
-            self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = divmod(SIM_EPOCH_NS + self._k * self._dt_ns, 10**9)
+            stamp = divmod(SIM_EPOCH_NS + self._k * self._dt_ns, 10**9)
+            self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = stamp
             self.pub_clock.publish(self._msg_clock)
         self._msg_state.data = x.tolist()
         self.pub_state.publish(self._msg_state)

@@ -1,12 +1,13 @@
 """``epc_replay``: plays a bag, a duty schedule CSV (``t,sl,bl,se,be``, zero-order hold) or a
-set-point profile CSV (``t,x_ref``, linear between knots: epc_ros.control.profiles) into the graph (the ``ros2 bag play`` this environment lacks).
+set-point profile CSV (``t,x_ref``, linear between knots: epc_ros.control.profiles) into the
+graph (the ``ros2 bag play`` this environment lacks).
 
 Timed mode (default): each message at its recorded time after the start (steady wall
 clock, divided by ``rate``; by default without messages that only repeat their topic's
-previous value, which changes nothing for zero-order-held inputs); optionally publishing ``/clock`` from the recording's time
-base, so a plant with ``use_sim_time`` follows it. Lockstep mode (``lockstep:=true``, for
-a plant in ``clock_mode:=sim`` + ``lockstep``): no timing of its own; on the plant's
-step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
+previous value, which changes nothing for zero-order-held inputs); optionally publishing
+``/clock`` from the recording's time base, so a plant with ``use_sim_time`` follows it.
+Lockstep mode (``lockstep:=true``, for a plant in ``clock_mode:=sim`` + ``lockstep``): no
+timing of its own; on the plant's step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
 cycles in force at ``t_k`` and, one step ahead, the set-point ``x_ref(t_{k+1})`` (at step 0
 also ``x_ref(t_0)``), so that the n-th set-point message belongs to step n (:mod:`epc_ros.timing.lockstep`).
 """
@@ -94,7 +95,8 @@ class ReplayNode(StoppableNode):
         self.declare_parameter("wait_for_subscribers", 1, describe(
             "timed mode: start once every played topic (and /clock) has this many subscribers", **ro))
         self.declare_parameter("start_delay", 1.5, describe(
-            "wall time from matched to start [s]: lets the readers match too (DDS matches the writer side first)", **ro))
+            "wall time from matched to start [s]: lets the readers match too"
+            " (DDS matches the writer side first)", **ro))
         self.declare_parameter("t_end", 0.0, describe("stop at this recording time [s] (0: its end)", **ro))
         self.declare_parameter("skip_repeats", True, describe(
             "timed mode: leave out a message repeating its topic's previous value (same hold)", **ro))
@@ -112,7 +114,7 @@ class ReplayNode(StoppableNode):
         self.dt = 1.0 / float(self.get_parameter("rate_hz").value)
         self.t_end = float(self.get_parameter("t_end").value) or max(float(s.t[-1]) for s in self.series.values())
         self.pubs = {t: self.create_publisher(Float64, t, QOS) for t in self.series}
-        self.n_published = {t: 0 for t in self.series}
+        self.n_published = dict.fromkeys(self.series, 0)
         skip = bool(self.get_parameter("skip_repeats").value)
         self._events = sorted(
             (float(s.t[i]), topic, float(s.values[i]))

@@ -8,6 +8,7 @@ from .simulate import Trace, conditions_of, overrides_from_conditions, simulate
 from .solver import SolverError, Step, Stepper
 
 __all__ = [
-    "MANOEUVRES", "REFERENCE_CASES", "DutySchedule", "ReferenceCase", "ScheduleError", "SolverError", "Step", "Stepper", "Trace",
+    "MANOEUVRES", "REFERENCE_CASES", "DutySchedule", "ReferenceCase", "ScheduleError", "SolverError", "Step", "Stepper",
+    "Trace",
     "conditions_of", "overrides_from_conditions", "reference_case", "reference_clutch_cycle", "simulate",
 ]

@@ -32,8 +32,20 @@ from ..models._jit import copy_into, kernel
 from ..models.m0 import KIND_HYBRID, m0_guards, m0_jac, m0_mode, m0_reset, m0_rhs
 from ..models.m1 import m1_jac, m1_rhs
 from .problems import (
-    KIND_BALL, KIND_LINEAR, KIND_RELAY, ball_guards, ball_jac, ball_mode, ball_reset, ball_rhs,
-    linear_jac, linear_rhs, relay_guards, relay_mode, relay_reset, relay_rhs,
+    KIND_BALL,
+    KIND_LINEAR,
+    KIND_RELAY,
+    ball_guards,
+    ball_jac,
+    ball_mode,
+    ball_reset,
+    ball_rhs,
+    linear_jac,
+    linear_rhs,
+    relay_guards,
+    relay_mode,
+    relay_reset,
+    relay_rhs,
 )
 
 D = 1.0 / (2.0 + math.sqrt(2.0))

@@ -30,7 +30,6 @@ from ..models.m0 import N_MODE
 from . import rosenbrock as rb
 
 
-
 class SolverError(RuntimeError):
     """The integrator could not make progress (step size underflow or non-finite state)."""
 

@@ -32,20 +32,20 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # one core, as the targets say
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import argparse  # noqa: E402
-import json  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-import tempfile  # noqa: E402
-import time  # noqa: E402
-from contextlib import contextmanager  # noqa: E402
-from pathlib import Path  # noqa: E402
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from pathlib import Path
 
-import numpy as np  # noqa: E402
-from scipy.integrate import solve_ivp  # noqa: E402
+import numpy as np
+from scipy.integrate import solve_ivp
 
-from epc_ros.models import make_model  # noqa: E402
-from epc_ros.simulation import DutySchedule, reference_clutch_cycle, simulate  # noqa: E402
+from epc_ros.models import make_model
+from epc_ros.simulation import DutySchedule, reference_clutch_cycle, simulate
 
 MODELS = ("M0", "M1", "M2")
 TARGET_RTF = {"M0": 50.0, "M1": 1000.0, "M2": 1000.0}
@@ -96,7 +96,7 @@ def baseline(model, schedule, t_end: float, budget: float, dt_out: float) -> dic
         except BudgetExceeded as exc:
             reached, status = float(exc.args[0]), f"budget of {budget:.0f} s exhausted"
             break
-        except Exception as exc:  # noqa: BLE001 - a failing baseline is a result
+        except Exception as exc:  # a failing baseline is a result
             status = f"failed: {type(exc).__name__}: {exc}"
             break
         nfev += sol.nfev

@@ -29,7 +29,6 @@ import time
 from pathlib import Path
 from tempfile import TemporaryDirectory
 
-
 ROOT = Path(__file__).resolve().parents[2]
 TICK = 1e-3
 
@@ -111,7 +110,7 @@ def realtime_case(model: str, tmp: Path) -> dict[str, float]:
     from epc_ros.control import clutch_ramps
     from epc_ros.evaluation import tracking
     from epc_ros.io.bags import read_bag
-    from epc_ros.testing import EpcGraph, free_domain_id
+    from epc_ros.testing import EpcGraph
 
     profile = clutch_ramps()
     csv = tmp / "clutch_ramps.csv"
@@ -159,6 +158,8 @@ def offline_rms(model: str) -> tuple[float, float]:
 
 def lockstep_factor() -> tuple[float, float]:
     """Main job's lockstep closed loop (M0, clutch_engagement): (real-time factor, chi)."""
+    from epc_ros.testing import free_domain_id
+
     with TemporaryDirectory() as tmp:
         offline = Path(tmp) / "offline.csv"
         env = {**os.environ, "ROS_DOMAIN_ID": str(free_domain_id())}

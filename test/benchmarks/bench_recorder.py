@@ -271,7 +271,8 @@ def main() -> None:
         try:
             for rev in args.base:
                 tree = tmp / f"tree_{rev}"
-                subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(tree), rev], check=True)
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(tree), rev],
+                               check=True)
                 recorders.append((rev, tree))
             recorders.append(("new", ROOT))
             print(f"evaluator recording 8 EPC topics at {args.rate:g} Hz ({args.seconds:g} s; sim, clock: + /clock), "
@@ -284,7 +285,8 @@ def main() -> None:
                     for name, path in recorders:
                         r = run_case(name, path, mode, args.seconds, args.rate, tmp, env)
                         print(f"{r['name']:<9} {r['mode']:<5} {r['cpu']:>8.1f} {r['cpu_window']:>10.1f} "
-                              f"{r['catch_up_s']:>13.2f} {r['sent']:>7} {r['recorded']:>9} {r['off']:>16} {r['pub_cpu']:>8.1f} "
+                              f"{r['catch_up_s']:>13.2f} {r['sent']:>7} {r['recorded']:>9} {r['off']:>16} "
+                              f"{r['pub_cpu']:>8.1f} "
                               f"{r['late']:>6}  {'; '.join(r['problems']) or 'exact'}", flush=True)
         finally:
             for _, tree in recorders[:len(args.base)]:

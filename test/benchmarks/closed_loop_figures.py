@@ -131,13 +131,15 @@ def main() -> None:
     if "--delay-only" in sys.argv[1:]:
         delay_tables()
         return
-    print("| plant | case | RMS e [mm] | max e [mm] | RMS vs set-point [mm] | 5 mm step settling ±0.25 / ±0.5 mm [ms] | switchings |")
+    print("| plant | case | RMS e [mm] | max e [mm] | RMS vs set-point [mm] "
+          "| 5 mm step settling ±0.25 / ±0.5 mm [ms] | switchings |")
     print("|---|---|---|---|---|---|---|")
     for name in ("M0", "M1", "M2"):
         for case in CASES:
             print(profile_row(name, case), flush=True)
     print()
-    print("| plant | hold | p-p 2-4 s [mm] | duty changes/s 2-4 s | p-p 4-6 s [mm] | duty changes/s 4-6 s | offset at 6 s [mm] |")
+    print("| plant | hold | p-p 2-4 s [mm] | duty changes/s 2-4 s | p-p 4-6 s [mm] | duty changes/s 4-6 s "
+          "| offset at 6 s [mm] |")
     print("|---|---|---|---|---|---|---|")
     for name in ("M0", "M1", "M2"):
         for x_from, x_to in ((0.0, 8e-3), (3e-3, 8e-3), (0.0, 15e-3)):

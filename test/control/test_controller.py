@@ -201,6 +201,7 @@ def test_committed_profile_csv_is_the_named_profile() -> None:
     """launch_scripts/manoeuvres/clutch_engagement.csv (the main job's set-points) equals the named profile."""
     from pathlib import Path
 
-    committed = XRefProfile.from_csv(Path(__file__).resolve().parents[2] / "launch_scripts/manoeuvres/clutch_engagement.csv")
+    root = Path(__file__).resolve().parents[2]
+    committed = XRefProfile.from_csv(root / "launch_scripts/manoeuvres/clutch_engagement.csv")
     named = clutch_engagement()
     assert np.array_equal(committed.t, named.t) and np.array_equal(committed.x_ref, named.x_ref)

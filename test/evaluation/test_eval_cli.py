@@ -9,9 +9,9 @@ import sys
 
 import pytest
 
+from epc_ros import topics
 from epc_ros.cli.eval import run
 from epc_ros.io.bags import BagWriter
-from epc_ros import topics
 
 REF = "reference_clutch_cycle"
 

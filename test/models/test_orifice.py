@@ -50,7 +50,10 @@ def test_flow_derivatives_match_differences(p_b):
     args = (2e-6, 9.5e5, T, p_b, T, KAPPA, R)
     _, d_a, d_b = signed_flow_derivs(*args)
     h = 1e-3
-    num_a = (signed_flow(2e-6, 9.5e5 + h, T, p_b, T, KAPPA, R) - signed_flow(2e-6, 9.5e5 - h, T, p_b, T, KAPPA, R)) / (2 * h)
-    num_b = (signed_flow(2e-6, 9.5e5, T, p_b + h, T, KAPPA, R) - signed_flow(2e-6, 9.5e5, T, p_b - h, T, KAPPA, R)) / (2 * h)
+    def flow(p_a: float, p_b: float) -> float:
+        return signed_flow(2e-6, p_a, T, p_b, T, KAPPA, R)
+
+    num_a = (flow(9.5e5 + h, p_b) - flow(9.5e5 - h, p_b)) / (2 * h)
+    num_b = (flow(9.5e5, p_b + h) - flow(9.5e5, p_b - h)) / (2 * h)
     assert d_a == pytest.approx(num_a, rel=1e-5, abs=1e-15)
     assert d_b == pytest.approx(num_b, rel=1e-5, abs=1e-15)

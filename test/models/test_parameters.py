@@ -38,7 +38,8 @@ def test_impossible_disturbance_refused_by_name(name, value):
         replace(Disturbances(), {name: value})
 
 
-@pytest.mark.parametrize("name, value", [("m_pst", 0.0), ("m_small", -0.01), ("kappa", 1.0), ("alpha", 1.5), ("A_pst", 0.0)])
+@pytest.mark.parametrize("name, value",
+                         [("m_pst", 0.0), ("m_small", -0.01), ("kappa", 1.0), ("alpha", 1.5), ("A_pst", 0.0)])
 def test_impossible_parameter_refused_by_name(name, value):
     """Zero mass, kappa <= 1, alpha > 1, zero area are refused with the symbol named."""
     with pytest.raises(ParameterError, match=name):

@@ -45,7 +45,8 @@ def test_exhaust_from_pressurised_state_falls_to_ambient(name):
     a piston still creeping outward may expand it a fraction of a pascal below p_amb.)
     """
     model = make_model(name)
-    filled = simulate(model, DutySchedule.from_rows([(0, 0, 1, 0, 0), (0.3, 0, 0, 0, 0), (0.35, 0, 0, 0, 0)])).states[-1]
+    fill = DutySchedule.from_rows([(0, 0, 1, 0, 0), (0.3, 0, 0, 0, 0), (0.35, 0, 0, 0, 0)])
+    filled = simulate(model, fill).states[-1]
     tr = simulate(model, hold((0, 0, 1, 1), 1.5), x0=filled)
     assert tr.p_ch[0] > 4e5
     assert tr.p_ch.min() >= 1e5 - 0.01 and tr.p_ch[-1] < 1.05e5

@@ -52,7 +52,8 @@ def test_real_time_loop_holds_a_set_point(graph, tmp_path, model):
         time.sleep(0.02)
     t, x = probe.series(topics.X_PST)
     last = (t >= t0 + 2.0) & (t <= t0 + 4.0)
-    print(f"{model} hold: offset {(np.mean(x[last]) - X_SET) * 1e3:.3f} mm, peak to peak {np.ptp(x[last]) * 1e3:.3f} mm")
+    print(f"{model} hold: offset {(np.mean(x[last]) - X_SET) * 1e3:.3f} mm,"
+          f" peak to peak {np.ptp(x[last]) * 1e3:.3f} mm")
     assert abs(np.mean(x[last]) - X_SET) <= 0.3e-3
     assert np.ptp(x[last]) <= 0.3e-3
     assert np.count_nonzero((t >= t0) & (t <= t0 + 4.0)) >= 0.9 * 4000  # real time, few drops

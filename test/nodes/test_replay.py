@@ -19,7 +19,8 @@ CHI_LOCKSTEP = 1e-4
 RATE = 0.1  # slowed: a CPU-starved plant applies a duty change late in simulated time
 CHI_CLOCKED = 0.05
 """Replay as the clock source: a stalled plant process applies a queued duty change late
-(by the stall x RATE of simulated time); chi (relative RMS, EPC_MODEL.md eq. 33) < 5 % (0.2-2.3 % seen on a loaded 2-core machine)."""
+(by the stall x RATE of simulated time); chi (relative RMS, EPC_MODEL.md eq. 33) < 5 %
+(0.2-2.3 % seen on a loaded 2-core machine)."""
 
 
 @pytest.fixture

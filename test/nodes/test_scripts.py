@@ -39,7 +39,7 @@ def test_closed_loop_script_records_and_reports(tmp_path, wall, png_size):
     if wall:  # the plant ran on from before the profile's start to after its end
         assert counts[topics.X_PST] >= 900 and counts[topics.X_REF] > 0
     else:  # lockstep: one message per step on every topic, t = 0 .. 1.0 s
-        assert counts == {t: 1001 for t in counts}
+        assert counts == dict.fromkeys(counts, 1001)
     assert report["conditions"]["model"] == "M1"
     assert 0.0 < report["tracking"]["rms_error"] < 5e-3
     if not wall:

@@ -30,7 +30,7 @@ def test_stiff_linear_system_against_matrix_exponential():
     should (about rtol^(2/3)), at every tolerance; the stiff modes cost no stability limit."""
     results = {rtol: _global_error(rtol) for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7)}
     errors = [e for e, _ in results.values()]
-    for rtol, (err, steps) in results.items():
+    for rtol, (err, _) in results.items():
         assert err <= 0.2 * rtol ** (2.0 / 3.0), (rtol, err)
     assert all(b < a for a, b in zip(errors, errors[1:]))
     assert results[1e-3][1] < 200  # far fewer steps than the 1e6 1/s mode would need explicitly
