@@ -36,7 +36,7 @@ setup(
     python_requires=">=3.10",
     install_requires=["numpy>=1.24", "scipy>=1.10", "mcap>=1.1", "mcap-ros2-support>=0.5", "zstandard>=0.21",
                       "rosbags>=0.10", "PyYAML>=6", "matplotlib>=3.7", "numba>=0.60"],
-    extras_require={"test": ["pytest>=7"]},
+    extras_require={"test": ["pytest>=7", "ruff==0.17.5", "mypy==2.4.1", "types-PyYAML==6.0.12.20261206"]},
     zip_safe=True,
     maintainer="epc_ros maintainers",
     maintainer_email="epc-ros@example.com",

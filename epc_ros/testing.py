@@ -230,7 +230,10 @@ class EpcGraph:
         future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
         if not self.wait_for(future.done, timeout):
             raise TimeoutError(f"{node_name}: set_parameters timed out")
-        return list(future.result().results)
+        response = future.result()
+        if response is None:
+            raise RuntimeError(f"{node_name}: set_parameters failed: {future.exception()}")
+        return list(response.results)
 
     def close(self) -> None:
         """Stop subprocesses, destroy in-process nodes, shut the context down."""

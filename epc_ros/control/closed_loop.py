@@ -7,6 +7,7 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import SupportsFloat
 
 import numpy as np
 
@@ -55,6 +56,7 @@ def loop_times(n: int, dt: float, delay: float, jitter: float, rng: np.random.Ge
     t_k + delay + U'[0, jitter])`` with independent draws (none without jitter).
     """
     t = np.arange(n) * dt
+    seen: np.ndarray
     if jitter > 0.0:
         seen = t + rng.uniform(0.0, jitter, n)
         apply = np.maximum(t + delay + rng.uniform(0.0, jitter, n), seen)
@@ -79,7 +81,7 @@ def _check_timing(t_end: float, dt: float, delay: float, jitter: float) -> None:
 def run_closed_loop(
     model: Model,
     controller: PositionController,
-    x_ref_profile: Callable[[float], float],
+    x_ref_profile: Callable[[float], SupportsFloat],
     t_end: float,
     dt: float = 1e-3,
     *,
@@ -138,6 +140,7 @@ def run_closed_loop(
         duty[k] = controller.update(seen[k], pm, xm, x_set)
         pending.append(k)
         s = controller.last
+        assert s is not None  # set by update
         out["x_set"][k], out["x_r"][k] = x_set, s.x_r[0]
         out["p_ch"][k], out["x_pst"][k], out["v_pst"][k] = p_ch, x_pst, stepper.x[iv]
         out["v_hat"][k], out["F_d_hat"][k], out["sigma_v"][k] = s.v_hat, s.F_d_hat, s.sigma_v

@@ -116,6 +116,7 @@ class PositionController:
         """
         if self._t is None:
             self.reset(t, p_ch, x_pst)
+        assert self._t is not None  # set by reset
         t = float(t)
         dt = t - self._t
         if dt <= 0.0 and self.last is not None:
@@ -215,6 +216,7 @@ class PositionController:
         carries what the observer's F_d has learnt: load error, friction). Exit is bumpless in
         position: the reference filter restarts at x_hat (e = 0) with its derivatives kept.
         """
+        assert self._t is not None  # set by update
         cp = self.params
         r = self.ref.q
         e = x_hat - r[0]
@@ -263,6 +265,7 @@ class PositionController:
         valve's after-flow and the loop delay would make the hold chase its own overshoot: a load/exhaust
         limit cycle, seen on M0 at 3 mm with 3 ms delay). ``lo`` <= 0 <= ``hi``: the sigma_v bounds.
         """
+        assert self._t is not None  # set by update
         cp, p, d = self.params, self.p, self.d
         e_dz = math.copysign(max(abs(e) - cp.e_trim, 0.0), e)
         self.F_trim -= p.dF_l1(self._x_set) * e_dz * dt / cp.tau_trim

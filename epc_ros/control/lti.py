@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -180,7 +181,7 @@ def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callab
         src.append(f"    {', '.join(f'z{i}' for i in range(n))}, = {', '.join(rows)},")
     src.append(f"    return [{', '.join(f'z{i}' for i in range(n))}]")
     text = "\n".join(src)
-    namespace: dict[str, Callable] = {}
+    namespace: dict[str, Any] = {}
     exec(text, namespace)  # source generated from numbers only, see above
     step = namespace["step"]
     step.source = text  # for inspection

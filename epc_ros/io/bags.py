@@ -11,6 +11,7 @@ import shutil
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import yaml
@@ -58,18 +59,24 @@ class BagWriter:
             if not overwrite:
                 raise BagError(f"{self.path}: exists (refusing to overwrite)")
             shutil.rmtree(self.path)
-        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer: Writer | None = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         if compress:
             self._writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self._writer.open()
-        self._connections: dict[str, object] = {}
+        self._connections: dict[str, Any] = {}
         self._labels: dict[str, str] = {}
         self.count = 0
         for key, value in (conditions or {}).items():
             self._writer.set_custom_data(str(key), str(value))
 
+    def _open(self) -> Writer:
+        """The rosbags writer (BagError once closed)."""
+        if self._writer is None:
+            raise BagError(f"{self.path}: closed")
+        return self._writer
+
     def set_custom_data(self, key: str, value: str) -> None:
-        self._writer.set_custom_data(str(key), str(value))
+        self._open().set_custom_data(str(key), str(value))
 
     def add_topic(self, topic: str, msgtype: str | None = None, label: str = "") -> None:
         """Declare ``topic`` (type from :data:`epc_ros.topics.TYPES` if not given)."""
@@ -78,7 +85,7 @@ class BagWriter:
         msgtype = msgtype or topics.TYPES.get(topic)
         if msgtype is None:
             raise BagError(f"{topic}: unknown message type")
-        self._connections[topic] = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
+        self._connections[topic] = self._open().add_connection(topic, msgtype, typestore=TYPESTORE)
         self._labels[topic] = label
 
     def write(self, topic: str, t_ns: int, value: float | Iterable[float]) -> None:
@@ -86,13 +93,14 @@ class BagWriter:
         if topic not in self._connections:
             self.add_topic(topic)
         conn = self._connections[topic]
+        msg: Any
         if conn.msgtype == topics.FLOAT64:
-            msg = _Float64(data=float(value))
+            msg = _Float64(data=float(cast(float, value)))
         else:
-            msg = float64_multi_array(value, self._labels.get(topic, ""))
+            msg = float64_multi_array(cast(Iterable[float], value), self._labels.get(topic, ""))
         self.write_raw(topic, int(t_ns), TYPESTORE.serialize_cdr(msg, conn.msgtype))
 
-    def write_raw(self, topic: str, t_ns: int, data: bytes) -> None:
+    def write_raw(self, topic: str, t_ns: int, data: bytes | memoryview) -> None:
         """Append one serialised message on a declared ``topic`` at time ``t_ns`` [ns]:
         CDR with its 4-byte encapsulation header, as rosbag2 stores it and an rclpy
         ``raw=True`` subscription delivers it (written as is, not decoded)."""
@@ -100,7 +108,7 @@ class BagWriter:
             conn = self._connections[topic]
         except KeyError:
             raise BagError(f"{topic}: not declared (add_topic first)") from None
-        self._writer.write(conn, t_ns, data)
+        self._open().write(conn, t_ns, data)
         self.count += 1
 
     def close(self) -> None:
@@ -155,7 +163,7 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
         with Reader(path) as reader:
             conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
             for conn, t_ns, raw in reader.messages(connections=conns):
-                msg = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
+                msg: Any = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
                 times.setdefault(conn.topic, []).append(t_ns)
                 if conn.msgtype == topics.FLOAT64:
                     values.setdefault(conn.topic, []).append(float(msg.data))

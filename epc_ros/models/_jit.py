@@ -87,7 +87,7 @@ class _KernelLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocato
         return self
 
 
-_LOCATORS = (getattr(caching, "CacheImpl", None) or caching._CacheImpl)._locator_classes
+_LOCATORS = (vars(caching).get("CacheImpl") or vars(caching)["_CacheImpl"])._locator_classes
 if _KernelLocator not in _LOCATORS:
     _LOCATORS.insert(0, _KernelLocator)
 

@@ -77,7 +77,7 @@ class Model(Protocol):
 def as_vector(a, n: int, name: str, dtype: type = float) -> np.ndarray:
     """``a`` as a fresh, writable, contiguous array of ``n`` values: the compiled kernels
     index without bounds checks, and one array type means one compiled signature."""
-    v = np.array(a, dtype=dtype)
+    v: np.ndarray = np.array(a, dtype=dtype)
     if v.shape != (n,):
         raise ValueError(f"{name}: expected {n} values, got shape {v.shape}")
     return v

@@ -422,6 +422,8 @@ class M0:
     name: str = "M0"
     state_names: tuple[str, ...] = STATE_NAMES
     structure: Structure = STRUCTURE
+    P: np.ndarray = field(init=False, repr=False, compare=False)  # constants array (pack)
+    _valves: np.ndarray = field(init=False, repr=False, compare=False)  # per-valve constants
     kind: ClassVar[int] = KIND_HYBRID
     output_index: ClassVar[tuple[int, int]] = (I_P_CH, I_X_PST)
 

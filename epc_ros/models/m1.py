@@ -191,6 +191,7 @@ class M1:
     structure: Structure = STRUCTURE
     atol: np.ndarray = field(default_factory=lambda: ATOL, repr=False)
     guard_tol: np.ndarray = field(default_factory=lambda: _NO_GUARDS, repr=False)
+    P: np.ndarray = field(init=False, repr=False, compare=False)  # constants array (pack)
     friction: ClassVar[bool] = True
     kind: ClassVar[int] = KIND_SMOOTH
     output_index: ClassVar[tuple[int, int]] = (0, 2)

@@ -195,7 +195,7 @@ def replace(obj: T, overrides: Mapping[str, Any]) -> T:
     unknown = sorted(set(overrides) - known)
     if unknown:
         raise ParameterError(f"unknown {type(obj).__name__[:-1].lower()} name: {', '.join(unknown)}")
-    values = {}
+    values: dict[str, Any] = {}
     for name, value in overrides.items():
         try:
             values[name] = None if value is None else float(value)

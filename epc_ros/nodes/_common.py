@@ -5,7 +5,7 @@ from __future__ import annotations
 import signal
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
@@ -35,7 +35,7 @@ def describe(text: str, *, read_only: bool = False) -> ParameterDescriptor:
     return ParameterDescriptor(description=text, read_only=read_only)
 
 
-def multi_array(values: Sequence[float], label: str = "") -> Float64MultiArray:
+def multi_array(values: Iterable[float], label: str = "") -> Float64MultiArray:
     """A Float64MultiArray with one dimension named ``label``."""
     data = [float(v) for v in values]
     dim = MultiArrayDimension(label=label, size=len(data), stride=len(data))
@@ -61,7 +61,7 @@ def run(make_node: Callable[..., StoppableNode] | Sequence[Callable[..., Stoppab
     stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
     """
     makers = list(make_node) if isinstance(make_node, Sequence) else [make_node]
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(args=None if args is None else list(args), signal_handler_options=SignalHandlerOptions.NO)
     stop = {"signal": 0}
 
     def on_signal(signum: int, _frame: object) -> None:

@@ -109,7 +109,7 @@ class ControllerNode(StoppableNode):
         if self.lockstep:
             self._answer_lockstep("x_pst", msg.data)
         elif self._p_ch is not None and math.isfinite(msg.data):
-            self._control(self.get_clock().now().nanoseconds * 1e-9, float(msg.data))
+            self._control(self.get_clock().now().nanoseconds * 1e-9, self._p_ch, float(msg.data))
 
     def _answer_lockstep(self, name: str, value: float) -> None:
         """Answer every counted step whose p_ch, x_pst and set-point have all arrived."""
@@ -119,16 +119,16 @@ class ControllerNode(StoppableNode):
             if math.isfinite(p_ch):
                 self._p_ch = p_ch
             if self._p_ch is not None and math.isfinite(x_pst):
-                self._control(t, x_pst)
+                self._control(t, self._p_ch, x_pst)
             else:
                 self._publish((0.0, 0.0, 0.0, 0.0))  # an answer is owed even without data
 
-    def _control(self, t: float, x_pst: float) -> None:
+    def _control(self, t: float, p_ch: float, x_pst: float) -> None:
         start = time.perf_counter()
         if not self._started:
-            self.controller.reset(t, self._p_ch, x_pst)
+            self.controller.reset(t, p_ch, x_pst)
             self._started = True
-        duty = self.controller.update(t, self._p_ch, x_pst, x_pst if self._x_ref is None else self._x_ref)
+        duty = self.controller.update(t, p_ch, x_pst, x_pst if self._x_ref is None else self._x_ref)
         self.cost.add(time.perf_counter() - start)
         self._publish(duty)
 

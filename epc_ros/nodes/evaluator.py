@@ -40,12 +40,14 @@ from bisect import bisect_right
 from collections.abc import Sequence
 from operator import itemgetter
 from pathlib import Path
+from typing import Any
 
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import deserialize_message
+from rclpy.task import Future
 from rclpy.type_support import check_is_valid_msg_type
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
@@ -121,7 +123,7 @@ class EvaluatorNode(StoppableNode):
         self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time, inputs=self.stamp_inputs)
         self._wall_clock = not use_sim_time  # node clock = system clock: receipt = reception timestamp
         self.add_post_set_parameters_callback(self._on_set_parameters)
-        self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
+        self.writer: BagWriter | None = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
         self.counts: dict[str, int] = {}
         self.conditions: dict[str, str] = {}
         self.deviation: dict[str, float] | None = None
@@ -129,7 +131,7 @@ class EvaluatorNode(StoppableNode):
         self.state_label: str | None = None
 
         # raw subscriptions, taken by the recorder thread: the CDR bytes are what the bag stores
-        self._takers: list[tuple[str, object, type]] = []
+        self._takers: list[tuple[str, Any, type]] = []
         for topic in recorded:
             self.writer.add_topic(topic)
             self.counts[topic] = 0
@@ -141,7 +143,7 @@ class EvaluatorNode(StoppableNode):
         self._taking = threading.Thread(target=self._take_loop, name="epc_evaluator_recorder", daemon=True)
         self.pub_deviation = self.create_publisher(Float64MultiArray, topics.DEVIATION, QOS)
         self._params = AsyncParameterClient(self, self.plant)
-        self._query = None
+        self._query: Future | None = None
         self.create_subscription(ParameterEvent, "/parameter_events", self._on_parameter_event, 100)
         self._query_timer = self.create_timer(0.1, self._query_plant)
         self.get_logger().info(f"recording {', '.join(self.counts)} to {self.path}")
@@ -153,7 +155,8 @@ class EvaluatorNode(StoppableNode):
         takes from it); rcl resolves ``topic`` with the node's namespace and remappings."""
         check_is_valid_msg_type(msgtype)
         with self.handle:
-            sub = _rclpy.Subscription(self.handle, msgtype, topic, QOS.get_c_qos_profile())  # Jazzy: 4 arguments
+            # the 4 arguments of Jazzy's rclpy; Kilted's adds an optional content filter
+            sub: Any = _rclpy.Subscription(self.handle, msgtype, topic, QOS.get_c_qos_profile())
         self._takers.append((topic, sub, msgtype))
 
     def _on_set_parameters(self, params: list[Parameter]) -> None:
@@ -258,7 +261,7 @@ class EvaluatorNode(StoppableNode):
         if path:
             p_names = set(symbols(Parameters))
             try:
-                overrides = load_parameter_file(path)
+                overrides = load_parameter_file(str(path))
             except ParameterError as exc:
                 self.get_logger().warning(f"conditions: {exc}")
             else:

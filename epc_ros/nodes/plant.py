@@ -33,12 +33,13 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.parameter import Parameter
+from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
 from ..io.bags import BAG_EPOCH_NS
-from ..models import make_model
+from ..models import Model, make_model
 from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, replace, split_overrides
 from ..simulation import Stepper
 from ..simulation.simulate import conditions_of
@@ -126,7 +127,7 @@ class PlantNode(StoppableNode):
         self.stepper = Stepper(model)
         Stepper(model).advance_to(self._warm_up_dt, np.full(4, 0.5))  # load the compiled kernels now, not at step 1
         self.conditions = conditions_of(model)
-        self._pending_model: object | None = None  # a disturbance change for the stepping thread
+        self._pending_model: Model | None = None  # a disturbance change for the stepping thread
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self.u = np.zeros(4)  # held duty cycles [sl, bl, se, be]
@@ -158,7 +159,7 @@ class PlantNode(StoppableNode):
 
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
-        self._step_timer = None
+        self._step_timer: Timer | None = None
         self.get_logger().info(
             f"{name} at {self.rate_hz:g} Hz, clock_mode={self.clock_mode}"
             f"{' lockstep' if self.lockstep else ''}, conditions {self.conditions}")
@@ -240,6 +241,7 @@ class PlantNode(StoppableNode):
 
     def _node_time(self) -> float:
         """Following /clock: simulated time [s] = node clock since the first tick (<= t_end)."""
+        assert self._t0_ns is not None  # set on the first tick
         t = (self.get_clock().now().nanoseconds - self._t0_ns) * 1e-9
         return min(t, self.t_end) if self.t_end else t
 
@@ -268,6 +270,7 @@ class PlantNode(StoppableNode):
             self.stepper.advance_to(t_k, self.u)  # u: latched at the previous grid point
         self._k = k
         self._publish()
+        assert self.loop is not None  # this runs in its thread
         self.u = self.latch.take_until(self.loop.grid.deadline(k)).copy()
         return True
 

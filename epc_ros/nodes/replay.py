@@ -73,7 +73,7 @@ def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS,
         except ProfileError as exc:
             raise ParameterError(str(exc)) from None
         t = np.arange(round(profile.t_end / dt) + 1) * dt
-        return {topics.X_REF: Series(t, profile(t))}, 0
+        return {topics.X_REF: Series(t, np.asarray(profile(t)))}, 0
     sched = DutySchedule.from_csv(path)
     return {topics.DUTY[v]: Series(sched.t, sched.duty[:, j]) for j, v in enumerate(topics.DUTY)}, 0
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -106,7 +107,7 @@ def simulate(
 
 
 def simulate_named(model: str, schedule: DutySchedule, overrides: Mapping[str, float] | None = None,
-                   t_end: float | None = None, **options: float) -> Trace:
+                   t_end: float | None = None, **options: Any) -> Trace:
     """Simulate model ``model`` (M0, M1, M2) with ``overrides`` (disturbance or parameter
     symbol -> value) applied to the defaults; ``options`` go to :func:`simulate`."""
     p, d = split_overrides(overrides or {})
