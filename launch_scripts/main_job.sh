@@ -5,7 +5,9 @@
 # (out/closed_loop_M0, rosbag2 MCAP) is scored (eq. 33-34) against the offline closed loop
 # of the same controller and model (epc-closed-loop), so chi ~ 0 says the ROS loop
 # reproduces the design; the report (out/closed_loop_M0.json) also gives the set-point
-# tracking error measured on the recording itself.
+# tracking error measured on the recording itself. The picture beside it,
+# out/closed_loop_M0.png (its path printed last): set-point, x_pst, p_ch, their differences
+# from the offline loop and the valve commands over time.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 "$here/bootstrap.sh"
