@@ -18,7 +18,7 @@ from .models.parameters import VALVES
 
 if TYPE_CHECKING:
     from .control.closed_loop import ClosedLoopResult
-    from .simulation import Trace
+    from .trace import Trace
 
 Lines = dict[str, tuple[np.ndarray, np.ndarray]]
 """Plotted data: ``"<panel>: <label>"`` -> (x, y) as drawn (t [s]; mm, bar or duty)."""

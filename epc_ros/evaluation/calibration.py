@@ -19,8 +19,8 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..models.parameters import VALVES, Parameters
-from ..simulation import Trace
 from ..simulation.simulate import resimulate
+from ..trace import Trace
 from .indices import Deviation, deviation_of, residuals_of
 
 GROUPS: dict[str, dict[str, tuple[str, ...]]] = {

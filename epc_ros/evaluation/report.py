@@ -11,8 +11,9 @@ from pathlib import Path
 from ..models import make_model
 from ..models.parameters import split_overrides
 from ..plotting import plot_outputs
-from ..simulation import Trace, reference_clutch_cycle, simulate
+from ..simulation import reference_clutch_cycle, simulate
 from ..simulation.simulate import resimulate
+from ..trace import Trace
 from .indices import Deviation, deviation_of
 from .size import LABELS, PAPER, QUANTITIES, WEIGHTS, SizeCounts, size_counts
 

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from ..trace import Trace
 from .manoeuvres import MANOEUVRES, REFERENCE_CASES, ReferenceCase, reference_case, reference_clutch_cycle
 from .schedule import DutySchedule, ScheduleError
-from .simulate import Trace, conditions_of, overrides_from_conditions, simulate
+from .simulate import conditions_of, overrides_from_conditions, simulate
 from .solver import SolverError, Step, Stepper
 
 __all__ = [
