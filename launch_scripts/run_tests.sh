@@ -8,17 +8,20 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$here/.."
 on() {  # on DISTRO PYTEST_ARGS...: pytest in that distribution's environment
   local distro="$1"; shift
+  # chained with &&: under `on ... || status=$?` set -e does not stop a failed set-up
   (
-    export EPC_ROS_DISTRO="$distro"
-    "$here/bootstrap.sh"
-    source "$here/env.sh"
-    echo "run_tests: ROS 2 $distro: pytest $*" >&2
+    export EPC_ROS_DISTRO="$distro" &&
+    "$here/bootstrap.sh" &&
+    source "$here/env.sh" &&
+    echo "run_tests: ROS 2 $distro: pytest $*" >&2 &&
     python -m pytest -q "$@"
   )
 }
 if [ $# -gt 0 ]; then
   on "${EPC_ROS_DISTRO:-kilted}" "$@"
-else
-  on kilted
-  on jazzy test/nodes test/io/test_bag_distros.py
+else  # both runs, whatever the first gives; fails if either does
+  status=0
+  on kilted || status=$?
+  on jazzy test/nodes test/io/test_bag_distros.py || status=$?
+  exit "$status"
 fi

@@ -4,6 +4,8 @@ Inputs are rosbag2 bags (see ROS_INTERFACE.md), aligned on their first duty-cycl
 or trace CSV files as written by ``epc-sim`` (t = 0 is their start). The indices cover the
 reference's span from t = 0; if the candidate covers only part of it, they cover that
 part and a one-line warning on stderr says how much (the exit status stays 0).
+``--plot PNG`` also draws candidate against reference (epc_ros.plotting.plot_run) and
+prints the PNG's path on stderr.
 Errors (missing path, not a bag, missing topics, no overlap): one line, exit status 2.
 """
 
