@@ -117,6 +117,7 @@ class PositionController:
         """
         if self._t is None:
             self.reset(t, p_ch, x_pst)
+        assert self._t is not None  # set by reset
         t = float(t)
         dt = t - self._t
         if dt <= 0.0 and self.last is not None:
@@ -227,7 +228,8 @@ class PositionController:
         ramp = cp.v_hold < abs(ref.v_set) <= cp.v_step
         u = allocate_flows(flows, sigma, cp.sigma_deadband, cp.u_big_min if ramp else 0.0)
         if self.holding:
-            u = [float(math.ceil(v)) for v in u]  # the hold pulses whole valves: fractional duty may not lift an armature
+            # the hold pulses whole valves: a fractional duty may not lift an armature
+            u = [float(math.ceil(v)) for v in u]
         if self.pwm is not None:
             u = self.pwm(t, np.array(u)).tolist()
         # M1's valve model (eq. 42-44): the flow is linear in the duty cycles
@@ -250,6 +252,7 @@ class PositionController:
         carries what the observer's F_d has learnt: load error, friction). Exit is bumpless in
         position: the shaped reference restarts at x_hat (e = 0) with its derivatives kept.
         """
+        assert self._t is not None  # set by update
         cp = self.params
         ref = self.ref
         r = ref.q
@@ -300,6 +303,7 @@ class PositionController:
         valve's after-flow and the loop delay would make the hold chase its own overshoot: a load/exhaust
         limit cycle, seen on M0 at 3 mm with 3 ms delay). ``lo`` <= 0 <= ``hi``: the sigma_v bounds.
         """
+        assert self._t is not None  # set by update
         cp, p, d = self.params, self.p, self.d
         e_dz = math.copysign(max(abs(e) - cp.e_trim, 0.0), e)
         self.F_trim -= p.dF_l1(self._x_set) * e_dz * dt / cp.tau_trim

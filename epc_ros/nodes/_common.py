@@ -289,7 +289,7 @@ def _qos_kw(qos: QoSProfile) -> dict[str, Any]:
             "durability": qos.durability}
 
 
-def multi_array(values: Sequence[float], label: str = "") -> Float64MultiArray:
+def multi_array(values: Iterable[float], label: str = "") -> Float64MultiArray:
     """A Float64MultiArray with one dimension named ``label``."""
     data = [float(v) for v in values]
     dim = MultiArrayDimension(label=label, size=len(data), stride=len(data))

@@ -41,12 +41,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from operator import itemgetter
 from pathlib import Path
+from typing import Any
 
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import deserialize_message
+from rclpy.task import Future
 from rclpy.type_support import check_is_valid_msg_type
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
@@ -155,7 +157,7 @@ class EvaluatorNode(StoppableNode):
         self._taking = threading.Thread(target=self._take_loop, name="epc_evaluator_recorder", daemon=True)
         self.pub_deviation = self.epc_publisher(Float64MultiArray, topics.DEVIATION)
         self._params = AsyncParameterClient(self, self.plant)
-        self._query = None
+        self._query: Future | None = None
         self.create_subscription(ParameterEvent, "/parameter_events", self._on_parameter_event, 100)
         self._query_timer = self.create_timer(0.1, self._query_plant)
         self.get_logger().info(f"recording {', '.join(self.counts)} to {self.path}")
@@ -169,7 +171,8 @@ class EvaluatorNode(StoppableNode):
         check_is_valid_msg_type(msgtype)
         qos = overridable_qos(self, name, QOS)
         with self.handle:
-            sub = _rclpy.Subscription(self.handle, msgtype, name, qos.get_c_qos_profile(), None)
+            # the 4 arguments of Jazzy's rclpy; Kilted's adds an optional content filter
+            sub: Any = _rclpy.Subscription(self.handle, msgtype, name, qos.get_c_qos_profile())
         self._takers.append((topic, sub, msgtype))
 
     def _on_set_parameters(self, params: list[Parameter]) -> None:
@@ -265,7 +268,8 @@ class EvaluatorNode(StoppableNode):
     def _on_parameter_event(self, event: ParameterEvent) -> None:
         if event.node != self.plant_fqn:
             return
-        changed = {p.name: parameter_value_to_python(p.value) for p in (*event.new_parameters, *event.changed_parameters)}
+        params = (*event.new_parameters, *event.changed_parameters)
+        changed = {p.name: parameter_value_to_python(p.value) for p in params}
         self._set_conditions({k: v for k, v in changed.items() if k in PLANT_PARAMETERS})
 
     def _set_conditions(self, values: dict[str, object]) -> None:
@@ -273,7 +277,7 @@ class EvaluatorNode(StoppableNode):
         if path:
             p_names = set(symbols(Parameters))
             try:
-                overrides = load_parameter_file(path)
+                overrides = load_parameter_file(str(path))
             except ParameterError as exc:
                 self.get_logger().warning(f"conditions: {exc}")
             else:

@@ -153,7 +153,7 @@ class PlantNode(StoppableNode):
 
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
-        self._step_timer = None
+        self._step_timer: Timer | None = None
         self.diagnostics = attach_plant(self)
         self.get_logger().info(
             f"{cfg.model} at {self.rate_hz:g} Hz, clock_mode={self.clock_mode}"
@@ -232,6 +232,7 @@ class PlantNode(StoppableNode):
 
     def _node_time(self) -> float:
         """Following /clock: simulated time [s] = node clock since the first tick (<= t_end)."""
+        assert self._t0_ns is not None  # set on the first tick
         t = (self.get_clock().now().nanoseconds - self._t0_ns) * 1e-9
         return min(t, self.t_end) if self.t_end else t
 
@@ -260,6 +261,7 @@ class PlantNode(StoppableNode):
             self._advance(t_k)  # u: latched at the previous grid point
         self._k = k
         self._publish()
+        assert self.loop is not None  # this runs in its thread
         self.u = self.latch.take_until(self.loop.grid.deadline(k)).copy()
         return True
 
@@ -329,7 +331,8 @@ class PlantNode(StoppableNode):
         self._msg_x_pst.data = float(x_pst)
         self.pub_x_pst.publish(self._msg_x_pst)
         if self.pub_clock is not None:
-            self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = divmod(SIM_EPOCH_NS + self._k * self._dt_ns, 10**9)
+            stamp = divmod(SIM_EPOCH_NS + self._k * self._dt_ns, 10**9)
+            self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = stamp
             self.pub_clock.publish(self._msg_clock)
         self._msg_state.data = x.tolist()
         self.pub_state.publish(self._msg_state)

@@ -1,12 +1,13 @@
 """``epc_replay``: plays a bag, a duty schedule CSV (``t,sl,bl,se,be``, zero-order hold) or a
-set-point profile CSV (``t,x_ref``, linear between knots: epc_ros.control.profiles) into the graph (the ``ros2 bag play`` this environment lacks).
+set-point profile CSV (``t,x_ref``, linear between knots: epc_ros.control.profiles) into the
+graph (the ``ros2 bag play`` this environment lacks).
 
 Timed mode (default): each message at its recorded time after the start (steady wall
 clock, divided by ``rate``; by default without messages that only repeat their topic's
-previous value, which changes nothing for zero-order-held inputs); optionally publishing ``/clock`` from the recording's time
-base, so a plant with ``use_sim_time`` follows it. Lockstep mode (``lockstep:=true``, for
-a plant in ``clock_mode:=sim`` + ``lockstep``): no timing of its own; on the plant's
-step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
+previous value, which changes nothing for zero-order-held inputs); optionally publishing
+``/clock`` from the recording's time base, so a plant with ``use_sim_time`` follows it.
+Lockstep mode (``lockstep:=true``, for a plant in ``clock_mode:=sim`` + ``lockstep``): no
+timing of its own; on the plant's step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
 cycles in force at ``t_k`` and, one step ahead, the set-point ``x_ref(t_{k+1})`` (at step 0
 also ``x_ref(t_0)``), so that the n-th set-point message belongs to step n (:mod:`epc_ros.timing.lockstep`).
 """
@@ -72,7 +73,7 @@ def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS,
         except ProfileError as exc:
             raise ParameterError(str(exc)) from None
         t = np.arange(round(profile.t_end / dt) + 1) * dt
-        return {topics.X_REF: Series(t, profile(t))}, 0
+        return {topics.X_REF: Series(t, np.asarray(profile(t)))}, 0
     sched = DutySchedule.from_csv(path)
     return {topics.DUTY[v]: Series(sched.t, sched.duty[:, j]) for j, v in enumerate(topics.DUTY)}, 0
 

@@ -192,12 +192,12 @@ def delay_tables() -> None:
 
 
 def plots(folder: Path) -> None:
-    from epc_ros.cli.closed_loop import plot_result
+    from epc_ros.plotting import plot_closed_loop
 
     folder.mkdir(parents=True, exist_ok=True)
     for name in ("M0", "M1"):
         path = folder / f"controller_ramps_{name}.png"
-        plot_result(ramps_run(name, "nominal"), path, f"{name}: clutch_ramps, default ControllerParams")
+        plot_closed_loop(ramps_run(name, "nominal"), path, f"{name}: clutch_ramps, default ControllerParams")
         print(f"wrote {path}", file=sys.stderr)
 
 
@@ -208,7 +208,8 @@ def main(argv: list[str]) -> None:
     if "--ramps-only" in argv:
         return
     print()
-    print("| plant | hold | p-p 2-4 s [mm] | duty changes/s 2-4 s | p-p 4-6 s [mm] | duty changes/s 4-6 s | offset at 6 s [mm] |")
+    print("| plant | hold | p-p 2-4 s [mm] | duty changes/s 2-4 s | p-p 4-6 s [mm] | duty changes/s 4-6 s "
+          "| offset at 6 s [mm] |")
     print("|---|---|---|---|---|---|---|")
     for name in ("M0", "M1", "M2"):
         for x_from, x_to in ((0.0, 8e-3), (3e-3, 8e-3), (0.0, 15e-3)):

@@ -11,7 +11,14 @@ import pytest
 from epc_ros import topics
 from epc_ros.nodes.controller import ControllerNode
 from epc_ros.nodes.diagnostics import (
-    ERROR, OK, THRESHOLDS, WARN, ControllerSample, PlantSample, SolverHealth, controller_status,
+    ERROR,
+    OK,
+    THRESHOLDS,
+    WARN,
+    ControllerSample,
+    PlantSample,
+    SolverHealth,
+    controller_status,
     plant_status,
 )
 from epc_ros.nodes.plant import PlantNode
