@@ -93,7 +93,7 @@ class Probe(Node):
             self.create_subscription(cls, topics.local(topic), lambda m, t=topic: self._on(t, m), QOS)
         self.duty_pubs = {v: self.create_publisher(Float64, topics.local(topics.DUTY[v]), QOS) for v in VALVES}
         self.x_ref_pub = self.create_publisher(Float64, topics.local(topics.X_REF), QOS)
-        self.sent: dict[str, int] = {t: 0 for t in (*topics.DUTY.values(), topics.X_REF)}
+        self.sent: dict[str, int] = dict.fromkeys((*topics.DUTY.values(), topics.X_REF), 0)
 
     def _on(self, topic: str, msg: Float64 | Float64MultiArray) -> None:
         value = msg.data if isinstance(msg, Float64) else np.asarray(msg.data, float)

@@ -16,18 +16,26 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any, TypeVar
 
 import rclpy
-from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException, NameValidationException,
-                              ParameterException, ParameterUninitializedException)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    NameValidationException,
+    ParameterException,
+    ParameterUninitializedException,
+)
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
-from rclpy.qos_overriding_options import _declare_qos_parameters  # what create_subscription calls
-from rclpy.subscription import Subscription
+from rclpy.qos_overriding_options import (
+    InvalidQosOverridesError,
+    QoSOverridingOptions,
+    _declare_qos_parameters,  # what create_subscription calls
+)
 from rclpy.signals import SignalHandlerOptions
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.subscription import Subscription
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from .. import topics
@@ -388,7 +396,7 @@ def _destroy_half_built(node: Node) -> None:
     as far as it got: a later node of the same name in this process then starts clean."""
     try:
         node.destroy_node()
-    except Exception:  # noqa: BLE001 - failed before rclpy's Node.__init__ created a handle: nothing to undo
+    except Exception:
         pass
 
 

@@ -125,7 +125,7 @@ class ReplayNode(StoppableNode):
         self.dt = 1.0 / cfg.rate_hz
         self.t_end = cfg.t_end or max(float(s.t[-1]) for s in self.series.values())
         self.pubs = {t: self.epc_publisher(Float64, played[t]) for t in self.series}
-        self.n_published = {t: 0 for t in self.series}
+        self.n_published = dict.fromkeys(self.series, 0)
         skip = cfg.skip_repeats
         self._events = sorted(
             (float(s.t[i]), topic, float(s.values[i]))

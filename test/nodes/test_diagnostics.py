@@ -164,7 +164,8 @@ def test_rejected_duty_cycles_make_the_plant_warn(graph, diagnostics):
     assert graph.wait_matched(list(probe.duty_pubs.values()))
     sent_at = time.monotonic()
     probe.publish_duty(math.nan, 0.0, 0.0, 0.0)
-    time.sleep(0.05)  # real-time inputs keep the latest value: two separate samples
+    # real-time inputs keep the latest value: the second sample goes out once the first was taken
+    assert graph.wait_for(lambda: plant.n_bad_duty >= 1, timeout=10)
     probe.publish_duty(0.0, 1.5, 0.0, 0.0)
     assert graph.wait_for(lambda: plant.n_bad_duty >= 2, timeout=10)
 
@@ -178,4 +179,4 @@ def test_rejected_duty_cycles_make_the_plant_warn(graph, diagnostics):
     after = [reports.values(s) for t, s in reports.of(name) if t > sent_at]
     assert sum(int(v["rejected duty cycles"]) for v in after) == 2  # each counted once, in its window
     assert after[-1]["rejected duty cycles total"] == "2"
-    assert probe.count(topics.X_PST) > n + 500  # still stepping
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) > n + 500, timeout=10)  # still stepping

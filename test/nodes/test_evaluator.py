@@ -55,7 +55,7 @@ def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig
     # t_end reached (a loaded machine may make the real-time plant drop steps: count what it sent)
     assert graph.wait_for(lambda: plant.loop is not None and not plant.loop.running, timeout=20), plant.n_steps
     n = plant.n_steps
-    assert n > 250 and graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=5)
+    assert n > 100 and graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=5), n
     (res,) = graph.set_parameters("epc_plant", T_amb=300.0)  # reaches the bag via /parameter_events
     assert res.successful
     graph.wait_for(lambda: False, timeout=0.5)

@@ -39,7 +39,7 @@ def test_two_namespaced_actuators_do_not_cross(graph, diagnostics, tmp_path):
     node = probes["/left"]
 
     # publishers per namespace: the plant's outputs; x_ref: replay and probe; duty: controller and probe
-    expected = {topics.X_PST: 1, topics.P_CH: 1, topics.STATE: 1, topics.X_REF: 2, **{t: 2 for t in topics.DUTY.values()}}
+    expected = {topics.X_PST: 1, topics.P_CH: 1, topics.STATE: 1, topics.X_REF: 2, **dict.fromkeys(topics.DUTY.values(), 2)}
 
     def wired() -> bool:
         """The graph as it must be, and every probe subscription matched (the plants wait for the gate)."""

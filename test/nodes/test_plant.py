@@ -67,7 +67,8 @@ def test_wall_clock_plant_keeps_simulated_time(graph):
     assert np.all(np.diff(k) >= 1) and np.sum(np.diff(k) - 1) <= plant.timing().dropped
     assert np.all(wall - plant.loop.grid.wall0 >= sim)  # published after its deadline
     assert plant.timing().late_max < (plant.max_catch_up + 0.5) * 1e-3  # never staler than the catch-up bound
-    assert probe.count(topics.X_PST) >= 1500
+    # a subscriber sees them too (its executor may lag the publisher by a few messages under load)
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) >= 1500, timeout=10)
 
 
 def test_plant_survives_bad_duty_burst(graph):
