@@ -77,11 +77,12 @@ def ros_args(params: Mapping[str, Any]) -> list[str]:
 
 
 class Probe(Node):
-    """Test client: records EPC topics (values in receipt order) and publishes inputs."""
+    """Test client: records EPC topics (values in receipt order) and publishes inputs, in
+    its ``namespace`` (keys: the contract names, ``topics.X_PST`` ...)."""
 
     def __init__(self, *, context: Context, name: str = "epc_probe",
-                 record: Sequence[str] | None = None) -> None:
-        super().__init__(name, context=context)
+                 record: Sequence[str] | None = None, namespace: str = "") -> None:
+        super().__init__(name, context=context, namespace=namespace)
         self._lock = threading.Lock()
         self.messages: dict[str, list] = {t: [] for t in topics.TYPES}
         self.received_at: dict[str, list[float]] = {t: [] for t in topics.TYPES}  # monotonic [s]
@@ -89,10 +90,10 @@ class Probe(Node):
             if record is not None and topic not in record:
                 continue
             cls = Float64 if msgtype == topics.FLOAT64 else Float64MultiArray
-            self.create_subscription(cls, topic, lambda m, t=topic: self._on(t, m), QOS)
-        self.duty_pubs = {v: self.create_publisher(Float64, topics.DUTY[v], QOS) for v in VALVES}
-        self.x_ref_pub = self.create_publisher(Float64, topics.X_REF, QOS)
-        self.sent: dict[str, int] = {t: 0 for t in (*topics.DUTY.values(), topics.X_REF)}
+            self.create_subscription(cls, topics.local(topic), lambda m, t=topic: self._on(t, m), QOS)
+        self.duty_pubs = {v: self.create_publisher(Float64, topics.local(topics.DUTY[v]), QOS) for v in VALVES}
+        self.x_ref_pub = self.create_publisher(Float64, topics.local(topics.X_REF), QOS)
+        self.sent: dict[str, int] = dict.fromkeys((*topics.DUTY.values(), topics.X_REF), 0)
 
     def _on(self, topic: str, msg: Float64 | Float64MultiArray) -> None:
         value = msg.data if isinstance(msg, Float64) else np.asarray(msg.data, float)
@@ -152,6 +153,7 @@ class EpcGraph:
         self.executor = EventsExecutor(context=self.context)
         self.nodes: list[Node] = []
         self.processes: list[subprocess.Popen] = []
+        self._parameter_clients: dict[str, AsyncParameterClient] = {}
         self._running = True
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
@@ -163,25 +165,28 @@ class EpcGraph:
         except Exception:  # context shut down under us
             pass
 
-    def add(self, node_class: Callable[..., Node], **params: Any) -> Node:
-        """Create ``node_class`` in this graph's context with ``params`` as overrides."""
+    def add(self, node_class: Callable[..., Node], *, namespace: str | None = None, **params: Any) -> Node:
+        """Create ``node_class`` in this graph's context (in ``namespace``) with ``params`` as overrides."""
         overrides = [Parameter(k, value=list(v) if isinstance(v, tuple) else v) for k, v in params.items()]
-        node = node_class(context=self.context, parameter_overrides=overrides)
+        ns = {} if namespace is None else {"namespace": namespace}
+        node = node_class(context=self.context, parameter_overrides=overrides, **ns)
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
 
-    def probe(self, name: str = "epc_probe", record: Sequence[str] | None = None) -> Probe:
-        """A :class:`Probe` on this graph recording ``record`` (default: every EPC topic)."""
-        node = Probe(context=self.context, name=name, record=record)
+    def probe(self, name: str = "epc_probe", record: Sequence[str] | None = None, namespace: str = "") -> Probe:
+        """A :class:`Probe` on this graph recording ``record`` (default: every EPC topic) in ``namespace``."""
+        node = Probe(context=self.context, name=name, record=record, namespace=namespace)
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
 
-    def spawn(self, name: str, params: Mapping[str, Any] | None = None, *,
+    def spawn(self, name: str, params: Mapping[str, Any] | None = None, *, namespace: str | None = None,
               extra_args: Sequence[str] = (), stdout: Any = subprocess.PIPE) -> subprocess.Popen:
-        """Start node ``name`` (plant, controller, evaluator, replay) as a subprocess."""
-        cmd = [sys.executable, "-m", f"epc_ros.nodes.{name}", *ros_args(params or {}), *extra_args]
+        """Start node ``name`` (plant, controller, evaluator, replay, loop) as a subprocess
+        (``-r __ns:=namespace`` with ``namespace``; stderr joins stdout)."""
+        ns = [] if namespace is None else ["-r", f"__ns:={namespace}"]
+        cmd = [sys.executable, "-m", f"epc_ros.nodes.{name}", *ros_args(params or {}), *ns, *extra_args]
         proc = subprocess.Popen(cmd, env=self.env, stdout=stdout, stderr=subprocess.STDOUT, text=True)
         self.processes.append(proc)
         return proc
@@ -221,16 +226,29 @@ class EpcGraph:
         node = self.nodes[0] if self.nodes else self.probe()
         return node.count_subscribers(topic)
 
-    def set_parameters(self, node_name: str, timeout: float = 10.0, **values: Any) -> list:
-        """Set parameters of node ``node_name`` through its services; the SetParametersResults."""
-        client_node = self.nodes[0] if self.nodes else self.probe()
-        client = AsyncParameterClient(client_node, node_name)
+    def _parameter_call(self, node_name: str, call: str, arg: Any, timeout: float) -> Any:
+        """``AsyncParameterClient.<call>(arg)`` on node ``node_name``; its response. One client per
+        node name (rclpy cannot destroy one: a client per call would pile up service clients)."""
+        if node_name not in self._parameter_clients:
+            self._parameter_clients[node_name] = AsyncParameterClient(self.nodes[0] if self.nodes else self.probe(),
+                                                                      node_name)
+        client = self._parameter_clients[node_name]
         if not client.wait_for_services(timeout_sec=timeout):
             raise TimeoutError(f"{node_name}: parameter services not available")
-        future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
+        future = getattr(client, call)(arg)
         if not self.wait_for(future.done, timeout):
-            raise TimeoutError(f"{node_name}: set_parameters timed out")
-        return list(future.result().results)
+            raise TimeoutError(f"{node_name}: {call} timed out")
+        return future.result()
+
+    def set_parameters(self, node_name: str, timeout: float = 10.0, **values: Any) -> list:
+        """Set parameters of node ``node_name`` (``/ns/name`` or ``name``) through its services; the SetParametersResults."""
+        params = [Parameter(k, value=v) for k, v in values.items()]
+        return list(self._parameter_call(node_name, "set_parameters", params, timeout).results)
+
+    def describe_parameters(self, node_name: str, *names: str, timeout: float = 10.0) -> dict[str, Any]:
+        """ParameterDescriptors of ``names`` of node ``node_name`` through its services (``ros2 param describe``)."""
+        response = self._parameter_call(node_name, "describe_parameters", list(names), timeout)
+        return {d.name: d for d in response.descriptors}
 
     def close(self) -> None:
         """Stop subprocesses, destroy in-process nodes, shut the context down."""

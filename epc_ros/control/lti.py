@@ -1,6 +1,6 @@
 """Exact zero-order-hold discretisation of small LTI systems for irregular sample times.
 
-Every LTI part of the controller (reference filter, piston observer, pressure observer) has
+Every LTI part of the controller (reference smoothing, piston observer, pressure observer) has
 a system matrix ``A`` with ONE repeated eigenvalue ``-w`` (all its poles are placed there).
 Then ``N = A + w I`` is nilpotent, ``N^n = 0``, and exactly
 
@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -180,8 +181,8 @@ def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callab
         src.append(f"    {', '.join(f'z{i}' for i in range(n))}, = {', '.join(rows)},")
     src.append(f"    return [{', '.join(f'z{i}' for i in range(n))}]")
     text = "\n".join(src)
-    namespace: dict[str, Callable] = {}
-    exec(text, namespace)  # noqa: S102 - source generated from numbers only, see above
+    namespace: dict[str, Any] = {}
+    exec(text, namespace)  # source generated from numbers only, see above
     step = namespace["step"]
     step.source = text  # for inspection
     return step

@@ -19,6 +19,7 @@ import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import yaml
@@ -200,13 +201,14 @@ class BagWriter:
         if topic not in self._channels:
             self.add_topic(topic)
         msgtype = self._msgtypes[topic]
+        msg: Any
         if msgtype == topics.FLOAT64:
-            msg = _Float64(data=float(value))
+            msg = _Float64(data=float(cast(float, value)))
         else:
-            msg = float64_multi_array(value, self._labels.get(topic, ""))
+            msg = float64_multi_array(cast(Iterable[float], value), self._labels.get(topic, ""))
         self.write_raw(topic, int(t_ns), TYPESTORE.serialize_cdr(msg, msgtype))
 
-    def write_raw(self, topic: str, t_ns: int, data: bytes) -> None:
+    def write_raw(self, topic: str, t_ns: int, data: bytes | memoryview) -> None:
         """Append one serialised message on a declared ``topic`` at time ``t_ns`` [ns]:
         CDR with its 4-byte encapsulation header, as rosbag2 stores it and an rclpy
         ``raw=True`` subscription delivers it (written as is, not decoded)."""
@@ -425,7 +427,7 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
         with Reader(path) as reader:
             conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
             for conn, t_ns, raw in reader.messages(connections=conns):
-                msg = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
+                msg: Any = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
                 times.setdefault(conn.topic, []).append(t_ns)
                 if conn.msgtype == topics.FLOAT64:
                     values.setdefault(conn.topic, []).append(float(msg.data))
@@ -658,6 +660,15 @@ def trace_from_bag(path: str | Path, *, align: str = "duty") -> Trace:
         model=bag.custom_data.get("model", ""),
         conditions=dict(bag.custom_data),
     )
+
+
+def setpoint_from_bag(path: str | Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """The bag's ``/epc/x_ref`` messages as (t [s], x_ref [m]) on :func:`trace_from_bag`'s
+    time base (t = 0 at the first duty-cycle message); None if it has none."""
+    bag = read_bag(path, only=(topics.X_REF, *topics.DUTY.values()))
+    if topics.X_REF not in bag.times or bag.times[topics.X_REF].size == 0:
+        return None
+    return (bag.times[topics.X_REF] - first_duty_ns(bag)) * 1e-9, bag.values[topics.X_REF]
 
 
 def diff_bags(a: str | Path, b: str | Path, *, rtol: float = 1e-9, atol: float = 1e-12) -> list[str]:

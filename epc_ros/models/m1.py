@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
-from ._jit import kernel
 
+from ._jit import kernel
 from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .orifice import pi_crit, signed_flow, signed_flow_derivs
@@ -191,6 +191,7 @@ class M1:
     structure: Structure = STRUCTURE
     atol: np.ndarray = field(default_factory=lambda: ATOL, repr=False)
     guard_tol: np.ndarray = field(default_factory=lambda: _NO_GUARDS, repr=False)
+    P: np.ndarray = field(init=False, repr=False, compare=False)  # constants array (pack)
     friction: ClassVar[bool] = True
     kind: ClassVar[int] = KIND_SMOOTH
     output_index: ClassVar[tuple[int, int]] = (0, 2)

@@ -138,7 +138,8 @@ class Parameters:
                 )
         if self.x_pst_lim2 <= self.x_pst_lim1:
             raise ParameterError(
-                f"x_pst_lim2={self.x_pst_lim2!r} [m]: the upper piston stop must lie above x_pst_lim1={self.x_pst_lim1!r}"
+                f"x_pst_lim2={self.x_pst_lim2!r} [m]: the upper piston stop must lie above"
+                f" x_pst_lim1={self.x_pst_lim1!r}"
             )
 
     def valve(self, name: str, symbol: str) -> float:
@@ -226,7 +227,7 @@ def replace(obj: T, overrides: Mapping[str, Any]) -> T:
     unknown = sorted(set(overrides) - known)
     if unknown:
         raise ParameterError(f"unknown {type(obj).__name__[:-1].lower()} name: {', '.join(unknown)}")
-    values = {}
+    values: dict[str, Any] = {}
     for name, value in overrides.items():
         try:
             values[name] = None if value is None else float(value)

@@ -56,7 +56,7 @@ def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig
     assert graph.wait_for(lambda: plant.loop is not None and not plant.loop.running, timeout=20), plant.n_steps
     n = plant.n_steps
     # of the 501 steps a starved plant drops some (seen: 233 at twice real time, load 10)
-    assert n >= 100 and graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=5), n
+    assert n > 100 and graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=5), n
     (res,) = graph.set_parameters("epc_plant", T_amb=300.0)  # reaches the bag via /parameter_events
     assert res.successful
     graph.wait_for(lambda: False, timeout=0.5)
