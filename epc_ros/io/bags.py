@@ -98,7 +98,7 @@ _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml: ~20x faster
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 
-def _load(text: str) -> object:
+def _load(text: str) -> Any:
     return yaml.load(text, Loader=_LOADER)
 
 
@@ -399,7 +399,8 @@ def check_bag(path: str | Path) -> CheckedBag:
     types = {c.topic: summary.schemas[c.schema_id].name if c.schema_id in summary.schemas else ""
              for c in summary.channels.values()}
     if types and types != {topic: t for topic, (t, _) in listed.items()}:
-        raise BagError(f"{path}: metadata.yaml topics or types differ from the MCAP's channels (corrupted metadata.yaml)")
+        raise BagError(f"{path}: metadata.yaml topics or types differ from the MCAP's channels "
+                       "(corrupted metadata.yaml)")
     held = summary.topic_counts()
     if held is not None:
         for topic in sorted(set(held) | set(counts)):

@@ -21,9 +21,9 @@ import os
 import struct
 import zlib
 from collections.abc import Iterator, Mapping
-from itertools import chain
 from dataclasses import dataclass, field
 from io import BytesIO
+from itertools import chain
 from pathlib import Path
 
 import zstandard
@@ -139,7 +139,7 @@ class StorageWriter:
         """Messages in the open chunk (not yet in the file)."""
         return sum(self._chunk_counts.values())
 
-    def write(self, channel_id: int, t_ns: int, data: bytes) -> None:
+    def write(self, channel_id: int, t_ns: int, data: bytes | memoryview) -> None:
         """Append a message (log and publish time ``t_ns`` [ns]) to the open chunk."""
         chunk = self._chunk
         if self._declared:
@@ -323,8 +323,8 @@ def _check(path: Path, buf, size: int) -> StorageSummary:
             elif isinstance(record, MetadataIndex):
                 meta_index.append(record)
         metadata = {}
-        for index in meta_index:
-            (record,) = _records(buf, index.offset, index.offset + index.length)
+        for entry in meta_index:
+            (record,) = _records(buf, entry.offset, entry.offset + entry.length)
             if isinstance(record, Metadata):
                 metadata[record.name] = record.metadata
         if not data_crc:  # no CRC over the data section: check each chunk's own

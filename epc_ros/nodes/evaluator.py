@@ -44,7 +44,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from operator import itemgetter
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -61,7 +61,7 @@ from ..evaluation import DeviationError, deviation_of, tracking
 from ..io.bags import FLUSH_PERIOD, BagError, BagWriter, read_bag, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
-from ..timing.stamps import INPUT_STAMPS, Stamped, StepStamper
+from ..timing.stamps import INPUT_STAMPS, InputStamps, Stamped, StepStamper
 from ._common import DISTURBANCES, QOS, StoppableNode, multi_array, overridable_qos, run, setting, validate_settings
 
 RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, topics.STATE, topics.P_CH, topics.X_PST)
@@ -134,15 +134,17 @@ class EvaluatorNode(StoppableNode):
         recorded = {topics.canonical(name): name for name in cfg.topics}  # bag name: name subscribed
         use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
-        self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time, inputs=self.stamp_inputs)
+        self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time,
+                                                       inputs=cast(InputStamps, self.stamp_inputs))
         self._wall_clock = not use_sim_time  # node clock = system clock: receipt = reception timestamp
         self.add_post_set_parameters_callback(self._on_set_parameters)
         try:
-            self.writer = BagWriter(self.path, overwrite=cfg.overwrite, flush_period=FLUSH_PERIOD)
+            writer = BagWriter(self.path, overwrite=cfg.overwrite, flush_period=FLUSH_PERIOD)
         except OSError as exc:
             raise ParameterError(f"bag={str(self.path)!r}: {exc.strerror or exc}") from None
         except BagError as exc:  # exists, or cannot be created
             raise ParameterError(f"bag={str(self.path)!r}: {exc}") from None
+        self.writer: BagWriter | None = writer  # None once finished
         self.counts: dict[str, int] = {}
         self.conditions: dict[str, str] = {}
         self.deviation: dict[str, float] | None = None
@@ -150,14 +152,14 @@ class EvaluatorNode(StoppableNode):
         self.state_label: str | None = None
 
         # raw subscriptions, taken by the recorder thread: the CDR bytes are what the bag stores
-        self._takers: list[tuple[str, object, type]] = []
+        self._takers: list[tuple[str, Any, type]] = []
         for topic, name in recorded.items():
-            self.writer.add_topic(topic)
+            writer.add_topic(topic)
             self.counts[topic] = 0
             self._add_taker(topic, name, Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray)
         if self.sim_time:
             self._add_taker(topics.CLOCK, topics.CLOCK, ClockMsg)
-        self.writer.write_metadata(durable=True)  # the topics, before the first message
+        writer.write_metadata(durable=True)  # the topics, before the first message
         self._held: list[tuple[int, str, bytes]] = []  # taken, received after the last take's cut
         self._last_received: dict[str, int] = {}  # per topic [ns]: reception times made monotonic
         self._stop_taking = threading.Event()
@@ -192,7 +194,8 @@ class EvaluatorNode(StoppableNode):
         try:
             while not self._stop_taking.wait(TAKE_PERIOD):
                 self._take(time.time_ns() - RECEPTION_CUT_NS)
-                self.writer.flush_due()
+                if self.writer is not None:
+                    self.writer.flush_due()
         except Exception as exc:  # a full disk, say: stop the node rather than drop messages silently
             self.get_logger().error(f"recorder thread: {exc!r}")
             self.done = True
@@ -237,7 +240,7 @@ class EvaluatorNode(StoppableNode):
             if topic == topics.STATE and self.state_label is None:  # the label, from the first message
                 msg = deserialize_message(data, Float64MultiArray)
                 self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
-                if self.state_label:
+                if self.state_label and self.writer is not None:
                     self.writer.set_custom_data("state_names", self.state_label)
             out += stamper.message(topic, data, received if now_ns is None else now_ns)
         if out:
@@ -307,7 +310,8 @@ class EvaluatorNode(StoppableNode):
     # ------------------------------------------------------------ end
     def finish(self) -> None:
         """Finalise the bag; score it against ``reference_bag``; write the report."""
-        if self.writer is None:
+        writer = self.writer
+        if writer is None:
             return
         self._end_taking()
         if self.stamper.pending:
@@ -315,10 +319,10 @@ class EvaluatorNode(StoppableNode):
                                       "stamped with the node clock")
             self._write(self.stamper.flush(force_ns=self.get_clock().now().nanoseconds))
         for key, value in self.conditions.items():
-            self.writer.set_custom_data(key, value)
+            writer.set_custom_data(key, value)
         if self.state_label:
-            self.writer.set_custom_data("state_names", self.state_label)
-        self.writer.close()
+            writer.set_custom_data("state_names", self.state_label)
+        writer.close()
         self.writer = None
         report: dict[str, object] = {"bag": str(self.path), "messages": self.counts,
                                      "conditions": self.conditions, "reference_bag": self.reference or None}

@@ -111,7 +111,8 @@ def _ros2_bag_compatible(path: Path, *, complete: bool = True) -> dict:
             schema = summary.schemas[channel.schema_id]
             assert channel.message_encoding == "cdr" and schema.encoding == "ros2msg" and schema.name == meta["type"]
             assert yaml.safe_load(channel.metadata["offered_qos_profiles"]) == meta["offered_qos_profiles"]
-            assert channel.metadata.get("topic_type_hash", meta["type_description_hash"]) == meta["type_description_hash"]
+            digest = meta["type_description_hash"]
+            assert channel.metadata.get("topic_type_hash", digest) == digest
             assert summary.statistics.channel_message_counts.get(cid, 0) == listed[channel.topic]["message_count"]
         assert set(listed) == {c.topic for c in summary.channels.values()}
         records = [m for m in reader.iter_metadata() if m.name == "rosbag2"]
@@ -308,10 +309,10 @@ def test_cut_short_bag_is_refused_then_recovered(tmp_path, short_bag, compress):
     data = (full / "full.mcap").read_bytes()
     with open(full / "full.mcap", "rb") as fh:
         summary = make_reader(fh).get_summary()
-    chunks = [(c.chunk_start_offset + c.chunk_length, (c.message_index_length - 15 * len(c.message_index_offsets)) // 16)
+    chunks = [(c.chunk_start_offset + c.chunk_length,
+               (c.message_index_length - 15 * len(c.message_index_offsets)) // 16)
               for c in summary.chunk_indexes]  # (end, messages) of each chunk
     assert len(chunks) == 8 and sum(n for _, n in chunks) == 2 * trace.t.size
-    n_total = 2 * trace.t.size
     for cut in sorted({*range(200, len(data), len(data) // 23), len(data) - 30, len(data) - 1}):
         bag = tmp_path / f"cut_{compress}_{cut}"
         shutil.copytree(full, bag)

@@ -148,9 +148,11 @@ def test_evaluator_keeps_each_topics_order_when_reception_times_disagree(graph, 
     node._taking.join()
     t0 = 1_767_225_600 * 10**9
     late = [0, 300, 200, 400, 500]  # sample 1 received after sample 2
-    cdr = lambda v: serialize_message(Float64(data=v))  # noqa: E731
-    node._takers = [(topics.P_CH, _Taker([(cdr(1.0 + k), {"received_timestamp": t0 + r}) for k, r in enumerate(late)]), Float64),
-                    (topics.X_PST, _Taker([(cdr(-1.0 - k), {"received_timestamp": t0 + r + 10}) for k, r in enumerate(late)]), Float64)]
+    def taker(sign: float, after: int) -> _Taker:
+        return _Taker([(serialize_message(Float64(data=sign * (1.0 + k))), {"received_timestamp": t0 + r + after})
+                       for k, r in enumerate(late)])
+
+    node._takers = [(topics.P_CH, taker(1.0, 0), Float64), (topics.X_PST, taker(-1.0, 10), Float64)]
     node._take(None)
     node.finish()
     rec = read_bag(bag)
