@@ -241,7 +241,8 @@ class EpcGraph:
         return future.result()
 
     def set_parameters(self, node_name: str, timeout: float = 10.0, **values: Any) -> list:
-        """Set parameters of node ``node_name`` (``/ns/name`` or ``name``) through its services; the SetParametersResults."""
+        """Set parameters of node ``node_name`` (``/ns/name`` or ``name``) through its services;
+        the SetParametersResults."""
         params = [Parameter(k, value=v) for k, v in values.items()]
         return list(self._parameter_call(node_name, "set_parameters", params, timeout).results)
 

@@ -248,7 +248,7 @@ def rate_limited_bound(
     x_up, v_up, x_down, v_down = speed_curves(model)
     t_end = profile.t_end if t_end is None else float(t_end)
     t = np.arange(int(round(t_end / dt)) + 1) * dt
-    r = profile(t)
+    r = np.asarray(profile(t), float)
     y = np.empty_like(r)
     y[0] = r[0]
     for k in range(1, t.size):

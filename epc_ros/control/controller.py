@@ -23,7 +23,8 @@ class ControllerState:
     """What one update saw and decided (for logging).
 
     x_r: shaped reference and its derivatives [m, m/s, m/s^2, m/s^3]; x_hat, v_hat, F_d_hat:
-    observer estimates [m, m/s, N]; p_hat [Pa], delta_p [Pa/s]: pressure observer; e_int: integral of the tracking error [m s];
+    observer estimates [m, m/s, N]; p_hat [Pa], delta_p [Pa/s]: pressure observer;
+    e_int: integral of the tracking error [m s];
     sigma_v: demand after clipping, sigma_v_raw: before,
     sigma_applied: what the duty cycles give by M1's valve model [kg/s]; saturated: clipped or not;
     holding: in the pressure hold; p_star: its pressure target [Pa] (NaN outside the hold).

@@ -23,14 +23,24 @@ class ControllerParams:
     lambda_c: float = _p(100.0, "rad/s", "pos", "bandwidth of the designed x_pst error dynamics")
     pole_shape: str = _p("triple", "-", "shape", "error-dynamics poles: triple or butterworth")
     lambda_i: float = _p(0.0, "rad/s", "nonneg", "integral-action pole (0: no integrator on e)")
-    omega_ref: float = _p(120.0, "rad/s", "pos", "smoothing of the shaped reference: triple pole of its acceleration transients")
-    omega_track: float = _p(40.0, "rad/s", "pos", "shaped reference's gain toward the set-point near it (double pole at -2 omega_track)")
+    omega_ref: float = _p(120.0, "rad/s", "pos",
+                          "smoothing of the shaped reference: triple pole of its acceleration transients")
+    omega_track: float = _p(40.0, "rad/s", "pos",
+                            "shaped reference's gain toward the set-point near it (double pole at -2 omega_track)")
     a_ref: float = _p(4.0, "m/s^2", "pos", "largest acceleration of the shaped reference")
-    v_margin: float = _p(1.0, "-", "pos", "fraction of M2's reachable speed (full valves at the observed p_ch) the shaped reference may use")
+    v_margin: float = _p(1.0, "-", "pos",
+                         "fraction of M2's reachable speed (full valves at the observed p_ch) the shaped reference"
+                         " may use")
     t_vset: float = _p(0.004, "s", "pos", "window of the set-point rate estimate (the reference's speed feedforward)")
-    e_lead: float = _p(1e-3, "m", "nonneg", "lead of the shaped reference over the piston beyond which, while sigma_v is clipped, it moves no faster than the piston")
-    v_break: float = _p(0.01, "m/s", "pos", "set-point speed above which a piston slower than the set-point, behind it, gets full flow toward it (breakaway, time-optimal start)")
-    e_reverse: float = _p(0.5e-3, "m", "nonneg", "a moving reference gets valve flow against its direction only once the piston is this far ahead")
+    e_lead: float = _p(1e-3, "m", "nonneg",
+                       "lead of the shaped reference over the piston beyond which, while sigma_v is clipped, it moves"
+                       " no faster than the piston")
+    v_break: float = _p(0.01, "m/s", "pos",
+                        "set-point speed above which a piston slower than the set-point, behind it, gets full flow"
+                        " toward it (breakaway, time-optimal start)")
+    e_reverse: float = _p(0.5e-3, "m", "nonneg",
+                          "a moving reference gets valve flow against its direction only once the piston is this far"
+                          " ahead")
     v_step: float = _p(0.5, "m/s", "pos", "set-point rates above this are steps: no speed feedforward")
     omega_obs: float = _p(300.0, "rad/s", "pos", "observer bandwidth (triple/double pole)")
     omega_p: float = _p(300.0, "rad/s", "nonneg", "pressure observer bandwidth (0: M2's chamber taken as exact)")
@@ -56,7 +66,9 @@ class ControllerParams:
                        "deadband of the hold's position trim: integrates only while |e| > e_trim")
     tau_trim: float = _p(1.0, "s", "pos", "time constant of the hold's position trim (slower than the friction creep)")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
-    u_big_min: float = _p(0.2, "-", "nonneg", "on a set-point ramp, the smallest duty cycle given to a big valve (below: the small valve alone); an M0 big valve snaps fully open from ~0.17")
+    u_big_min: float = _p(0.2, "-", "nonneg",
+                          "on a set-point ramp, the smallest duty cycle given to a big valve (below: the small valve"
+                          " alone); an M0 big valve snaps fully open from ~0.17")
     pwm_period: float = _p(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = _p(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
     t_delay: float = _p(0.0, "s", "nonneg",

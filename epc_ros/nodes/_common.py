@@ -12,8 +12,8 @@ import signal
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from typing import Any, TypeVar
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
@@ -99,7 +99,8 @@ def bounds(f: dataclasses.Field) -> tuple[float, float] | None:
 
 def default_of(f: dataclasses.Field) -> Any:
     """The default value of a dataclass field."""
-    return f.default_factory() if f.default is dataclasses.MISSING else f.default
+    factory: Callable[[], Any] = f.default_factory  # type: ignore[assignment]  # MISSING when a default is set
+    return factory() if f.default is dataclasses.MISSING else f.default
 
 
 def validate_settings(obj: Any) -> None:
@@ -125,7 +126,8 @@ def validate_settings(obj: Any) -> None:
         else:
             number = (int, float) if kind is float else (int,)
             if isinstance(value, bool) or not isinstance(value, number):
-                raise ParameterError(f"{f.name}: expected {'a number' if kind is float else 'an integer'}, got {value!r}")
+                expected = "a number" if kind is float else "an integer"
+                raise ParameterError(f"{f.name}: expected {expected}, got {value!r}")
             rng = bounds(f)
             if rng is not None and not rng[0] <= value <= rng[1]:
                 raise ParameterError(f"{f.name}={value!r}{_unit(f)}: must be in {interval(rng)}")
@@ -159,7 +161,10 @@ def descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
     return d
 
 
-C = TypeVar("C")
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+C = TypeVar("C", bound="DataclassInstance")
 
 
 def build(cls: type[C], values: Mapping[str, Any], base: C | None = None) -> C:
@@ -199,8 +204,9 @@ class StoppableNode(Node):
                                      else str(exc)) from None
             except InvalidParameterValueException as exc:
                 got = re.search(r"Invalid parameter value \((.*?)\) for", str(exc))
-                raise ParameterError(f"{f.name}={got[1] if got else '?'}{_unit(f)}: must be in {interval(bounds(f))}"
-                                     if bounds(f) else str(exc)) from None
+                limits = bounds(f)
+                raise ParameterError(f"{f.name}={got[1] if got else '?'}{_unit(f)}: must be in {interval(limits)}"
+                                     if limits else str(exc)) from None
             try:
                 values[f.name] = self.get_parameter(f.name).value
             except ParameterUninitializedException:  # ROS gives an empty list no type
@@ -351,7 +357,7 @@ def _init(args: Sequence[str] | None, context: Any) -> Exception | None:
     with tempfile.TemporaryFile() as held:
         os.dup2(held.fileno(), 2)
         try:
-            rclpy.init(args=args, context=context, signal_handler_options=SignalHandlerOptions.NO)
+            rclpy.init(args=None if args is None else list(args), context=context, signal_handler_options=SignalHandlerOptions.NO)
             error = None
         except (RuntimeError, ValueError) as exc:  # rcl's argument errors; ValueError: a NUL in an argument
             error = exc
@@ -378,7 +384,7 @@ def start(makers: Sequence[type[StoppableNode]], args: Sequence[str] | None,
         for make in makers:
             node = make.__new__(make)  # kept, so that a constructor that fails can be undone
             try:
-                node.__init__(**kwargs)
+                make.__init__(node, **kwargs)
             except BaseException:
                 _destroy_half_built(node)
                 raise

@@ -38,12 +38,13 @@ from dataclasses import dataclass
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
 from ..io.bags import BAG_EPOCH_NS
-from ..models import MODELS, make_model
+from ..models import MODELS, Model, make_model
 from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, split_overrides
 from ..simulation import SolverError, Stepper
 from ..simulation.simulate import conditions_of
@@ -81,7 +82,8 @@ class PlantConfig:
                                       lo=1e-3, hi=3600.0, read_only=False)
     real_time_factor: float = setting(1.0, "sim mode without lockstep: sim s per wall s", lo=1e-3, hi=1e3)
     max_catch_up: int = setting(20, "real time: most late steps computed and published after a stall; a longer "
-                                "backlog is integrated in one step (counted as dropped)", unit="steps", lo=1, hi=100_000)
+                                "backlog is integrated in one step (counted as dropped)",
+                                unit="steps", lo=1, hi=100_000)
     wait_for_subscribers: int = setting(0, "start stepping once /epc/x_pst has this many subscribers", lo=0, hi=1000)
     start_delay: float = setting(0.0, "wall time between start condition and step 0: lets late readers match "
                                  "(DDS matches the writer side first)", unit="s", lo=0.0, hi=3600.0)
@@ -122,7 +124,7 @@ class PlantNode(StoppableNode):
         self.stepper = Stepper(model)
         Stepper(model).advance_to(self._warm_up_dt, np.full(4, 0.5))  # load the compiled kernels now, not at step 1
         self.conditions = conditions_of(model)
-        self._pending_model: object | None = None  # a disturbance change for the stepping thread
+        self._pending_model: Model | None = None  # a disturbance change for the stepping thread
 
         self.u = np.zeros(4)  # held duty cycles [sl, bl, se, be]
         self.latch = InputLatch(self.u)  # real time: duty cycles by receipt time, for the next grid point
@@ -147,7 +149,7 @@ class PlantNode(StoppableNode):
         self._msg_p_ch, self._msg_x_pst, self._msg_clock = Float64(), Float64(), ClockMsg()
         qos_in = QOS if self.lockstep else LATEST
         for j, valve in enumerate(VALVES):
-            self.epc_subscription(Float64, topics.DUTY[valve], lambda msg, j=j: self._on_duty(j, msg.data), qos_in)
+            self.epc_subscription(Float64, topics.DUTY[valve], lambda msg, j=j: self._on_duty(j, msg.data), qos_in)  # type: ignore[misc]
         if self.lockstep and "x_ref" in cfg.lockstep_inputs:  # only counted, as an answer
             self.epc_subscription(Float64, topics.X_REF, lambda _msg: self._on_answer("x_ref"))
 

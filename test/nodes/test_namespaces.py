@@ -57,7 +57,7 @@ def test_two_namespaced_actuators_do_not_cross(graph, diagnostics, tmp_path):
             Float64, "epc/x_pst", lambda _msg: None, 10)
 
     for ns, proc in procs.items():
-        assert graph.wait_for(lambda: proc.poll() is not None, timeout=120), f"{ns}: loop still running"
+        assert graph.wait_for(lambda proc=proc: proc.poll() is not None, timeout=120), f"{ns}: loop still running"
         assert proc.returncode == 0, proc.stdout.read()
     for ns, x in X_SET.items():
         probe = probes[ns]

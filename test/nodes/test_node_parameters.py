@@ -123,6 +123,7 @@ def test_docs_list_every_parameter_with_its_range():
             default, rng = default_of(f), bounds(f)
             if rng is not None and isinstance(default, (int, float)) and not isinstance(default, bool):
                 assert any(f"| {interval(rng)} |" in row for row in mine), (f.name, interval(rng), mine)
+                assert any(row.startswith(f"| `{f.name}` | {default!r} |") for row in mine), (f.name, default, mine)
             for choice in f.metadata.get("choices") or ():
                 if "/" not in choice:  # topic lists are summarised
                     assert any(f"`{choice}`" in row for row in mine), (f.name, choice)
