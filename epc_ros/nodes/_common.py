@@ -357,7 +357,8 @@ def _init(args: Sequence[str] | None, context: Any) -> Exception | None:
     with tempfile.TemporaryFile() as held:
         os.dup2(held.fileno(), 2)
         try:
-            rclpy.init(args=None if args is None else list(args), context=context, signal_handler_options=SignalHandlerOptions.NO)
+            rclpy.init(args=None if args is None else list(args), context=context,
+                       signal_handler_options=SignalHandlerOptions.NO)
             error = None
         except (RuntimeError, ValueError) as exc:  # rcl's argument errors; ValueError: a NUL in an argument
             error = exc
