@@ -1,9 +1,9 @@
 """``epc-report``: the simplification report (deviations, size index, Fig. 5-style plots).
 
 Re-simulates M1 and M2, uncalibrated and with the calibrated parameters (every variant of
-``cross_validation.yaml`` when ``epc-calibrate`` wrote one, else the parameter files), on every
-reference bag, shows the cross-validation table, times the models, writes the PNGs and the Markdown report and prints the
-Markdown on stdout. Errors: one line, exit status 2.
+``cross_validation.yaml`` when ``epc-calibrate`` wrote one, else the parameter files), on
+every reference bag, shows the cross-validation table, times the models, writes the PNGs
+and the Markdown report and prints the Markdown on stdout. Errors: one line, exit status 2.
 """
 
 from __future__ import annotations

@@ -22,6 +22,7 @@ import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
@@ -29,8 +30,8 @@ from scipy.optimize import least_squares
 
 from ..models.deadtime import SYMBOLS as DEAD_TIMES
 from ..models.parameters import TD_MAX, VALVES, Parameters
-from ..trace import Trace
 from ..simulation.simulate import resimulate
+from ..trace import Trace
 from .indices import Deviation, deviation_of, residuals_of
 
 FIT_RTOL = 1e-5
@@ -114,7 +115,7 @@ def area_overrides(factors: Mapping[str, float], mode: str = "factors",
 
 
 # ---------------------------------------------------------------------- candidate evaluation
-Mapper = Callable[[Callable[["Job"], np.ndarray], Sequence["Job"]], Iterable[np.ndarray]]
+Mapper = Callable[[Callable[["Job"], Any], Sequence["Job"]], Iterable[Any]]
 """A ``map``-like callable: ``mapper(fn, jobs)`` yields ``fn(job)`` for each job, in order."""
 
 
@@ -261,7 +262,7 @@ class CrossValidation:
             out["chi_held_out"] = {k: round(d.chi, 6) for k, d in self.held_out.items()}
         return out
 
-    def summary(self) -> dict[str, object]:
+    def summary(self) -> dict[str, Any]:
         """Everything the report shows of this variant (plain YAML types)."""
         return {
             "label": self.label, **self.meta(),
@@ -283,7 +284,7 @@ def save_cross_validation(path: str | Path, results: Sequence[CrossValidation],
     Path(path).write_text(yaml.safe_dump(doc, sort_keys=False))
 
 
-def load_cross_validation(path: str | Path) -> dict[str, object]:
+def load_cross_validation(path: str | Path) -> dict[str, Any]:
     """The document :func:`save_cross_validation` wrote; ValueError if it is not one."""
     try:
         doc = yaml.safe_load(Path(path).read_text())

@@ -7,14 +7,15 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..models import make_model
 from ..models.parameters import split_overrides
+from ..plotting import plot_outputs
 from ..simulation import reference_clutch_cycle, simulate
-from ..trace import Trace
 from ..simulation.simulate import resimulate
+from ..trace import Trace
 from .indices import Deviation, deviation_of
-from .plots import plot_outputs
 from .size import LABELS, PAPER, QUANTITIES, WEIGHTS, SizeCounts, size_counts
 
 PAPER_DEVIATION: dict[str, float] = {"M0": 0.029, "M1": 0.0418, "M2": 0.149}
@@ -133,7 +134,7 @@ def _ms_or_area(symbol: str, value: float) -> str:
     return f"{value * 1e3:.2f} ms" if symbol.startswith("td_") else f"{value * 1e6:.4g} mm^2"
 
 
-def calibration_tables(cv: Mapping[str, object], target: Mapping[str, float],
+def calibration_tables(cv: Mapping[str, Any], target: Mapping[str, float],
                        order: Sequence[str] = ()) -> list[str]:
     """Markdown: training / held-out chi [%] per bag and variant of a cross-validation
     summary (``cross_validation.yaml``), RMS and max rows, and the fitted parameters with
@@ -145,7 +146,7 @@ def calibration_tables(cv: Mapping[str, object], target: Mapping[str, float],
     lines = ["| reference bag | " + " | ".join(f"{lab}: uncal. / training / held-out" for lab in labels) + " |",
              "|---|" + "---:|" * len(labels)]
 
-    def cell(v: Mapping[str, object], bag: str) -> str:
+    def cell(v: Mapping[str, Any], bag: str) -> str:
         held = v.get("chi_held_out", {}).get(bag)
         return (f"{_pct(v['chi_before'][bag])} / {_pct(v['chi_training'][bag])} / "
                 + (f"**{_pct(held)}**" if held is not None else "-"))
@@ -187,7 +188,7 @@ HELD_OUT_GOAL: dict[str, float] = {"M1": 0.05, "M2": 0.10}
 
 
 def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[str, Mapping[str, float]],
-                    cross_validation: Mapping[str, object] | None = None) -> str:
+                    cross_validation: Mapping[str, Any] | None = None) -> str:
     """The whole report as Markdown; figure links relative to ``docs_dir``;
     ``calibration``: label -> overrides of the calibrated variants; ``cross_validation``:
     the summary ``epc-calibrate`` wrote (its table is included when given)."""
@@ -249,6 +250,7 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
         "",
     ]
     for name, path in report.figures.items():
-        rel = Path(path).resolve().relative_to(docs_dir.resolve()) if Path(path).resolve().is_relative_to(docs_dir.resolve()) else path
+        full = Path(path).resolve()
+        rel = full.relative_to(docs_dir.resolve()) if full.is_relative_to(docs_dir.resolve()) else path
         out += [f"### {name}", "", f"![{name}]({rel})", ""]
     return "\n".join(out)

@@ -6,7 +6,10 @@ raw subscriptions of this node that no executor serves (no Python callback per m
 at 1 kHz on 8 topics that dispatch alone cost more than the recording) and records each
 batch in order of reception (the DDS reception timestamps; those received within
 ``RECEPTION_CUT_NS`` of the take wait for the next one, so a batch is complete up to its
-cut across all topics).
+cut across all topics). Crash-safe: a chunk is written once its oldest message is
+``FLUSH_PERIOD`` (0.25 s) old and metadata.yaml (counts, conditions) is rewritten every
+second, so a SIGKILL loses at most the last ~0.3 s (bound: 1 s), and ``epc-bag-recover``
+makes such a bag readable.
 
 Stamps (:class:`epc_ros.timing.stamps.StepStamper`, unchanged semantics): the outputs of
 plant step k (the k-th message on each of ``/epc/state``, ``/epc/p_ch``, ``/epc/x_pst``)
@@ -38,30 +41,35 @@ import threading
 import time
 from bisect import bisect_right
 from collections.abc import Sequence
+from dataclasses import dataclass
 from operator import itemgetter
 from pathlib import Path
+from typing import Any, cast
 
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import deserialize_message
+from rclpy.task import Future
 from rclpy.type_support import check_is_valid_msg_type
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
 from ..evaluation import DeviationError, deviation_of, tracking
-from ..io.bags import BagError, BagWriter, read_bag, trace_from_bag
+from ..io.bags import FLUSH_PERIOD, BagError, BagWriter, read_bag, trace_from_bag
 from ..io.trace_csv import load_trace_csv
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
-from ..timing.stamps import INPUT_STAMPS, Stamped, StepStamper
-from ._common import DISTURBANCES, QOS, StoppableNode, describe, multi_array, run
+from ..timing.stamps import INPUT_STAMPS, InputStamps, Stamped, StepStamper
+from ._common import DISTURBANCES, QOS, StoppableNode, multi_array, overridable_qos, run, setting, validate_settings
 
 RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, topics.STATE, topics.P_CH, topics.X_PST)
 """Topics recorded by default."""
 OUTPUTS: tuple[str, ...] = (topics.STATE, topics.P_CH, topics.X_PST)
 """The plant's per-step outputs, stamped alike."""
+TOPIC_NAMES: tuple[str, ...] = (*(topics.local(t) for t in topics.TYPES), *topics.TYPES)
+"""What ``topics`` may list: relative (in the node's namespace) or absolute EPC topic names."""
 PLANT_PARAMETERS: tuple[str, ...] = ("model", *DISTURBANCES, "model_params_file")
 
 
@@ -80,48 +88,63 @@ the next take), so that every topic's messages of that span are in: reception or
 _RECEIVED = itemgetter(0)
 
 
+@dataclass(frozen=True)
+class EvaluatorConfig:
+    """Parameters of the evaluator node (read-only)."""
+
+    bag: str = setting(doc="bag directory to write", factory=lambda: f"epc_{time.strftime('%Y%m%d_%H%M%S')}")
+    overwrite: bool = setting(False, "replace an existing bag directory")
+    topics: tuple[str, ...] = setting(tuple(topics.local(t) for t in RECORDED),
+                                      "topics to record (relative names: in the node's namespace)", choices=TOPIC_NAMES)
+    reference_bag: str = setting("", "bag (or trace CSV, as epc-sim / epc-closed-loop write) to score against "
+                                 "(empty: no scoring)")
+    report: str = setting("", "JSON report path (default <bag>.json)")
+    plant_node: str = setting("epc_plant", "node whose parameters are the conditions (relative: in this namespace)")
+    stamp_outputs: str = setting("auto", "outputs stamped with: clock_count (k-th /clock, for a clock_mode:=sim "
+                                 "plant) | receipt | auto (clock_count under use_sim_time)",
+                                 choices=("auto", "clock_count", "receipt"))
+    stamp_inputs: str = setting("step", "inputs stamped with: step (latest step) | count (n-th message: step n) | "
+                                "receipt", choices=INPUT_STAMPS)
+    duration: float = setting(0.0, "stop after this node-clock time since the first message (0: at SIGINT/SIGTERM)",
+                              unit="s", lo=0.0, hi=1e9)
+
+    def __post_init__(self) -> None:
+        validate_settings(self)
+        if not self.bag:
+            raise ParameterError("bag: a directory to write is required")
+        if not self.plant_node.strip("/"):
+            raise ParameterError("plant_node: a node name is required")
+
+
 class EvaluatorNode(StoppableNode):
     """Recorder (one BagWriter) and scorer (trace_from_bag + deviation_of)."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_evaluator", **kwargs)
-        ro = {"read_only": True}
-        self.declare_parameter("bag", f"epc_{time.strftime('%Y%m%d_%H%M%S')}", describe("bag directory to write", **ro))
-        self.declare_parameter("overwrite", False, describe("replace an existing bag directory", **ro))
-        self.declare_parameter("topics", list(RECORDED), describe("topics to record", **ro))
-        self.declare_parameter("reference_bag", "", describe(
-            "bag (or trace CSV, as epc-sim / epc-closed-loop write) to score against (empty: no scoring)", **ro))
-        self.declare_parameter("report", "", describe("JSON report path (default <bag>.json)", **ro))
-        self.declare_parameter("plant_node", "epc_plant", describe("node whose parameters are the conditions", **ro))
-        self.declare_parameter("stamp_outputs", "auto", describe(
-            "outputs stamped with: clock_count (k-th /clock, for a clock_mode:=sim plant) | receipt | "
-            "auto (clock_count under use_sim_time)", **ro))
-        self.declare_parameter("stamp_inputs", "step", describe(
-            "inputs stamped with: step (latest step) | count (n-th message: step n) | receipt", **ro))
-        self.declare_parameter("duration", 0.0, describe(
-            "stop after this node-clock time since the first message [s] (0: at SIGINT/SIGTERM)", **ro))
-
-        self.path = Path(self.get_parameter("bag").value)
-        self.reference = self.get_parameter("reference_bag").value
-        self.report_path = Path(self.get_parameter("report").value or f"{self.path}.json")
-        self.duration = float(self.get_parameter("duration").value)
-        self.stamp_inputs = self.get_parameter("stamp_inputs").value
-        if self.stamp_inputs not in INPUT_STAMPS:
-            raise ParameterError(f"stamp_inputs={self.stamp_inputs!r}: expected step, count or receipt")
-        self.plant = self.get_parameter("plant_node").value.lstrip("/")
-        mode = self.get_parameter("stamp_outputs").value
-        if mode not in ("auto", "clock_count", "receipt"):
-            raise ParameterError(f"stamp_outputs={mode!r}: expected auto, clock_count or receipt")
-        recorded = list(self.get_parameter("topics").value)
-        for topic in recorded:
-            if topic not in topics.TYPES:
-                raise ParameterError(f"topics: {topic} is not an EPC topic ({', '.join(topics.TYPES)})")
+        cfg = self.declare_config(EvaluatorConfig)
+        self.path = Path(cfg.bag)
+        self.reference = cfg.reference_bag
+        self.report_path = Path(cfg.report or f"{self.path}.json")
+        self.duration = cfg.duration
+        self.stamp_inputs = cfg.stamp_inputs
+        self.plant = cfg.plant_node  # as the parameter client resolves it: relative to this namespace
+        ns = self.get_namespace().rstrip("/")
+        self.plant_fqn = self.plant if self.plant.startswith("/") else f"{ns}/{self.plant}"
+        mode = cfg.stamp_outputs
+        recorded = {topics.canonical(name): name for name in cfg.topics}  # bag name: name subscribed
         use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self.sim_time = mode == "clock_count" or (mode == "auto" and use_sim_time)
-        self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time, inputs=self.stamp_inputs)
+        self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=self.sim_time,
+                                                       inputs=cast(InputStamps, self.stamp_inputs))
         self._wall_clock = not use_sim_time  # node clock = system clock: receipt = reception timestamp
         self.add_post_set_parameters_callback(self._on_set_parameters)
-        self.writer = BagWriter(self.path, overwrite=bool(self.get_parameter("overwrite").value))
+        try:
+            writer = BagWriter(self.path, overwrite=cfg.overwrite, flush_period=FLUSH_PERIOD)
+        except OSError as exc:
+            raise ParameterError(f"bag={str(self.path)!r}: {exc.strerror or exc}") from None
+        except BagError as exc:  # exists, or cannot be created
+            raise ParameterError(f"bag={str(self.path)!r}: {exc}") from None
+        self.writer: BagWriter | None = writer  # None once finished
         self.counts: dict[str, int] = {}
         self.conditions: dict[str, str] = {}
         self.deviation: dict[str, float] | None = None
@@ -129,31 +152,36 @@ class EvaluatorNode(StoppableNode):
         self.state_label: str | None = None
 
         # raw subscriptions, taken by the recorder thread: the CDR bytes are what the bag stores
-        self._takers: list[tuple[str, object, type]] = []
-        for topic in recorded:
-            self.writer.add_topic(topic)
+        self._takers: list[tuple[str, Any, type]] = []
+        for topic, name in recorded.items():
+            writer.add_topic(topic)
             self.counts[topic] = 0
-            self._add_taker(topic, Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray)
+            self._add_taker(topic, name, Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray)
         if self.sim_time:
-            self._add_taker(topics.CLOCK, ClockMsg)
+            self._add_taker(topics.CLOCK, topics.CLOCK, ClockMsg)
+        writer.write_metadata(durable=True)  # the topics, before the first message
         self._held: list[tuple[int, str, bytes]] = []  # taken, received after the last take's cut
+        self._last_received: dict[str, int] = {}  # per topic [ns]: reception times made monotonic
         self._stop_taking = threading.Event()
         self._taking = threading.Thread(target=self._take_loop, name="epc_evaluator_recorder", daemon=True)
-        self.pub_deviation = self.create_publisher(Float64MultiArray, topics.DEVIATION, QOS)
+        self.pub_deviation = self.epc_publisher(Float64MultiArray, topics.DEVIATION)
         self._params = AsyncParameterClient(self, self.plant)
-        self._query = None
+        self._query: Future | None = None
         self.create_subscription(ParameterEvent, "/parameter_events", self._on_parameter_event, 100)
         self._query_timer = self.create_timer(0.1, self._query_plant)
         self.get_logger().info(f"recording {', '.join(self.counts)} to {self.path}")
         self._taking.start()
 
     # ------------------------------------------------------------ recording
-    def _add_taker(self, topic: str, msgtype: type) -> None:
+    def _add_taker(self, topic: str, name: str, msgtype: type) -> None:
         """A raw subscription of this node that no executor serves (the recorder thread
-        takes from it); rcl resolves ``topic`` with the node's namespace and remappings."""
+        takes from it) on ``name`` (rcl resolves it with the node's namespace and remappings;
+        QoS overridable), recorded as ``topic``."""
         check_is_valid_msg_type(msgtype)
+        qos = overridable_qos(self, name, QOS)
         with self.handle:
-            sub = _rclpy.Subscription(self.handle, msgtype, topic, QOS.get_c_qos_profile(), None)
+            # the 4 arguments of Jazzy's rclpy; Kilted's adds an optional content filter
+            sub: Any = _rclpy.Subscription(self.handle, msgtype, name, qos.get_c_qos_profile())
         self._takers.append((topic, sub, msgtype))
 
     def _on_set_parameters(self, params: list[Parameter]) -> None:
@@ -166,21 +194,29 @@ class EvaluatorNode(StoppableNode):
         try:
             while not self._stop_taking.wait(TAKE_PERIOD):
                 self._take(time.time_ns() - RECEPTION_CUT_NS)
+                if self.writer is not None:
+                    self.writer.flush_due()
         except Exception as exc:  # a full disk, say: stop the node rather than drop messages silently
             self.get_logger().error(f"recorder thread: {exc!r}")
             self.done = True
 
     def _take(self, cut_ns: int | None) -> None:
         """Take every message that has come, record those received up to ``cut_ns`` (None:
-        all) in reception order, hold the others for the next take."""
-        batch = self._held
+        all) in reception order, hold the others for the next take. Within a topic the order
+        is DDS's (its reception times made non-decreasing; the sort is stable)."""
+        batch, last = self._held, self._last_received
         for topic, sub, msgtype in self._takers:
             take = sub.take_message
+            latest = last.get(topic, 0)
             got = take(msgtype, True)
             while got is not None:
                 data, info = got
-                batch.append((info["received_timestamp"] or time.time_ns(), topic, data))
+                # a topic's order is DDS's; its reception times only place it among the others
+                # (a sample repaired by a retransmission arrives after its successors)
+                latest = max(info["received_timestamp"] or time.time_ns(), latest)
+                batch.append((latest, topic, data))
                 got = take(msgtype, True)
+            last[topic] = latest
         if not batch:
             return
         batch.sort(key=_RECEIVED)
@@ -204,6 +240,8 @@ class EvaluatorNode(StoppableNode):
             if topic == topics.STATE and self.state_label is None:  # the label, from the first message
                 msg = deserialize_message(data, Float64MultiArray)
                 self.state_label = msg.layout.dim[0].label if msg.layout.dim else ""
+                if self.state_label and self.writer is not None:
+                    self.writer.set_custom_data("state_names", self.state_label)
             out += stamper.message(topic, data, received if now_ns is None else now_ns)
         if out:
             self._write(out)
@@ -247,9 +285,10 @@ class EvaluatorNode(StoppableNode):
         self._set_conditions({n: parameter_value_to_python(v) for n, v in zip(PLANT_PARAMETERS, result.values)})
 
     def _on_parameter_event(self, event: ParameterEvent) -> None:
-        if event.node.lstrip("/") != self.plant:
+        if event.node != self.plant_fqn:
             return
-        changed = {p.name: parameter_value_to_python(p.value) for p in (*event.new_parameters, *event.changed_parameters)}
+        params = (*event.new_parameters, *event.changed_parameters)
+        changed = {p.name: parameter_value_to_python(p.value) for p in params}
         self._set_conditions({k: v for k, v in changed.items() if k in PLANT_PARAMETERS})
 
     def _set_conditions(self, values: dict[str, object]) -> None:
@@ -257,17 +296,22 @@ class EvaluatorNode(StoppableNode):
         if path:
             p_names = set(symbols(Parameters))
             try:
-                overrides = load_parameter_file(path)
+                overrides = load_parameter_file(str(path))
             except ParameterError as exc:
                 self.get_logger().warning(f"conditions: {exc}")
             else:
                 self.conditions.update({k: _fmt(v) for k, v in overrides.items() if k in p_names})
         self.conditions.update({k: _fmt(v) for k, v in values.items() if v not in (None, "")})
+        writer = self.writer
+        if writer is not None:  # into metadata.yaml while recording: a killed recorder's bag has them
+            for key, value in self.conditions.items():
+                writer.set_custom_data(key, value)
 
     # ------------------------------------------------------------ end
     def finish(self) -> None:
         """Finalise the bag; score it against ``reference_bag``; write the report."""
-        if self.writer is None:
+        writer = self.writer
+        if writer is None:
             return
         self._end_taking()
         if self.stamper.pending:
@@ -275,10 +319,10 @@ class EvaluatorNode(StoppableNode):
                                       "stamped with the node clock")
             self._write(self.stamper.flush(force_ns=self.get_clock().now().nanoseconds))
         for key, value in self.conditions.items():
-            self.writer.set_custom_data(key, value)
+            writer.set_custom_data(key, value)
         if self.state_label:
-            self.writer.set_custom_data("state_names", self.state_label)
-        self.writer.close()
+            writer.set_custom_data("state_names", self.state_label)
+        writer.close()
         self.writer = None
         report: dict[str, object] = {"bag": str(self.path), "messages": self.counts,
                                      "conditions": self.conditions, "reference_bag": self.reference or None}

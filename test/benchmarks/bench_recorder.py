@@ -29,7 +29,6 @@ import argparse
 import json
 import math
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -263,15 +262,18 @@ def main() -> None:
     if args.publisher:
         publisher(args.seconds, args.rate, args.modes[0] != "wall", args.publisher)
         return
+    from epc_ros.testing import free_domain_id  # within EPC_ROS_TEST_DOMAINS: never another run's domain
+
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-           "ROS_DOMAIN_ID": os.environ.get("BENCH_DOMAIN_ID", str(random.randint(100, 230)))}
+           "ROS_DOMAIN_ID": os.environ.get("BENCH_DOMAIN_ID") or str(free_domain_id())}
     with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmpdir:
         tmp = Path(tmpdir)
         recorders: list[tuple[str, Path]] = []
         try:
             for rev in args.base:
                 tree = tmp / f"tree_{rev}"
-                subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(tree), rev], check=True)
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(tree), rev],
+                               check=True)
                 recorders.append((rev, tree))
             recorders.append(("new", ROOT))
             print(f"evaluator recording 8 EPC topics at {args.rate:g} Hz ({args.seconds:g} s; sim, clock: + /clock), "
@@ -284,7 +286,8 @@ def main() -> None:
                     for name, path in recorders:
                         r = run_case(name, path, mode, args.seconds, args.rate, tmp, env)
                         print(f"{r['name']:<9} {r['mode']:<5} {r['cpu']:>8.1f} {r['cpu_window']:>10.1f} "
-                              f"{r['catch_up_s']:>13.2f} {r['sent']:>7} {r['recorded']:>9} {r['off']:>16} {r['pub_cpu']:>8.1f} "
+                              f"{r['catch_up_s']:>13.2f} {r['sent']:>7} {r['recorded']:>9} {r['off']:>16} "
+                              f"{r['pub_cpu']:>8.1f} "
                               f"{r['late']:>6}  {'; '.join(r['problems']) or 'exact'}", flush=True)
         finally:
             for _, tree in recorders[:len(args.base)]:

@@ -10,8 +10,15 @@ import pytest
 
 from epc_ros.cli.calibrate import run as calibrate_cli
 from epc_ros.cli.report import run as report_cli
-from epc_ros.evaluation.calibration import (CV_FILE, MODES, area_overrides, cross_validate, deviations, fit,
-                                           load_cross_validation)
+from epc_ros.evaluation.calibration import (
+    CV_FILE,
+    MODES,
+    area_overrides,
+    cross_validate,
+    deviations,
+    fit,
+    load_cross_validation,
+)
 from epc_ros.io.bags import trace_from_bag, write_trace_bag
 from epc_ros.models import Parameters, make_model
 from epc_ros.models.parameters import load_parameter_file, save_parameter_file, split_overrides

@@ -8,8 +8,14 @@ import pytest
 
 from epc_ros.models import M1, M2, make_model
 from epc_ros.models.deadtime import SYMBOLS, CommandDelay
-from epc_ros.models.parameters import (Parameters, ParameterError, load_parameter_file, parse_assignments,
-                                       save_parameter_file, split_overrides)
+from epc_ros.models.parameters import (
+    ParameterError,
+    Parameters,
+    load_parameter_file,
+    parse_assignments,
+    save_parameter_file,
+    split_overrides,
+)
 from epc_ros.simulation import DutySchedule, Stepper, reference_clutch_cycle, simulate
 from epc_ros.simulation.manoeuvres import pulse_sequence
 
