@@ -15,7 +15,7 @@ from ..evaluation.calibration import GROUPS, calibrate
 from ..io.bags import BagError, trace_from_bag
 from ..models.parameters import ParameterError, save_parameter_file
 from ..simulation import SolverError
-from .common import OneLineParser, fail
+from .common import OneLineParser, fail, guarded
 
 
 def bag_dirs(root: Path) -> list[Path]:
@@ -58,7 +58,7 @@ def run(argv: list[str] | None = None) -> int:
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point."""
-    sys.exit(run(argv))
+    sys.exit(guarded("epc-calibrate", run, argv))
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ from ..io.atomic import atomic_text
 from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
 from ..simulation import SolverError
-from .common import OneLineParser, fail
+from .common import OneLineParser, fail, guarded
 
 STEP_BAND = 0.25e-3
 """Settling band of the 5 mm step [m] (5 %)."""
@@ -156,7 +156,7 @@ def run(argv: list[str] | None = None) -> int:
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point."""
-    sys.exit(run(argv))
+    sys.exit(guarded("epc-closed-loop", run, argv))
 
 
 if __name__ == "__main__":

@@ -1,20 +1,140 @@
-"""Shared pieces of the command-line tools: one-line errors with exit status 2."""
+"""The input-validation layer shared by the offline tools.
+
+:func:`guarded` runs a tool's ``run(argv)`` so that every way it can end is one of:
+- its own exit status (0 success; 1 where a tool defines it, e.g. ``--check`` differences);
+- bad input (an error of :data:`INPUT_ERRORS`, or a file it cannot read or write, a full
+  disk): one line ``PROG: error: ...`` on stderr, exit status 2;
+- a closed stdout (``epc-sim ... | head -1``): quiet, exit status 141 (as if by SIGPIPE);
+- Ctrl-C: ``PROG: interrupted``, exit status 130;
+- a bug: one line ``PROG: internal error: ...``, exit status 1 (``EPC_ROS_DEBUG=1``
+  re-raises it with its traceback).
+Never a traceback. Python warnings become one line ``PROG: warning: ...`` each.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import NoReturn
+
+from tqdm import tqdm
+
+from ..evaluation.indices import DeviationError
+from ..io.bags import BagError
+from ..io.table import TableError
+from ..models.parameters import ParameterError
+from ..simulation import ScheduleError, SolverError
+
+EXIT_USAGE = 2
+EXIT_SIGPIPE = 128 + 13
+EXIT_INTERRUPTED = 128 + 2
+
+
+class UsageError(ValueError):
+    """A flag value that is out of its range or inconsistent with another."""
+
+
+INPUT_ERRORS: tuple[type[Exception], ...] = (
+    UsageError, ParameterError, ScheduleError, TableError, BagError, DeviationError, SolverError,
+)
+"""Errors that mean "this input cannot be used" (each with a message naming the problem)."""
 
 
 class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line on stderr, exit status 2."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
 
 
 def fail(prog: str, message: object) -> int:
-    """Print ``prog: error: message`` on stderr and return exit status 2."""
-    print(f"{prog}: error: {message}", file=sys.stderr)
-    return 2
+    """Print ``prog: error: message`` (one line) on stderr and return exit status 2."""
+    text = " ".join(str(message).split()) or type(message).__name__
+    print(f"{prog}: error: {text}", file=sys.stderr)
+    return EXIT_USAGE
+
+
+def seconds(flag: str, value: float, *, low: float, high: float, low_open: bool = True) -> float:
+    """``value`` if it is a finite number of seconds in (low, high] (``[low, high]`` with
+    ``low_open=False``); raises UsageError naming ``flag`` and the range."""
+    inside = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+    if not inside:
+        lb = "(" if low_open else "["
+        raise UsageError(f"{flag}={value!r} s is outside {lb}{low:g}, {high:g}] s")
+    return value
+
+
+@contextmanager
+def _one_line_warnings(prog: str) -> Iterator[None]:
+    def show(message, category, filename, lineno, file=None, line=None):  # noqa: ANN001
+        text = " ".join(str(message).split())
+        print(f"{prog}: warning: {text}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        yield
+
+
+def _quiet_stdout() -> None:
+    """After a broken pipe: point stdout at /dev/null so the interpreter's final flush
+    does not complain."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def guarded(prog: str, run: Callable[[list[str] | None], int], argv: list[str] | None = None) -> int:
+    """Exit status of ``run(argv)`` with every failure turned into one stderr line."""
+    try:
+        with _one_line_warnings(prog):
+            status = run(argv)
+            sys.stdout.flush()
+        return status
+    except SystemExit as exc:  # argparse: --help (0) and usage errors (2, already one line)
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    except BrokenPipeError:
+        _quiet_stdout()
+        return EXIT_SIGPIPE
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except INPUT_ERRORS as exc:
+        return fail(prog, exc)
+    except OSError as exc:  # unreadable input, unwritable output, full disk
+        where = f"{exc.filename}: " if exc.filename else ""
+        return fail(prog, f"{where}{exc.strerror or exc}")
+    except MemoryError:
+        return fail(prog, "out of memory (input too large)")
+    except Exception as exc:  # a bug: still no traceback for the user
+        if os.environ.get("EPC_ROS_DEBUG"):
+            raise
+        text = " ".join(f"{type(exc).__name__}: {exc}".split())
+        print(f"{prog}: internal error: {text} (EPC_ROS_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 1
+
+
+PROGRESS_DELAY_TTY = 0.5
+PROGRESS_DELAY_LOG = 10.0
+"""Seconds before a progress bar appears: on a terminal, and when stderr is a file or pipe
+(a long batch run then logs a line every 10 s; short runs and tests print nothing)."""
+
+
+@contextmanager
+def progress_bar(total: float, desc: str, unit: str) -> Iterator[Callable[[float], None]]:
+    """A tqdm bar on stderr to ``total``; yields ``update(done)`` (absolute, not increment)."""
+    tty = sys.stderr.isatty()
+    delay = PROGRESS_DELAY_TTY if tty else PROGRESS_DELAY_LOG
+    with tqdm(total=total, desc=desc, unit=unit, delay=delay, mininterval=0.2 if tty else delay,
+              file=sys.stderr, leave=False, dynamic_ncols=tty,
+              bar_format=None if tty else "{desc}: {n:.4g}/{total:.4g} {unit} ({elapsed})") as bar:
+        def update(done: float) -> None:
+            bar.update(done - bar.n)
+
+        yield update

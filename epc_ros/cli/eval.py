@@ -4,7 +4,9 @@ Inputs are rosbag2 bags (see ROS_INTERFACE.md), aligned on their first duty-cycl
 or trace CSV files as written by ``epc-sim`` (t = 0 is their start). The indices cover the
 reference's span from t = 0; if the candidate covers only part of it, they cover that
 part and a one-line warning on stderr says how much (the exit status stays 0).
-Errors (missing path, not a bag, missing topics, no overlap): one line, exit status 2.
+Errors (missing path, not a bag, a corrupt bag, missing topics, a CSV that is not a trace
+of at least two samples, NaN or inf in t, p_ch or x_pst, no overlap): one line on
+stderr, exit status 2.
 """
 
 from __future__ import annotations
@@ -13,40 +15,28 @@ import json
 import sys
 from pathlib import Path
 
-from ..evaluation import FULL_COVERAGE, DeviationError, deviation_of
-from ..io.bags import BagError, trace_from_bag
-from ..io.trace_csv import load_trace_csv
-from ..trace import Trace
-from .common import OneLineParser, fail
+from ..evaluation import FULL_COVERAGE, deviation_of
+from ..io.formats import load_trace
+from . import common
+from .common import OneLineParser
 
-
-def load_trace(path: Path) -> Trace:
-    """A trace from a bag directory (aligned on its first duty message) or a trace CSV."""
-    if not path.exists():
-        raise DeviationError(f"{path}: no such file or directory")
-    if path.suffix.lower() == ".csv":
-        try:
-            return load_trace_csv(path)
-        except (KeyError, ValueError, StopIteration) as exc:
-            raise DeviationError(f"{path}: not a trace CSV with columns t,p_ch,x_pst ({exc})") from None
-    if path.is_file() and path.suffix.lower() == ".mcap":
-        path = path.parent  # the bag directory holding this MCAP file
-    return trace_from_bag(path)
+PROG = "epc-eval"
 
 
 def run(argv: list[str] | None = None) -> int:
-    ap = OneLineParser(prog="epc-eval", description=__doc__.splitlines()[0])
-    ap.add_argument("--reference", required=True, type=Path, help="reference bag or CSV")
-    ap.add_argument("--candidate", required=True, type=Path, help="candidate bag or CSV")
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
+    return common.guarded(PROG, _run, argv)
+
+
+def _run(argv: list[str] | None) -> int:
+    ap = OneLineParser(prog=PROG, description=__doc__.splitlines()[0].strip("`"))
+    ap.add_argument("--reference", required=True, type=Path, help="reference bag or trace CSV")
+    ap.add_argument("--candidate", required=True, type=Path, help="candidate bag or trace CSV")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args(argv)
-    try:
-        ref, cand = load_trace(args.reference), load_trace(args.candidate)
-        dev = deviation_of(ref, cand)
-    except (DeviationError, BagError, OSError, ValueError) as exc:
-        return fail("epc-eval", exc)
+    dev = deviation_of(load_trace(args.reference), load_trace(args.candidate))
     if dev.coverage < FULL_COVERAGE:
-        print(f"epc-eval: warning: the candidate covers {100 * dev.coverage:.1f} % of the reference span;"
+        print(f"{PROG}: warning: the candidate covers {100 * dev.coverage:.1f} % of the reference span;"
               f" indices over {dev.t_start:.3f}-{dev.t_end:.3f} s only", file=sys.stderr)
     if args.json:
         print(json.dumps({"chi_p": dev.chi_p, "chi_x": dev.chi_x, "chi": dev.chi}))

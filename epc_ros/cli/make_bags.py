@@ -17,7 +17,7 @@ from ..io.bags import BagError, diff_bags, write_trace_bag
 from ..models import ParameterError
 from ..simulation import REFERENCE_CASES, ReferenceCase, SolverError, reference_case
 from ..simulation.simulate import simulate_named
-from .common import OneLineParser, fail
+from .common import OneLineParser, fail, guarded
 
 DT_OUT = 1e-3
 """Sample interval of the reference bags [s] (1 kHz)."""
@@ -62,7 +62,7 @@ def run(argv: list[str] | None = None) -> int:
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point."""
-    sys.exit(run(argv))
+    sys.exit(guarded("epc-make-bags", run, argv))
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ from ..io.bags import BagError, trace_from_bag
 from ..models.parameters import ParameterError, load_parameter_file
 from ..simulation import REFERENCE_CASES, SolverError
 from .calibrate import bag_dirs
-from .common import OneLineParser, fail
+from .common import OneLineParser, fail, guarded
 
 
 def run(argv: list[str] | None = None) -> int:
@@ -52,7 +52,7 @@ def run(argv: list[str] | None = None) -> int:
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point."""
-    sys.exit(run(argv))
+    sys.exit(guarded("epc-report", run, argv))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,10 @@
 """``epc-sim``: offline simulation of M0/M1/M2 from a duty-schedule CSV (no ROS).
 
-Exit status 2 with a one-line error on stderr for bad input; the output file is written
-only when the whole simulation succeeded (written to a temporary file, then renamed).
+Limits: the run ends at --t-end (default: the schedule's last t) in (0, 3600] s; --dt-out
+lies in [1e-6 s, t_end] and the output has at most 1 000 001 rows; the duty CSV is UTF-8
+text of at most 16 MiB. Bad input ends in one line on stderr and exit status 2, with no
+output file (it is written to a temporary file and renamed when complete; a signal or
+full disk removes the temporary file). A closed stdout ends quietly (exit status 141).
 """
 
 from __future__ import annotations
@@ -10,47 +13,57 @@ import sys
 from pathlib import Path
 
 from ..io.trace_csv import save_trace_csv, write_trace_csv
-from ..models import MODELS, ParameterError, make_model
+from ..models import MODELS, make_model
 from ..models.parameters import parse_assignments, split_overrides
-from ..simulation import DutySchedule, ScheduleError, SolverError, simulate
-from .common import OneLineParser, fail
+from ..simulation import DutySchedule, simulate
+from ..simulation.simulate import MAX_SAMPLES, MAX_T_END, MIN_DT_OUT, check_horizon
+from . import common
+from .common import OneLineParser, UsageError, progress_bar
 
-
-class UsageError(Exception):
-    """Bad input: reported as one line on stderr, exit status 2."""
+PROG = "epc-sim"
 
 
 def _parser() -> OneLineParser:
-    ap = OneLineParser(prog="epc-sim", description=__doc__.splitlines()[0])
+    ap = OneLineParser(prog=PROG, description=__doc__.split("\n\n")[0].strip("`"),
+                       epilog=__doc__.split("\n\n", 1)[1])
     ap.add_argument("--model", required=True, choices=sorted(MODELS), help="model to simulate")
     ap.add_argument("--duty", required=True, type=Path, help="CSV with header t,sl,bl,se,be")
-    ap.add_argument("--t-end", type=float, default=None, help="end time [s] (default: last row)")
-    ap.add_argument("--dt-out", type=float, default=1e-3, help="output interval [s] (default 0.001)")
+    ap.add_argument("--t-end", type=float, default=None,
+                    help=f"end time [s], at most {MAX_T_END:g} (default: the schedule's last t)")
+    ap.add_argument("--dt-out", type=float, default=1e-3,
+                    help=f"output interval [s], {MIN_DT_OUT:g} to t_end, at most {MAX_SAMPLES} rows (default 0.001)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                    help="override a disturbance or parameter by its EPC_MODEL.md symbol")
+                    help="override a disturbance or parameter by its EPC_MODEL.md symbol (physical ranges:"
+                         " docs/input_validation.md)")
     ap.add_argument("--out", type=Path, default=None, help="output CSV (default: stdout)")
     return ap
 
 
 def run(argv: list[str] | None = None) -> int:
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
+    return common.guarded(PROG, _run, argv)
+
+
+def _run(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
+    p, d = split_overrides(parse_assignments(args.set))
+    schedule = DutySchedule.from_csv(args.duty)
+    t_name = "--t-end" if args.t_end is not None else "the schedule's last t (the default --t-end)"
+    t_end = schedule.t_end if args.t_end is None else args.t_end
     try:
-        if args.dt_out is not None and not args.dt_out > 0:
-            raise UsageError(f"--dt-out must be > 0, got {args.dt_out}")
-        if args.t_end is not None and not args.t_end > 0:
-            raise UsageError(f"--t-end must be > 0, got {args.t_end}")
-        p, d = split_overrides(parse_assignments(args.set))
-        schedule = DutySchedule.from_csv(args.duty)
-        trace = simulate(make_model(args.model, p, d), schedule, args.t_end, dt_out=args.dt_out)
-    except (UsageError, ParameterError, ScheduleError, SolverError) as exc:
-        return fail("epc-sim", exc)
-    if args.out is None:
-        write_trace_csv(trace, sys.stdout)
-        return 0
-    try:
-        save_trace_csv(trace, args.out)
-    except OSError as exc:
-        return fail("epc-sim", f"cannot write {args.out}: {exc.strerror}")
+        check_horizon(t_end, args.dt_out, (t_name, "--dt-out"))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.out is not None and args.out.is_dir():
+        raise UsageError(f"--out {args.out}: is a directory")
+    model = make_model(args.model, p, d)
+    with progress_bar(t_end, f"{PROG} {args.model}", "s") as update:
+        trace = simulate(model, schedule, t_end, dt_out=args.dt_out, progress=update)
+    with progress_bar(trace.t.size, f"{PROG} writing", "rows") as update:
+        if args.out is None:
+            write_trace_csv(trace, sys.stdout, update)
+        else:
+            save_trace_csv(trace, args.out, update)
     return 0
 
 

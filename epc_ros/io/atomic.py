@@ -1,25 +1,74 @@
-"""Atomic file writes: the target appears complete or not at all."""
+"""Atomic file writes: the target appears complete or not at all.
+
+The data goes to a hidden temporary file beside the target, renamed onto it when
+complete. Any error (a full disk, a broken pipe, an exception) removes the temporary
+file. So do SIGTERM and SIGHUP while the file is open, as long as nobody else handles
+them (their default action kills the process without cleanup): the handler raises,
+the temporary file is removed, then the signal is delivered again with its default
+action, so the process ends as the sender asked.
+"""
 
 from __future__ import annotations
 
 import os
+import signal
 import tempfile
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from types import FrameType
 from typing import TextIO
+
+CLEANUP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGTERM, signal.SIGHUP)
+
+
+class _Terminated(BaseException):
+    """Raised by the temporary handler of a cleanup signal (not an Exception: nothing
+    on the way out should swallow it)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise(signum: int, frame: FrameType | None) -> None:
+    raise _Terminated(signum)
+
+
+@contextmanager
+def _cleanup_on_signals() -> Iterator[None]:
+    """While inside: SIGTERM/SIGHUP that would kill the process raise _Terminated."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.getsignal(s) for s in CLEANUP_SIGNALS}
+    ours = [s for s, h in previous.items() if h == signal.SIG_DFL]
+    for s in ours:
+        signal.signal(s, _raise)
+    try:
+        yield
+    finally:
+        for s in ours:
+            signal.signal(s, previous[s])
 
 
 @contextmanager
 def atomic_text(path: str | Path) -> Iterator[TextIO]:
     """Open a temporary file beside ``path`` for writing; rename it onto ``path`` on success,
-    remove it on any error (no partial output file)."""
+    remove it on any error or cleanup signal (no partial output file)."""
     out = Path(path).resolve()
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
     try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            yield fh
-        os.replace(tmp, out)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        with _cleanup_on_signals():
+            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+            try:
+                with os.fdopen(fd, "w", newline="") as fh:
+                    yield fh
+                os.replace(tmp, out)
+            finally:
+                if os.path.exists(tmp):
+                    os.unlink(tmp)
+    except _Terminated as exc:
+        signal.signal(exc.signum, signal.SIG_DFL)
+        os.kill(os.getpid(), exc.signum)
+        raise SystemExit(128 + exc.signum) from None  # not reached: the default action ends the process

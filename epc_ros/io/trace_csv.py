@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import csv
+from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
@@ -10,38 +10,45 @@ import numpy as np
 
 from ..trace import Trace
 from .atomic import atomic_text
+from .table import read_table
 
 DUTY_COLUMNS = ("m_d_sl", "m_d_bl", "m_d_se", "m_d_be")
 
+MAX_TRACE_CSV_BYTES = 512 * 2**20
+"""Size limit of a trace CSV read back [bytes]: above epc-sim's largest output (1e6 M0 rows)."""
 
-def write_trace_csv(trace: Trace, fh: TextIO) -> None:
-    """Write ``trace`` to the open text file ``fh``."""
+ROWS_PER_WRITE = 10_000
+
+
+def write_trace_csv(trace: Trace, fh: TextIO, progress: Callable[[int], None] | None = None) -> None:
+    """Write ``trace`` to the open text file ``fh`` (10 significant digits); ``progress``
+    is called with the number of rows written after each block."""
     extra = [n for n in trace.state_names if n not in ("p_ch", "x_pst")]
     idx = [trace.state_names.index(n) for n in extra]
-    w = csv.writer(fh, lineterminator="\n")
-    w.writerow(["t", "p_ch", "x_pst", *extra, *DUTY_COLUMNS])
-    for k in range(trace.t.size):
-        row = [trace.t[k], trace.p_ch[k], trace.x_pst[k]]
-        row += [trace.states[k, j] for j in idx] + list(trace.duty[k])
-        w.writerow([f"{v:.10g}" for v in row])
+    fh.write(",".join(["t", "p_ch", "x_pst", *extra, *DUTY_COLUMNS]) + "\n")
+    table = np.column_stack([trace.t, trace.p_ch, trace.x_pst, trace.states[:, idx], trace.duty])
+    for start in range(0, table.shape[0], ROWS_PER_WRITE):
+        block = table[start:start + ROWS_PER_WRITE]
+        np.savetxt(fh, block, fmt="%.10g", delimiter=",")
+        if progress is not None:
+            progress(start + block.shape[0])
 
 
-def save_trace_csv(trace: Trace, path: str | Path) -> None:
-    """Write ``trace`` to ``path`` atomically (no partial file on failure)."""
+def save_trace_csv(trace: Trace, path: str | Path, progress: Callable[[int], None] | None = None) -> None:
+    """Write ``trace`` to ``path`` atomically (no partial file on failure or signal)."""
     with atomic_text(path) as fh:
-        write_trace_csv(trace, fh)
+        write_trace_csv(trace, fh, progress)
 
 
 def load_trace_csv(path: str | Path, model: str = "") -> Trace:
-    """Read a CSV written by :func:`write_trace_csv` (or ``epc-sim``)."""
-    with open(path, newline="") as fh:
-        header = next(csv.reader(fh))
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    """Read a CSV written by :func:`write_trace_csv` (or ``epc-sim``): columns ``t``,
+    ``p_ch``, ``x_pst`` required, all columns finite numbers; raises TableError."""
+    header, data = read_table(path, ("t", "p_ch", "x_pst"), max_bytes=MAX_TRACE_CSV_BYTES)
     col = {name: k for k, name in enumerate(header)}
-    states = [n for n in header[1:] if n not in DUTY_COLUMNS]
+    states = [n for n in header if n != "t" and n not in DUTY_COLUMNS]
     duty = np.column_stack([data[:, col[c]] if c in col else np.zeros(len(data)) for c in DUTY_COLUMNS])
     return Trace(
-        t=data[:, 0],
+        t=data[:, col["t"]],
         p_ch=data[:, col["p_ch"]],
         x_pst=data[:, col["x_pst"]],
         duty=duty,

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import csv
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..io.table import TableError, read_table
 from ..models.parameters import VALVES
 
 COLUMNS: tuple[str, ...] = ("t",) + VALVES
@@ -106,23 +106,10 @@ class DutySchedule:
     def from_csv(cls, path: str | Path) -> DutySchedule:
         """Read a ``t,sl,bl,se,be`` CSV (extra columns ignored); raises ScheduleError."""
         try:
-            with open(path, newline="") as fh:
-                reader = csv.DictReader(fh)
-                header = [h.strip() for h in (reader.fieldnames or [])]
-                missing = [c for c in COLUMNS if c not in header]
-                if missing:
-                    raise ScheduleError(f"{path}: missing column(s) {', '.join(missing)}")
-                reader.fieldnames = header
-                rows = []
-                for n, rec in enumerate(reader, start=2):
-                    try:
-                        rows.append([float(rec[c]) for c in COLUMNS])
-                    except (TypeError, ValueError):
-                        raise ScheduleError(f"{path}: line {n}: not a number in {dict(rec)}") from None
-        except OSError as exc:
-            raise ScheduleError(f"{path}: {exc.strerror}") from None
-        if not rows:
-            raise ScheduleError(f"{path}: no rows")
-        if any(math.isnan(v) for r in rows for v in r):
-            raise ScheduleError(f"{path}: NaN in the schedule")
-        return cls.from_rows(rows)
+            _, rows = read_table(path, COLUMNS, numeric=COLUMNS)
+        except TableError as exc:
+            raise ScheduleError(str(exc)) from None
+        try:
+            return cls(rows[:, 0], rows[:, 1:5])
+        except ScheduleError as exc:
+            raise ScheduleError(f"{path}: {exc}") from None

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -38,6 +39,38 @@ def overrides_from_conditions(conditions: Mapping[str, str]) -> dict[str, float]
     return out
 
 
+MAX_T_END = 3600.0
+"""Longest offline run [s] (1 h of actuator time)."""
+
+MAX_SAMPLES = 1_000_001
+"""Most output samples of one run (t_end / dt_out + 1): about 130 MB of M0 states."""
+
+MIN_DT_OUT = 1e-6
+"""Shortest output interval [s]."""
+
+CHUNK_S = 10.0
+"""Longest stretch [s] of one duty segment integrated in one compiled call: between two
+chunks, progress is reported and signals are handled. Shorter segments are not split."""
+
+
+def check_horizon(t_end: float, dt_out: float, names: tuple[str, str] = ("t_end", "dt_out")) -> int:
+    """Number of output samples of a run to ``t_end`` every ``dt_out`` [s]; raises
+    ValueError naming ``names`` unless 0 < t_end <= MAX_T_END, MIN_DT_OUT <= dt_out <= t_end
+    and the samples stay within MAX_SAMPLES."""
+    t_name, dt_name = names
+    if not (math.isfinite(t_end) and 0.0 < t_end <= MAX_T_END):
+        raise ValueError(f"{t_name}={t_end!r} s is outside (0, {MAX_T_END:g}] s")
+    if not (math.isfinite(dt_out) and MIN_DT_OUT <= dt_out <= t_end):
+        raise ValueError(f"{dt_name}={dt_out!r} s is outside [{MIN_DT_OUT:g} s, {t_name}={t_end:g} s]")
+    n_out = int(np.floor(t_end / dt_out + 1e-9)) + 1
+    if n_out > MAX_SAMPLES:
+        raise ValueError(
+            f"{t_name}={t_end:g} s every {dt_name}={dt_out:g} s gives {n_out} samples, more than"
+            f" {MAX_SAMPLES}: raise {dt_name} to at least {t_end / (MAX_SAMPLES - 1):.3g} s"
+        )
+    return n_out
+
+
 def simulate(
     model: Model,
     schedule: DutySchedule,
@@ -47,26 +80,30 @@ def simulate(
     rtol: float = 1e-4,
     h_max: float = 5e-3,
     x0: np.ndarray | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> Trace:
     """Simulate ``model`` under ``schedule`` from 0 to ``t_end`` (default: last row).
 
     Outputs on the grid ``0, dt_out, ...`` (dense output of the solver, no step-size
-    coupling to the grid); schedule rows are hit exactly as step boundaries.
+    coupling to the grid); schedule rows are hit exactly as step boundaries. The run's
+    size is bounded by :func:`check_horizon`. ``progress`` is called with the time
+    reached [s] after each segment or chunk (:data:`CHUNK_S`).
     """
     t_end = schedule.t_end if t_end is None else float(t_end)
-    if not t_end > 0.0:
-        raise ValueError(f"t_end must be > 0, got {t_end!r}")
-    if not dt_out > 0.0:
-        raise ValueError(f"dt_out must be > 0, got {dt_out!r}")
-    n_out = int(np.floor(t_end / dt_out + 1e-9)) + 1
+    n_out = check_horizon(t_end, dt_out)
     t_grid = np.arange(n_out) * dt_out
     states = np.empty((n_out, len(model.state_names)))
     stepper = Stepper(model, x0, rtol=rtol, h_max=h_max)
     states[0] = stepper.x
     k = 1
     start = time.perf_counter()
-    for _, b, u in schedule.segments(t_end):
-        k = stepper.run(b, u, t_grid, k, states)  # compiled: steps and dense output
+    for a, b, u in schedule.segments(t_end):
+        n_chunks = max(1, math.ceil((b - a) / CHUNK_S))
+        for j in range(1, n_chunks + 1):
+            t_stop = b if j == n_chunks else a + j * CHUNK_S
+            k = stepper.run(t_stop, u, t_grid, k, states)  # compiled: steps and dense output
+            if progress is not None:
+                progress(t_stop)
     wall = time.perf_counter() - start
     index = getattr(model, "output_index", None)
     if index is not None:

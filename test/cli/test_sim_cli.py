@@ -54,7 +54,7 @@ def test_stdout_without_out():
         ("t,sl,bl,se\n0,0,0,0\n", [], "missing column"),
         ("t,sl,bl,se,be\n0,0,0,0,0\n0,1,0,0,0\n", [], "increase"),
         ("t,sl,bl,se,be\n0,0,0,2,0\n", [], "se"),
-        ("t,sl,bl,se,be\n0,nan,0,0,0\n", [], "NaN"),
+        ("t,sl,bl,se,be\n0,nan,0,0,0\n", [], "nan is not a finite number"),
         ("t,sl,bl,se,be\n0,0,0,0,0\n1,0,0,0,0\n", ["--set", "p_supp=1"], "p_supp"),
         ("t,sl,bl,se,be\n0,0,0,0,0\n1,0,0,0,0\n", ["--set", "p_sup=-5"], "p_sup"),
         ("t,sl,bl,se,be\n0,0,0,0,0\n1,0,0,0,0\n", ["--model", "M9"], "M9"),

@@ -45,9 +45,9 @@ def test_committed_reference_csv_is_the_named_manoeuvre():
         ("t,sl,bl,se,be\n0,0,0,0,0\n0.5,1,0,0,0\n0.2,0,0,0,0\n", "increase"),
         ("t,sl,bl,se,be\n0,0,0,1.5,0\n", "se"),
         ("t,sl,bl,se,be\n0,0,-0.1,0,0\n", "bl"),
-        ("t,sl,bl,se,be\n0,nan,0,0,0\n", "NaN"),
+        ("t,sl,bl,se,be\n0,nan,0,0,0\n", "column sl: nan is not a finite number"),
         ("t,sl,bl,se,be\n0,abc,0,0,0\n", "not a number"),
-        ("t,sl,bl,se,be\n", "no rows"),
+        ("t,sl,bl,se,be\n", "0 data row"),
     ],
 )
 def test_bad_csv_refused_with_reason(tmp_path, text, message):

@@ -1,0 +1,58 @@
+"""Which storage format a path holds (bag or CSV), and loading a trace from either.
+
+:func:`resolve` is the one place that decides: a directory is a rosbag2 bag (it must hold
+a ``metadata.yaml``), an ``.mcap`` file stands for the bag directory holding it, anything
+else is read as CSV. :func:`load_trace` loads and checks a trace from either.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from ..trace import Trace
+from .bags import BagError, trace_from_bag
+from .table import TableError
+from .trace_csv import load_trace_csv
+
+Kind = Literal["bag", "csv"]
+
+
+def resolve(path: str | Path) -> tuple[Kind, Path]:
+    """``("bag", bag directory)`` or ``("csv", file)`` for ``path``; raises TableError
+    for a path that does not exist and BagError for a directory that is not a bag."""
+    path = Path(path)
+    if path.is_dir():
+        if not (path / "metadata.yaml").is_file():
+            raise BagError(f"{path}: a directory but not a rosbag2 bag (no metadata.yaml)")
+        return "bag", path
+    if path.suffix.lower() == ".mcap" and path.is_file():
+        return resolve(path.parent)
+    if not path.exists():
+        raise TableError(f"{path}: no such file or directory")
+    return "csv", path
+
+
+def check_trace(trace: Trace, source: str | Path) -> Trace:
+    """``trace`` if it has at least two samples at strictly increasing finite times and
+    finite p_ch and x_pst; raises TableError naming ``source`` otherwise."""
+    if trace.t.size < 2:
+        raise TableError(f"{source}: {trace.t.size} sample(s), a trace needs at least two")
+    for name in ("t", "p_ch", "x_pst"):
+        bad = ~np.isfinite(getattr(trace, name))
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise TableError(f"{source}: {name} is {getattr(trace, name)[k]!r} at sample {k + 1}: not a finite number")
+    if np.any(np.diff(trace.t) <= 0):
+        k = int(np.argmax(np.diff(trace.t) <= 0)) + 1
+        raise TableError(f"{source}: t must increase strictly (sample {k + 1}: t={trace.t[k]!r})")
+    return trace
+
+
+def load_trace(path: str | Path) -> Trace:
+    """The checked trace in a bag (aligned on its first duty message) or a trace CSV."""
+    kind, resolved = resolve(path)
+    trace = trace_from_bag(resolved) if kind == "bag" else load_trace_csv(resolved)
+    return check_trace(trace, path)
