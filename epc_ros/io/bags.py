@@ -137,9 +137,14 @@ def read_custom_data(path: str | Path) -> dict[str, str]:
     meta = Path(path) / "metadata.yaml"
     try:
         info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
-    except (OSError, KeyError, TypeError, yaml.YAMLError) as exc:
+    except (OSError, KeyError, TypeError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise BagError(f"{path}: not a rosbag2 bag ({exc})") from None
-    return {str(k): str(v) for k, v in (info.get("custom_data") or {}).items()}
+    if not isinstance(info, dict):
+        raise BagError(f"{path}: not a rosbag2 bag (rosbag2_bagfile_information is not a mapping)")
+    custom = info.get("custom_data")
+    if not isinstance(custom or {}, dict):
+        raise BagError(f"{path}: metadata.yaml custom_data is a {type(custom).__name__}, not a mapping")
+    return {str(k): str(v) for k, v in (custom or {}).items()}
 
 
 def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:

@@ -20,6 +20,7 @@ from typing import Any, TypeVar
 
 import yaml
 
+from ..io.table import TableError, read_text
 from .clutch import clutch_load, clutch_load_slope, merged_load, merged_load_slope
 
 VALVES: tuple[str, ...] = ("sl", "bl", "se", "be")
@@ -220,14 +221,23 @@ def bounds(cls: type[Parameters] | type[Disturbances], name: str) -> tuple[float
     raise ParameterError(f"unknown {cls.__name__[:-1].lower()} name: {name}")
 
 
+def _check_names(overrides: Mapping[Any, Any]) -> None:
+    bad = [k for k in overrides if not isinstance(k, str)]
+    if bad:
+        raise ParameterError(f"parameter names must be symbols (strings), got {bad[0]!r}")
+
+
 def replace(obj: T, overrides: Mapping[str, Any]) -> T:
     """A copy of ``obj`` with ``overrides`` (symbol -> value) applied and validated."""
     known = set(symbols(type(obj)))
+    _check_names(overrides)
     unknown = sorted(set(overrides) - known)
     if unknown:
         raise ParameterError(f"unknown {type(obj).__name__[:-1].lower()} name: {', '.join(unknown)}")
     values = {}
     for name, value in overrides.items():
+        if isinstance(value, bool):
+            raise ParameterError(f"{name}: expected a number, got {value!r}")
         try:
             values[name] = None if value is None else float(value)
         except (TypeError, ValueError):
@@ -242,6 +252,7 @@ def split_overrides(
 ) -> tuple[Parameters, Disturbances]:
     """Apply mixed overrides (disturbance or parameter symbols) to the defaults."""
     p_names, d_names = set(symbols(Parameters)), set(symbols(Disturbances))
+    _check_names(overrides)
     unknown = sorted(set(overrides) - p_names - d_names)
     if unknown:
         raise ParameterError(f"unknown parameter or disturbance name: {', '.join(unknown)}")
@@ -274,6 +285,10 @@ def non_default(obj: Parameters | Disturbances) -> dict[str, float]:
     }
 
 
+PARAMETER_FILE_BYTES = 2**20
+"""Size limit of a parameter file [bytes]."""
+
+
 def load_parameter_file(path: str | Path) -> dict[str, float]:
     """Overrides (symbol -> value) from a YAML file, e.g. calibrated parameters.
 
@@ -282,15 +297,18 @@ def load_parameter_file(path: str | Path) -> dict[str, float]:
     when the sections are used. Unknown symbols are refused.
     """
     try:
-        doc = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise ParameterError(f"{path}: {exc.strerror}") from None
+        doc = yaml.safe_load(read_text(path, max_bytes=PARAMETER_FILE_BYTES))
+    except TableError as exc:
+        raise ParameterError(str(exc)) from None
     except yaml.YAMLError as exc:
-        raise ParameterError(f"{path}: not YAML ({exc})") from None
+        raise ParameterError(f"{path}: not YAML ({' '.join(str(exc).split())})") from None
     if not isinstance(doc, dict):
         raise ParameterError(f"{path}: expected a mapping of parameter symbols to values")
     if "parameters" in doc or "disturbances" in doc:
-        doc = {**(doc.get("parameters") or {}), **(doc.get("disturbances") or {})}
+        sections = [doc.get("parameters") or {}, doc.get("disturbances") or {}]
+        if not all(isinstance(sec, dict) for sec in sections):
+            raise ParameterError(f"{path}: parameters: and disturbances: must be mappings of symbols to values")
+        doc = {**sections[0], **sections[1]}
     split_overrides(doc)  # validates names and values
     return {str(k): float(v) for k, v in doc.items()}
 

@@ -53,7 +53,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from .. import topics
 from ..evaluation import DeviationError, deviation_of, tracking
 from ..io.bags import BagError, BagWriter, read_bag, trace_from_bag
-from ..io.trace_csv import load_trace_csv
+from ..io.formats import load_trace
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
 from ..timing.stamps import INPUT_STAMPS, Stamped, StepStamper
 from ._common import DISTURBANCES, QOS, StoppableNode, describe, multi_array, run
@@ -284,9 +284,7 @@ class EvaluatorNode(StoppableNode):
                                      "conditions": self.conditions, "reference_bag": self.reference or None}
         if self.reference:
             try:
-                ref = Path(self.reference)
-                ref_trace = load_trace_csv(ref) if ref.suffix.lower() == ".csv" else trace_from_bag(ref)
-                dev = deviation_of(ref_trace, trace_from_bag(self.path))
+                dev = deviation_of(load_trace(self.reference), trace_from_bag(self.path))
             except (BagError, DeviationError, OSError, ValueError) as exc:
                 report["error"] = str(exc)
                 self.get_logger().error(f"scoring against {self.reference}: {exc}")

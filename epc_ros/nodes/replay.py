@@ -26,6 +26,8 @@ from std_msgs.msg import Float64
 from .. import topics
 from ..control.profiles import ProfileError, XRefProfile
 from ..io.bags import BagError, first_duty_ns, read_bag
+from ..io.formats import resolve
+from ..io.table import read_text
 from ..models.parameters import ParameterError
 from ..simulation import DutySchedule
 from ..timing.lockstep import replay_times
@@ -53,8 +55,8 @@ def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS,
     """Series by topic of a bag (time 0 at its first duty message, or first message) or of
     a duty / set-point CSV (a ``t,x_ref`` profile is linear between knots: sampled every
     ``dt`` [s]); with the recording's start time [ns] (0 for CSV files)."""
-    path = Path(path)
-    if path.is_dir():
+    kind, path = resolve(path)
+    if kind == "bag":
         bag = read_bag(path, only=only)
         scalar = [t for t in only if t in bag.times and bag.values[t].ndim == 1]
         if not scalar:
@@ -64,8 +66,7 @@ def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS,
         except BagError:
             t0 = int(min(bag.times[t][0] for t in scalar))
         return {t: Series((bag.times[t] - t0) * 1e-9, bag.values[t]) for t in scalar}, t0
-    with open(path, newline="") as fh:
-        header = next(csv.reader(fh), [])
+    header = next(csv.reader([read_text(path).partition("\n")[0]]), [])
     if "x_ref" in [h.strip() for h in header]:
         try:
             profile = XRefProfile.from_csv(path)
