@@ -20,6 +20,7 @@ from ..io.atomic import atomic_text
 from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
 from ..simulation import SolverError
+from ..simulation.simulate import check_horizon
 from .common import OneLineParser, fail, guarded
 
 STEP_BAND = 0.25e-3
@@ -127,8 +128,13 @@ def run(argv: list[str] | None = None) -> int:
         cp = _controller_overrides(args.ctl)
         profile = load_profile(args.profile)
         t_end = profile.t_end if args.t_end is None else args.t_end
-        if not t_end > 0:
-            raise ParameterError(f"--t-end must be > 0, got {t_end}")
+        for opt, value in (("--noise-p", args.noise_p), ("--noise-x", args.noise_x)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ParameterError(f"{opt} must be a finite number >= 0, got {value}")
+        try:
+            check_horizon(t_end, args.dt, ("--t-end", "--dt"))
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from None
         res = run_closed_loop(make_model(args.model, p, d), PositionController(cp), profile, t_end, args.dt, **timing)
         fig = figures(res)
         loop = f", delay {args.delay * 1e3:g} ms, jitter {args.jitter * 1e3:g} ms" if args.delay or args.jitter else ""

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import csv
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ..io.table import TableError, read_table
 
 
 class ProfileError(ValueError):
@@ -59,26 +60,16 @@ class XRefProfile:
 
     @classmethod
     def from_csv(cls, path: str | Path) -> XRefProfile:
-        """Read ``t,x_ref`` knots; raises ProfileError."""
+        """Read ``t,x_ref`` knots (bounded, checked: :func:`epc_ros.io.table.read_table`);
+        raises ProfileError."""
         try:
-            with open(path, newline="") as fh:
-                reader = csv.DictReader(fh)
-                header = [h.strip() for h in (reader.fieldnames or [])]
-                if "t" not in header or "x_ref" not in header:
-                    raise ProfileError(f"{path}: needs columns t,x_ref")
-                reader.fieldnames = header
-                rows = []
-                for n, rec in enumerate(reader, start=2):
-                    try:
-                        rows.append((float(rec["t"]), float(rec["x_ref"])))
-                    except (TypeError, ValueError):
-                        raise ProfileError(f"{path}: line {n}: not a number") from None
-        except OSError as exc:
-            raise ProfileError(f"{path}: {exc.strerror}") from None
-        if not rows or any(math.isnan(v) for r in rows for v in r):
-            raise ProfileError(f"{path}: no rows or NaN")
-        a = np.array(rows)
-        return cls(a[:, 0], a[:, 1], name=Path(path).stem)
+            _, a = read_table(path, ("t", "x_ref"), numeric=("t", "x_ref"))
+        except TableError as exc:
+            raise ProfileError(str(exc)) from None
+        try:
+            return cls(a[:, 0], a[:, 1], name=Path(path).stem)
+        except ProfileError as exc:
+            raise ProfileError(f"{path}: {exc}") from None
 
 
 def from_knots(knots: Sequence[tuple[float, float]], name: str = "custom") -> XRefProfile:
