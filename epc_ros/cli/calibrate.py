@@ -10,12 +10,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..evaluation import DeviationError
 from ..evaluation.calibration import GROUPS, calibrate
-from ..io.bags import BagError, trace_from_bag
-from ..models.parameters import ParameterError, save_parameter_file
-from ..simulation import SolverError
-from .common import OneLineParser, fail, guarded
+from ..io.formats import load_trace
+from ..models.parameters import save_parameter_file
+from .common import OneLineParser, UsageError, guarded, output_file
+
+PROG = "epc-calibrate"
 
 
 def bag_dirs(root: Path) -> list[Path]:
@@ -24,7 +24,12 @@ def bag_dirs(root: Path) -> list[Path]:
 
 
 def run(argv: list[str] | None = None) -> int:
-    ap = OneLineParser(prog="epc-calibrate", description=__doc__.splitlines()[0])
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
+    return guarded(PROG, _run, argv)
+
+
+def _run(argv: list[str] | None) -> int:
+    ap = OneLineParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("--model", choices=("M1", "M2"), default="M1", help="model to calibrate (default M1)")
     ap.add_argument("--reference", action="append", type=Path, default=[], metavar="BAG",
                     help="calibration bag (repeatable; default bags/reference_clutch_cycle)")
@@ -37,14 +42,15 @@ def run(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     refs_paths = args.reference or [Path("bags/reference_clutch_cycle")]
     out = args.out or Path("bags/calibration") / f"{args.model}_calibrated.yaml"
-    try:
-        refs = {p.name: trace_from_bag(p) for p in refs_paths}
-        held = {p.name: trace_from_bag(p) for p in bag_dirs(args.held_out) if p.name not in refs}
-        result = calibrate(args.model, refs, held_out=held, mode=args.mode)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        save_parameter_file(out, result.overrides, meta=result.meta())
-    except (BagError, DeviationError, ParameterError, SolverError, OSError, ValueError) as exc:
-        return fail("epc-calibrate", exc)
+    if args.out is not None:
+        output_file("--out", out)
+    refs = {p.name: load_trace(p, bag_only=True) for p in refs_paths}
+    if not args.held_out.is_dir():
+        raise UsageError(f"--held-out {args.held_out}: not a directory")
+    held = {p.name: load_trace(p, bag_only=True) for p in bag_dirs(args.held_out) if p.name not in refs}
+    result = calibrate(args.model, refs, held_out=held, mode=args.mode)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_parameter_file(out, result.overrides, meta=result.meta())
     print(f"{args.model} ({args.mode}): " + ", ".join(f"{g} x{f:.4f}" for g, f in result.factors.items())
           + f"  [{result.n_simulations} simulations]")
     for name in result.before:
@@ -58,7 +64,7 @@ def run(argv: list[str] | None = None) -> int:
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point."""
-    sys.exit(guarded("epc-calibrate", run, argv))
+    sys.exit(run(argv))
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ prints the closed-loop figures: RMS and max tracking error, settling time, switc
 
 from __future__ import annotations
 
+import argparse
 import csv
 import math
 import sys
@@ -16,19 +17,20 @@ import numpy as np
 from ..control import PROFILES, ControllerParams, PositionController, XRefProfile, replace_params
 from ..control.closed_loop import ClosedLoopResult, figures, run_closed_loop, settling_time
 from ..control.profiles import ProfileError, step_5mm
-from ..io.atomic import atomic_text
+from ..io.atomic import atomic_bytes, atomic_text
 from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
-from ..simulation import SolverError
 from ..simulation.simulate import check_horizon
-from .common import OneLineParser, fail, guarded
+from .common import OneLineParser, UsageError, guarded, output_file
+
+PROG = "epc-closed-loop"
 
 STEP_BAND = 0.25e-3
 """Settling band of the 5 mm step [m] (5 %)."""
 
 
 def _parser() -> OneLineParser:
-    ap = OneLineParser(prog="epc-closed-loop", description=__doc__.splitlines()[0])
+    ap = OneLineParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("--model", default="M1", choices=sorted(MODELS), help="plant model (default M1)")
     ap.add_argument("--profile", default="clutch_engagement",
                     help=f"named profile ({', '.join(PROFILES)}) or a t,x_ref CSV file")
@@ -54,7 +56,7 @@ def load_profile(name: str) -> XRefProfile:
     """Named profile or ``t,x_ref`` CSV; raises ProfileError."""
     if name in PROFILES:
         return PROFILES[name]()
-    if not Path(name).is_file():
+    if not Path(name).exists():
         raise ProfileError(f"--profile: neither a named profile ({', '.join(PROFILES)}) nor a file: {name}")
     return XRefProfile.from_csv(name)
 
@@ -109,60 +111,67 @@ def plot_result(res: ClosedLoopResult, path: Path, title: str) -> None:
     ax[2].set_xlabel("t [s]")
     ax[2].legend(loc="upper right", ncol=4)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    with atomic_bytes(path) as fh:
+        fig.savefig(fh, format="png", dpi=90)
     plt.close(fig)
 
 
 def run(argv: list[str] | None = None) -> int:
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
+    return guarded(PROG, _run, argv)
+
+
+def _check_flags(args: argparse.Namespace) -> None:
+    """Raise UsageError for a flag value out of its range."""
+    for flag, value in (("--delay", args.delay), ("--jitter", args.jitter),
+                        ("--noise-p", args.noise_p), ("--noise-x", args.noise_x)):
+        if not (math.isfinite(value) and value >= 0.0):
+            raise UsageError(f"{flag} must be a finite number >= 0, got {value}")
+    if not (math.isfinite(args.dt) and args.dt > 0):
+        raise UsageError(f"--dt must be a finite number of seconds > 0, got {args.dt}")
+    if not args.jitter < args.dt:
+        raise UsageError(f"--jitter must be < --dt ({args.dt:g} s), got {args.jitter}")
+    for flag, path in (("--out", args.out), ("--plot", args.plot)):
+        if path is not None:
+            output_file(flag, path)
+
+
+def _run(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
+    _check_flags(args)
+    timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter}
+    p, d = split_overrides(parse_assignments(args.set))
+    cp = _controller_overrides(args.ctl)
+    profile = load_profile(args.profile)
+    t_end = profile.t_end if args.t_end is None else args.t_end
     try:
-        if not (math.isfinite(args.dt) and args.dt > 0):
-            raise ParameterError(f"--dt must be > 0, got {args.dt}")
-        for opt, value in (("--delay", args.delay), ("--jitter", args.jitter)):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ParameterError(f"{opt} must be a finite number of seconds >= 0, got {value}")
-        if not args.jitter < args.dt:
-            raise ParameterError(f"--jitter must be < --dt ({args.dt:g} s), got {args.jitter}")
-        timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter}
-        p, d = split_overrides(parse_assignments(args.set))
-        cp = _controller_overrides(args.ctl)
-        profile = load_profile(args.profile)
-        t_end = profile.t_end if args.t_end is None else args.t_end
-        for opt, value in (("--noise-p", args.noise_p), ("--noise-x", args.noise_x)):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ParameterError(f"{opt} must be a finite number >= 0, got {value}")
-        try:
-            check_horizon(t_end, args.dt, ("--t-end", "--dt"))
-        except ValueError as exc:
-            raise ParameterError(str(exc)) from None
-        res = run_closed_loop(make_model(args.model, p, d), PositionController(cp), profile, t_end, args.dt, **timing)
-        fig = figures(res)
-        loop = f", delay {args.delay * 1e3:g} ms, jitter {args.jitter * 1e3:g} ms" if args.delay or args.jitter else ""
-        print(f"model {args.model}, profile {profile.name}, {t_end:g} s{loop}, wall {res.wall_time:.2f} s")
-        print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
-        print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
-        print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm")
-        print(f"  valve switchings    {fig.switches:8d}")
-        if not args.no_step:
-            step = step_5mm()
-            res_s = run_closed_loop(make_model(args.model, p, d), PositionController(cp), step, step.t_end,
-                                    args.dt, **timing)
-            ts = settling_time(res_s, 0.4, STEP_BAND)
-            print(f"  5 mm step settling  {ts * 1e3:8.0f} ms (band +-{STEP_BAND * 1e3:g} mm)")
-        if args.out is not None:
-            write_result_csv(res, args.out)
-        if args.plot is not None:
-            plot_result(res, args.plot, f"{args.model}: {profile.name}")
-    except (ParameterError, ProfileError, SolverError) as exc:
-        return fail("epc-closed-loop", exc)
-    except OSError as exc:
-        return fail("epc-closed-loop", f"cannot write output: {exc.strerror}")
+        check_horizon(t_end, args.dt, ("--t-end", "--dt"))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    res = run_closed_loop(make_model(args.model, p, d), PositionController(cp), profile, t_end, args.dt, **timing)
+    fig = figures(res)
+    loop = f", delay {args.delay * 1e3:g} ms, jitter {args.jitter * 1e3:g} ms" if args.delay or args.jitter else ""
+    print(f"model {args.model}, profile {profile.name}, {t_end:g} s{loop}, wall {res.wall_time:.2f} s")
+    print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
+    print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
+    print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm")
+    print(f"  valve switchings    {fig.switches:8d}")
+    if not args.no_step:
+        step = step_5mm()
+        res_s = run_closed_loop(make_model(args.model, p, d), PositionController(cp), step, step.t_end,
+                                args.dt, **timing)
+        ts = settling_time(res_s, 0.4, STEP_BAND)
+        print(f"  5 mm step settling  {ts * 1e3:8.0f} ms (band +-{STEP_BAND * 1e3:g} mm)")
+    if args.out is not None:
+        write_result_csv(res, args.out)
+    if args.plot is not None:
+        plot_result(res, args.plot, f"{args.model}: {profile.name}")
     return 0
 
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point."""
-    sys.exit(guarded("epc-closed-loop", run, argv))
+    sys.exit(run(argv))
 
 
 if __name__ == "__main__":

@@ -20,10 +20,12 @@ import sys
 import warnings
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import NoReturn
 
 from tqdm import tqdm
 
+from ..control.profiles import ProfileError
 from ..evaluation.indices import DeviationError
 from ..io.bags import BagError
 from ..io.table import TableError
@@ -40,7 +42,8 @@ class UsageError(ValueError):
 
 
 INPUT_ERRORS: tuple[type[Exception], ...] = (
-    UsageError, ParameterError, ScheduleError, TableError, BagError, DeviationError, SolverError,
+    UsageError, ParameterError, ScheduleError, ProfileError, TableError, BagError, DeviationError,
+    SolverError,
 )
 """Errors that mean "this input cannot be used" (each with a message naming the problem)."""
 
@@ -69,6 +72,16 @@ def seconds(flag: str, value: float, *, low: float, high: float, low_open: bool 
     return value
 
 
+def output_file(flag: str, path: Path) -> Path:
+    """``path`` if a file can be created there (checked before a long run, not after it);
+    raises UsageError naming ``flag`` for a directory or a missing parent directory."""
+    if path.is_dir():
+        raise UsageError(f"{flag} {path}: is a directory")
+    if not path.resolve().parent.is_dir():
+        raise UsageError(f"{flag} {path}: no such directory {path.resolve().parent}")
+    return path
+
+
 @contextmanager
 def _one_line_warnings(prog: str) -> Iterator[None]:
     def show(message, category, filename, lineno, file=None, line=None):  # noqa: ANN001
@@ -90,8 +103,20 @@ def _quiet_stdout() -> None:
         pass
 
 
+def _pass_undecodable_bytes() -> None:
+    """Let stdout write back the bytes of file names that are not UTF-8 (Python holds them
+    as lone surrogates) instead of failing with UnicodeEncodeError."""
+    reconfigure = getattr(sys.stdout, "reconfigure", None)
+    if reconfigure is not None:
+        try:
+            reconfigure(errors="surrogateescape")
+        except (OSError, ValueError):
+            pass
+
+
 def guarded(prog: str, run: Callable[[list[str] | None], int], argv: list[str] | None = None) -> int:
     """Exit status of ``run(argv)`` with every failure turned into one stderr line."""
+    _pass_undecodable_bytes()
     try:
         with _one_line_warnings(prog):
             status = run(argv)

@@ -13,11 +13,12 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..io.bags import BagError, diff_bags, write_trace_bag
-from ..models import ParameterError
-from ..simulation import REFERENCE_CASES, ReferenceCase, SolverError, reference_case
+from ..io.bags import diff_bags, write_trace_bag
+from ..simulation import REFERENCE_CASES, ReferenceCase, reference_case
 from ..simulation.simulate import simulate_named
-from .common import OneLineParser, fail, guarded
+from .common import OneLineParser, UsageError, guarded
+
+PROG = "epc-make-bags"
 
 DT_OUT = 1e-3
 """Sample interval of the reference bags [s] (1 kHz)."""
@@ -31,7 +32,13 @@ def make_bag(case: ReferenceCase, out_dir: Path) -> Path:
 
 
 def run(argv: list[str] | None = None) -> int:
-    ap = OneLineParser(prog="epc-make-bags", description=__doc__.splitlines()[0])
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2;
+    ``--check`` differences: 1)."""
+    return guarded(PROG, _run, argv)
+
+
+def _run(argv: list[str] | None) -> int:
+    ap = OneLineParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("bags"), help="bag directory (default: bags)")
     ap.add_argument("--only", action="append", default=[], metavar="CASE",
                     help="only this case (repeatable); default: all")
@@ -41,28 +48,26 @@ def run(argv: list[str] | None = None) -> int:
     try:
         cases = [reference_case(n) for n in args.only] if args.only else list(REFERENCE_CASES)
     except KeyError as exc:
-        return fail("epc-make-bags", exc.args[0])
-    try:
-        if not args.check:
-            args.out.mkdir(parents=True, exist_ok=True)
-            for case in cases:
-                path = make_bag(case, args.out)
-                print(f"{path}")
-            return 0
-        bad = 0
-        with tempfile.TemporaryDirectory(prefix="epc-make-bags-") as tmp:
-            for case in cases:
-                diffs = diff_bags(args.out / case.name, make_bag(case, Path(tmp)))
-                bad += bool(diffs)
-                print(f"{case.name}: " + ("; ".join(diffs) if diffs else "reproduced"))
-        return 1 if bad else 0
-    except (BagError, ParameterError, SolverError, OSError) as exc:
-        return fail("epc-make-bags", exc)
+        raise UsageError(exc.args[0]) from None
+    if not args.check:
+        args.out.mkdir(parents=True, exist_ok=True)
+        for case in cases:
+            print(f"{make_bag(case, args.out)}")
+        return 0
+    if not args.out.is_dir():
+        raise UsageError(f"--out {args.out}: not a directory (nothing to check)")
+    bad = 0
+    with tempfile.TemporaryDirectory(prefix="epc-make-bags-") as tmp:
+        for case in cases:
+            diffs = diff_bags(args.out / case.name, make_bag(case, Path(tmp)))
+            bad += bool(diffs)
+            print(f"{case.name}: " + ("; ".join(diffs) if diffs else "reproduced"))
+    return 1 if bad else 0
 
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point."""
-    sys.exit(guarded("epc-make-bags", run, argv))
+    sys.exit(run(argv))
 
 
 if __name__ == "__main__":

@@ -10,49 +10,58 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..evaluation import DeviationError
 from ..evaluation.report import Variant, build_report, render_markdown
-from ..io.bags import BagError, trace_from_bag
-from ..models.parameters import ParameterError, load_parameter_file
-from ..simulation import REFERENCE_CASES, SolverError
+from ..io.atomic import atomic_text
+from ..io.formats import load_trace
+from ..models.parameters import load_parameter_file
+from ..simulation import REFERENCE_CASES
 from .calibrate import bag_dirs
-from .common import OneLineParser, fail, guarded
+from .common import OneLineParser, UsageError, guarded
+
+PROG = "epc-report"
 
 
 def run(argv: list[str] | None = None) -> int:
-    ap = OneLineParser(prog="epc-report", description=__doc__.splitlines()[0])
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
+    return guarded(PROG, _run, argv)
+
+
+def _run(argv: list[str] | None) -> int:
+    ap = OneLineParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("--bags", type=Path, default=Path("bags"), help="reference bags (default bags)")
     ap.add_argument("--calibration", type=Path, default=Path("bags/calibration"),
                     help="directory with <model>_calibrated.yaml (default bags/calibration)")
     ap.add_argument("--docs", type=Path, default=Path("docs"),
                     help="writes DOCS/simplification_report.md and DOCS/img/*.png (default docs)")
     args = ap.parse_args(argv)
-    try:
-        order = {c.name: k for k, c in enumerate(REFERENCE_CASES)}
-        paths = sorted(bag_dirs(args.bags), key=lambda p: (order.get(p.name, len(order)), p.name))
-        refs = {p.name: trace_from_bag(p) for p in paths}
-        if not refs:
-            raise BagError(f"{args.bags}: no bags found")
-        variants = [Variant("M0", "M0", {})]
-        calibrated: dict[str, dict[str, float]] = {}
-        for model in ("M1", "M2"):
-            variants.append(Variant(model, model, {}))
-            path = args.calibration / f"{model}_calibrated.yaml"
-            if path.is_file():
-                calibrated[f"{model} calibrated"] = load_parameter_file(path)
-                variants.append(Variant(f"{model} calibrated", model, calibrated[f"{model} calibrated"]))
-        report = build_report(refs, tuple(variants), args.docs / "img")
-        text = render_markdown(report, args.docs, calibrated)
-        (args.docs / "simplification_report.md").write_text(text + "\n")
-    except (BagError, DeviationError, ParameterError, SolverError, OSError) as exc:
-        return fail("epc-report", exc)
+    for flag, path in (("--bags", args.bags), ("--docs", args.docs)):
+        if not path.is_dir():
+            raise UsageError(f"{flag} {path}: not a directory")
+    order = {c.name: k for k, c in enumerate(REFERENCE_CASES)}
+    paths = sorted(bag_dirs(args.bags), key=lambda p: (order.get(p.name, len(order)), p.name))
+    if not paths:
+        raise UsageError(f"--bags {args.bags}: no bags found (directories with a metadata.yaml)")
+    refs = {p.name: load_trace(p, bag_only=True) for p in paths}
+    variants = [Variant("M0", "M0", {})]
+    calibrated: dict[str, dict[str, float]] = {}
+    for model in ("M1", "M2"):
+        variants.append(Variant(model, model, {}))
+        path = args.calibration / f"{model}_calibrated.yaml"
+        if path.is_file():
+            calibrated[f"{model} calibrated"] = load_parameter_file(path)
+            variants.append(Variant(f"{model} calibrated", model, calibrated[f"{model} calibrated"]))
+    (args.docs / "img").mkdir(exist_ok=True)
+    report = build_report(refs, tuple(variants), args.docs / "img")
+    text = render_markdown(report, args.docs, calibrated)
+    with atomic_text(args.docs / "simplification_report.md") as fh:
+        fh.write(text + "\n")
     print(text)
     return 0
 
 
 def main(argv: list[str] | None = None) -> None:
     """Console entry point."""
-    sys.exit(guarded("epc-report", run, argv))
+    sys.exit(run(argv))
 
 
 if __name__ == "__main__":

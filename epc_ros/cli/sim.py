@@ -54,8 +54,8 @@ def _run(argv: list[str] | None) -> int:
         check_horizon(t_end, args.dt_out, (t_name, "--dt-out"))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    if args.out is not None and args.out.is_dir():
-        raise UsageError(f"--out {args.out}: is a directory")
+    if args.out is not None:
+        common.output_file("--out", args.out)
     model = make_model(args.model, p, d)
     with progress_bar(t_end, f"{PROG} {args.model}", "s") as update:
         trace = simulate(model, schedule, t_end, dt_out=args.dt_out, progress=update)

@@ -15,10 +15,10 @@ import signal
 import tempfile
 import threading
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 from types import FrameType
-from typing import TextIO
+from typing import IO, TextIO
 
 CLEANUP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGTERM, signal.SIGHUP)
 
@@ -53,16 +53,32 @@ def _cleanup_on_signals() -> Iterator[None]:
             signal.signal(s, previous[s])
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def atomic_text(path: str | Path) -> AbstractContextManager[TextIO]:
+    """Open a temporary text file beside ``path`` for writing; rename it onto ``path`` on
+    success, remove it on any error or cleanup signal (no partial output file)."""
+    return _atomic(path, binary=False)
+
+
+def atomic_bytes(path: str | Path) -> AbstractContextManager[IO[bytes]]:
+    """:func:`atomic_text` for binary data (e.g. a PNG)."""
+    return _atomic(path, binary=True)
+
+
 @contextmanager
-def atomic_text(path: str | Path) -> Iterator[TextIO]:
-    """Open a temporary file beside ``path`` for writing; rename it onto ``path`` on success,
-    remove it on any error or cleanup signal (no partial output file)."""
+def _atomic(path: str | Path, *, binary: bool) -> Iterator[IO]:
     out = Path(path).resolve()
     try:
         with _cleanup_on_signals():
             fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+            os.fchmod(fd, 0o666 & ~_umask())  # as open() would create it, not mkstemp's 0600
             try:
-                with os.fdopen(fd, "w", newline="") as fh:
+                with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="")) as fh:
                     yield fh
                 os.replace(tmp, out)
             finally:

@@ -51,8 +51,11 @@ def check_trace(trace: Trace, source: str | Path) -> Trace:
     return trace
 
 
-def load_trace(path: str | Path) -> Trace:
-    """The checked trace in a bag (aligned on its first duty message) or a trace CSV."""
+def load_trace(path: str | Path, *, bag_only: bool = False) -> Trace:
+    """The checked trace in a bag (aligned on its first duty message) or a trace CSV;
+    ``bag_only`` refuses a CSV (BagError), where the recorded conditions are needed."""
     kind, resolved = resolve(path)
+    if bag_only and kind != "bag":
+        raise BagError(f"{path}: not a rosbag2 bag directory (no metadata.yaml)")
     trace = trace_from_bag(resolved) if kind == "bag" else load_trace_csv(resolved)
     return check_trace(trace, path)

@@ -20,6 +20,7 @@ from typing import Any, TypeVar
 
 import yaml
 
+from ..io.atomic import atomic_text
 from ..io.table import TableError, read_text
 from .clutch import clutch_load, clutch_load_slope, merged_load, merged_load_slope
 
@@ -315,9 +316,10 @@ def load_parameter_file(path: str | Path) -> dict[str, float]:
 
 def save_parameter_file(path: str | Path, overrides: Mapping[str, float],
                         meta: Mapping[str, Any] | None = None) -> None:
-    """Write overrides as a YAML file :func:`load_parameter_file` reads."""
+    """Write overrides as a YAML file :func:`load_parameter_file` reads (atomically)."""
     split_overrides(overrides)
     doc: dict[str, Any] = {"parameters": {k: float(v) for k, v in overrides.items()}}
     if meta:
         doc["meta"] = dict(meta)
-    Path(path).write_text(yaml.safe_dump(doc, sort_keys=False))
+    with atomic_text(path) as fh:
+        fh.write(yaml.safe_dump(doc, sort_keys=False))
