@@ -38,14 +38,14 @@ class DutySchedule:
             raise ScheduleError("t: times must be finite numbers")
         if np.any(np.diff(t) <= 0.0):
             k = int(np.argmax(np.diff(t) <= 0.0)) + 1
-            raise ScheduleError(f"t: times must increase strictly (row {k + 1}: t={t[k]!r})")
+            raise ScheduleError(f"t: times must increase strictly (row {k + 1}: t={float(t[k])!r})")
         if t[0] < 0.0:
-            raise ScheduleError(f"t: times must be >= 0, got {t[0]!r}")
+            raise ScheduleError(f"t: times must be >= 0, got {float(t[0])!r}")
         bad = ~(np.isfinite(duty) & (duty >= 0.0) & (duty <= 1.0))
         if bad.any():
             k, j = map(int, np.argwhere(bad)[0])
             raise ScheduleError(
-                f"{VALVES[j]}: duty cycle must be a number in [0, 1] (row {k + 1}: {duty[k, j]!r})"
+                f"{VALVES[j]}: duty cycle must be a number in [0, 1] (row {k + 1}: {float(duty[k, j])!r})"
             )
         t.setflags(write=False)
         duty.setflags(write=False)
