@@ -21,12 +21,19 @@ from ..io.atomic import atomic_bytes, atomic_text
 from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
 from ..simulation.simulate import check_horizon
-from .common import OneLineParser, UsageError, guarded, output_file
+from .common import OneLineParser, UsageError, guarded, output_file, seconds
 
 PROG = "epc-closed-loop"
 
 STEP_BAND = 0.25e-3
 """Settling band of the 5 mm step [m] (5 %)."""
+
+MAX_DELAY = 1.0
+"""Longest --delay [s]: a loop delay beyond a second is no control loop."""
+MAX_NOISE_P = 1e6
+"""Largest --noise-p standard deviation [Pa] (10 bar, above any chamber pressure)."""
+MAX_NOISE_X = 0.1
+"""Largest --noise-x standard deviation [m] (100 mm, above the piston stroke)."""
 
 
 def _parser() -> OneLineParser:
@@ -40,10 +47,11 @@ def _parser() -> OneLineParser:
                     help="override a plant parameter or disturbance (EPC_MODEL.md symbol)")
     ap.add_argument("--ctl", action="append", default=[], metavar="NAME=VALUE",
                     help="override a ControllerParams field")
-    ap.add_argument("--noise-p", type=float, default=0.0, help="pressure noise std [Pa]")
-    ap.add_argument("--noise-x", type=float, default=0.0, help="position noise std [m]")
+    ap.add_argument("--noise-p", type=float, default=0.0, help=f"pressure noise std [Pa], at most {MAX_NOISE_P:g}")
+    ap.add_argument("--noise-x", type=float, default=0.0, help=f"position noise std [m], at most {MAX_NOISE_X:g}")
     ap.add_argument("--delay", type=float, default=0.0, metavar="SECONDS",
-                    help="loop delay: duty cycles act this long after the sample [s] (default 0: lockstep)")
+                    help=f"loop delay: duty cycles act this long after the sample [s], at most {MAX_DELAY:g}"
+                         " (default 0: lockstep)")
     ap.add_argument("--jitter", type=float, default=0.0, metavar="SECONDS",
                     help="uniform [0, jitter] receipt latency of each sample and of each duty's action [s], < dt")
     ap.add_argument("--no-step", action="store_true", help="skip the 5 mm step run")
@@ -123,14 +131,16 @@ def run(argv: list[str] | None = None) -> int:
 
 def _check_flags(args: argparse.Namespace) -> None:
     """Raise UsageError for a flag value out of its range."""
-    for flag, value in (("--delay", args.delay), ("--jitter", args.jitter),
-                        ("--noise-p", args.noise_p), ("--noise-x", args.noise_x)):
-        if not (math.isfinite(value) and value >= 0.0):
-            raise UsageError(f"{flag} must be a finite number >= 0, got {value}")
     if not (math.isfinite(args.dt) and args.dt > 0):
         raise UsageError(f"--dt must be a finite number of seconds > 0, got {args.dt}")
+    seconds("--delay", args.delay, low=0.0, high=MAX_DELAY, low_open=False)
+    seconds("--jitter", args.jitter, low=0.0, high=args.dt, low_open=False)
     if not args.jitter < args.dt:
         raise UsageError(f"--jitter must be < --dt ({args.dt:g} s), got {args.jitter}")
+    for flag, value, high, unit in (("--noise-p", args.noise_p, MAX_NOISE_P, "Pa"),
+                                    ("--noise-x", args.noise_x, MAX_NOISE_X, "m")):
+        if not (math.isfinite(value) and 0.0 <= value <= high):
+            raise UsageError(f"{flag}={value!r} {unit} is outside [0, {high:g}] {unit}")
     for flag, path in (("--out", args.out), ("--plot", args.plot)):
         if path is not None:
             output_file(flag, path)
