@@ -4,7 +4,7 @@ Every input file goes through :func:`read_text` first: it reads at most ``max_by
 (so ``/dev/zero`` or a huge file ends in an error, not in memory exhaustion), refuses
 binary data (NUL bytes: gzip, PNG, ELF, UTF-16/32) and anything that is not UTF-8 (a
 UTF-8 byte-order mark is allowed). :func:`read_table` then parses a CSV whose columns
-are numbers: header required, every row as long as the header, every parsed field a
+are numbers: header required, strict quoting, every row as long as the header, every parsed field a
 finite number. Errors are :class:`TableError` with the path and, where there is one,
 the line and column.
 """
@@ -75,7 +75,7 @@ def read_table(
     row per non-blank data line. Raises TableError.
     """
     text = read_text(path, max_bytes=max_bytes)
-    reader = csv.reader(io.StringIO(text, newline=""))
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
     try:
         header = [h.strip() for h in next(reader, [])]
         if not any(header):
