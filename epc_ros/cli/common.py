@@ -52,12 +52,17 @@ class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line on stderr, exit status 2."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {_one_line(message)}\n")
+
+
+def _one_line(text: str) -> str:
+    """``text`` with every run of whitespace (newlines, form feeds, U+2028...) one space."""
+    return " ".join(text.split())
 
 
 def fail(prog: str, message: object) -> int:
     """Print ``prog: error: message`` (one line) on stderr and return exit status 2."""
-    text = " ".join(str(message).split()) or type(message).__name__
+    text = _one_line(str(message)) or type(message).__name__
     print(f"{prog}: error: {text}", file=sys.stderr)
     return EXIT_USAGE
 
@@ -85,8 +90,7 @@ def output_file(flag: str, path: Path) -> Path:
 @contextmanager
 def _one_line_warnings(prog: str) -> Iterator[None]:
     def show(message, category, filename, lineno, file=None, line=None):  # noqa: ANN001
-        text = " ".join(str(message).split())
-        print(f"{prog}: warning: {text}", file=sys.stderr)
+        print(f"{prog}: warning: {_one_line(str(message))}", file=sys.stderr)
 
     with warnings.catch_warnings():
         warnings.showwarning = show
@@ -140,7 +144,7 @@ def guarded(prog: str, run: Callable[[list[str] | None], int], argv: list[str] |
     except Exception as exc:  # a bug: still no traceback for the user
         if os.environ.get("EPC_ROS_DEBUG"):
             raise
-        text = " ".join(f"{type(exc).__name__}: {exc}".split())
+        text = _one_line(f"{type(exc).__name__}: {exc}")
         print(f"{prog}: internal error: {text} (EPC_ROS_DEBUG=1 shows the traceback)", file=sys.stderr)
         return 1
 

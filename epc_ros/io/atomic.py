@@ -6,12 +6,16 @@ file. So do SIGTERM and SIGHUP while the file is open, as long as nobody else ha
 them (their default action kills the process without cleanup): the handler raises,
 the temporary file is removed, then the signal is delivered again with its default
 action, so the process ends as the sender asked.
+
+A target that exists and is no regular file (``/dev/null``, ``/dev/stdout``, a FIFO) is
+written in place, never replaced.
 """
 
 from __future__ import annotations
 
 import os
 import signal
+import stat
 import tempfile
 import threading
 from collections.abc import Iterator
@@ -70,8 +74,21 @@ def atomic_bytes(path: str | Path) -> AbstractContextManager[IO[bytes]]:
     return _atomic(path, binary=True)
 
 
+def _special(path: Path) -> bool:
+    """True for an existing target that is no regular file (``/dev/null``, ``/dev/stdout``,
+    a FIFO): it is written in place, never replaced by a renamed file."""
+    try:
+        return not stat.S_ISREG(os.stat(path).st_mode)
+    except OSError:
+        return False
+
+
 @contextmanager
 def _atomic(path: str | Path, *, binary: bool) -> Iterator[IO]:
+    if _special(Path(path)):
+        with open(path, "wb") if binary else open(path, "w", newline="") as fh:
+            yield fh
+        return
     out = Path(path).resolve()
     try:
         with _cleanup_on_signals():

@@ -48,10 +48,18 @@ FUZZ = settings(
 )
 
 @contextmanager
-def scratch() -> Iterator[Path]:
-    """A fresh empty directory for one example (pytest's tmp_path is shared by all examples of a test)."""
+def scratch(*, cwd: bool = False) -> Iterator[Path]:
+    """A fresh empty directory for one example (pytest's tmp_path is shared by all examples
+    of a test); ``cwd``: also the working directory meanwhile (command-line fuzzing, where a
+    token may become an output path)."""
     with tempfile.TemporaryDirectory(prefix="epc-fuzz-") as d:
-        yield Path(d)
+        old = os.getcwd()
+        if cwd:
+            os.chdir(d)
+        try:
+            yield Path(d)
+        finally:
+            os.chdir(old)
 
 
 # --- building blocks ------------------------------------------------------------------
@@ -241,7 +249,7 @@ def test_sim_set_values_and_t_end(cli, active_duty, items, model, t_end):
 
 
 SIM_TOKENS = st.lists(st.one_of(
-    st.sampled_from(["--model", "--duty", "--t-end", "--dt-out", "--set", "--out", "--help", "-h",
+    st.sampled_from(["--model", "--duty", "--t-end", "--dt-out", "--set", "--help", "-h",
                      "M0", "M1", "M3", "--", "-", "--model=M2", "--t-end=", "--duty=" + str(DUTY),
                      str(DUTY), "/dev/null", "/", "/nonexistent/x.csv"]),
     NUMBER_TEXT,
@@ -252,7 +260,8 @@ SIM_TOKENS = st.lists(st.one_of(
 @given(tokens=SIM_TOKENS)
 def test_sim_argv_tokens(cli, tokens):
     """Any command line (ending in a short horizon): exit 0 or one error line, exit 2."""
-    cli.call("epc-sim", sim.run, [*tokens, "--t-end", "0.01"], allowed=(0, 2) if tokens else (2,))
+    with scratch(cwd=True):
+        cli.call("epc-sim", sim.run, [*tokens, "--t-end", "0.01"], allowed=(0, 2) if tokens else (2,))
 
 
 # --- epc-eval -------------------------------------------------------------------------
@@ -446,3 +455,40 @@ def test_closed_loop_profile_file(cli, data, t_end):
         res = cli.call("epc-closed-loop", closed_loop.run, ["--profile", str(path), "--t-end", t_end, "--no-step"])
         if res.status == 0:
             finite_figures(res.out)
+
+
+EVAL_TOKENS = st.lists(st.one_of(
+    st.sampled_from(["--reference", "--candidate", "--json", "--help", "--", "-", "--reference=", "/dev/null",
+                     "/", "/nonexistent", str(DUTY), str(ROOT / "bags/steps_small"),
+                     str(ROOT / "bags/steps_small/metadata.yaml"), str(ROOT / "bags/reference_clutch_cycle")]),
+    st.text(max_size=8),
+), max_size=6)
+
+
+@FUZZ
+@given(tokens=EVAL_TOKENS)
+def test_eval_argv_tokens(cli, tokens):
+    """Any epc-eval command line over real and bogus paths: exit 0 or one error line."""
+    with scratch(cwd=True):
+        res = cli.call("epc-eval", eval_cli.run, tokens)
+    if res.status == 0 and "--help" not in tokens and "-h" not in tokens:
+        assert all(math.isfinite(v) for v in finite_figures(res.out))
+
+
+LOOP_TOKENS = st.lists(st.one_of(
+    st.sampled_from(["--model", "--profile", "--t-end", "--dt", "--set", "--ctl", "--noise-p", "--noise-x",
+                     "--delay", "--jitter", "--no-step", "--help", "M0", "M1", "M2", "M3",
+                     "clutch_ramps", "step_5mm", "clutch_engagement", "/", "0", "1e-3", "2e-3",
+                     "-1", "nan", "inf", "lambda_c=50", "p_sup=7e5", "=", "--"]),
+    st.text(max_size=6),
+), max_size=8)
+
+
+@FUZZ
+@given(tokens=LOOP_TOKENS)
+def test_closed_loop_argv_tokens(cli, tokens):
+    """Any epc-closed-loop command line (ending in a short run): exit 0 or one error line."""
+    with scratch(cwd=True):
+        res = cli.call("epc-closed-loop", closed_loop.run, [*tokens, "--t-end", "0.02", "--no-step"])
+    if res.status == 0:
+        finite_figures(res.out)

@@ -62,6 +62,8 @@ def test_usage_errors_and_warnings_are_one_line(capsys):
     parser.add_argument("--x", type=float)
     assert guarded("tool", lambda argv: parser.parse_args(argv) and 0, ["--x", "abc"]) == 2
     assert capsys.readouterr().err.splitlines() == ["tool: error: argument --x: invalid float value: 'abc'"]
+    assert guarded("tool", lambda argv: parser.parse_args(argv) and 0, ["a\x0cb\u2028c"]) == 2
+    assert capsys.readouterr().err.splitlines() == ["tool: error: unrecognized arguments: a b c"]
 
 
 def test_seconds_checks_the_range():

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import stat
+import threading
 
 import numpy as np
 import pytest
@@ -102,3 +104,18 @@ def test_atomic_write_is_complete_or_absent(tmp_path):
     umask = os.umask(0o022)
     os.umask(umask)
     assert out.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_atomic_write_to_a_fifo_writes_in_place(tmp_path):
+    """A target that is no regular file (a FIFO here; /dev/null, /dev/stdout alike) is
+    written in place: it stays what it is, and its reader gets the data."""
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    with atomic_text(fifo) as fh:
+        fh.write("t,p_ch\n")
+    reader.join(timeout=60)
+    assert got == [b"t,p_ch\n"] and stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["pipe"]
