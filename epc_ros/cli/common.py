@@ -55,9 +55,15 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_USAGE, f"{self.prog}: error: {_one_line(message)}\n")
 
 
+MAX_MESSAGE = 1000
+"""Longest message printed [characters] (an input may be quoted in its error)."""
+
+
 def _one_line(text: str) -> str:
-    """``text`` with every run of whitespace (newlines, form feeds, U+2028...) one space."""
-    return " ".join(text.split())
+    """``text`` with every run of whitespace (newlines, form feeds, U+2028...) one space,
+    cut to MAX_MESSAGE characters."""
+    line = " ".join(text[:2 * MAX_MESSAGE].split())
+    return line if len(line) <= MAX_MESSAGE else line[:MAX_MESSAGE - 3] + "..."
 
 
 def fail(prog: str, message: object) -> int:

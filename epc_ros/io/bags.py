@@ -144,6 +144,9 @@ def read_custom_data(path: str | Path) -> dict[str, str]:
     custom = info.get("custom_data")
     if not isinstance(custom or {}, dict):
         raise BagError(f"{path}: metadata.yaml custom_data is a {type(custom).__name__}, not a mapping")
+    nested = [k for k, v in (custom or {}).items() if isinstance(v, (list, dict))]
+    if nested:
+        raise BagError(f"{path}: metadata.yaml custom_data {str(nested[0])[:40]!r} is a list or mapping, not a string")
     return {str(k): str(v) for k, v in (custom or {}).items()}
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import reprlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -225,7 +226,7 @@ def bounds(cls: type[Parameters] | type[Disturbances], name: str) -> tuple[float
 def _check_names(overrides: Mapping[Any, Any]) -> None:
     bad = [k for k in overrides if not isinstance(k, str)]
     if bad:
-        raise ParameterError(f"parameter names must be symbols (strings), got {bad[0]!r}")
+        raise ParameterError(f"parameter names must be symbols (strings), got {reprlib.repr(bad[0])}")
 
 
 def replace(obj: T, overrides: Mapping[str, Any]) -> T:
@@ -242,7 +243,7 @@ def replace(obj: T, overrides: Mapping[str, Any]) -> T:
         try:
             values[name] = None if value is None else float(value)
         except (TypeError, ValueError):
-            raise ParameterError(f"{name}: expected a number, got {value!r}") from None
+            raise ParameterError(f"{name}: expected a number, got {reprlib.repr(value)}") from None
     return dataclasses.replace(obj, **values)
 
 

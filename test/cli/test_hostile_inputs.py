@@ -126,13 +126,15 @@ def _with_custom_data(bag: Path, dest: Path, custom: object) -> Path:
     return dest
 
 
-@pytest.mark.parametrize("custom", [["p_sup", 7e5], "p_sup=7e5", 42, {"p_sup": "lots"}, {"p_sup": [1, 2]}])
+@pytest.mark.parametrize("custom", [["p_sup", 7e5], "p_sup=7e5", 42, {"p_sup": "lots"}, {"p_sup": [1, 2]},
+                                    {"p_sup": {"a": 1}}])
 def test_eval_and_calibrate_refuse_custom_data_of_the_wrong_shape(cli, tmp_path, traces, custom):
     """custom_data that is a list, a string, a number, or holds a condition that is not a
-    number: one error line, exit 2, from epc-eval and epc-calibrate alike."""
+    number (a word, a list, a mapping): one error line, exit 2, from epc-eval and
+    epc-calibrate alike."""
     ref_csv, bag, _ = traces
     bad = _with_custom_data(bag, tmp_path / "bad", custom)
-    if not isinstance(custom, dict):
+    if not isinstance(custom, dict) or not isinstance(custom["p_sup"], str):
         res = cli.call("epc-eval", eval_cli.run, ["--reference", str(ref_csv), "--candidate", str(bad)], allowed=(2,))
         assert "custom_data" in res.err
     res = cli.call("epc-calibrate", calibrate.run, ["--reference", str(bad), "--held-out", str(tmp_path),
@@ -179,6 +181,32 @@ def test_eval_bit_flipped_bag_no_traceback(cli, tmp_path, traces, seed):
     data[k] ^= 1 << int(rng.integers(8))
     mcap.write_bytes(bytes(data))
     cli.call("epc-eval", eval_cli.run, ["--reference", str(ref_csv), "--candidate", str(work)])
+
+
+def _alias_bomb() -> str:
+    """A YAML mapping ``defs:`` whose alias ``*h`` stands for 9^8 (43 million) leaves."""
+    lines = ["a: &a [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"{n}: &{n} [{', '.join([f'*{p}'] * 9)}]" for p, n in zip("abcdefg", "bcdefgh")]
+    return "defs:\n" + "".join(f"  {line}\n" for line in lines)
+
+
+def test_yaml_alias_bombs_end_in_one_short_line(cli, tmp_path, traces):
+    """A billion-laughs YAML as a calibrated parameter file (epc-report) or as a bag's
+    custom_data (epc-eval): one error line of at most 1000 characters, not a 200 MB one."""
+    _, bag, _ = traces
+    bags, cal, docs = tmp_path / "bags", tmp_path / "cal", tmp_path / "docs"
+    shutil.copytree(bag, bags / "bag")
+    cal.mkdir()
+    docs.mkdir()
+    (cal / "M1_calibrated.yaml").write_text(_alias_bomb() + "parameters:\n  A_eff_sl: *h\n")
+    res = cli.call("epc-report", report.run, ["--bags", str(bags), "--calibration", str(cal), "--docs", str(docs)],
+                   allowed=(2,))
+    assert "A_eff_sl: expected a number" in res.err and len(res.err) <= 1000 + len("epc-report: error: \n")
+    doc = yaml.safe_load((bag / "metadata.yaml").read_text())
+    doc["rosbag2_bagfile_information"]["custom_data"] = {"p_sup": "BOMB"}
+    (bags / "bag" / "metadata.yaml").write_text(_alias_bomb() + yaml.safe_dump(doc, sort_keys=False).replace("BOMB", "*h"))
+    res = cli.call("epc-eval", eval_cli.run, ["--reference", str(bags / "bag"), "--candidate", str(bag)], allowed=(2,))
+    assert "custom_data 'p_sup' is a list or mapping" in res.err
 
 
 def test_eval_refuses_a_directory_that_is_not_a_bag(cli, tmp_path, traces):
