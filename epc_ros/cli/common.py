@@ -157,8 +157,9 @@ def guarded(prog: str, run: Callable[[list[str] | None], int], argv: list[str] |
 
 PROGRESS_DELAY_TTY = 0.5
 PROGRESS_DELAY_LOG = 10.0
-"""Seconds before a progress bar appears: on a terminal, and when stderr is a file or pipe
-(a long batch run then logs a line every 10 s; short runs and tests print nothing)."""
+"""Seconds before a progress bar appears: on a terminal (cleared when done), and when stderr
+is a file or pipe (a long batch run then logs its state every 10 s and its final state;
+short runs and tests print nothing)."""
 
 
 @contextmanager
@@ -167,7 +168,7 @@ def progress_bar(total: float, desc: str, unit: str) -> Iterator[Callable[[float
     tty = sys.stderr.isatty()
     delay = PROGRESS_DELAY_TTY if tty else PROGRESS_DELAY_LOG
     with tqdm(total=total, desc=desc, unit=unit, delay=delay, mininterval=0.2 if tty else delay,
-              file=sys.stderr, leave=False, dynamic_ncols=tty,
+              file=sys.stderr, leave=not tty, dynamic_ncols=tty,
               bar_format=None if tty else "{desc}: {n:.4g}/{total:.4g} {unit} ({elapsed})") as bar:
         def update(done: float) -> None:
             bar.update(done - bar.n)

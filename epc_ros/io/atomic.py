@@ -92,7 +92,10 @@ def _atomic(path: str | Path, *, binary: bool) -> Iterator[IO]:
     out = Path(path).resolve()
     try:
         with _cleanup_on_signals():
-            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+            try:
+                fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+            except OSError as exc:  # name the target, not the temporary
+                raise OSError(exc.errno, exc.strerror, str(path)) from None
             os.fchmod(fd, 0o666 & ~_umask())  # as open() would create it, not mkstemp's 0600
             try:
                 with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="")) as fh:
