@@ -10,9 +10,11 @@ full disk removes the temporary file). A closed stdout ends quietly (exit status
 from __future__ import annotations
 
 import sys
+from contextlib import ExitStack
 from pathlib import Path
 
-from ..io.trace_csv import save_trace_csv, write_trace_csv
+from ..io.atomic import atomic_text
+from ..io.trace_csv import write_trace_csv
 from ..models import MODELS, make_model
 from ..models.parameters import parse_assignments, split_overrides
 from ..simulation import DutySchedule, simulate
@@ -54,16 +56,14 @@ def _run(argv: list[str] | None) -> int:
         check_horizon(t_end, args.dt_out, (t_name, "--dt-out"))
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    if args.out is not None:
-        common.output_file("--out", args.out)
     model = make_model(args.model, p, d)
-    with progress_bar(t_end, f"{PROG} {args.model}", "s") as update:
-        trace = simulate(model, schedule, t_end, dt_out=args.dt_out, progress=update)
-    with progress_bar(trace.t.size, f"{PROG} writing", "rows") as update:
-        if args.out is None:
-            write_trace_csv(trace, sys.stdout, update)
-        else:
-            save_trace_csv(trace, args.out, update)
+    with ExitStack() as stack:
+        # the output's temporary file is created before the run: an unwritable --out fails now
+        out = sys.stdout if args.out is None else stack.enter_context(atomic_text(common.output_file("--out", args.out)))
+        with progress_bar(t_end, f"{PROG} {args.model}", "s") as update:
+            trace = simulate(model, schedule, t_end, dt_out=args.dt_out, progress=update)
+        with progress_bar(trace.t.size, f"{PROG} writing", "rows") as update:
+            write_trace_csv(trace, out, update)
     return 0
 
 

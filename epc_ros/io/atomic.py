@@ -83,6 +83,33 @@ def _special(path: Path) -> bool:
         return False
 
 
+INTERRUPTING_SIGNALS = {signal.SIGINT, *CLEANUP_SIGNALS}
+
+
+def _create_temporary(out: Path, created: list[str], path: str | Path) -> int:
+    """A new hidden temporary file beside ``out`` (its name appended to ``created``, its
+    descriptor returned). Ctrl-C, SIGTERM and SIGHUP arriving meanwhile are deferred until
+    the name is recorded, then delivered: none can leave an unrecorded file."""
+    pending: list[int] = []
+    previous: dict[int, object] = {}
+    if threading.current_thread() is threading.main_thread():
+        for s in INTERRUPTING_SIGNALS:
+            handler = signal.getsignal(s)
+            if handler is not None:
+                previous[s] = signal.signal(s, lambda signum, frame: pending.append(signum))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+        created.append(tmp)
+        return fd
+    except OSError as exc:  # name the target, not the temporary
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        for s in pending:
+            os.kill(os.getpid(), s)
+
+
 @contextmanager
 def _atomic(path: str | Path, *, binary: bool) -> Iterator[IO]:
     if _special(Path(path)):
@@ -90,20 +117,19 @@ def _atomic(path: str | Path, *, binary: bool) -> Iterator[IO]:
             yield fh
         return
     out = Path(path).resolve()
+    created: list[str] = []
     try:
         with _cleanup_on_signals():
             try:
-                fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
-            except OSError as exc:  # name the target, not the temporary
-                raise OSError(exc.errno, exc.strerror, str(path)) from None
-            os.fchmod(fd, 0o666 & ~_umask())  # as open() would create it, not mkstemp's 0600
-            try:
+                fd = _create_temporary(out, created, path)
+                os.fchmod(fd, 0o666 & ~_umask())  # as open() would create it, not mkstemp's 0600
                 with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="")) as fh:
                     yield fh
-                os.replace(tmp, out)
+                os.replace(created[0], out)
             finally:
-                if os.path.exists(tmp):
-                    os.unlink(tmp)
+                for tmp in created:
+                    if os.path.exists(tmp):
+                        os.unlink(tmp)
     except _Terminated as exc:
         signal.signal(exc.signum, signal.SIG_DFL)
         os.kill(os.getpid(), exc.signum)

@@ -53,7 +53,8 @@ def test_full_disk_on_stdout_is_one_error_line():
 
 
 def _wait_for_temporary(directory: Path, proc: subprocess.Popen) -> Path:
-    """The hidden temporary output file once it exists (the tool is writing)."""
+    """The hidden temporary output file once it exists (created before the run, then
+    written at its end)."""
     deadline = time.monotonic() + WAIT
     while time.monotonic() < deadline:
         found = [p for p in directory.iterdir() if p.name.startswith(".out.csv.")]
@@ -64,17 +65,29 @@ def _wait_for_temporary(directory: Path, proc: subprocess.Popen) -> Path:
     raise AssertionError("no temporary output file appeared")
 
 
+def _wait_for_rows(tmp: Path, proc: subprocess.Popen) -> None:
+    """Until the temporary output holds data (the tool is writing rows)."""
+    deadline = time.monotonic() + WAIT
+    while time.monotonic() < deadline and tmp.exists() and tmp.stat().st_size == 0:
+        assert proc.poll() is None, "the tool ended before it wrote"
+        time.sleep(0.005)
+
+
 @pytest.mark.parametrize("signum, status", [
     (signal.SIGTERM, -signal.SIGTERM),
     (signal.SIGHUP, -signal.SIGHUP),
     (signal.SIGINT, common.EXIT_INTERRUPTED),
 ])
-def test_signal_while_writing_leaves_no_file(tmp_path, signum, status):
-    """SIGTERM or SIGHUP while the output is half written: the temporary file is removed
-    and the process still dies of the signal; Ctrl-C: the same, ``interrupted``, exit 130."""
+@pytest.mark.parametrize("phase", ["simulating", "writing"])
+def test_signal_leaves_no_file(tmp_path, signum, status, phase):
+    """SIGTERM or SIGHUP while simulating or with the output half written: the temporary
+    file is removed and the process still dies of the signal; Ctrl-C: the same,
+    ``interrupted``, exit 130."""
     out = tmp_path / "out.csv"
     proc = _sim("--t-end", "40", "--dt-out", "2e-4", "--out", str(out), stderr=subprocess.PIPE, text=True)
     tmp = _wait_for_temporary(tmp_path, proc)
+    if phase == "writing":
+        _wait_for_rows(tmp, proc)
     proc.send_signal(signum)
     _, err = proc.communicate(timeout=WAIT)
     assert proc.returncode == status, err
