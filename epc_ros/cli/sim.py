@@ -59,7 +59,9 @@ def _run(argv: list[str] | None) -> int:
     model = make_model(args.model, p, d)
     with ExitStack() as stack:
         # the output's temporary file is created before the run: an unwritable --out fails now
-        out = sys.stdout if args.out is None else stack.enter_context(atomic_text(common.output_file("--out", args.out)))
+        out = sys.stdout
+        if args.out is not None:
+            out = stack.enter_context(atomic_text(common.output_file("--out", args.out)))
         with progress_bar(t_end, f"{PROG} {args.model}", "s") as update:
             trace = simulate(model, schedule, t_end, dt_out=args.dt_out, progress=update)
         with progress_bar(trace.t.size, f"{PROG} writing", "rows") as update:

@@ -44,7 +44,8 @@ def check_trace(trace: Trace, source: str | Path) -> Trace:
         bad = ~np.isfinite(getattr(trace, name))
         if bad.any():
             k = int(np.argmax(bad))
-            raise TableError(f"{source}: {name} is {float(getattr(trace, name)[k])!r} at sample {k + 1}: not a finite number")
+            value = float(getattr(trace, name)[k])
+            raise TableError(f"{source}: {name} is {value!r} at sample {k + 1}: not a finite number")
     if np.any(np.diff(trace.t) <= 0):
         k = int(np.argmax(np.diff(trace.t) <= 0)) + 1
         raise TableError(f"{source}: t must increase strictly (sample {k + 1}: t={float(trace.t[k])!r})")

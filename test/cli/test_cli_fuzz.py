@@ -47,6 +47,7 @@ FUZZ = settings(
                            HealthCheck.data_too_large],
 )
 
+
 @contextmanager
 def scratch(*, cwd: bool = False) -> Iterator[Path]:
     """A fresh empty directory for one example (pytest's tmp_path is shared by all examples

@@ -204,7 +204,8 @@ def test_yaml_alias_bombs_end_in_one_short_line(cli, tmp_path, traces):
     assert "A_eff_sl: expected a number" in res.err and len(res.err) <= 1000 + len("epc-report: error: \n")
     doc = yaml.safe_load((bag / "metadata.yaml").read_text())
     doc["rosbag2_bagfile_information"]["custom_data"] = {"p_sup": "BOMB"}
-    (bags / "bag" / "metadata.yaml").write_text(_alias_bomb() + yaml.safe_dump(doc, sort_keys=False).replace("BOMB", "*h"))
+    text = yaml.safe_dump(doc, sort_keys=False).replace("BOMB", "*h")
+    (bags / "bag" / "metadata.yaml").write_text(_alias_bomb() + text)
     res = cli.call("epc-eval", eval_cli.run, ["--reference", str(bags / "bag"), "--candidate", str(bag)], allowed=(2,))
     assert "custom_data 'p_sup' is a list or mapping" in res.err
 
