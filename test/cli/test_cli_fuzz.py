@@ -3,7 +3,8 @@ schedules, trace files and bag metadata. Whatever the input, a tool ends with ex
 output made of finite numbers, or one ``PROG: error: ...`` line and exit 2: never a
 traceback, never an internal error, never NaN printed as a result.
 
-The corpus is derandomized (the same examples on every run, ~30 s on this machine);
+The corpus is derandomized (the same 60 examples per test on every run: 12 tests, 11 s of
+CPU, 70 s wall on this shared 2-core machine at a load average of 9);
 ``EPC_ROS_FUZZ_EXAMPLES=N`` draws N fresh random examples per test instead.
 """
 
