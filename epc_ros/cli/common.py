@@ -87,9 +87,9 @@ def output_file(flag: str, path: Path) -> Path:
     """``path`` if a file can be created there (checked before a long run, not after it);
     raises UsageError naming ``flag`` for a directory or a missing parent directory."""
     if path.is_dir():
-        raise UsageError(f"{flag} {path}: is a directory")
+        raise UsageError(f"cannot write {flag} {path}: is a directory")
     if not path.resolve().parent.is_dir():
-        raise UsageError(f"{flag} {path}: no such directory {path.resolve().parent}")
+        raise UsageError(f"cannot write {flag} {path}: no such directory {path.resolve().parent}")
     return path
 
 

@@ -22,7 +22,6 @@ import numpy as np
 
 from ..trace import Trace
 
-
 FULL_COVERAGE = 0.999
 """Coverage (evaluated span / reference span) from which a comparison counts as complete."""
 
@@ -132,6 +131,17 @@ def residuals_of(reference: Trace, candidate: Trace) -> np.ndarray:
     r_p, _ = _residuals(t_ref, reference.p_ch[keep], candidate.t, candidate.p_ch)
     r_x, _ = _residuals(t_ref, reference.x_pst[keep], candidate.t, candidate.x_pst)
     return np.concatenate([r_p, r_x])
+
+
+def differences_of(reference: Trace, candidate: Trace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Candidate minus reference on the reference's time base where :func:`deviation_of`
+    compares them: t [s], p_ch difference [Pa], x_pst difference [m]."""
+    keep = _from_alignment(reference)
+    t_ref = reference.t[keep]
+    mask = _overlap(t_ref, np.asarray(candidate.t, float))
+    t = t_ref[mask]
+    return (t, np.interp(t, candidate.t, candidate.p_ch) - reference.p_ch[keep][mask],
+            np.interp(t, candidate.t, candidate.x_pst) - reference.x_pst[keep][mask])
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,7 @@ def test_seconds_checks_the_range():
 def test_output_file_is_checked_before_the_run(tmp_path):
     """output_file(): a directory or a missing parent is refused, naming the flag."""
     assert output_file("--out", tmp_path / "o.csv") == tmp_path / "o.csv"
-    with pytest.raises(UsageError, match="--out .*: is a directory"):
+    with pytest.raises(UsageError, match="cannot write --out .*: is a directory"):
         output_file("--out", tmp_path)
     with pytest.raises(UsageError, match="--plot .*: no such directory"):
         output_file("--plot", tmp_path / "none" / "p.png")

@@ -9,9 +9,9 @@ import time
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 
-from epc_ros.simulation import reference_clutch_cycle
 from epc_ros.nodes.diagnostics import QOS as DIAGNOSTICS_QOS
 from epc_ros.nodes.diagnostics import TOPIC as DIAGNOSTICS
+from epc_ros.simulation import reference_clutch_cycle
 from epc_ros.testing import epc_graph as _epc_graph
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"

@@ -11,7 +11,14 @@ import pytest
 from epc_ros import topics
 from epc_ros.nodes.controller import ControllerNode
 from epc_ros.nodes.diagnostics import (
-    ERROR, OK, THRESHOLDS, WARN, ControllerSample, PlantSample, SolverHealth, controller_status,
+    ERROR,
+    OK,
+    THRESHOLDS,
+    WARN,
+    ControllerSample,
+    PlantSample,
+    SolverHealth,
+    controller_status,
     plant_status,
 )
 from epc_ros.nodes.plant import PlantNode
@@ -157,7 +164,8 @@ def test_rejected_duty_cycles_make_the_plant_warn(graph, diagnostics):
     assert graph.wait_matched(list(probe.duty_pubs.values()))
     sent_at = time.monotonic()
     probe.publish_duty(math.nan, 0.0, 0.0, 0.0)
-    time.sleep(0.05)  # real-time inputs keep the latest value: two separate samples
+    # real-time inputs keep the latest value: the second sample goes out once the first was taken
+    assert graph.wait_for(lambda: plant.n_bad_duty >= 1, timeout=10)
     probe.publish_duty(0.0, 1.5, 0.0, 0.0)
     assert graph.wait_for(lambda: plant.n_bad_duty >= 2, timeout=10)
 
@@ -171,4 +179,4 @@ def test_rejected_duty_cycles_make_the_plant_warn(graph, diagnostics):
     after = [reports.values(s) for t, s in reports.of(name) if t > sent_at]
     assert sum(int(v["rejected duty cycles"]) for v in after) == 2  # each counted once, in its window
     assert after[-1]["rejected duty cycles total"] == "2"
-    assert probe.count(topics.X_PST) > n + 500  # still stepping
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) > n + 500, timeout=10)  # still stepping
