@@ -138,8 +138,9 @@ def _run(argv: list[str] | None) -> int:
     print(f"model {args.model}, profile {profile.name}, {t_end:g} s{loop}, wall {res.wall_time:.2f} s")
     print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
     print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
+    bound = bound_rms(make_model(args.model, p, d), profile, t_end)
     print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm"
-          f" (bound {bound_rms(make_model(args.model, p, d), profile, t_end) * 1e3:.3f} mm: rate-limited at full valves)")
+          f" (bound {bound * 1e3:.3f} mm: rate-limited at full valves)")
     print(f"  valve switchings    {fig.switches:8d}")
     if not args.no_step:
         step = step_5mm()

@@ -95,7 +95,7 @@ def output_file(flag: str, path: Path) -> Path:
 
 @contextmanager
 def _one_line_warnings(prog: str) -> Iterator[None]:
-    def show(message, category, filename, lineno, file=None, line=None):  # noqa: ANN001
+    def show(message, category, filename, lineno, file=None, line=None):
         print(f"{prog}: warning: {_one_line(str(message))}", file=sys.stderr)
 
     with warnings.catch_warnings():

@@ -22,7 +22,7 @@ from collections.abc import Iterator
 from contextlib import AbstractContextManager, contextmanager
 from pathlib import Path
 from types import FrameType
-from typing import IO, TextIO
+from typing import IO, Any, TextIO, cast
 
 CLEANUP_SIGNALS: tuple[signal.Signals, ...] = (signal.SIGTERM, signal.SIGHUP)
 
@@ -66,12 +66,12 @@ def _umask() -> int:
 def atomic_text(path: str | Path) -> AbstractContextManager[TextIO]:
     """Open a temporary text file beside ``path`` for writing; rename it onto ``path`` on
     success, remove it on any error or cleanup signal (no partial output file)."""
-    return _atomic(path, binary=False)
+    return cast("AbstractContextManager[TextIO]", _atomic(path, binary=False))
 
 
 def atomic_bytes(path: str | Path) -> AbstractContextManager[IO[bytes]]:
     """:func:`atomic_text` for binary data (e.g. a PNG)."""
-    return _atomic(path, binary=True)
+    return cast("AbstractContextManager[IO[bytes]]", _atomic(path, binary=True))
 
 
 def _special(path: Path) -> bool:
@@ -91,12 +91,11 @@ def _create_temporary(out: Path, created: list[str], path: str | Path) -> int:
     descriptor returned). Ctrl-C, SIGTERM and SIGHUP arriving meanwhile are deferred until
     the name is recorded, then delivered: none can leave an unrecorded file."""
     pending: list[int] = []
-    previous: dict[int, object] = {}
+    previous: dict[signal.Signals, Any] = {}
     if threading.current_thread() is threading.main_thread():
-        for s in INTERRUPTING_SIGNALS:
-            handler = signal.getsignal(s)
-            if handler is not None:
-                previous[s] = signal.signal(s, lambda signum, frame: pending.append(signum))
+        for sig in INTERRUPTING_SIGNALS:
+            if signal.getsignal(sig) is not None:
+                previous[sig] = signal.signal(sig, lambda signum, frame: pending.append(signum))
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
         created.append(tmp)
@@ -104,10 +103,10 @@ def _create_temporary(out: Path, created: list[str], path: str | Path) -> int:
     except OSError as exc:  # name the target, not the temporary
         raise OSError(exc.errno, exc.strerror, str(path)) from None
     finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-        for s in pending:
-            os.kill(os.getpid(), s)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for signum in pending:
+            os.kill(os.getpid(), signum)
 
 
 @contextmanager

@@ -53,7 +53,7 @@ def test_debug_re_raises_bugs(monkeypatch):
 def test_usage_errors_and_warnings_are_one_line(capsys):
     """argparse errors keep their status; a Python warning is one ``warning:`` line."""
     def run(argv):
-        warnings.warn("overflow encountered\n in exp", RuntimeWarning)
+        warnings.warn("overflow encountered\n in exp", RuntimeWarning, stacklevel=1)
         return 0
 
     assert guarded("tool", run) == 0
