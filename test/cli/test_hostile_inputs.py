@@ -207,7 +207,7 @@ def test_yaml_alias_bombs_end_in_one_short_line(cli, tmp_path, traces):
     text = yaml.safe_dump(doc, sort_keys=False).replace("BOMB", "*h")
     (bags / "bag" / "metadata.yaml").write_text(_alias_bomb() + text)
     res = cli.call("epc-eval", eval_cli.run, ["--reference", str(bags / "bag"), "--candidate", str(bag)], allowed=(2,))
-    assert "custom_data 'p_sup' is a list or mapping" in res.err
+    assert "custom_data 'p_sup'" in res.err and len(res.err) < 1100
 
 
 def test_eval_refuses_a_directory_that_is_not_a_bag(cli, tmp_path, traces):
