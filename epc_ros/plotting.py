@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .io.atomic import atomic_bytes
 from .models.parameters import VALVES
 
 if TYPE_CHECKING:
@@ -57,7 +58,8 @@ def _save(fig: Any, path: str | Path) -> tuple[Path, Lines]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI, metadata={"Software": None})
+    with atomic_bytes(path) as fh:  # complete or absent; always PNG, whatever the suffix
+        fig.savefig(fh, format="png", dpi=DPI, metadata={"Software": None})
     _pyplot().close(fig)
     return path, lines
 

@@ -6,6 +6,7 @@ prints the closed-loop figures: RMS and max tracking error, settling time, switc
 
 from __future__ import annotations
 
+import argparse
 import csv
 import math
 import sys
@@ -20,15 +21,24 @@ from ..io.atomic import atomic_text
 from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
 from ..plotting import plot_closed_loop
-from ..simulation import SolverError
-from .common import OneLineParser, fail
+from ..simulation.simulate import check_horizon
+from .common import OneLineParser, UsageError, guarded, output_file, seconds
+
+PROG = "epc-closed-loop"
 
 STEP_BAND = 0.25e-3
 """Settling band of the 5 mm step [m] (5 %)."""
 
+MAX_DELAY = 1.0
+"""Longest --delay [s]: a loop delay beyond a second is no control loop."""
+MAX_NOISE_P = 1e6
+"""Largest --noise-p standard deviation [Pa] (10 bar, above any chamber pressure)."""
+MAX_NOISE_X = 0.1
+"""Largest --noise-x standard deviation [m] (100 mm, above the piston stroke)."""
+
 
 def _parser() -> OneLineParser:
-    ap = OneLineParser(prog="epc-closed-loop", description=__doc__.splitlines()[0])
+    ap = OneLineParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("--model", default="M1", choices=sorted(MODELS), help="plant model (default M1)")
     ap.add_argument("--profile", default="clutch_engagement",
                     help=f"named profile ({', '.join(PROFILES)}) or a t,x_ref CSV file")
@@ -38,10 +48,11 @@ def _parser() -> OneLineParser:
                     help="override a plant parameter or disturbance (EPC_MODEL.md symbol)")
     ap.add_argument("--ctl", action="append", default=[], metavar="NAME=VALUE",
                     help="override a ControllerParams field")
-    ap.add_argument("--noise-p", type=float, default=0.0, help="pressure noise std [Pa]")
-    ap.add_argument("--noise-x", type=float, default=0.0, help="position noise std [m]")
+    ap.add_argument("--noise-p", type=float, default=0.0, help=f"pressure noise std [Pa], at most {MAX_NOISE_P:g}")
+    ap.add_argument("--noise-x", type=float, default=0.0, help=f"position noise std [m], at most {MAX_NOISE_X:g}")
     ap.add_argument("--delay", type=float, default=0.0, metavar="SECONDS",
-                    help="loop delay: duty cycles act this long after the sample [s] (default 0: lockstep)")
+                    help=f"loop delay: duty cycles act this long after the sample [s], at most {MAX_DELAY:g}"
+                         " (default 0: lockstep)")
     ap.add_argument("--jitter", type=float, default=0.0, metavar="SECONDS",
                     help="uniform [0, jitter] receipt latency of each sample and of each duty's action [s], < dt")
     ap.add_argument("--no-step", action="store_true", help="skip the 5 mm step run")
@@ -54,7 +65,7 @@ def load_profile(name: str) -> XRefProfile:
     """Named profile or ``t,x_ref`` CSV; raises ProfileError."""
     if name in PROFILES:
         return PROFILES[name]()
-    if not Path(name).is_file():
+    if not Path(name).exists():
         raise ProfileError(f"--profile: neither a named profile ({', '.join(PROFILES)}) nor a file: {name}")
     return XRefProfile.from_csv(name)
 
@@ -88,45 +99,59 @@ def write_result_csv(res: ClosedLoopResult, path: Path) -> None:
 
 
 def run(argv: list[str] | None = None) -> int:
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
+    return guarded(PROG, _run, argv)
+
+
+def _check_flags(args: argparse.Namespace) -> None:
+    """Raise UsageError for a flag value out of its range."""
+    if not (math.isfinite(args.dt) and args.dt > 0):
+        raise UsageError(f"--dt must be a finite number of seconds > 0, got {args.dt}")
+    seconds("--delay", args.delay, low=0.0, high=MAX_DELAY, low_open=False)
+    seconds("--jitter", args.jitter, low=0.0, high=args.dt, low_open=False)
+    if not args.jitter < args.dt:
+        raise UsageError(f"--jitter must be < --dt ({args.dt:g} s), got {args.jitter}")
+    for flag, value, high, unit in (("--noise-p", args.noise_p, MAX_NOISE_P, "Pa"),
+                                    ("--noise-x", args.noise_x, MAX_NOISE_X, "m")):
+        if not (math.isfinite(value) and 0.0 <= value <= high):
+            raise UsageError(f"{flag}={value!r} {unit} is outside [0, {high:g}] {unit}")
+    for flag, path in (("--out", args.out), ("--plot", args.plot)):
+        if path is not None:
+            output_file(flag, path)
+
+
+def _run(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
+    _check_flags(args)
+    timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter}
+    p, d = split_overrides(parse_assignments(args.set))
+    cp = _controller_overrides(args.ctl)
+    profile = load_profile(args.profile)
+    t_end = profile.t_end if args.t_end is None else args.t_end
     try:
-        if not (math.isfinite(args.dt) and args.dt > 0):
-            raise ParameterError(f"--dt must be > 0, got {args.dt}")
-        for opt, value in (("--delay", args.delay), ("--jitter", args.jitter)):
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ParameterError(f"{opt} must be a finite number of seconds >= 0, got {value}")
-        if not args.jitter < args.dt:
-            raise ParameterError(f"--jitter must be < --dt ({args.dt:g} s), got {args.jitter}")
-        timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter}
-        p, d = split_overrides(parse_assignments(args.set))
-        cp = _controller_overrides(args.ctl)
-        profile = load_profile(args.profile)
-        t_end = profile.t_end if args.t_end is None else args.t_end
-        if not t_end > 0:
-            raise ParameterError(f"--t-end must be > 0, got {t_end}")
-        res = run_closed_loop(make_model(args.model, p, d), PositionController(cp), profile, t_end, args.dt, **timing)
-        fig = figures(res)
-        loop = f", delay {args.delay * 1e3:g} ms, jitter {args.jitter * 1e3:g} ms" if args.delay or args.jitter else ""
-        print(f"model {args.model}, profile {profile.name}, {t_end:g} s{loop}, wall {res.wall_time:.2f} s")
-        print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
-        print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
-        print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm"
-              f" (bound {bound_rms(make_model(args.model, p, d), profile, t_end) * 1e3:.3f} mm: rate-limited at full valves)")
-        print(f"  valve switchings    {fig.switches:8d}")
-        if not args.no_step:
-            step = step_5mm()
-            res_s = run_closed_loop(make_model(args.model, p, d), PositionController(cp), step, step.t_end,
-                                    args.dt, **timing)
-            ts = settling_time(res_s, 0.4, STEP_BAND)
-            print(f"  5 mm step settling  {ts * 1e3:8.0f} ms (band +-{STEP_BAND * 1e3:g} mm)")
-        if args.out is not None:
-            write_result_csv(res, args.out)
-        if args.plot is not None:
-            plot_closed_loop(res, args.plot, f"{args.model}: {profile.name}")
-    except (ParameterError, ProfileError, SolverError) as exc:
-        return fail("epc-closed-loop", exc)
-    except OSError as exc:
-        return fail("epc-closed-loop", f"cannot write output: {exc.strerror}")
+        check_horizon(t_end, args.dt, ("--t-end", "--dt"))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    res = run_closed_loop(make_model(args.model, p, d), PositionController(cp), profile, t_end, args.dt, **timing)
+    fig = figures(res)
+    loop = f", delay {args.delay * 1e3:g} ms, jitter {args.jitter * 1e3:g} ms" if args.delay or args.jitter else ""
+    print(f"model {args.model}, profile {profile.name}, {t_end:g} s{loop}, wall {res.wall_time:.2f} s")
+    print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
+    print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
+    bound = bound_rms(make_model(args.model, p, d), profile, t_end)
+    print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm"
+          f" (bound {bound * 1e3:.3f} mm: rate-limited at full valves)")
+    print(f"  valve switchings    {fig.switches:8d}")
+    if not args.no_step:
+        step = step_5mm()
+        res_s = run_closed_loop(make_model(args.model, p, d), PositionController(cp), step, step.t_end,
+                                args.dt, **timing)
+        ts = settling_time(res_s, 0.4, STEP_BAND)
+        print(f"  5 mm step settling  {ts * 1e3:8.0f} ms (band +-{STEP_BAND * 1e3:g} mm)")
+    if args.out is not None:
+        write_result_csv(res, args.out)
+    if args.plot is not None:
+        plot_closed_loop(res, args.plot, f"{args.model}: {profile.name}")
     return 0
 
 
