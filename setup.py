@@ -21,6 +21,7 @@ TOOLS = {
     "epc-calibrate": "epc_ros.cli.calibrate:main",
     "epc-report": "epc_ros.cli.report:main",
     "epc-closed-loop": "epc_ros.cli.closed_loop:main",
+    "epc-sweep": "epc_ros.cli.sweep:main",
 }
 
 setup(
@@ -34,7 +35,7 @@ setup(
         (f"share/{PACKAGE}/launch_scripts/manoeuvres", glob("launch_scripts/manoeuvres/*")),
     ],
     python_requires=">=3.10",
-    install_requires=["numpy>=1.24", "scipy>=1.10", "mcap>=1.1", "mcap-ros2-support>=0.5", "zstandard>=0.21", "rosbags>=0.10", "PyYAML>=6", "matplotlib>=3.7", "numba>=0.60"],
+    install_requires=["numpy>=1.24", "scipy>=1.10", "mcap>=1.1", "mcap-ros2-support>=0.5", "zstandard>=0.21", "rosbags>=0.10", "PyYAML>=6", "matplotlib>=3.7", "numba>=0.60", "dask[distributed]>=2024.8", "tqdm>=4.66"],
     extras_require={"test": ["pytest>=7"]},
     zip_safe=True,
     maintainer="epc_ros maintainers",

@@ -1,0 +1,96 @@
+"""A whole sweep: the grid's scenarios through the engine, rows in grid order, resumable."""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .engine import imap_batches
+from .grid import Grid
+from .results import ResultsFile, cell, parse_cell
+from .scenario import OK, SweepSpec, Value, evaluate, warm_kernels
+
+FLUSH_INTERVAL = 0.5
+"""Least time [s] between two rewrites of the results file while a sweep runs."""
+
+
+@dataclass
+class SweepResult:
+    """Rows in grid order (None: not computed, the run was cut or its batch lost) and counts."""
+
+    header: list[str]
+    rows: list[dict[str, Value] | None]
+    computed: int = 0
+    resumed: int = 0
+    failed: int = 0
+    lost: list[str] = field(default_factory=list)
+    interrupted: bool = False
+    wall_time: float = 0.0  # [s] of the computation (cluster start-up not included)
+
+    @property
+    def done(self) -> int:
+        return sum(r is not None for r in self.rows)
+
+
+def _cells(grid: Grid, k: int, header: list[str], result: dict[str, Value]) -> list[str]:
+    values = {**grid.overrides(k), **result}
+    return [cell(values.get(name)) for name in header]
+
+
+def run_sweep(spec: SweepSpec, grid: Grid, client: Any = None, *, out: str | Path | None = None,
+              overwrite: bool = False, batch_size: int | None = None, progress: bool = False,
+              info: dict[str, object] | None = None) -> SweepResult:
+    """Evaluate every scenario of ``grid`` under ``spec`` on ``client`` (None: here).
+
+    With ``out``: the finished rows are written there as they complete (see
+    :mod:`.results`), rows an earlier run of the same sweep left there are taken over, and
+    an interrupt (KeyboardInterrupt) ends the run with a valid file and
+    ``interrupted=True`` instead of propagating. Raises ResumeError for an ``out`` of
+    another sweep (nothing written then).
+    """
+    columns = spec.columns
+    files = ResultsFile(out, grid, columns, spec.describe()) if out is not None else None
+    header = files.header if files else [*grid.columns, *columns, "status"]
+    done = files.resume(overwrite) if files else {}
+    res = SweepResult(header=header, rows=[None] * len(grid), resumed=len(done),
+                      failed=sum(cells[-1] != OK for cells in done.values()))
+    for k, cells in done.items():
+        res.rows[k] = {name: (text if name == "status" else parse_cell(text)) for name, text in zip(header, cells)}
+    todo = [k for k in range(len(grid)) if k not in done]
+    start = time.perf_counter()
+    last_flush = start
+    state = "running"
+    meta = dict(info or {})
+    try:
+        if files:
+            files.write(done, state, meta)
+        if todo and client is not None:
+            client.run(warm_kernels, spec.model)  # once per worker, concurrently
+        fn = functools.partial(evaluate, spec)
+        for batch in imap_batches(fn, [grid.overrides(k) for k in todo], client=client,
+                                  batch_size=batch_size, progress=progress):
+            keys = todo[batch.start:batch.start + batch.size]
+            if batch.results is None:
+                res.lost.append(f"scenarios {keys[0] + 1}-{keys[-1] + 1}: {batch.error}")
+                continue
+            for k, row in zip(keys, batch.results):
+                res.rows[k] = {**grid.overrides(k), **row}
+                done[k] = _cells(grid, k, header, row)
+                res.computed += 1
+                res.failed += row["status"] != OK
+            now = time.perf_counter()
+            if files and now - last_flush >= FLUSH_INTERVAL:
+                files.write(done, state, meta)
+                last_flush = now
+        state = "complete" if len(done) == len(grid) else "incomplete"
+    except KeyboardInterrupt:
+        res.interrupted = True
+        state = "interrupted"
+    finally:
+        res.wall_time = time.perf_counter() - start
+        if files:
+            files.write(done, state, {**meta, "wall_time": round(res.wall_time, 3)})
+    return res
