@@ -12,7 +12,9 @@ from __future__ import annotations
 import logging
 import math
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -129,11 +131,18 @@ def local_client(workers: int | None = None, *, dashboard: str | None = None) ->
     from distributed import Client, LocalCluster
 
     n = workers or cores()
+    # Worker processes start with SIGINT ignored (inherited): Ctrl-C in a terminal reaches the
+    # whole process group, and only this process should handle it (and shut them down).
+    in_main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
     try:
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address=dashboard, silence_logs=logging.CRITICAL)
     except Exception as exc:  # noqa: BLE001 - whatever stops the cluster is one line for the user
         raise EngineError(f"cannot start a local Dask cluster: {exc}") from None
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, old)
     try:
         with Client(cluster) as client:
             yield client
