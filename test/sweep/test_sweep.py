@@ -94,7 +94,7 @@ def test_failing_scenario_is_a_row(local_run):
     bad = _rows(local_run)[3]
     assert float(bad["p_sup"]) == -2e5
     assert bad["p_ch_max"] == "" and bad["chi"] == ""
-    assert bad["status"].startswith("ParameterError: p_sup=") and "physically impossible" in bad["status"]
+    assert bad["status"].startswith("ParameterError: p_sup=-200000.0") and "outside its physical range" in bad["status"]
 
 
 def test_plot_written(local_run):
