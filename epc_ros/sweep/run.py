@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import functools
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .engine import imap_batches
+from .engine import imap_batches, map_batches
 from .grid import Grid
 from .results import ResultsFile, cell, parse_cell
 from .scenario import OK, SweepSpec, Value, evaluate, warm_kernels
@@ -38,6 +39,21 @@ class SweepResult:
 def _cells(grid: Grid, k: int, header: list[str], result: dict[str, Value]) -> list[str]:
     values = {**grid.overrides(k), **result}
     return [cell(values.get(name)) for name in header]
+
+
+def evaluate_many(spec: SweepSpec, parameter_sets: Sequence[Mapping[str, float]], client: Any = None, *,
+                  batch_size: int | None = None, progress: bool = False) -> list[dict[str, Value]]:
+    """The rows of ``evaluate(spec, s)`` for every parameter set ``s`` (symbol -> value),
+    in order, computed in batches on ``client`` (None: here). A failing set is a row with
+    its ``status``; raises :class:`~.engine.EngineError` if the cluster lost a batch.
+
+    What calibration calls for its candidates: with
+    ``spec = SweepSpec.resimulating(reference, model)`` each row carries chi against the
+    reference."""
+    if client is not None and parameter_sets:
+        client.run(warm_kernels, spec.model)
+    return map_batches(functools.partial(evaluate, spec), [dict(s) for s in parameter_sets], client=client,
+                       batch_size=batch_size, progress=progress)
 
 
 def run_sweep(spec: SweepSpec, grid: Grid, client: Any = None, *, out: str | Path | None = None,

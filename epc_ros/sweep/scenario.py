@@ -22,6 +22,7 @@ from ..models import make_model
 from ..models._jit import FINGERPRINT
 from ..models.parameters import split_overrides
 from ..simulation import DutySchedule, Stepper, Trace, simulate
+from ..simulation.simulate import overrides_from_conditions
 
 OUTPUT_COLUMNS = ("p_ch_max", "x_pst_max", "p_ch_end", "x_pst_end")
 """Always in a row: max and final p_ch [Pa, absolute] and x_pst [m] on the output grid."""
@@ -42,7 +43,8 @@ class SweepSpec:
     last row), outputs every ``dt_out`` [s]. Closed loop: ``profile`` (x_ref set-points)
     to ``t_end`` (default its end), controller sample time ``dt`` [s], default controller
     parameters. ``overrides``: symbol -> value under every scenario (``--set``).
-    ``reference``: a trace to compute chi_p, chi_x, chi against.
+    ``reference``: a trace to compute chi_p, chi_x, chi against. ``rtol``: the solver's
+    relative tolerance (open loop).
     """
 
     model: str
@@ -53,11 +55,12 @@ class SweepSpec:
     dt: float = 1e-3
     overrides: Mapping[str, float] = field(default_factory=dict)
     reference: Trace | None = None
+    rtol: float = 1e-4
 
     def __post_init__(self) -> None:
         if (self.schedule is None) == (self.profile is None):
             raise ValueError("a sweep needs either a duty schedule or a set-point profile")
-        for name in ("dt_out", "dt"):
+        for name in ("dt_out", "dt", "rtol"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be > 0, got {value}")
@@ -68,6 +71,19 @@ class SweepSpec:
             object.__setattr__(self, "reference", Trace(
                 t=r.t, p_ch=r.p_ch, x_pst=r.x_pst, duty=np.empty((r.t.size, 0)),
                 states=np.empty((r.t.size, 0)), state_names=(), model=r.model, conditions=dict(r.conditions)))
+
+    @classmethod
+    def resimulating(cls, reference: Trace, model: str, *, rtol: float = 1e-4) -> SweepSpec:
+        """Scenarios that drive ``model`` like ``reference`` (its duty cycles from t = 0, its
+        recorded conditions, span and sample interval) and score them against it: a row's
+        chi is ``deviation_of(reference, resimulate(reference, model, overrides))``."""
+        keep = reference.t >= -1e-12
+        t = reference.t[keep]
+        if t.size < 2:
+            raise ValueError("the reference has fewer than two samples from t = 0 on")
+        return cls(model, schedule=DutySchedule.from_samples(t, reference.duty[keep]), t_end=float(t[-1]),
+                   dt_out=float(np.median(np.diff(t))), overrides=overrides_from_conditions(reference.conditions),
+                   reference=reference, rtol=rtol)
 
     @property
     def columns(self) -> tuple[str, ...]:
@@ -87,6 +103,8 @@ class SweepSpec:
                "set": ",".join(f"{k}={v!r}" for k, v in sorted(self.overrides.items()))}
         if self.schedule is not None:
             out.update(duty=h(self.schedule.t, self.schedule.duty), dt_out=repr(self.dt_out))
+            if self.rtol != 1e-4:
+                out["rtol"] = repr(self.rtol)
         if self.profile is not None:
             out.update(closed_loop=h(self.profile.t, self.profile.x_ref), dt=repr(self.dt))
         if self.reference is not None:
@@ -102,7 +120,7 @@ def evaluate(spec: SweepSpec, overrides: Mapping[str, float]) -> dict[str, Value
         model = make_model(spec.model, p, d)
         row: dict[str, Value]
         if spec.profile is None:
-            trace = simulate(model, spec.schedule, spec.t_end, dt_out=spec.dt_out)
+            trace = simulate(model, spec.schedule, spec.t_end, dt_out=spec.dt_out, rtol=spec.rtol)
             row = {}
         else:
             t_end = spec.profile.t_end if spec.t_end is None else spec.t_end
