@@ -124,30 +124,55 @@ def cores() -> int:
         return os.cpu_count() or 1
 
 
+PRELOAD = "epc_ros.sweep._preload"
+"""Module the embedded cluster's forkserver imports before it forks the workers."""
+
+
+@contextmanager
+def _preloaded_forkserver() -> Iterator[None]:
+    """Worker processes forked from one server that has imported epc_ros and Dask and loaded
+    the compiled kernels once (:data:`PRELOAD`), instead of fresh interpreters each doing all
+    that (1-3 s of CPU per worker); Dask's default (spawn) where forkserver is unavailable."""
+    import multiprocessing
+
+    import dask
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        yield
+        return
+    from distributed.utils import get_mp_context
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        get_mp_context().set_forkserver_preload(["distributed", PRELOAD])  # before the server starts
+        yield
+
+
 @contextmanager
 def local_client(workers: int | None = None, *, dashboard: str | None = None) -> Iterator[Any]:
     """An embedded ``LocalCluster`` on loopback: ``workers`` processes (default: one per
-    core) of one thread each; the dashboard only if ``dashboard`` (e.g. ``127.0.0.1:8787``)."""
+    core) of one thread each, forked from a preloaded server; the dashboard only if
+    ``dashboard`` (e.g. ``127.0.0.1:8787``)."""
     from distributed import Client, LocalCluster
 
     n = workers or cores()
-    # Worker processes start with SIGINT ignored (inherited): Ctrl-C in a terminal reaches the
-    # whole process group, and only this process should handle it (and shut them down).
-    in_main = threading.current_thread() is threading.main_thread()
-    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
-    try:
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=dashboard, silence_logs=logging.CRITICAL)
-    except Exception as exc:  # noqa: BLE001 - whatever stops the cluster is one line for the user
-        raise EngineError(f"cannot start a local Dask cluster: {exc}") from None
-    finally:
-        if in_main:
-            signal.signal(signal.SIGINT, old)
-    try:
-        with Client(cluster) as client:
-            yield client
-    finally:
-        cluster.close()
+    with _preloaded_forkserver():
+        # Worker processes start with SIGINT ignored (inherited): Ctrl-C in a terminal reaches the
+        # whole process group, and only this process should handle it (and shut them down).
+        in_main = threading.current_thread() is threading.main_thread()
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+        try:
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=dashboard, silence_logs=logging.CRITICAL)
+        except Exception as exc:  # noqa: BLE001 - whatever stops the cluster is one line for the user
+            raise EngineError(f"cannot start a local Dask cluster: {exc}") from None
+        finally:
+            if in_main:
+                signal.signal(signal.SIGINT, old)
+        try:
+            with Client(cluster) as client:
+                yield client
+        finally:
+            cluster.close()
 
 
 @contextmanager

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from distributed import Client
 
 from epc_ros.cli.eval import run as eval_run
 from epc_ros.cli.sim import run as sim_run
@@ -122,6 +123,8 @@ def dask_cluster(tmp_path_factory):
             procs.append(subprocess.Popen([*dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1",
                                            "--no-dashboard", "--name", f"w{n}"], stdout=subprocess.DEVNULL,
                                           stderr=subprocess.DEVNULL, cwd=d))
+        with Client(address, timeout=60) as client:  # both workers registered before any test uses them
+            client.wait_for_workers(2, timeout=120)
         yield address
     finally:
         for p in reversed(procs):

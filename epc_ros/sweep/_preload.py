@@ -1,0 +1,15 @@
+"""Imported once by the forkserver the embedded cluster's workers fork from (see
+:func:`epc_ros.sweep.engine.local_client`): epc_ros, Dask and the compiled kernels of every
+model are loaded there, so that each worker starts as a copy with everything in place."""
+
+from __future__ import annotations
+
+import distributed  # noqa: F401 - the worker's own imports, done once here
+
+from .scenario import warm_kernels
+
+for _model in ("M0", "M1", "M2"):
+    try:
+        warm_kernels(_model)
+    except Exception:  # noqa: BLE001 - the workers then load the kernels themselves
+        pass
