@@ -127,7 +127,7 @@ def run(argv: list[str] | None = None) -> int:
         with _client(args, len(done) < len(grid)) as client:
             if client is not None:
                 workers = len(client.scheduler_info()["workers"])
-                where = f"{workers} workers on {args.scheduler or 'the embedded local cluster'}"
+                where = f"{workers} worker{'' if workers == 1 else 's'} on {args.scheduler or 'the embedded local cluster'}"
             if args.dashboard is not None and client is not None:
                 print(f"{PROG}: dashboard at {client.dashboard_link}", file=sys.stderr)
             t_up = time.perf_counter() - start

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import csv
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -100,12 +101,16 @@ def main() -> None:
             grid = tmp / f"grid_{model}.csv"
             write_grid(grid, n)
             print(f"\n{model}: {n} scenarios of the reference clutch cycle (2.0 s, outputs every 1 ms)")
-            walls = {}
+            walls, rates = {}, {}
             for workers in (1, 2):
                 walls[workers], summary = sweep_wall(model, grid, tmp / f"r_{model}.csv", workers)
+                m = re.search(r"start-up ([0-9.]+) s\), [0-9.]+ scenarios/s \(([0-9.]+)/s computing", summary)
+                up, rates[workers] = (float(m.group(1)), float(m.group(2))) if m else (float("nan"), float("nan"))
                 print(f"  epc-sweep --workers {workers}: wall {walls[workers]:6.2f} s incl. start-up, "
-                      f"{n / walls[workers]:7.1f} scenarios/s\n      ({summary})")
-            print(f"  1 -> 2 workers: speed-up {walls[1] / walls[2]:.2f}x")
+                      f"{n / walls[workers]:7.1f} scenarios/s; cluster start-up {up:.2f} s, "
+                      f"{rates[workers]:.1f} scenarios/s while computing (load average {os.getloadavg()[0]:.1f})")
+            print(f"  1 -> 2 workers: speed-up {walls[1] / walls[2]:.2f}x whole process, "
+                  f"{rates[2] / rates[1]:.2f}x while computing")
             runs = min(args.baseline_runs, n)
             sim = epc_sim_wall(model, grid, runs, tmp)
             loop = loop_wall(model, grid, max(runs, min(n, 50)))

@@ -284,3 +284,37 @@ def test_in_process_run_equals_evaluate_and_counts_failures():
         assert res.rows[k]["status"] == "ok" and math.isfinite(res.rows[k]["x_pst_end"])
     # a smaller dead volume fills faster: the higher-pressure, smaller-volume row ends higher
     assert res.rows[2]["x_pst_max"] > res.rows[0]["x_pst_max"]
+
+
+def test_progress_bar_on_a_terminal_and_summary(tmp_path):
+    """On a terminal, stderr shows a tqdm bar up to n/n scenarios; stdout the one-line summary."""
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    grid = tmp_path / "g.csv"
+    grid.write_text("p_sup\n7e5\n8e5\n9e5\n")
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
+    proc = subprocess.Popen([sys.executable, "-m", "epc_ros.cli.sweep", "--model", "M2", "--duty", str(DUTY),
+                             "--t-end", "0.3", "--grid", str(grid), "--out", str(tmp_path / "r.csv"),
+                             "--workers", "1", "--batch-size", "1"],
+                            stdout=subprocess.PIPE, stderr=slave, text=True, cwd=ROOT)
+    os.close(slave)
+    err = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # the terminal closed: the process is done with it
+            break
+        if not chunk:
+            break
+        err += chunk
+    stdout, _ = proc.communicate(timeout=180)
+    os.close(master)
+    assert proc.returncode == 0, err.decode(errors="replace")
+    bar = err.decode(errors="replace")
+    assert "3/3" in bar and "scenario/s" in bar and "100%" in bar, bar
+    assert stdout.count("\n") == 1 and "3 scenarios (3 computed, 0 from an earlier run), 0 failed" in stdout
+    assert "scenarios/s" in stdout and "1 worker on the embedded local cluster" in stdout
