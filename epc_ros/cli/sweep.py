@@ -135,6 +135,8 @@ def run(argv: list[str] | None = None) -> int:
                             progress=True, info={"model": args.model, "command": sys.argv[1:] if argv is None else argv})
     except (EngineError, ResumeError) as exc:
         return fail(PROG, exc)
+    except OSError as exc:  # writing the results (disk full, directory removed ...)
+        return fail(PROG, f"cannot write {args.out}: {exc.strerror or exc}")
     except KeyboardInterrupt:  # before the sweep started, or while the cluster shut down
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 143 if _TERMINATED else 130

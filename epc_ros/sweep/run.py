@@ -9,7 +9,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .engine import imap_batches, map_batches
+from ..models._jit import FINGERPRINT
+from .engine import EngineError, imap_batches, map_batches
 from .grid import Grid
 from .results import ResultsFile, cell, parse_cell
 from .scenario import OK, SweepSpec, Value, evaluate, warm_kernels
@@ -41,6 +42,19 @@ def _cells(grid: Grid, k: int, header: list[str], result: dict[str, Value]) -> l
     return [cell(values.get(name)) for name in header]
 
 
+def prepare_workers(client: Any, model: str) -> None:
+    """Load ``model``'s kernels on every worker of ``client`` (concurrently) and check that
+    each runs this epc_ros (same kernel sources); raises :class:`~.engine.EngineError`."""
+    try:
+        seen = client.run(warm_kernels, model)
+    except Exception as exc:  # noqa: BLE001 - e.g. epc_ros not installed on a worker
+        raise EngineError(f"the Dask workers cannot run epc_ros: {type(exc).__name__}: {exc}") from None
+    other = sorted(addr for addr, fp in seen.items() if fp != FINGERPRINT)
+    if other:
+        raise EngineError(f"{len(other)} of {len(seen)} Dask workers ({', '.join(other[:3])}) run another epc_ros "
+                          f"(kernel sources {seen[other[0]]}, here {FINGERPRINT}): install the same on every worker")
+
+
 def evaluate_many(spec: SweepSpec, parameter_sets: Sequence[Mapping[str, float]], client: Any = None, *,
                   batch_size: int | None = None, progress: bool = False) -> list[dict[str, Value]]:
     """The rows of ``evaluate(spec, s)`` for every parameter set ``s`` (symbol -> value),
@@ -51,7 +65,7 @@ def evaluate_many(spec: SweepSpec, parameter_sets: Sequence[Mapping[str, float]]
     ``spec = SweepSpec.resimulating(reference, model)`` each row carries chi against the
     reference."""
     if client is not None and parameter_sets:
-        client.run(warm_kernels, spec.model)
+        prepare_workers(client, spec.model)
     return map_batches(functools.partial(evaluate, spec), [dict(s) for s in parameter_sets], client=client,
                        batch_size=batch_size, progress=progress)
 
@@ -65,7 +79,7 @@ def run_sweep(spec: SweepSpec, grid: Grid, client: Any = None, *, out: str | Pat
     :mod:`.results`), rows an earlier run of the same sweep left there are taken over, and
     an interrupt (KeyboardInterrupt) ends the run with a valid file and
     ``interrupted=True`` instead of propagating. Raises ResumeError for an ``out`` of
-    another sweep (nothing written then).
+    another sweep, EngineError for workers that cannot run this epc_ros (nothing written then).
     """
     columns = spec.columns
     files = ResultsFile(out, grid, columns, spec.describe()) if out is not None else None
@@ -77,14 +91,14 @@ def run_sweep(spec: SweepSpec, grid: Grid, client: Any = None, *, out: str | Pat
         res.rows[k] = {name: (text if name == "status" else parse_cell(text)) for name, text in zip(header, cells)}
     todo = [k for k in range(len(grid)) if k not in done]
     start = time.perf_counter()
+    if todo and client is not None:
+        prepare_workers(client, spec.model)
     last_flush = start
     state = "running"
     meta = dict(info or {})
     try:
         if files:
             files.write(done, state, meta)
-        if todo and client is not None:
-            client.run(warm_kernels, spec.model)  # once per worker, concurrently
         fn = functools.partial(evaluate, spec)
         for batch in imap_batches(fn, [grid.overrides(k) for k in todo], client=client,
                                   batch_size=batch_size, progress=progress):

@@ -143,6 +143,8 @@ def evaluate(spec: SweepSpec, overrides: Mapping[str, float]) -> dict[str, Value
         return {"status": f"{type(exc).__name__}: {exc}".replace("\n", " ")}
 
 
-def warm_kernels(model: str) -> None:
-    """Load (or compile, the first time) ``model``'s compiled kernels in this process."""
+def warm_kernels(model: str) -> str:
+    """Load (or compile, the first time) ``model``'s compiled kernels in this process; returns
+    their sources' fingerprint (what tells one epc_ros version from another)."""
     Stepper(make_model(model)).advance_to(2e-3, np.full(4, 0.5))
+    return FINGERPRINT

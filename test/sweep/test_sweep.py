@@ -24,7 +24,9 @@ from epc_ros.cli.sweep import run as sweep_run
 from epc_ros.control import clutch_engagement
 from epc_ros.io.trace_csv import load_trace_csv
 from epc_ros.simulation import DutySchedule, reference_clutch_cycle
-from epc_ros.sweep import Grid, SweepSpec, evaluate, load_grid, map_batches, remote_client, run_sweep
+from epc_ros.sweep import (
+    EngineError, Grid, SweepSpec, evaluate, load_grid, map_batches, remote_client, run_sweep,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 DUTY = ROOT / "launch_scripts/manoeuvres/reference_clutch_cycle.csv"
@@ -154,6 +156,19 @@ def test_map_batches_on_a_cluster_keeps_item_order(dask_cluster):
     with remote_client(dask_cluster) as client:
         for size in (None, 1, 3, 100):
             assert map_batches(fn, items, client=client, batch_size=size) == expected
+
+
+def test_workers_of_another_epc_ros_are_refused(dask_cluster, tmp_path, monkeypatch):
+    """Workers whose kernel sources differ from the client's: EngineError naming both, no file."""
+    import epc_ros.sweep.run as run_module
+
+    monkeypatch.setattr(run_module, "FINGERPRINT", "another-version")
+    out = tmp_path / "r.csv"
+    expected = r"2 of 2 Dask workers .* run another epc_ros .*here another-version"
+    with remote_client(dask_cluster) as client, pytest.raises(EngineError, match=expected):
+        run_sweep(SweepSpec("M2", schedule=reference_clutch_cycle(), t_end=0.1), Grid(("p_sup",), ((8e5,),)),
+                  client, out=out)
+    assert not out.exists() and not out.with_name("r.csv.sweep.json").exists()
 
 
 # ------------------------------------------------------------------ resume after an interrupt
