@@ -8,7 +8,10 @@ Prints, in one run:
    embedded cluster of 1 and of 2 workers, scenarios/s of each, and the 1 -> 2 worker
    speed-up. Target: <= 15 s wall with the default (one worker per core).
 2. **1000 M0 scenarios** the same way (reported, no target).
-3. **Baseline**, measured in the same run: today's way without the sweep, one ``epc-sim``
+3. **Compute phase** on the embedded cluster in this process (kernels loaded): wall time and
+   the CPU seconds of every worker and of the client: the CPU figures do not depend on what
+   else the machine runs, so they show the scaling even when the wall times cannot.
+4. **Baseline**, measured in the same run: today's way without the sweep, one ``epc-sim``
    process per scenario (``--baseline-runs`` of them, extrapolated to 1000), and the same
    scenarios in a plain in-process loop on one core (``evaluate`` one after the other, no
    Dask, kernels warm): what the engine costs and gains against both.
@@ -22,6 +25,7 @@ import argparse
 import csv
 import os
 import re
+import resource
 import subprocess
 import sys
 import tempfile
@@ -31,7 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from epc_ros.simulation import reference_clutch_cycle
-from epc_ros.sweep import SweepSpec, evaluate, load_grid, warm_kernels
+from epc_ros.sweep import SweepSpec, evaluate, evaluate_many, load_grid, local_client, warm_kernels
+from epc_ros.sweep.run import prepare_workers
 
 ROOT = Path(__file__).resolve().parents[2]
 DUTY = ROOT / "launch_scripts/manoeuvres/reference_clutch_cycle.csv"
@@ -85,6 +90,28 @@ def loop_wall(model: str, grid: Path, runs: int) -> float:
     return (time.perf_counter() - t0) / runs
 
 
+def _cpu() -> float:
+    """CPU seconds (user + system) of the calling process."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def engine_cpu(model: str, grid: Path, workers: int) -> tuple[float, float, list[float]]:
+    """The compute phase on an embedded cluster of ``workers``, in this process: wall [s],
+    CPU [s] of this (client + scheduler) process and of each worker: what the machine's
+    other users cannot change, unlike the wall time."""
+    g = load_grid(grid)
+    spec = SweepSpec(model, schedule=reference_clutch_cycle())
+    sets = [g.overrides(k) for k in range(len(g))]
+    with local_client(workers) as client:
+        prepare_workers(client, model)
+        before, c0, t0 = client.run(_cpu), _cpu(), time.perf_counter()
+        rows = evaluate_many(spec, sets, client)
+        wall, main_cpu, after = time.perf_counter() - t0, _cpu() - c0, client.run(_cpu)
+    assert all(r["status"] == "ok" for r in rows)
+    return wall, main_cpu, [after[a] - before[a] for a in sorted(before)]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000, help="M1 scenarios (default 1000)")
@@ -111,6 +138,11 @@ def main() -> None:
                       f"{rates[workers]:.1f} scenarios/s while computing (load average {os.getloadavg()[0]:.1f})")
             print(f"  1 -> 2 workers: speed-up {walls[1] / walls[2]:.2f}x whole process, "
                   f"{rates[2] / rates[1]:.2f}x while computing")
+            for workers in (1, 2):
+                wall, main_cpu, cpus = engine_cpu(model, grid, workers)
+                print(f"  compute phase, {workers} worker(s): wall {wall:.2f} s; CPU per worker "
+                      f"{', '.join(f'{c:.2f}' for c in cpus)} s ({sum(cpus) / n * 1e3:.2f} ms per scenario), "
+                      f"client + scheduler {main_cpu:.2f} s; on an idle machine about {max(cpus):.2f} s")
             runs = min(args.baseline_runs, n)
             sim = epc_sim_wall(model, grid, runs, tmp)
             loop = loop_wall(model, grid, max(runs, min(n, 50)))
