@@ -58,7 +58,7 @@ class Grid:
 def load_grid(path: str | Path) -> Grid:
     """Read a grid CSV; raises :class:`GridError` naming the file and the problem."""
     try:
-        with open(path, newline="") as fh:
+        with open(path, newline="", encoding="utf-8-sig") as fh:  # a spreadsheet's byte-order mark is no symbol
             lines = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
     except OSError as exc:
         raise GridError(f"{path}: {exc.strerror}") from None

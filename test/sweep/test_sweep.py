@@ -269,6 +269,14 @@ def test_bad_arguments_exit_2_without_output(args, message, tmp_path, capsys):
     assert not out.exists()
 
 
+def test_grid_from_a_spreadsheet(tmp_path):
+    """A grid saved by a spreadsheet (byte-order mark, CRLF, spaces, blank lines) reads as typed."""
+    path = tmp_path / "g.csv"
+    path.write_bytes("\ufeffp_sup, T_amb\r\n 7e5 ,283\r\n\r\n8.5E5,  300.5\r\n".encode())
+    g = load_grid(path)
+    assert g.columns == ("p_sup", "T_amb") and g.rows == ((7e5, 283.0), (8.5e5, 300.5))
+
+
 def test_results_of_another_sweep_are_refused(tmp_path, capsys):
     """An --out made by another sweep (or by someone else) is neither resumed nor overwritten."""
     grid = Grid(("p_sup",), ((7e5,), (8e5,)))
