@@ -176,7 +176,7 @@ def local_client(workers: int | None = None, *, dashboard: str | None = None) ->
 
 
 @contextmanager
-def remote_client(address: str, *, timeout: float = 20.0) -> Iterator[Any]:
+def remote_client(address: str, *, timeout: float = 30.0) -> Iterator[Any]:
     """A client of the existing Dask scheduler at ``address`` (``tcp://HOST:PORT``), once it
     has at least one worker (waits up to ``timeout`` [s])."""
     from distributed import Client

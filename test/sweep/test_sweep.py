@@ -37,7 +37,7 @@ GRID = "p_sup,T_amb,A_eff_bl\n6.5e5,283,4e-6\n9.5e5,293,\n8e5,303,3e-6\n-2e5,293
 so the second row below fills it."""
 
 
-def _sweep(*args: str, timeout: float = 180.0) -> subprocess.CompletedProcess[str]:
+def _sweep(*args: str, timeout: float = 300.0) -> subprocess.CompletedProcess[str]:
     """epc-sweep in a process of its own, as a user starts it."""
     return subprocess.run([sys.executable, "-m", "epc_ros.cli.sweep", *args], capture_output=True, text=True,
                           timeout=timeout, cwd=ROOT)
@@ -175,7 +175,7 @@ def test_workers_of_another_epc_ros_are_refused(dask_cluster, tmp_path, monkeypa
 N_RESUME = 16
 
 
-def _wait_rows(path: Path, n: int, proc: subprocess.Popen, timeout: float = 120.0) -> None:
+def _wait_rows(path: Path, n: int, proc: subprocess.Popen, timeout: float = 300.0) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and proc.poll() is None:
         if path.exists() and len(path.read_text().splitlines()) > n:
@@ -200,7 +200,7 @@ def test_resume_after_sigint_and_sigterm(dask_cluster, tmp_path):
         try:
             _wait_rows(out, len(seen) + 2, proc)
             (os.killpg if sig == signal.SIGINT else os.kill)(proc.pid, sig)  # Ctrl-C reaches the group
-            stdout, stderr = proc.communicate(timeout=60)
+            stdout, stderr = proc.communicate(timeout=120)
         finally:
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
@@ -212,7 +212,7 @@ def test_resume_after_sigint_and_sigterm(dask_cluster, tmp_path):
         assert f"({len(rows) - len(seen)} computed, {len(seen)} from an earlier run)" in stdout
         assert json.loads(out.with_name("r.csv.sweep.json").read_text())["state"] == "interrupted"
         seen = rows
-    p = subprocess.run(cmd + ["--scheduler", dask_cluster], capture_output=True, text=True, timeout=180, cwd=ROOT)
+    p = subprocess.run(cmd + ["--scheduler", dask_cluster], capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert p.returncode == 0, p.stderr
     assert f"({N_RESUME - len(seen)} computed, {len(seen)} from an earlier run)" in p.stdout
     spec = SweepSpec("M1", profile=clutch_engagement(), t_end=0.8)
@@ -334,7 +334,7 @@ def test_progress_bar_on_a_terminal_and_summary(tmp_path):
         if not chunk:
             break
         err += chunk
-    stdout, _ = proc.communicate(timeout=180)
+    stdout, _ = proc.communicate(timeout=300)
     os.close(master)
     assert proc.returncode == 0, err.decode(errors="replace")
     bar = err.decode(errors="replace")

@@ -16,7 +16,7 @@ from epc_ros.control import clutch_engagement
 from epc_ros.evaluation import deviation_of
 from epc_ros.io.bags import trace_from_bag
 from epc_ros.simulation.simulate import resimulate
-from epc_ros.sweep import EngineError, SweepSpec, evaluate, evaluate_many, local_client, map_batches
+from epc_ros.sweep import EngineError, SweepSpec, evaluate, evaluate_many, local_client, map_batches, remote_client
 
 ROOT = Path(__file__).resolve().parents[2]
 REF = ROOT / "bags/reference_clutch_cycle_p_sup_6bar"
@@ -89,3 +89,10 @@ def test_evaluate_many_on_a_local_cluster_equals_here(reference):
         # a batch lost to the cluster (its worker died: not an error of a scenario) is an EngineError
         with pytest.raises(EngineError, match="items 0-1: KilledWorker"):
             map_batches(lambda x: os._exit(3), [1, 2], client=client, batch_size=2)
+
+
+def test_unreachable_scheduler_is_an_engine_error():
+    """No scheduler at the address: EngineError naming it, after the timeout, not a hang."""
+    with pytest.raises(EngineError, match="cannot connect to the Dask scheduler tcp://127.0.0.1:9"):
+        with remote_client("tcp://127.0.0.1:9", timeout=2.0):
+            pass
