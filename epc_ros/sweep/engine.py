@@ -152,10 +152,13 @@ def local_client(workers: int | None = None, *, dashboard: str | None = None) ->
     """An embedded ``LocalCluster`` on loopback: ``workers`` processes (default: one per
     core) of one thread each, forked from a preloaded server; the dashboard only if
     ``dashboard`` (e.g. ``127.0.0.1:8787``)."""
+    import dask
     from distributed import Client, LocalCluster
 
     n = workers or cores()
-    with _preloaded_forkserver():
+    # The workers' statistical profiler (a stack sample every 10 ms) costs about 10 % of their
+    # CPU here and is seen only on the dashboard.
+    with _preloaded_forkserver(), dask.config.set({"distributed.worker.profile.enabled": dashboard is not None}):
         # Worker processes start with SIGINT ignored (inherited): Ctrl-C in a terminal reaches the
         # whole process group, and only this process should handle it (and shut them down).
         in_main = threading.current_thread() is threading.main_thread()
