@@ -5,8 +5,8 @@ Prints, in one run:
 1. **1000 M1 scenarios** of the reference clutch cycle (2.0 s, outputs every 1 ms; a grid of
    ``p_sup`` x ``T_amb``) through ``epc-sweep`` as a user starts it: wall time of the whole
    process (interpreter, Dask cluster, kernel loading, results file included) with the
-   embedded cluster of 1 and of 2 workers, scenarios/s of each, and the 1 -> 2 worker
-   speed-up. Target: <= 15 s wall with the default (one worker per core).
+   embedded cluster of 1 and of 2 workers, scenarios/s of each, the 1 -> 2 worker speed-up,
+   and the CPU seconds of the whole process tree (client, forkserver, workers). Target: <= 15 s wall with the default (one worker per core).
 2. **1000 M0 scenarios** the same way (reported, no target).
 3. **Compute phase** on the embedded cluster in this process (kernels loaded): wall time and
    the CPU seconds of every worker and of the client: the CPU figures do not depend on what
@@ -33,6 +33,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import psutil
 
 from epc_ros.simulation import reference_clutch_cycle
 from epc_ros.sweep import SweepSpec, evaluate, evaluate_many, load_grid, local_client, warm_kernels
@@ -54,18 +55,34 @@ def write_grid(path: Path, n: int) -> None:
         w.writerows((repr(float(p)), repr(float(t))) for p, t in rows)
 
 
-def sweep_wall(model: str, grid: Path, out: Path, workers: int | None) -> tuple[float, str]:
-    """Wall time [s] of one ``epc-sweep`` process and its summary line (fresh results file)."""
+def sweep_wall(model: str, grid: Path, out: Path, workers: int | None) -> tuple[float, float, str]:
+    """Wall time [s] of one ``epc-sweep`` process, the CPU seconds of it and every process it
+    started (sampled every 0.1 s with psutil: a lower bound, short of at most the last 0.1 s
+    of each process), and its summary line (fresh results file)."""
     for f in (out, out.with_name(out.name + ".sweep.json")):
         f.unlink(missing_ok=True)
     cmd = [sys.executable, "-m", "epc_ros.cli.sweep", "--model", model, "--duty", str(DUTY), "--grid", str(grid),
            "--out", str(out), *(["--workers", str(workers)] if workers else [])]
     t0 = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    root, cpu = psutil.Process(p.pid), {}
+    while p.poll() is None:
+        try:
+            procs = [root, *root.children(recursive=True)]
+        except psutil.Error:
+            procs = []
+        for q in procs:
+            try:
+                t = q.cpu_times()
+                cpu[q.pid] = t.user + t.system
+            except psutil.Error:
+                pass
+        time.sleep(0.1)
+    stdout, stderr = p.communicate()
     wall = time.perf_counter() - t0
     if p.returncode != 0:
-        raise SystemExit(f"epc-sweep failed ({p.returncode}): {p.stderr.strip()}")
-    return wall, p.stdout.strip()
+        raise SystemExit(f"epc-sweep failed ({p.returncode}): {stderr.strip()}")
+    return wall, sum(cpu.values()), stdout.strip()
 
 
 def epc_sim_wall(model: str, grid: Path, runs: int, tmp: Path) -> float:
@@ -130,12 +147,13 @@ def main() -> None:
             print(f"\n{model}: {n} scenarios of the reference clutch cycle (2.0 s, outputs every 1 ms)")
             walls, rates = {}, {}
             for workers in (1, 2):
-                walls[workers], summary = sweep_wall(model, grid, tmp / f"r_{model}.csv", workers)
+                walls[workers], cpu, summary = sweep_wall(model, grid, tmp / f"r_{model}.csv", workers)
                 m = re.search(r"start-up ([0-9.]+) s\), [0-9.]+ scenarios/s \(([0-9.]+)/s computing", summary)
                 up, rates[workers] = (float(m.group(1)), float(m.group(2))) if m else (float("nan"), float("nan"))
                 print(f"  epc-sweep --workers {workers}: wall {walls[workers]:6.2f} s incl. start-up, "
                       f"{n / walls[workers]:7.1f} scenarios/s; cluster start-up {up:.2f} s, "
-                      f"{rates[workers]:.1f} scenarios/s while computing (load average {os.getloadavg()[0]:.1f})")
+                      f"{rates[workers]:.1f} scenarios/s while computing; CPU of all its processes >= {cpu:.1f} s "
+                      f"(load average {os.getloadavg()[0]:.1f})")
             print(f"  1 -> 2 workers: speed-up {walls[1] / walls[2]:.2f}x whole process, "
                   f"{rates[2] / rates[1]:.2f}x while computing")
             for workers in (1, 2):
