@@ -7,9 +7,10 @@ Public API:
 - :func:`run_sweep`: all rows in grid order, written (and resumed) as they complete;
 - :func:`evaluate_many`: the rows of a list of parameter sets (what calibration calls,
   with :meth:`SweepSpec.resimulating` for chi against a reference);
+  :func:`prepare_workers`: kernels loaded and the epc_ros version checked on every worker;
 - :func:`map_batches` / :func:`imap_batches`: any function over many items, batched on a
-  ``distributed.Client`` (e.g. calibration candidates); :func:`local_client`,
-  :func:`remote_client`: the embedded loopback cluster or an existing scheduler.
+  ``distributed.Client``; :func:`local_client`, :func:`remote_client`: the embedded
+  loopback cluster or an existing scheduler.
 """
 
 from __future__ import annotations
@@ -17,11 +18,11 @@ from __future__ import annotations
 from .engine import Batch, EngineError, cores, imap_batches, local_client, map_batches, remote_client
 from .grid import Grid, GridError, load_grid
 from .results import ResultsFile, ResumeError
-from .run import SweepResult, evaluate_many, run_sweep
+from .run import SweepResult, evaluate_many, prepare_workers, run_sweep
 from .scenario import OK, SweepSpec, evaluate, warm_kernels
 
 __all__ = [
     "OK", "Batch", "EngineError", "Grid", "GridError", "ResultsFile", "ResumeError", "SweepResult", "SweepSpec",
-    "cores", "evaluate", "evaluate_many", "imap_batches", "load_grid", "local_client", "map_batches", "remote_client", "run_sweep",
-    "warm_kernels",
+    "cores", "evaluate", "evaluate_many", "imap_batches", "load_grid", "local_client", "map_batches",
+    "prepare_workers", "remote_client", "run_sweep", "warm_kernels",
 ]

@@ -36,8 +36,7 @@ import numpy as np
 import psutil
 
 from epc_ros.simulation import reference_clutch_cycle
-from epc_ros.sweep import SweepSpec, evaluate, evaluate_many, load_grid, local_client, warm_kernels
-from epc_ros.sweep.run import prepare_workers
+from epc_ros.sweep import SweepSpec, evaluate, evaluate_many, load_grid, local_client, prepare_workers, warm_kernels
 
 ROOT = Path(__file__).resolve().parents[2]
 DUTY = ROOT / "launch_scripts/manoeuvres/reference_clutch_cycle.csv"
