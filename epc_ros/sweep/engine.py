@@ -129,49 +129,81 @@ PRELOAD = "epc_ros.sweep._preload"
 
 
 @contextmanager
-def _preloaded_forkserver() -> Iterator[None]:
+def _sigint_ignored() -> Iterator[None]:
+    """SIGINT ignored meanwhile (when called in the main thread): processes started now
+    inherit that, so Ctrl-C in a terminal, which reaches the whole process group, is handled
+    by this process alone (which then shuts them down)."""
+    in_main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+    try:
+        yield
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, old)
+
+
+@contextmanager
+def _sigint_held(pending: list[int]) -> Iterator[None]:
+    """SIGINT meanwhile (main thread only) is recorded in ``pending`` instead of interrupting
+    (a cluster cut half-way through its start cannot be closed cleanly)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, lambda signum, frame: pending.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+@contextmanager
+def _preloaded_forkserver() -> Iterator[bool]:
     """Worker processes forked from one server that has imported epc_ros and Dask and loaded
     the compiled kernels once (:data:`PRELOAD`), instead of fresh interpreters each doing all
-    that (1-3 s of CPU per worker); Dask's default (spawn) where forkserver is unavailable."""
+    that (1-3 s of CPU per worker). The server starts with SIGINT ignored, and so does every
+    worker forked from it. Yields False where forkserver is unavailable (Dask's default, spawn)."""
     import multiprocessing
+    import multiprocessing.forkserver
 
     import dask
 
     if "forkserver" not in multiprocessing.get_all_start_methods():
-        yield
+        yield False
         return
     from distributed.utils import get_mp_context
 
     with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
         get_mp_context().set_forkserver_preload(["distributed", PRELOAD])  # before the server starts
-        yield
+        with _sigint_ignored():
+            multiprocessing.forkserver.ensure_running()  # starts it (its imports run in the background)
+        yield True
 
 
 @contextmanager
 def local_client(workers: int | None = None, *, dashboard: str | None = None) -> Iterator[Any]:
     """An embedded ``LocalCluster`` on loopback: ``workers`` processes (default: one per
-    core) of one thread each, forked from a preloaded server; the dashboard only if
-    ``dashboard`` (e.g. ``127.0.0.1:8787``)."""
+    core) of one thread each, forked from a preloaded server, ignoring SIGINT; the dashboard
+    only if ``dashboard`` (e.g. ``127.0.0.1:8787``)."""
     import dask
     from distributed import Client, LocalCluster
 
     n = workers or cores()
     # The workers' statistical profiler (a stack sample every 10 ms) costs about 10 % of their
     # CPU here and is seen only on the dashboard.
-    with _preloaded_forkserver(), dask.config.set({"distributed.worker.profile.enabled": dashboard is not None}):
-        # Worker processes start with SIGINT ignored (inherited): Ctrl-C in a terminal reaches the
-        # whole process group, and only this process should handle it (and shut them down).
-        in_main = threading.current_thread() is threading.main_thread()
-        old = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+    with _preloaded_forkserver() as forked, \
+            dask.config.set({"distributed.worker.profile.enabled": dashboard is not None}):
+        pending: list[int] = []
+        # Ctrl-C while the cluster starts takes effect once it has started (spawned workers
+        # inherit SIGINT ignored from here instead, and Ctrl-C is lost meanwhile).
+        with _sigint_held(pending) if forked else _sigint_ignored():
+            try:
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                       dashboard_address=dashboard, silence_logs=logging.CRITICAL)
+            except Exception as exc:  # noqa: BLE001 - whatever stops the cluster is one line for the user
+                raise EngineError(f"cannot start a local Dask cluster: {exc}") from None
         try:
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=dashboard, silence_logs=logging.CRITICAL)
-        except Exception as exc:  # noqa: BLE001 - whatever stops the cluster is one line for the user
-            raise EngineError(f"cannot start a local Dask cluster: {exc}") from None
-        finally:
-            if in_main:
-                signal.signal(signal.SIGINT, old)
-        try:
+            if pending:
+                raise KeyboardInterrupt
             with Client(cluster) as client:
                 yield client
         finally:

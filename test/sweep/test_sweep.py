@@ -223,6 +223,51 @@ def test_resume_after_sigint_and_sigterm(dask_cluster, tmp_path):
     assert all(float(r["rms_error"]) < 2e-3 for r in _rows(out))  # the controller tracks on every plant
 
 
+def test_ctrl_c_while_the_cluster_starts(tmp_path):
+    """Ctrl-C while the embedded cluster starts: it is closed, one line, exit 130, no results,
+    no process left behind."""
+    import psutil
+
+    grid = tmp_path / "g.csv"
+    grid.write_text("p_sup\n" + "".join(f"{6e5 + k * 1e3!r}\n" for k in range(200)))
+    out = tmp_path / "r.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "epc_ros.cli.sweep", "--model", "M1", "--duty", str(DUTY),
+                             "--grid", str(grid), "--out", str(out), "--workers", "2"], start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        me = psutil.Process(proc.pid)
+        deadline = time.monotonic() + 120
+        while not me.children() and time.monotonic() < deadline:  # the forkserver: the cluster is starting
+            time.sleep(0.02)
+        assert me.children(), "the cluster never started"
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130 and stderr == "epc-sweep: interrupted\n" and stdout == "", stderr
+    assert not out.exists() and not out.with_name("r.csv.sweep.json").exists()
+    assert not _session(proc.pid, wait=30.0), "processes of the sweep left behind"
+
+
+def _session(sid: int, wait: float) -> list[int]:
+    """Processes of session ``sid`` (the sweep's forkserver and workers) still alive after up to ``wait`` s."""
+    import psutil
+
+    deadline = time.monotonic() + wait
+    while True:
+        left = []
+        for pid in psutil.pids():
+            try:
+                if os.getsid(pid) == sid and psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
+                    left.append(pid)
+            except (OSError, psutil.Error):
+                pass
+        if not left or time.monotonic() > deadline:
+            return left
+        time.sleep(0.2)
+
+
 # ------------------------------------------------------------------ bad input: exit 2, no output
 BAD_GRIDS = {
     "unknown symbol": ("p_sup,p_sUp\n8e5,8e5\n", "unknown symbol 'p_sUp'"),
