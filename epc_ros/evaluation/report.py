@@ -10,11 +10,11 @@ from pathlib import Path
 
 from ..models import make_model
 from ..models.parameters import split_overrides
+from ..plotting import plot_outputs
 from ..simulation import reference_clutch_cycle, simulate
-from ..trace import Trace
 from ..simulation.simulate import resimulate
+from ..trace import Trace
 from .indices import Deviation, deviation_of
-from .plots import plot_outputs
 from .size import LABELS, PAPER, QUANTITIES, WEIGHTS, SizeCounts, size_counts
 
 PAPER_DEVIATION: dict[str, float] = {"M0": 0.029, "M1": 0.0418, "M2": 0.149}
@@ -167,6 +167,7 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
         "",
     ]
     for name, path in report.figures.items():
-        rel = Path(path).resolve().relative_to(docs_dir.resolve()) if Path(path).resolve().is_relative_to(docs_dir.resolve()) else path
+        full = Path(path).resolve()
+        rel = full.relative_to(docs_dir.resolve()) if full.is_relative_to(docs_dir.resolve()) else path
         out += [f"### {name}", "", f"![{name}]({rel})", ""]
     return "\n".join(out)
