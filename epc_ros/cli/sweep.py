@@ -24,7 +24,15 @@ from ..models import MODELS, ParameterError
 from ..models.parameters import parse_assignments, split_overrides
 from ..simulation import DutySchedule, ScheduleError
 from ..sweep import (
-    EngineError, GridError, ResultsFile, ResumeError, SweepSpec, load_grid, local_client, remote_client, run_sweep,
+    EngineError,
+    GridError,
+    ResultsFile,
+    ResumeError,
+    SweepSpec,
+    load_grid,
+    local_client,
+    remote_client,
+    run_sweep,
 )
 from ..sweep.engine import cores
 from ..sweep.plot import plot_sweep
@@ -41,21 +49,29 @@ def _parser() -> OneLineParser:
     src = ap.add_mutually_exclusive_group(required=True)
     src.add_argument("--duty", type=Path, help="duty schedule CSV t,sl,bl,se,be (open loop, as epc-sim)")
     src.add_argument("--closed-loop", metavar="PROFILE",
-                     help="x_ref profile (a name of epc-closed-loop --profile, or a t,x_ref CSV): the controller in the loop")
-    ap.add_argument("--grid", required=True, type=Path, help="CSV: a header of EPC_MODEL.md symbols, a row per scenario")
+                     help="x_ref profile (a name of epc-closed-loop --profile, or a t,x_ref CSV): "
+                          "the controller in the loop")
+    ap.add_argument("--grid", required=True, type=Path,
+                    help="CSV: a header of EPC_MODEL.md symbols, a row per scenario")
     ap.add_argument("--out", required=True, type=Path, help="results CSV (resumed if it holds part of this sweep)")
-    ap.add_argument("--t-end", type=float, default=None, help="end time [s] (default: the schedule's or profile's)")
-    ap.add_argument("--dt-out", type=float, default=1e-3, help="output interval of open-loop runs [s] (default 0.001)")
+    ap.add_argument("--t-end", type=float, default=None,
+                    help="end time [s] (default: the schedule's or profile's)")
+    ap.add_argument("--dt-out", type=float, default=1e-3,
+                    help="output interval of open-loop runs [s] (default 0.001)")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="override a symbol in every scenario (grid columns may not repeat it)")
-    ap.add_argument("--reference", type=Path, default=None, help="bag or trace CSV: adds chi_p, chi_x, chi (as epc-eval)")
+    ap.add_argument("--reference", type=Path, default=None,
+                    help="bag or trace CSV: adds chi_p, chi_x, chi (as epc-eval)")
     eng = ap.add_mutually_exclusive_group()
     eng.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this existing Dask scheduler")
-    eng.add_argument("--workers", type=int, default=None, help=f"embedded cluster: worker processes (default {cores()})")
-    ap.add_argument("--batch-size", type=int, default=None, help="scenarios per task (default: about 6 tasks per worker)")
+    eng.add_argument("--workers", type=int, default=None,
+                     help=f"embedded cluster: worker processes (default {cores()})")
+    ap.add_argument("--batch-size", type=int, default=None,
+                    help="scenarios per task (default: about 6 tasks per worker)")
     ap.add_argument("--dashboard", nargs="?", const="127.0.0.1:8787", default=None, metavar="HOST:PORT",
                     help="embedded cluster: serve Dask's dashboard (default address 127.0.0.1:8787; needs bokeh)")
-    ap.add_argument("--plot", type=Path, default=None, help="PNG of x_pst_max, p_ch_max (and chi) over the first grid column")
+    ap.add_argument("--plot", type=Path, default=None,
+                    help="PNG of x_pst_max, p_ch_max (and chi) over the first grid column")
     ap.add_argument("--overwrite", action="store_true", help="recompute everything even if --out holds rows")
     return ap
 
@@ -117,7 +133,8 @@ def run(argv: list[str] | None = None) -> int:
         _check_args(args)
         grid = load_grid(args.grid)
         spec = _spec(args, grid.columns)
-        done = ResultsFile(args.out, grid, spec.columns, spec.describe()).resume(args.overwrite)  # refuse before any work
+        # an --out of another sweep is refused before any work
+        done = ResultsFile(args.out, grid, spec.columns, spec.describe()).resume(args.overwrite)
     except (ParameterError, GridError, ScheduleError, ProfileError, DeviationError, BagError, ResumeError,
             OSError, ValueError) as exc:
         return fail(PROG, exc)
@@ -127,12 +144,14 @@ def run(argv: list[str] | None = None) -> int:
         with _client(args, len(done) < len(grid)) as client:
             if client is not None:
                 workers = len(client.scheduler_info()["workers"])
-                where = f"{workers} worker{'' if workers == 1 else 's'} on {args.scheduler or 'the embedded local cluster'}"
+                cluster = args.scheduler or "the embedded local cluster"
+                where = f"{workers} worker{'' if workers == 1 else 's'} on {cluster}"
             if args.dashboard is not None and client is not None:
                 print(f"{PROG}: dashboard at {client.dashboard_link}", file=sys.stderr)
             t_up = time.perf_counter() - start
+            info = {"model": args.model, "command": sys.argv[1:] if argv is None else argv}
             res = run_sweep(spec, grid, client, out=args.out, overwrite=args.overwrite, batch_size=args.batch_size,
-                            progress=True, info={"model": args.model, "command": sys.argv[1:] if argv is None else argv})
+                            progress=True, info=info)
     except (EngineError, ResumeError) as exc:
         return fail(PROG, exc)
     except OSError as exc:  # writing the results (disk full, directory removed ...)

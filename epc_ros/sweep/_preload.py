@@ -11,5 +11,5 @@ from .scenario import warm_kernels
 for _model in ("M0", "M1", "M2"):
     try:
         warm_kernels(_model)
-    except Exception:  # noqa: BLE001 - the workers then load the kernels themselves
+    except Exception:
         pass

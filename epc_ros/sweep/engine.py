@@ -93,7 +93,7 @@ def imap_batches(fn: Callable[[T], R], items: Sequence[T], *, client: Any = None
                 n = min(size, len(items) - start)
                 try:
                     yield Batch(start, n, fut.result())
-                except Exception as exc:  # noqa: BLE001 - reported per batch, the rest goes on
+                except Exception as exc:
                     yield Batch(start, n, None, f"{type(exc).__name__}: {exc}".replace("\n", " "))
                 bar.update(n)
                 fut.release()
@@ -199,7 +199,7 @@ def local_client(workers: int | None = None, *, dashboard: str | None = None) ->
             try:
                 cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                        dashboard_address=dashboard, silence_logs=logging.CRITICAL)
-            except Exception as exc:  # noqa: BLE001 - whatever stops the cluster is one line for the user
+            except Exception as exc:
                 raise EngineError(f"cannot start a local Dask cluster: {exc}") from None
         try:
             if pending:
@@ -218,12 +218,12 @@ def remote_client(address: str, *, timeout: float = 30.0) -> Iterator[Any]:
 
     try:
         client = Client(address, timeout=timeout)
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         raise EngineError(f"cannot connect to the Dask scheduler {address}: {exc}") from None
     try:
         try:
             client.wait_for_workers(1, timeout=timeout)
-        except Exception:  # noqa: BLE001
+        except Exception:
             raise EngineError(f"the Dask scheduler {address} has no workers (waited {timeout:g} s)") from None
         yield client
     finally:

@@ -33,7 +33,8 @@ def plot_sweep(result: SweepResult, columns: tuple[str, ...], path: str | Path, 
         ax.grid(True, alpha=0.3)
     axes[-1, 0].set_xlabel(x_name)
     n_bad = len(result.rows) - len(ok)
-    axes[0, 0].set_title(fontsize=10, label=(title + "  " if title else "") + (f"({n_bad} scenarios failed or missing)" if n_bad else ""))
+    note = f"({n_bad} scenarios failed or missing)" if n_bad else ""
+    axes[0, 0].set_title((title + "  " if title else "") + note, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

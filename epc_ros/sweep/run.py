@@ -47,7 +47,7 @@ def prepare_workers(client: Any, model: str) -> None:
     each runs this epc_ros (same kernel sources); raises :class:`~.engine.EngineError`."""
     try:
         seen = client.run(warm_kernels, model)
-    except Exception as exc:  # noqa: BLE001 - e.g. epc_ros not installed on a worker
+    except Exception as exc:
         raise EngineError(f"the Dask workers cannot run epc_ros: {type(exc).__name__}: {exc}") from None
     other = sorted(addr for addr, fp in seen.items() if fp != FINGERPRINT)
     if other:

@@ -118,11 +118,11 @@ def evaluate(spec: SweepSpec, overrides: Mapping[str, float]) -> dict[str, Value
     try:
         p, d = split_overrides({**spec.overrides, **overrides})
         model = make_model(spec.model, p, d)
-        row: dict[str, Value]
-        if spec.profile is None:
+        row: dict[str, float]
+        if spec.schedule is not None:
             trace = simulate(model, spec.schedule, spec.t_end, dt_out=spec.dt_out, rtol=spec.rtol)
             row = {}
-        else:
+        elif spec.profile is not None:
             t_end = spec.profile.t_end if spec.t_end is None else spec.t_end
             res = run_closed_loop(model, PositionController(ControllerParams()), spec.profile, t_end, spec.dt)
             fig = figures(res)
@@ -130,6 +130,8 @@ def evaluate(spec: SweepSpec, overrides: Mapping[str, float]) -> dict[str, Value
                    "rms_error_set": fig.rms_error_set, "switches": int(fig.switches)}
             trace = Trace(t=res.t, p_ch=res.p_ch, x_pst=res.x_pst, duty=res.duty,
                           states=np.empty((res.t.size, 0)), state_names=(), model=res.model)
+        else:  # SweepSpec refuses this
+            raise ValueError("a sweep needs either a duty schedule or a set-point profile")
         row = {"p_ch_max": float(np.max(trace.p_ch)), "x_pst_max": float(np.max(trace.x_pst)),
                "p_ch_end": float(trace.p_ch[-1]), "x_pst_end": float(trace.x_pst[-1]), **row}
         if spec.reference is not None:
@@ -139,7 +141,7 @@ def evaluate(spec: SweepSpec, overrides: Mapping[str, float]) -> dict[str, Value
         if bad:
             return {"status": f"non-finite result: {', '.join(bad)}"}
         return {**row, "status": OK}
-    except Exception as exc:  # noqa: BLE001 - a failing scenario is a row, never a failed sweep
+    except Exception as exc:
         return {"status": f"{type(exc).__name__}: {exc}".replace("\n", " ")}
 
 

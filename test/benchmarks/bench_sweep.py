@@ -6,7 +6,8 @@ Prints, in one run:
    ``p_sup`` x ``T_amb``) through ``epc-sweep`` as a user starts it: wall time of the whole
    process (interpreter, Dask cluster, kernel loading, results file included) with the
    embedded cluster of 1 and of 2 workers, scenarios/s of each, the 1 -> 2 worker speed-up,
-   and the CPU seconds of the whole process tree (client, forkserver, workers). Target: <= 15 s wall with the default (one worker per core).
+   and the CPU seconds of the whole process tree (client, forkserver, workers). Target:
+   <= 15 s wall with the default (one worker per core).
 2. **1000 M0 scenarios** the same way (reported, no target).
 3. **Compute phase** on the embedded cluster in this process (kernels loaded): wall time and
    the CPU seconds of every worker and of the client: the CPU figures do not depend on what

@@ -25,7 +25,14 @@ from epc_ros.control import clutch_engagement
 from epc_ros.io.trace_csv import load_trace_csv
 from epc_ros.simulation import DutySchedule, reference_clutch_cycle
 from epc_ros.sweep import (
-    EngineError, Grid, SweepSpec, evaluate, load_grid, map_batches, remote_client, run_sweep,
+    EngineError,
+    Grid,
+    SweepSpec,
+    evaluate,
+    load_grid,
+    map_batches,
+    remote_client,
+    run_sweep,
 )
 
 ROOT = Path(__file__).resolve().parents[2]
