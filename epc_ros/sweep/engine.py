@@ -197,8 +197,12 @@ def local_client(workers: int | None = None, *, dashboard: str | None = None) ->
         # inherit SIGINT ignored from here instead, and Ctrl-C is lost meanwhile).
         with _sigint_held(pending) if forked else _sigint_ignored():
             try:
+                # Without a dashboard the scheduler still serves its HTTP endpoints (health,
+                # metrics): on a free loopback port, not on 8787 (taken by any other cluster).
+                http = {} if dashboard else {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
                 cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                       dashboard_address=dashboard, silence_logs=logging.CRITICAL)
+                                       dashboard_address=dashboard, silence_logs=logging.CRITICAL,
+                                       scheduler_kwargs=http)
             except Exception as exc:
                 raise EngineError(f"cannot start a local Dask cluster: {exc}") from None
         try:
