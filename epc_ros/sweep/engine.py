@@ -34,8 +34,9 @@ class EngineError(RuntimeError):
 
 @dataclass(frozen=True)
 class Batch(Generic[R]):
-    """Results of ``items[start:start + size]``, or the error that lost the whole batch
-    (a worker died, the connection broke: not an error of ``fn``, which the caller handles)."""
+    """Results of ``items[start:start + size]``, or the error that lost the whole batch (a
+    worker died, the connection broke, or ``fn`` raised on a worker: ``fn`` should return
+    its failures, as :func:`~.scenario.evaluate` does)."""
 
     start: int
     size: int
@@ -107,7 +108,8 @@ def imap_batches(fn: Callable[[T], R], items: Sequence[T], *, client: Any = None
 def map_batches(fn: Callable[[T], R], items: Sequence[T], *, client: Any = None,
                 batch_size: int | None = None, progress: bool = False) -> list[R]:
     """``[fn(x) for x in items]``, computed in batches on ``client`` (see :func:`imap_batches`);
-    raises :class:`EngineError` if a batch was lost (errors of ``fn`` itself propagate)."""
+    raises :class:`EngineError` if a batch was lost (without a client, an exception of
+    ``fn`` propagates as it is)."""
     out: list[Any] = [None] * len(items)
     for b in imap_batches(fn, items, client=client, batch_size=batch_size, progress=progress):
         if b.results is None:
