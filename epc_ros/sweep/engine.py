@@ -93,9 +93,10 @@ def imap_batches(fn: Callable[[T], R], items: Sequence[T], *, client: Any = None
                 start = futures[fut]
                 n = min(size, len(items) - start)
                 try:
-                    yield Batch(start, n, fut.result())
-                except Exception as exc:
-                    yield Batch(start, n, None, f"{type(exc).__name__}: {exc}".replace("\n", " "))
+                    batch = Batch(start, n, fut.result())
+                except Exception as exc:  # the batch is lost, the others go on
+                    batch = Batch(start, n, None, f"{type(exc).__name__}: {exc}".replace("\n", " "))
+                yield batch
                 bar.update(n)
                 fut.release()
         finally:
