@@ -159,27 +159,21 @@ def _sigint_held(pending: list[int]) -> Iterator[None]:
         signal.signal(signal.SIGINT, old)
 
 
-@contextmanager
-def _preloaded_forkserver() -> Iterator[bool]:
-    """Worker processes forked from one server that has imported epc_ros and Dask and loaded
-    the compiled kernels once (:data:`PRELOAD`), instead of fresh interpreters each doing all
-    that (1-3 s of CPU per worker). The server starts with SIGINT ignored, and so does every
-    worker forked from it. Yields False where forkserver is unavailable (Dask's default, spawn)."""
+def _start_preloaded_forkserver() -> bool:
+    """Start the server the embedded cluster's workers fork from: it imports epc_ros and Dask
+    and loads the compiled kernels once (:data:`PRELOAD`; in the background, while this
+    process goes on), instead of each worker being a fresh interpreter that does all that
+    (1-3 s of CPU per worker). It starts with SIGINT ignored, and so does every worker forked
+    from it. False where forkserver is unavailable (then Dask's default, spawn)."""
     import multiprocessing
     import multiprocessing.forkserver
 
-    import dask
-
     if "forkserver" not in multiprocessing.get_all_start_methods():
-        yield False
-        return
-    from distributed.utils import get_mp_context
-
-    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
-        get_mp_context().set_forkserver_preload(["distributed", PRELOAD])  # before the server starts
-        with _sigint_ignored():
-            multiprocessing.forkserver.ensure_running()  # starts it (its imports run in the background)
-        yield True
+        return False
+    multiprocessing.get_context("forkserver").set_forkserver_preload(["distributed", PRELOAD])
+    with _sigint_ignored():
+        multiprocessing.forkserver.ensure_running()
+    return True
 
 
 @contextmanager
@@ -187,14 +181,18 @@ def local_client(workers: int | None = None, *, dashboard: str | None = None) ->
     """An embedded ``LocalCluster`` on loopback: ``workers`` processes (default: one per
     core) of one thread each, forked from a preloaded server, ignoring SIGINT; the dashboard
     only if ``dashboard`` (e.g. ``127.0.0.1:8787``)."""
+    forked = _start_preloaded_forkserver()  # first: its imports overlap with Dask's here
     import dask
     from distributed import Client, LocalCluster
 
     n = workers or cores()
-    # The workers' statistical profiler (a stack sample every 10 ms) costs about 10 % of their
-    # CPU here and is seen only on the dashboard.
-    with _preloaded_forkserver() as forked, \
-            dask.config.set({"distributed.worker.profile.enabled": dashboard is not None}):
+    options: dict[str, object] = {
+        # The workers' statistical profiler (a stack sample every 10 ms) costs about 10 % of
+        # their CPU here and is seen only on the dashboard.
+        "distributed.worker.profile.enabled": dashboard is not None,
+        **({"distributed.worker.multiprocessing-method": "forkserver"} if forked else {}),
+    }
+    with dask.config.set(options):
         pending: list[int] = []
         # Ctrl-C while the cluster starts takes effect once it has started (spawned workers
         # inherit SIGINT ignored from here instead, and Ctrl-C is lost meanwhile).
