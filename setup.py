@@ -22,6 +22,7 @@ TOOLS = {
     "epc-report": "epc_ros.cli.report:main",
     "epc-closed-loop": "epc_ros.cli.closed_loop:main",
     "epc-bag-recover": "epc_ros.cli.bag_recover:main",
+    "epc-sweep": "epc_ros.cli.sweep:main",
 }
 
 setup(
@@ -36,7 +37,8 @@ setup(
     ],
     python_requires=">=3.10",
     install_requires=["numpy>=1.24", "scipy>=1.10", "mcap>=1.1", "mcap-ros2-support>=0.5", "zstandard>=0.21",
-                      "rosbags>=0.10", "PyYAML>=6", "matplotlib>=3.7", "numba>=0.60", "tqdm>=4.60"],
+                      "rosbags>=0.10", "PyYAML>=6", "matplotlib>=3.7", "numba>=0.60", "tqdm>=4.60",
+                      "dask[distributed]>=2024.8"],
     extras_require={"test": ["pytest>=7", "hypothesis>=6.100", "ruff==0.17.5", "mypy==2.4.1",
                              "types-PyYAML==6.0.12.20261206"]},
     zip_safe=True,

@@ -14,12 +14,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..evaluation import DeviationError
 from ..evaluation.calibration import CV_FILE, MODES, CrossValidation, cross_validate, save_cross_validation
-from ..io.bags import BagError, trace_from_bag
-from ..models.parameters import ParameterError, save_parameter_file
-from ..simulation import SolverError
-from .common import OneLineParser, fail
+from ..io.formats import load_trace
+from ..models.parameters import save_parameter_file
+from .common import OneLineParser, UsageError, guarded
+
+PROG = "epc-calibrate"
 
 DEFAULT_VARIANTS: tuple[str, ...] = ("M1:areas", "M1:dead-times", "M2:dead-times")
 
@@ -30,10 +30,10 @@ def bag_dirs(root: Path) -> list[Path]:
 
 
 def parse_variant(text: str) -> tuple[str, str]:
-    """``MODEL:MODE`` -> (model, mode); ValueError naming what is wrong."""
+    """``MODEL:MODE`` -> (model, mode); UsageError naming what is wrong."""
     model, sep, mode = text.partition(":")
     if not sep or model not in ("M1", "M2") or mode not in MODES:
-        raise ValueError(f"--variant {text!r}: expected MODEL:MODE with MODEL M1 or M2 and "
+        raise UsageError(f"--variant {text!r}: expected MODEL:MODE with MODEL M1 or M2 and "
                          f"MODE one of {', '.join(MODES)}")
     return model, mode
 
@@ -52,7 +52,12 @@ def print_table(results: list[CrossValidation]) -> None:
 
 
 def run(argv: list[str] | None = None) -> int:
-    ap = OneLineParser(prog="epc-calibrate", description=__doc__.splitlines()[0])
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
+    return guarded(PROG, _run, argv)
+
+
+def _run(argv: list[str] | None) -> int:
+    ap = OneLineParser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("--variant", action="append", default=[], metavar="MODEL:MODE",
                     help=f"model and fit mode (repeatable; modes: {', '.join(MODES)}; "
                          f"default {' '.join(DEFAULT_VARIANTS)})")
@@ -66,30 +71,29 @@ def run(argv: list[str] | None = None) -> int:
     ap.add_argument("--out-dir", type=Path, default=Path("bags/calibration"), metavar="DIR",
                     help="writes DIR/<model>_calibrated.yaml (default bags/calibration)")
     args = ap.parse_args(argv)
-    try:
-        variants = [parse_variant(v) for v in (args.variant or DEFAULT_VARIANTS)]
-        if args.max_nfev < 1:
-            raise ValueError(f"--max-nfev must be >= 1, got {args.max_nfev}")
-        paths = args.train or bag_dirs(args.bags)
-        if not paths:
-            raise BagError(f"{args.bags}: no bags found")
-        refs = {p.name: trace_from_bag(p) for p in paths}
-        results = [cross_validate(model, refs, mode, folds=not args.no_cv, max_nfev=args.max_nfev)
-                   for model, mode in variants]
-        best: dict[str, CrossValidation] = {}
-        for r in results:
-            if r.fit.model not in best or r.score() < best[r.fit.model].score():
-                best[r.fit.model] = r
-        args.out_dir.mkdir(parents=True, exist_ok=True)
-        written = []
-        for model, r in best.items():
-            path = args.out_dir / f"{model}_calibrated.yaml"
-            save_parameter_file(path, r.fit.overrides, meta=r.meta())
-            written.append(f"{path} ({r.label})")
-        save_cross_validation(args.out_dir / CV_FILE, results, {m: r.label for m, r in best.items()})
-        written.append(str(args.out_dir / CV_FILE))
-    except (BagError, DeviationError, ParameterError, SolverError, OSError, ValueError) as exc:
-        return fail("epc-calibrate", exc)
+    variants = [parse_variant(v) for v in (args.variant or DEFAULT_VARIANTS)]
+    if args.max_nfev < 1:
+        raise UsageError(f"--max-nfev must be >= 1, got {args.max_nfev}")
+    if not args.train and not args.bags.is_dir():
+        raise UsageError(f"--bags {args.bags}: not a directory")
+    paths = args.train or bag_dirs(args.bags)
+    if not paths:
+        raise UsageError(f"--bags {args.bags}: no bags found (directories with a metadata.yaml)")
+    refs = {p.name: load_trace(p, bag_only=True) for p in paths}
+    results = [cross_validate(model, refs, mode, folds=not args.no_cv, max_nfev=args.max_nfev)
+               for model, mode in variants]
+    best: dict[str, CrossValidation] = {}
+    for r in results:
+        if r.fit.model not in best or r.score() < best[r.fit.model].score():
+            best[r.fit.model] = r
+    args.out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for model, r in best.items():
+        path = args.out_dir / f"{model}_calibrated.yaml"
+        save_parameter_file(path, r.fit.overrides, meta=r.meta())
+        written.append(f"{path} ({r.label})")
+    save_cross_validation(args.out_dir / CV_FILE, results, {m: r.label for m, r in best.items()})
+    written.append(str(args.out_dir / CV_FILE))
     for r in results:
         vals = ", ".join(f"{k} {v:.4g}" for k, v in r.fit.overrides.items())
         print(f"{r.label}: {vals}  [{r.n_simulations} simulations]")

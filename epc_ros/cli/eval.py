@@ -6,7 +6,9 @@ reference's span from t = 0; if the candidate covers only part of it, they cover
 part and a one-line warning on stderr says how much (the exit status stays 0).
 ``--plot PNG`` also draws candidate against reference (epc_ros.plotting.plot_run) and
 prints the PNG's path on stderr.
-Errors (missing path, not a bag, missing topics, no overlap): one line, exit status 2.
+Errors (missing path, not a bag, a corrupt bag, missing topics, a CSV that is not a trace
+of at least two samples, NaN or inf in t, p_ch or x_pst, no overlap): one line on
+stderr, exit status 2.
 """
 
 from __future__ import annotations
@@ -15,42 +17,35 @@ import json
 import sys
 from pathlib import Path
 
-from ..evaluation import FULL_COVERAGE, DeviationError, deviation_of
-from ..io.bags import BagError, setpoint_from_bag, trace_from_bag
-from ..io.trace_csv import load_trace_csv
+from ..evaluation import FULL_COVERAGE, deviation_of
+from ..io.bags import setpoint_from_bag
+from ..io.formats import load_trace, resolve
 from ..trace import Trace
-from .common import OneLineParser, fail
+from . import common
+from .common import OneLineParser
 
-
-def load_trace(path: Path) -> Trace:
-    """A trace from a bag directory (aligned on its first duty message) or a trace CSV."""
-    if not path.exists():
-        raise DeviationError(f"{path}: no such file or directory")
-    if path.suffix.lower() == ".csv":
-        try:
-            return load_trace_csv(path)
-        except (KeyError, ValueError, StopIteration) as exc:
-            raise DeviationError(f"{path}: not a trace CSV with columns t,p_ch,x_pst ({exc})") from None
-    if path.is_file() and path.suffix.lower() == ".mcap":
-        path = path.parent  # the bag directory holding this MCAP file
-    return trace_from_bag(path)
+PROG = "epc-eval"
 
 
 def run(argv: list[str] | None = None) -> int:
-    ap = OneLineParser(prog="epc-eval", description=__doc__.splitlines()[0])
-    ap.add_argument("--reference", required=True, type=Path, help="reference bag or CSV")
-    ap.add_argument("--candidate", required=True, type=Path, help="candidate bag or CSV")
+    """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
+    return common.guarded(PROG, _run, argv)
+
+
+def _run(argv: list[str] | None) -> int:
+    ap = OneLineParser(prog=PROG, description=__doc__.splitlines()[0].strip("`"))
+    ap.add_argument("--reference", required=True, type=Path, help="reference bag or trace CSV")
+    ap.add_argument("--candidate", required=True, type=Path, help="candidate bag or trace CSV")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--plot", type=Path, default=None, metavar="PNG",
                     help="draw reference against candidate (and their difference) into PNG")
     args = ap.parse_args(argv)
-    try:
-        ref, cand = load_trace(args.reference), load_trace(args.candidate)
-        dev = deviation_of(ref, cand)
-    except (DeviationError, BagError, OSError, ValueError) as exc:
-        return fail("epc-eval", exc)
+    if args.plot is not None:
+        common.output_file("--plot", args.plot)
+    ref, cand = load_trace(args.reference), load_trace(args.candidate)
+    dev = deviation_of(ref, cand)
     if dev.coverage < FULL_COVERAGE:
-        print(f"epc-eval: warning: the candidate covers {100 * dev.coverage:.1f} % of the reference span;"
+        print(f"{PROG}: warning: the candidate covers {100 * dev.coverage:.1f} % of the reference span;"
               f" indices over {dev.t_start:.3f}-{dev.t_end:.3f} s only", file=sys.stderr)
     if args.json:
         print(json.dumps({"chi_p": dev.chi_p, "chi_x": dev.chi_x, "chi": dev.chi}))
@@ -58,11 +53,8 @@ def run(argv: list[str] | None = None) -> int:
         print(f"chi_p = {dev.chi_p:.4f}  chi_x = {dev.chi_x:.4f}  chi = {dev.chi:.4f}"
               f"  ({100 * dev.chi:.2f} %, over {dev.t_start:.3f}-{dev.t_end:.3f} s)")
     if args.plot is not None:
-        try:
-            path = plot_comparison(args.reference, args.candidate, ref, cand, args.plot)
-        except (BagError, OSError) as exc:
-            return fail("epc-eval", f"cannot write {args.plot}: {exc}")
-        print(f"epc-eval: plot {path}", file=sys.stderr)
+        print(f"{PROG}: plot {plot_comparison(args.reference, args.candidate, ref, cand, args.plot)}",
+              file=sys.stderr)
     return 0
 
 
@@ -73,8 +65,9 @@ def plot_comparison(ref_path: Path, cand_path: Path, ref: Trace, cand: Trace, pn
 
     setpoint = None
     for path in (cand_path, ref_path):
-        if setpoint is None and path.is_dir():
-            setpoint = setpoint_from_bag(path)
+        kind, where = resolve(path)
+        if setpoint is None and kind == "bag":
+            setpoint = setpoint_from_bag(where)
     title = f"{cand_path.name} against {ref_path.name}"
     return plot_run(cand, png, reference=ref, setpoint=setpoint, title=title)[0]
 

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import csv
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..io.table import TableError, read_table
 from ..models.parameters import VALVES
 
 COLUMNS: tuple[str, ...] = ("t",) + VALVES
@@ -38,14 +38,14 @@ class DutySchedule:
             raise ScheduleError("t: times must be finite numbers")
         if np.any(np.diff(t) <= 0.0):
             k = int(np.argmax(np.diff(t) <= 0.0)) + 1
-            raise ScheduleError(f"t: times must increase strictly (row {k + 1}: t={t[k]!r})")
+            raise ScheduleError(f"t: times must increase strictly (row {k + 1}: t={float(t[k])!r})")
         if t[0] < 0.0:
-            raise ScheduleError(f"t: times must be >= 0, got {t[0]!r}")
+            raise ScheduleError(f"t: times must be >= 0, got {float(t[0])!r}")
         bad = ~(np.isfinite(duty) & (duty >= 0.0) & (duty <= 1.0))
         if bad.any():
             k, j = map(int, np.argwhere(bad)[0])
             raise ScheduleError(
-                f"{VALVES[j]}: duty cycle must be a number in [0, 1] (row {k + 1}: {duty[k, j]!r})"
+                f"{VALVES[j]}: duty cycle must be a number in [0, 1] (row {k + 1}: {float(duty[k, j])!r})"
             )
         t.setflags(write=False)
         duty.setflags(write=False)
@@ -106,23 +106,10 @@ class DutySchedule:
     def from_csv(cls, path: str | Path) -> DutySchedule:
         """Read a ``t,sl,bl,se,be`` CSV (extra columns ignored); raises ScheduleError."""
         try:
-            with open(path, newline="") as fh:
-                reader = csv.DictReader(fh)
-                header = [h.strip() for h in (reader.fieldnames or [])]
-                missing = [c for c in COLUMNS if c not in header]
-                if missing:
-                    raise ScheduleError(f"{path}: missing column(s) {', '.join(missing)}")
-                reader.fieldnames = header
-                rows = []
-                for n, rec in enumerate(reader, start=2):
-                    try:
-                        rows.append([float(rec[c]) for c in COLUMNS])
-                    except (TypeError, ValueError):
-                        raise ScheduleError(f"{path}: line {n}: not a number in {dict(rec)}") from None
-        except OSError as exc:
-            raise ScheduleError(f"{path}: {exc.strerror}") from None
-        if not rows:
-            raise ScheduleError(f"{path}: no rows")
-        if any(math.isnan(v) for r in rows for v in r):
-            raise ScheduleError(f"{path}: NaN in the schedule")
-        return cls.from_rows(rows)
+            _, rows = read_table(path, COLUMNS, numeric=COLUMNS)
+        except TableError as exc:
+            raise ScheduleError(str(exc)) from None
+        try:
+            return cls(rows[:, 0], rows[:, 1:5])
+        except ScheduleError as exc:
+            raise ScheduleError(f"{path}: {exc}") from None

@@ -104,6 +104,7 @@ def test_cli_writes_parameter_file_and_summary_the_report_shows(tmp_path, capsys
     write_trace_bag(bags / "short", simulate_named("M0", SHORT))
     write_trace_bag(bags / "short_6bar", simulate_named("M0", SHORT, {"p_sup": 6e5}))
     cal, docs = tmp_path / "cal", tmp_path / "docs"
+    docs.mkdir()
     assert calibrate_cli(["--bags", str(bags), "--variant", "M1:areas", "--variant", "M1:dead-times",
                           "--max-nfev", "3", "--out-dir", str(cal)]) == 0
     text = capsys.readouterr().out
