@@ -1,8 +1,9 @@
 """``epc-report``: the simplification report (deviations, size index, Fig. 5-style plots).
 
-Re-simulates M1 and M2, uncalibrated and with the calibrated parameter files, on every
-reference bag, times the models, writes the PNGs and the Markdown report and prints the
-Markdown on stdout. Errors: one line, exit status 2.
+Re-simulates M1 and M2, uncalibrated and with the calibrated parameters (every variant of
+``cross_validation.yaml`` when ``epc-calibrate`` wrote one, else the parameter files), on
+every reference bag, shows the cross-validation table, times the models, writes the PNGs
+and the Markdown report and prints the Markdown on stdout. Errors: one line, exit status 2.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from ..evaluation.calibration import CV_FILE, load_cross_validation
 from ..evaluation.report import Variant, build_report, render_markdown
 from ..io.atomic import atomic_text
 from ..io.formats import load_trace
@@ -44,15 +46,30 @@ def _run(argv: list[str] | None) -> int:
     refs = {p.name: load_trace(p, bag_only=True) for p in paths}
     variants = [Variant("M0", "M0", {})]
     calibrated: dict[str, dict[str, float]] = {}
+    cv_path = args.calibration / CV_FILE
+    try:
+        cv = load_cross_validation(cv_path) if cv_path.is_file() else None
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     for model in ("M1", "M2"):
         variants.append(Variant(model, model, {}))
         path = args.calibration / f"{model}_calibrated.yaml"
-        if path.is_file():
-            calibrated[f"{model} calibrated"] = load_parameter_file(path)
-            variants.append(Variant(f"{model} calibrated", model, calibrated[f"{model} calibrated"]))
+        in_file = load_parameter_file(path) if path.is_file() else None
+        if cv is None:
+            if in_file is not None:
+                calibrated[f"{model} calibrated"] = in_file
+                variants.append(Variant(f"{model} calibrated", model, in_file))
+            continue
+        for entry in cv["variants"]:
+            if entry["model"] == model:
+                variants.append(Variant(str(entry["label"]), model, dict(entry["parameters"])))
+                calibrated[str(entry["label"])] = dict(entry["parameters"])
+        best = cv.get("best", {}).get(model)
+        if best is not None and in_file != calibrated.get(best):
+            raise UsageError(f"{path} does not hold {best} of {cv_path}: re-run epc-calibrate")
     (args.docs / "img").mkdir(exist_ok=True)
     report = build_report(refs, tuple(variants), args.docs / "img")
-    text = render_markdown(report, args.docs, calibrated)
+    text = render_markdown(report, args.docs, calibrated, cv)
     with atomic_text(args.docs / "simplification_report.md") as fh:
         fh.write(text + "\n")
     print(text)

@@ -35,6 +35,10 @@ class ParameterError(ValueError):
     """A parameter or disturbance value that is unknown or physically impossible."""
 
 
+TD_MAX = 0.05
+"""Largest valve command dead-time accepted [s] (M0's valves close 8-15 ms late)."""
+
+
 def spec(value: Any, unit: str, check: str, doc: str) -> Any:
     """Dataclass field with unit, constraint (a key of ``CHECKS``) and doc."""
     return field(default=value, metadata={"unit": unit, "check": check, "doc": doc})
@@ -130,6 +134,14 @@ class Parameters:
     A_eff_bl: float | None = _r(None, "m^2", 1e-9, 1e-4, "M1/M2 lumped effective area bl (default alpha pi d^2/4)")
     A_eff_se: float | None = _r(None, "m^2", 1e-9, 1e-4, "M1/M2 lumped effective area se (default alpha pi d^2/4)")
     A_eff_be: float | None = _r(None, "m^2", 1e-9, 1e-4, "M1/M2 lumped effective area be (default alpha pi d^2/4)")
+    td_on_sl: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 opening dead-time of valve sl (small load)")
+    td_off_sl: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 closing dead-time of valve sl (small load)")
+    td_on_bl: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 opening dead-time of valve bl (big load)")
+    td_off_bl: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 closing dead-time of valve bl (big load)")
+    td_on_se: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 opening dead-time of valve se (small exhaust)")
+    td_off_se: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 closing dead-time of valve se (small exhaust)")
+    td_on_be: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 opening dead-time of valve be (big exhaust)")
+    td_off_be: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 closing dead-time of valve be (big exhaust)")
 
     def __post_init__(self) -> None:
         _validate(self)

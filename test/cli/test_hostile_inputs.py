@@ -137,9 +137,9 @@ def test_eval_and_calibrate_refuse_custom_data_of_the_wrong_shape(cli, tmp_path,
     if not isinstance(custom, dict) or not isinstance(custom["p_sup"], str):
         res = cli.call("epc-eval", eval_cli.run, ["--reference", str(ref_csv), "--candidate", str(bad)], allowed=(2,))
         assert "custom_data" in res.err
-    res = cli.call("epc-calibrate", calibrate.run, ["--reference", str(bad), "--held-out", str(tmp_path),
-                                                    "--out", str(tmp_path / "cal.yaml")], allowed=(2,))
-    assert not (tmp_path / "cal.yaml").exists()
+    res = cli.call("epc-calibrate", calibrate.run, ["--train", str(bad), "--out-dir", str(tmp_path / "cal")],
+                   allowed=(2,))
+    assert not (tmp_path / "cal").exists()
 
 
 @pytest.mark.parametrize("text, needle", [
