@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from io import BytesIO
 from itertools import chain
 from pathlib import Path
+from typing import Any
 
 import zstandard
 from mcap.data_stream import ReadDataStream, RecordBuilder
@@ -436,18 +437,13 @@ def _scan(buf, pos: int, end: int, out: Salvage, *, top: bool, verified: bool = 
                 cid, _, t_ns = struct.unpack_from("<HIQ", buf, body)
                 if length >= 22 and cid in out.channels:
                     out.messages.append((cid, t_ns, bytes(buf[body + 22:body + length])))
-            elif opcode == Opcode.SCHEMA:
-                schema = Schema.read(ReadDataStream(BytesIO(buf[body:body + length])))
-                if verified or (opcode, schema.id) not in out.verified:
-                    out.schemas[schema.id] = schema
+            elif opcode in (Opcode.SCHEMA, Opcode.CHANNEL):  # a verified declaration wins over any other
+                kind, table = (Schema, out.schemas) if opcode == Opcode.SCHEMA else (Channel, out.channels)
+                record: Any = kind.read(ReadDataStream(BytesIO(buf[body:body + length])))
+                if verified or (opcode, record.id) not in out.verified:
+                    table[record.id] = record
                     if verified:
-                        out.verified.add((opcode, schema.id))
-            elif opcode == Opcode.CHANNEL:
-                channel = Channel.read(ReadDataStream(BytesIO(buf[body:body + length])))
-                if verified or (opcode, channel.id) not in out.verified:
-                    out.channels[channel.id] = channel
-                    if verified:
-                        out.verified.add((opcode, channel.id))
+                        out.verified.add((opcode, record.id))
             elif top and opcode == Opcode.METADATA:
                 meta = Metadata.read(ReadDataStream(BytesIO(buf[body:body + length])))
                 out.metadata[meta.name] = meta.metadata

@@ -7,8 +7,18 @@ import io
 from collections.abc import Callable, Sequence
 from contextlib import redirect_stderr, redirect_stdout
 from dataclasses import dataclass
+from pathlib import Path
 
 import pytest
+
+from epc_ros.cli import sim
+from epc_ros.io.bags import write_trace_bag
+from epc_ros.models import make_model
+from epc_ros.simulation import DutySchedule, simulate
+from epc_ros.trace import Trace
+
+ROOT = Path(__file__).resolve().parents[2]
+DUTY = ROOT / "launch_scripts/manoeuvres/reference_clutch_cycle.csv"
 
 
 @dataclass(frozen=True)
@@ -44,3 +54,15 @@ class Cli:
 def cli() -> Cli:
     """Run a CLI in-process and check how it ended."""
     return Cli()
+
+
+@pytest.fixture(scope="session")
+def small_trace(tmp_path_factory) -> tuple[Path, Path, Trace]:
+    """The first 0.3 s of the reference cycle (M2, 5 ms samples): as epc-sim's trace CSV, as a
+    bag, and the trace itself."""
+    root = tmp_path_factory.mktemp("traces")
+    tr = simulate(make_model("M2"), DutySchedule.from_csv(DUTY), 0.3, dt_out=5e-3)
+    csv_path = root / "ref.csv"
+    assert sim.run(["--model", "M2", "--duty", str(DUTY), "--t-end", "0.3", "--dt-out", "5e-3",
+                    "--out", str(csv_path)]) == 0
+    return csv_path, write_trace_bag(root / "bag", tr), tr

@@ -28,10 +28,8 @@ from hypothesis import strategies as st
 from epc_ros.cli import closed_loop, sim
 from epc_ros.cli import eval as eval_cli
 from epc_ros.control.params import controller_fields
-from epc_ros.io.bags import write_trace_bag
-from epc_ros.models import make_model
 from epc_ros.models.parameters import Disturbances, Parameters, bounds, symbols
-from epc_ros.simulation import DutySchedule, simulate
+from epc_ros.simulation import DutySchedule
 
 ROOT = Path(__file__).resolve().parents[2]
 DUTY = ROOT / "launch_scripts/manoeuvres/reference_clutch_cycle.csv"
@@ -269,18 +267,6 @@ def test_sim_argv_tokens(cli, tokens):
 # --- epc-eval -------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def small_trace(tmp_path_factory):
-    """The first 0.3 s of the reference cycle (M2, 5 ms samples) as a trace CSV and a bag."""
-    root = tmp_path_factory.mktemp("traces")
-    tr = simulate(make_model("M2"), DutySchedule.from_csv(DUTY), 0.3, dt_out=5e-3)
-    csv_path = root / "ref.csv"
-    assert sim.run(["--model", "M2", "--duty", str(DUTY), "--t-end", "0.3", "--dt-out", "5e-3",
-                    "--out", str(csv_path)]) == 0
-    bag = write_trace_bag(root / "bag", tr)
-    return csv_path, bag
-
-
 TRACE_HEADER = st.one_of(
     st.just(["t", "p_ch", "x_pst"]),
     st.just(["t", "p_ch", "x_pst", "v_pst", "m_d_sl"]),
@@ -314,7 +300,7 @@ NON_FINITE = st.sampled_from(["nan", "NaN", "-nan", "inf", "-inf", "Infinity", "
 def test_eval_refuses_non_finite_signal(cli, small_trace, column, row, value, side):
     """NaN or inf anywhere in t, p_ch or x_pst of either trace: exit 2 naming the file,
     the line and the column, never a chi."""
-    ref_csv, _ = small_trace
+    ref_csv, _, _ = small_trace
     t = np.linspace(0.0, 0.3, 10)
     fields = {"t": [repr(float(v)) for v in t], "p_ch": ["2e5"] * 10, "x_pst": ["0.01"] * 10}
     fields[column][row] = value
@@ -336,7 +322,7 @@ def test_eval_trace_csv(cli, small_trace, data, side):
     """A hostile trace CSV on either side: finite chi values or one error line; NaN or inf
     in either signal is refused, never printed as chi."""
     with scratch() as tmp_path:
-        ref_csv, _ = small_trace
+        ref_csv, _, _ = small_trace
         path = tmp_path / "trace.csv"
         path.write_bytes(data)
         other = "--candidate" if side == "--reference" else "--reference"
@@ -363,7 +349,7 @@ METADATA = st.one_of(
 def test_eval_bag_metadata(cli, small_trace, meta):
     """A bag whose metadata.yaml or custom_data has any shape: exit 0 or one error line."""
     with scratch() as tmp_path:
-        ref_csv, bag = small_trace
+        ref_csv, bag, _ = small_trace
         work = tmp_path / "bag"
         shutil.copytree(bag, work)
         kind, value = meta
@@ -384,7 +370,7 @@ def test_eval_bag_metadata(cli, small_trace, meta):
 def test_eval_damaged_bag(cli, small_trace, data):
     """A bag whose MCAP file has flipped, dropped or inserted bytes: exit 0 or one error line."""
     with scratch() as tmp_path:
-        ref_csv, bag = small_trace
+        ref_csv, bag, _ = small_trace
         work = tmp_path / "bag"
         shutil.copytree(bag, work)
         mcap = next(work.glob("*.mcap"))

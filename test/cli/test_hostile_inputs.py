@@ -17,8 +17,6 @@ import yaml
 from epc_ros.cli import calibrate, closed_loop, make_bags, report, sim
 from epc_ros.cli import eval as eval_cli
 from epc_ros.io.bags import write_trace_bag
-from epc_ros.models import make_model
-from epc_ros.simulation import DutySchedule, simulate
 
 ROOT = Path(__file__).resolve().parents[2]
 DUTY = ROOT / "launch_scripts/manoeuvres/reference_clutch_cycle.csv"
@@ -104,14 +102,10 @@ def test_sim_dt_out_above_t_end_is_refused_not_nan(cli):
 
 
 @pytest.fixture(scope="module")
-def traces(tmp_path_factory):
+def traces(tmp_path_factory, small_trace):
     """A 0.3 s M2 reference (CSV and bag) and a bag whose p_ch holds a NaN."""
     root = tmp_path_factory.mktemp("hostile")
-    tr = simulate(make_model("M2"), DutySchedule.from_csv(DUTY), 0.3, dt_out=5e-3)
-    ref_csv = root / "ref.csv"
-    assert sim.run(["--model", "M2", "--duty", str(DUTY), "--t-end", "0.3", "--dt-out", "5e-3",
-                    "--out", str(ref_csv)]) == 0
-    bag = write_trace_bag(root / "bag", tr)
+    ref_csv, bag, tr = small_trace
     p_ch = tr.p_ch.copy()
     p_ch[7] = np.nan
     nan_bag = write_trace_bag(root / "nan_bag", dataclasses.replace(tr, p_ch=p_ch))
