@@ -6,15 +6,21 @@ chi uncalibrated, on training (fit on all bags) and held out (fit on the others)
 writes, per model, the variant with the lowest RMS held-out chi as a parameter file
 (``parameters:`` symbol -> value, as ``--set`` takes them; ``meta:`` the fit) that the
 plant and ``load_parameter_file`` read, and every variant's figures to
-``cross_validation.yaml`` (read by ``epc-report``). Errors: one line, exit status 2.
+``cross_validation.yaml`` (read by ``epc-report``). The simulations of every residual and
+Jacobian evaluation (all candidates x bags at once) run on the same Dask engine as
+``epc-sweep``: an embedded loopback cluster by default, ``--scheduler`` for an existing one,
+``--workers 0`` in this process; the figures are identical either way. Errors: one line,
+exit status 2.
 """
 
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
-from ..evaluation.calibration import CV_FILE, MODES, CrossValidation, cross_validate, save_cross_validation
+from ..evaluation.calibration import CV_FILE, MODES, CrossValidation, Mapper, cross_validate, save_cross_validation
 from ..io.formats import load_trace
 from ..models.parameters import save_parameter_file
 from .common import OneLineParser, UsageError, guarded
@@ -51,6 +57,23 @@ def print_table(results: list[CrossValidation]) -> None:
     print(f"  {'RMS held-out (training)':34s}" + "".join(f" {100 * r.score():24.2f}" for r in results))
 
 
+@contextmanager
+def engine(workers: int | None, scheduler: str | None) -> Iterator[Mapper]:
+    """The mapper the fits evaluate their candidates with: ``map`` here (``workers`` 0), or
+    batches on the embedded Dask cluster (``workers`` processes, default one per core) or on
+    the scheduler at ``scheduler``."""
+    if workers == 0 and scheduler is None:
+        yield map
+        return
+    from ..sweep import EngineError, local_client, map_batches, remote_client
+
+    try:
+        with remote_client(scheduler) if scheduler is not None else local_client(workers) as client:
+            yield lambda fn, jobs: map_batches(fn, list(jobs), client=client)
+    except EngineError as exc:
+        raise UsageError(str(exc)) from None
+
+
 def run(argv: list[str] | None = None) -> int:
     """Run the tool on ``argv``; its exit status (errors: one stderr line, status 2)."""
     return guarded(PROG, _run, argv)
@@ -70,7 +93,17 @@ def _run(argv: list[str] | None) -> int:
                     help="largest number of residual evaluations per least-squares fit (default 40)")
     ap.add_argument("--out-dir", type=Path, default=Path("bags/calibration"), metavar="DIR",
                     help="writes DIR/<model>_calibrated.yaml (default bags/calibration)")
+    eng = ap.add_argument_group("engine (Dask distributed, as epc-sweep)")
+    eng.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                     help="run the simulations on this existing Dask scheduler")
+    eng.add_argument("--workers", type=int, default=None, metavar="N",
+                     help="worker processes of the embedded cluster (default: one per core; 0: no cluster, "
+                          "everything in this process)")
     args = ap.parse_args(argv)
+    if args.workers is not None and args.workers < 0:
+        raise UsageError(f"--workers must be >= 0, got {args.workers}")
+    if args.scheduler is not None and ("://" not in args.scheduler or args.workers is not None):
+        raise UsageError(f"--scheduler expects tcp://HOST:PORT (and no --workers), got {args.scheduler!r}")
     variants = [parse_variant(v) for v in (args.variant or DEFAULT_VARIANTS)]
     if args.max_nfev < 1:
         raise UsageError(f"--max-nfev must be >= 1, got {args.max_nfev}")
@@ -80,8 +113,9 @@ def _run(argv: list[str] | None) -> int:
     if not paths:
         raise UsageError(f"--bags {args.bags}: no bags found (directories with a metadata.yaml)")
     refs = {p.name: load_trace(p, bag_only=True) for p in paths}
-    results = [cross_validate(model, refs, mode, folds=not args.no_cv, max_nfev=args.max_nfev)
-               for model, mode in variants]
+    with engine(args.workers, args.scheduler) as mapper:
+        results = [cross_validate(model, refs, mode, folds=not args.no_cv, max_nfev=args.max_nfev, mapper=mapper)
+                   for model, mode in variants]
     best: dict[str, CrossValidation] = {}
     for r in results:
         if r.fit.model not in best or r.score() < best[r.fit.model].score():

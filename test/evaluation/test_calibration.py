@@ -99,15 +99,19 @@ def test_cli_writes_parameter_file_and_summary_the_report_shows(tmp_path, capsys
     """epc-calibrate on two short bags: a table per bag, <model>_calibrated.yaml whose
     parameters are symbols --set accepts, and cross_validation.yaml; epc-report then shows
     each bag's held-out chi, the dead-time variant's 26 parameters in the size table, and
-    refuses a parameter file that no longer matches the summary."""
+    refuses a parameter file that no longer matches the summary. The fits ran on the embedded
+    Dask cluster (2 workers) and give exactly what they give in one process."""
     bags = tmp_path / "bags"
     write_trace_bag(bags / "short", simulate_named("M0", SHORT))
     write_trace_bag(bags / "short_6bar", simulate_named("M0", SHORT, {"p_sup": 6e5}))
     cal, docs = tmp_path / "cal", tmp_path / "docs"
     docs.mkdir()
     assert calibrate_cli(["--bags", str(bags), "--variant", "M1:areas", "--variant", "M1:dead-times",
-                          "--max-nfev", "3", "--out-dir", str(cal)]) == 0
+                          "--max-nfev", "3", "--out-dir", str(cal), "--workers", "2"]) == 0
     text = capsys.readouterr().out
+    assert calibrate_cli(["--bags", str(bags), "--variant", "M1:areas", "--variant", "M1:dead-times",
+                          "--max-nfev", "3", "--out-dir", str(tmp_path / "here"), "--workers", "0"]) == 0
+    assert load_cross_validation(tmp_path / "here" / CV_FILE) == load_cross_validation(cal / CV_FILE)
     assert "short_6bar" in text and "held-out" in text
     over = load_parameter_file(cal / "M1_calibrated.yaml")
     assert {s for s in over if s.startswith("A_eff_")} == {f"A_eff_{v}" for v in ("sl", "bl", "se", "be")}
@@ -137,6 +141,8 @@ def test_cli_writes_parameter_file_and_summary_the_report_shows(tmp_path, capsys
     (["--variant", "M3:areas"], "--variant"),
     (["--variant", "M1:everything"], "--variant"),
     (["--max-nfev", "0"], "--max-nfev"),
+    (["--workers", "-1"], "--workers"),
+    (["--scheduler", "localhost:8786"], "--scheduler"),
 ])
 def test_cli_bad_arguments_exit_2_with_one_line(tmp_path, capsys, argv, needle):
     """Unknown variants or a non-positive iteration limit: one line on stderr, exit 2."""
