@@ -114,7 +114,8 @@ def _run(argv: list[str] | None) -> int:
         raise UsageError(f"--bags {args.bags}: no bags found (directories with a metadata.yaml)")
     refs = {p.name: load_trace(p, bag_only=True) for p in paths}
     with engine(args.workers, args.scheduler) as mapper:
-        results = [cross_validate(model, refs, mode, folds=not args.no_cv, max_nfev=args.max_nfev, mapper=mapper)
+        results = [cross_validate(model, refs, mode, folds=not args.no_cv, max_nfev=args.max_nfev, mapper=mapper,
+                                  progress=lambda text: print(f"{PROG}: {text}", file=sys.stderr, flush=True))
                    for model, mode in variants]
     best: dict[str, CrossValidation] = {}
     for r in results:

@@ -296,15 +296,21 @@ def load_cross_validation(path: str | Path) -> dict[str, Any]:
 
 
 def cross_validate(model: str, references: Mapping[str, Trace], mode: str = "dead-times", *,
-                   folds: bool = True, max_nfev: int = 40, mapper: Mapper = map) -> CrossValidation:
+                   folds: bool = True, max_nfev: int = 40, mapper: Mapper = map,
+                   progress: Callable[[str], None] | None = None) -> CrossValidation:
     """Fit ``mode`` on all ``references`` and, with ``folds``, once more without each one
-    (from the same start, not from the full fit, so nothing of the held-out bag leaks)."""
+    (from the same start, not from the full fit, so nothing of the held-out bag leaks);
+    ``progress`` is told of each fit as it starts."""
+    say = progress or (lambda _text: None)
+    n_fits = 1 + (len(references) if folds and len(references) > 1 else 0)
+    say(f"{model}:{mode}: fit 1/{n_fits} on all {len(references)} bags")
     full = fit(model, references, mode, max_nfev=max_nfev, mapper=mapper)
     n_sim = full.n_simulations
     held: dict[str, Deviation] = {}
     fold_overrides: dict[str, dict[str, float]] = {}
     if folds and len(references) > 1:
-        for name in references:
+        for i, name in enumerate(references, start=2):
+            say(f"{model}:{mode}: fit {i}/{n_fits} without {name}")
             rest = {k: v for k, v in references.items() if k != name}
             fold = fit(model, rest, mode, max_nfev=max_nfev, mapper=mapper)
             n_sim += fold.n_simulations

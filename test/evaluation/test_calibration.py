@@ -108,7 +108,8 @@ def test_cli_writes_parameter_file_and_summary_the_report_shows(tmp_path, capsys
     docs.mkdir()
     assert calibrate_cli(["--bags", str(bags), "--variant", "M1:areas", "--variant", "M1:dead-times",
                           "--max-nfev", "3", "--out-dir", str(cal), "--workers", "2"]) == 0
-    text = capsys.readouterr().out
+    text, err = capsys.readouterr()
+    assert "epc-calibrate: M1:dead-times: fit 3/3 without short_6bar" in err.splitlines()  # progress
     assert calibrate_cli(["--bags", str(bags), "--variant", "M1:areas", "--variant", "M1:dead-times",
                           "--max-nfev", "3", "--out-dir", str(tmp_path / "here"), "--workers", "0"]) == 0
     assert load_cross_validation(tmp_path / "here" / CV_FILE) == load_cross_validation(cal / CV_FILE)
