@@ -27,6 +27,7 @@ from tqdm import tqdm
 
 from ..control.profiles import ProfileError
 from ..evaluation.indices import DeviationError
+from ..io.atomic import check_interrupted, remembered_interrupts
 from ..io.bags import BagError
 from ..io.table import TableError
 from ..models.parameters import ParameterError
@@ -128,8 +129,9 @@ def guarded(prog: str, run: Callable[[list[str] | None], int], argv: list[str] |
     """Exit status of ``run(argv)`` with every failure turned into one stderr line."""
     _pass_undecodable_bytes()
     try:
-        with _one_line_warnings(prog):
+        with _one_line_warnings(prog), remembered_interrupts():
             status = run(argv)
+            check_interrupted()
             sys.stdout.flush()
         return status
     except SystemExit as exc:  # argparse: --help (0) and usage errors (2, already one line)
@@ -171,6 +173,7 @@ def progress_bar(total: float, desc: str, unit: str) -> Iterator[Callable[[float
               file=sys.stderr, leave=not tty, dynamic_ncols=tty,
               bar_format=None if tty else "{desc}: {n:.4g}/{total:.4g} {unit} ({elapsed})") as bar:
         def update(done: float) -> None:
+            check_interrupted()  # also where a swallowed Ctrl-C stops a long run
             bar.update(done - bar.n)
 
         yield update

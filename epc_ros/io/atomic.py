@@ -85,6 +85,41 @@ def _special(path: Path) -> bool:
 
 INTERRUPTING_SIGNALS = {signal.SIGINT, *CLEANUP_SIGNALS}
 
+_interrupted = False
+
+
+def interrupt(signum: int, frame: FrameType | None) -> None:
+    """SIGINT handler: KeyboardInterrupt, as Python's own, and remembered. Python swallows
+    an exception raised inside some callbacks (an import lock's, a weakref's, a __del__;
+    seen when Ctrl-C hit a lazy import mid-run): the run then went on and wrote its output.
+    Remembered, the interrupt stops the next atomic write from completing
+    (:func:`check_interrupted`)."""
+    global _interrupted
+    _interrupted = True
+    raise KeyboardInterrupt
+
+
+def check_interrupted() -> None:
+    """Raise KeyboardInterrupt if :func:`interrupt` was called (its own may have been lost)."""
+    if _interrupted:
+        raise KeyboardInterrupt
+
+
+@contextmanager
+def remembered_interrupts() -> Iterator[None]:
+    """While inside (main thread, default Ctrl-C handling): SIGINT goes to :func:`interrupt`."""
+    global _interrupted
+    _interrupted = False
+    ours = (threading.current_thread() is threading.main_thread()
+            and signal.getsignal(signal.SIGINT) is signal.default_int_handler)
+    if ours:
+        signal.signal(signal.SIGINT, interrupt)
+    try:
+        yield
+    finally:
+        if ours:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
 
 def _create_temporary(out: Path, created: list[str], path: str | Path) -> int:
     """A new hidden temporary file beside ``out`` (its name appended to ``created``, its
@@ -124,6 +159,7 @@ def _atomic(path: str | Path, *, binary: bool) -> Iterator[IO]:
                 os.fchmod(fd, 0o666 & ~_umask())  # as open() would create it, not mkstemp's 0600
                 with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="")) as fh:
                     yield fh
+                check_interrupted()  # a Ctrl-C that Python swallowed still leaves no file
                 os.replace(created[0], out)
             finally:
                 for tmp in created:

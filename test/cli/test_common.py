@@ -3,6 +3,9 @@ one stderr line; the flag helpers refuse values out of range."""
 
 from __future__ import annotations
 
+import os
+import signal
+import time
 import warnings
 from pathlib import Path
 
@@ -10,6 +13,7 @@ import pytest
 
 from epc_ros.cli import common
 from epc_ros.cli.common import UsageError, guarded, output_file, seconds
+from epc_ros.io.atomic import atomic_text
 from epc_ros.models.parameters import ParameterError
 
 
@@ -83,3 +87,25 @@ def test_output_file_is_checked_before_the_run(tmp_path):
     with pytest.raises(UsageError, match="--plot .*: no such directory"):
         output_file("--plot", tmp_path / "none" / "p.png")
     assert isinstance(output_file("--out", Path("o.csv")), Path)
+
+
+def test_a_swallowed_ctrl_c_still_interrupts_and_leaves_no_file(tmp_path, capsys):
+    """Ctrl-C whose KeyboardInterrupt Python swallows (inside an import lock's or a weakref's
+    callback: seen in CI, where a run then finished with exit 0 and wrote its output) still
+    ends the tool with 'interrupted', exit 130, and no output file."""
+    out = tmp_path / "out.csv"
+
+    def run(argv):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.5)  # the handler runs here
+        except KeyboardInterrupt:
+            pass  # what such a callback does with it
+        with atomic_text(out) as fh:
+            fh.write("t\n0\n")
+        return 0
+
+    assert guarded("epc-x", run, []) == common.EXIT_INTERRUPTED
+    assert list(tmp_path.iterdir()) == []
+    assert capsys.readouterr().err == "epc-x: interrupted\n"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
