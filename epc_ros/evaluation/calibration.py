@@ -18,6 +18,7 @@ parallel map (a process pool's, a Dask client's) evaluates them side by side.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -115,8 +116,9 @@ def area_overrides(factors: Mapping[str, float], mode: str = "factors",
 
 
 # ---------------------------------------------------------------------- candidate evaluation
-Mapper = Callable[[Callable[["Job"], Any], Sequence["Job"]], Iterable[Any]]
-"""A ``map``-like callable: ``mapper(fn, jobs)`` yields ``fn(job)`` for each job, in order."""
+Mapper = Callable[[Callable[[Any], Any], Sequence[Any]], Iterable[Any]]
+"""A ``map``-like callable: ``mapper(fn, jobs)`` yields ``fn(job)`` for each job, in order
+(``map``, or :func:`epc_ros.sweep.map_batches` on a Dask client)."""
 
 
 @dataclass(frozen=True)
@@ -128,17 +130,29 @@ class Job:
     overrides: Mapping[str, float]
 
 
-def run_job(job: Job) -> np.ndarray:
-    """The residuals (eq. 34, trapezoidal weights) of one job (module-level: picklable)."""
-    return residuals_of(job.reference, resimulate(job.reference, job.model, job.overrides, rtol=FIT_RTOL))
+@dataclass(frozen=True)
+class Candidate:
+    """One simulation of a fit: ``model`` with ``overrides`` driven like reference number
+    ``k`` of the references that :func:`residuals_for` carries (a few hundred kB each: sent
+    once per mapper call with the function, not once per simulation)."""
+
+    model: str
+    k: int
+    overrides: Mapping[str, float]
+
+
+def residuals_for(references: Sequence[Trace], job: Candidate) -> np.ndarray:
+    """The residuals (eq. 34, trapezoidal weights) of one candidate (module-level: picklable)."""
+    ref = references[job.k]
+    return residuals_of(ref, resimulate(ref, job.model, job.overrides, rtol=FIT_RTOL))
 
 
 def evaluate_candidates(model: str, references: Sequence[Trace],
                         candidates: Sequence[Mapping[str, float]], mapper: Mapper = map) -> list[np.ndarray]:
     """Residual vector of each candidate (overrides), concatenated over ``references``:
     all ``len(candidates) * len(references)`` simulations in one ``mapper`` call."""
-    jobs = [Job(model, ref, dict(c)) for c in candidates for ref in references]
-    parts = list(mapper(run_job, jobs))
+    jobs = [Candidate(model, k, dict(c)) for c in candidates for k in range(len(references))]
+    parts = list(mapper(functools.partial(residuals_for, tuple(references)), jobs))
     n = len(references)
     return [np.concatenate(parts[k * n:(k + 1) * n]) for k in range(len(candidates))]
 
