@@ -19,6 +19,7 @@ from typing import Any
 
 from ..control.profiles import ProfileError
 from ..evaluation import DeviationError
+from ..io.atomic import check_interrupted, remembered_interrupts
 from ..io.bags import BagError
 from ..models import MODELS, ParameterError
 from ..models.parameters import parse_assignments, split_overrides
@@ -127,6 +128,13 @@ def _client(args: Any, needed: bool) -> AbstractContextManager[Any]:
 
 
 def run(argv: list[str] | None = None) -> int:
+    """Run the tool on ``argv``; its exit status. Ctrl-C is remembered (a KeyboardInterrupt
+    Python swallows while Dask starts still interrupts: :mod:`epc_ros.io.atomic`)."""
+    with remembered_interrupts():
+        return _run(argv)
+
+
+def _run(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
     start = time.perf_counter()
     try:
@@ -142,6 +150,7 @@ def run(argv: list[str] | None = None) -> int:
     where = "no cluster needed"
     try:
         with _client(args, len(done) < len(grid)) as client:
+            check_interrupted()  # a Ctrl-C swallowed while the cluster started
             if client is not None:
                 workers = len(client.scheduler_info()["workers"])
                 cluster = args.scheduler or "the embedded local cluster"

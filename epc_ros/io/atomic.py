@@ -105,6 +105,13 @@ def check_interrupted() -> None:
         raise KeyboardInterrupt
 
 
+def interrupt_handled() -> None:
+    """Forget the remembered interrupt: for code that caught its KeyboardInterrupt on purpose
+    and goes on to write what it has (a sweep's finished rows)."""
+    global _interrupted
+    _interrupted = False
+
+
 @contextmanager
 def remembered_interrupts() -> Iterator[None]:
     """While inside (main thread, default Ctrl-C handling): SIGINT goes to :func:`interrupt`."""

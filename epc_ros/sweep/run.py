@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..io.atomic import interrupt_handled
 from ..models._jit import FINGERPRINT
 from .engine import EngineError, imap_batches, map_batches
 from .grid import Grid
@@ -117,6 +118,7 @@ def run_sweep(spec: SweepSpec, grid: Grid, client: Any = None, *, out: str | Pat
                 last_flush = now
         state = "complete" if len(done) == len(grid) else "incomplete"
     except KeyboardInterrupt:
+        interrupt_handled()  # caught on purpose: the finished rows are written below
         res.interrupted = True
         state = "interrupted"
     finally:

@@ -124,9 +124,13 @@ def dask_cluster(tmp_path_factory):
                               stderr=subprocess.DEVNULL, cwd=d)]
     try:
         deadline = time.monotonic() + 60
-        while not sched_file.exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        address = json.loads(sched_file.read_text())["address"]
+        address = None
+        while address is None and time.monotonic() < deadline:  # dask writes the file in place: parse it whole
+            try:
+                address = json.loads(sched_file.read_text())["address"]
+            except (OSError, ValueError, KeyError):
+                time.sleep(0.1)
+        assert address is not None, "the dask scheduler never wrote its address"
         assert address.startswith("tcp://127.0.0.1:")
         for n in range(2):
             procs.append(subprocess.Popen([*dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1",
@@ -255,6 +259,32 @@ def test_ctrl_c_while_the_cluster_starts(tmp_path):
     assert proc.returncode == 130 and stderr == "epc-sweep: interrupted\n" and stdout == "", stderr
     assert not out.exists() and not out.with_name("r.csv.sweep.json").exists()
     assert not _session(proc.pid, wait=30.0), "processes of the sweep left behind"
+
+
+def test_a_ctrl_c_swallowed_while_the_cluster_starts_still_interrupts(tmp_path, monkeypatch, capsys):
+    """A Ctrl-C whose KeyboardInterrupt Python swallowed while the cluster started (inside an
+    import lock's callback: seen in CI, where the sweep then ran to the end with exit 0):
+    'interrupted', exit 130, no results file."""
+    import contextlib
+
+    import epc_ros.cli.sweep as sweep_cli
+
+    @contextlib.contextmanager
+    def starting_cluster(*_args, **_kwargs):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.5)  # the handler runs here
+        except KeyboardInterrupt:
+            pass  # what such a callback does with it
+        yield None  # no cluster: the scenarios would run in this process
+
+    monkeypatch.setattr(sweep_cli, "local_client", starting_cluster)
+    grid = tmp_path / "g.csv"
+    grid.write_text("p_sup\n6e5\n7e5\n")
+    out = tmp_path / "r.csv"
+    assert sweep_run(["--model", "M1", "--duty", str(DUTY), "--grid", str(grid), "--out", str(out)]) == 130
+    assert capsys.readouterr().err.endswith("epc-sweep: interrupted\n")
+    assert not out.exists() and not out.with_name("r.csv.sweep.json").exists()
 
 
 def _session(sid: int, wait: float) -> list[int]:
