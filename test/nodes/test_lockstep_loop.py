@@ -20,7 +20,11 @@ def closed_loop_run(graph, bag: Path, composed: bool) -> None:
     probe = graph.probe(record=[topics.X_PST])
     ev = graph.spawn("evaluator", {"bag": str(bag), "use_sim_time": True, "stamp_inputs": "count"})
     plant = {"model": "M1", "clock_mode": "sim", "lockstep": True, "t_end": T_END,
-             "wait_for_subscribers": 4, "start_delay": 1.5}  # controller, replay, evaluator, probe
+             # controller, replay, evaluator, probe; then time for the readers' side of DDS
+             # matching: the controller pairs the n-th x_ref with step n, so a first x_ref the
+             # replay sends before the controller's reader matched it shifts the set-point by a
+             # step (seen once in CI with 1.5 s)
+             "wait_for_subscribers": 4, "start_delay": 3.0}
     if composed:
         graph.spawn("loop", {**plant, "file": str(MANOEUVRE)})
     else:
