@@ -109,7 +109,8 @@ def run_closed_loop(
     - the plant is integrated exactly to each application instant and each sampling instant.
 
     ``delay = jitter = 0`` is the lockstep sample-and-hold loop: duty k acts over
-    [t_k, t_(k+1)) (what the ROS nodes do in simulated time with lockstep). ``noise_p`` [Pa],
+    [t_k, t_(k+1)) (what the ROS nodes do in simulated time with lockstep). A controller with
+    ``t_preview = T > 0`` is also given the set-point ahead, ``x_ref(s_k + T)``. ``noise_p`` [Pa],
     ``noise_x`` [m]: standard deviations of white measurement noise. ``reset_controller=False``
     keeps a controller that the caller has already reset (tests). Raises ParameterError for
     a non-finite or negative time, ``dt <= 0`` or ``jitter >= dt``.
@@ -124,6 +125,7 @@ def run_closed_loop(
     iv = _v_index(model)
     u_now = np.zeros(4)  # valves closed until the first command acts
     pending: deque[int] = deque()  # samples whose duty cycles have not acted yet
+    t_preview = controller.params.t_preview  # the profile is known ahead: the controller gets x_ref(s_k + T)
     start = time.perf_counter()
     for k in range(n):
         while pending and apply[pending[0]] <= ts[k]:
@@ -138,7 +140,10 @@ def run_closed_loop(
         x_set = float(x_ref_profile(seen[k]))
         if k == 0 and reset_controller:
             controller.reset(seen[0], pm, xm)
-        duty[k] = controller.update(seen[k], pm, xm, x_set)
+        if t_preview > 0.0:
+            duty[k] = controller.update(seen[k], pm, xm, x_set, float(x_ref_profile(seen[k] + t_preview)))
+        else:
+            duty[k] = controller.update(seen[k], pm, xm, x_set)
         pending.append(k)
         s = controller.last
         assert s is not None  # set by update

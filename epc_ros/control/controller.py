@@ -8,13 +8,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.m1 import M1
-from ..models.m2 import flow_for_rate, lie_derivatives, load_pressure, reachable_speed
+from ..models.m2 import chamber_rate, flow_for_rate, lie_derivatives, load_pressure, reachable_speed
 from ..models.parameters import Disturbances, Parameters
 from .allocation import Pwm, ValveFlows, allocate_flows
 from .law import error_polynomial, linearising_sigma
 from .observer import PistonObserver, PressureObserver
 from .params import ControllerParams
 from .predictor import DelayPredictor
+from .preview import PreviewPlanner
 from .reference import ReferenceShaper
 
 
@@ -71,10 +72,14 @@ class PositionController:
         self._friction = M1(self.p, self.d)  # its sigmoid friction model, for the hold's trim
         self._flows = ValveFlows(self.p, self.d)  # M1's valves fully open at a p_ch
         self._pred = DelayPredictor(self.p, self.d, cp.t_delay) if cp.t_delay > 0.0 else None
+        self._plan = (PreviewPlanner(self.p, self.d, cp.t_preview, cp.v_margin, cp.v_ref_up, cp.v_ref_down)
+                      if cp.t_preview > 0.0 else None)
+        self._pre = 0  # preview: +1 / -1 while a move is started early (friction-band crossing), else 0
         self._hold_up = self._hold_down = False  # the reference limited to the plant's speed (saturation)
         self._v_bounds = (-cp.v_ref_down, cp.v_ref_up)  # reference speeds reachable now [m/s]
         self._t: float | None = None
-        self._x_set = 0.0
+        self._x_set = 0.0  # the set-point the shaper tracks (with preview: the planned target)
+        self._x_raw = 0.0  # the set-point as given
         self._p_ch = self.d.p_amb
         self._x_meas = 0.0
         self.e_int = 0.0
@@ -101,20 +106,26 @@ class PositionController:
         self._valves_open = False
         self._t_closed = -math.inf
         self._t_moving = self._t
-        self._x_set = x_pst if x_ref is None else float(x_ref)
+        self._x_set = self._x_raw = x_pst if x_ref is None else float(x_ref)
         self._p_ch, self._x_meas = float(p_ch), float(x_pst)
         if self.pwm is not None:
             self.pwm.reset()
         if self._pred is not None:
             self._pred.reset()
+        if self._plan is not None:
+            self._plan.reset()
+        self._pre = 0
         self._hold_up = self._hold_down = False
         self.last = None
 
-    def update(self, t: float, p_ch: float, x_pst: float, x_ref: float) -> np.ndarray:
+    def update(self, t: float, p_ch: float, x_pst: float, x_ref: float, x_ref_preview: float = math.nan
+               ) -> np.ndarray:
         """Duty cycles ``[m_d_sl, m_d_bl, m_d_se, m_d_be]`` for measurements taken at ``t`` [s].
 
-        A non-finite measurement or set-point is ignored (the last one is held); a sample
-        time not after the previous one repeats the last decision.
+        ``x_ref_preview`` [m]: the set-point ``t_preview`` ahead, ``x_ref(t + t_preview)`` (used only
+        with ``t_preview > 0``; NaN: none, the last one or else x_ref stands in). A non-finite
+        measurement or set-point is ignored (the last one is held); a sample time not after the
+        previous one repeats the last decision.
         """
         if self._t is None:
             self.reset(t, p_ch, x_pst)
@@ -128,7 +139,11 @@ class PositionController:
         if math.isfinite(p_ch) and math.isfinite(x_pst):
             self._p_ch, self._x_meas = float(p_ch), float(x_pst)
         if math.isfinite(x_ref):
-            self._x_set = float(x_ref)
+            self._x_set = self._x_raw = float(x_ref)
+        if self._plan is not None and dt > 0.0:
+            # the shaper tracks the plan over the previewed set-point, not the set-point itself
+            self._plan.push(t, self._x_raw, x_ref_preview)
+            self._x_set = self._plan.target()
         if dt > 0.0:
             # measurements enter as the interval's mean (first-order hold): no half-sample lag
             if self.pobs is not None:
@@ -186,6 +201,8 @@ class PositionController:
         p_ch, delta_p = self._p_ch, 0.0
         if self.pobs is not None:
             p_ch, delta_p = self.pobs.p_ch, self.pobs.delta_p
+        if self._plan is not None:
+            self._pre = self._pre_start(p_ch, x_hat, v_hat)
         if cp.e_hold > 0.0:
             self._switch_hold(p_ch, x_hat)
         ref = self.ref
@@ -212,7 +229,10 @@ class PositionController:
             saturated = sigma != raw
             moving = abs(rT[1]) > cp.v_hold
             v_set = ref.v_set
-            if abs(v_set) > cp.v_break and (self._x_set - x_hat) * v_set > 0.0 and abs(v_hat) < abs(v_set):
+            if self._pre:
+                # preview: a move is coming; its pressure needs this long to cross the friction band
+                sigma = hi if self._pre > 0 else lo
+            elif abs(v_set) > cp.v_break and (self._x_set - x_hat) * v_set > 0.0 and abs(v_hat) < abs(v_set):
                 # breakaway: the set-point runs off faster than v_break while the piston is (still) slow:
                 # full flow in its direction (crosses the friction band and accelerates at the actuator's limit)
                 sigma = hi if v_set > 0.0 else lo
@@ -258,8 +278,8 @@ class PositionController:
         ref = self.ref
         r = ref.q
         e = x_hat - r[0]
-        # the tracker has reached a set-point that holds still
-        arrived = abs(ref.w - self._x_set) < cp.e_hold and abs(ref.v_set) < cp.v_hold
+        # the tracker has reached a set-point that holds still (and, with preview, no move starts early)
+        arrived = abs(ref.w - self._x_set) < cp.e_hold and abs(ref.v_set) < cp.v_hold and not self._pre
         steady = abs(r[1]) < cp.v_hold and arrived
         # stuck near the set-point: tracking would only stick-slip around it (Coulomb friction)
         if abs(self.obs.v_pst) >= cp.v_stuck:
@@ -287,6 +307,30 @@ class PositionController:
         elif self.holding and not holding:
             ref.move_to(x_hat)
         self.holding = holding
+
+    def _pre_start(self, p_ch: float, x_hat: float, v_hat: float) -> int:
+        """Preview: +1 (-1) to open all load (exhaust) valves now, for a move up (down) that the plan
+        starts within the time the pressure needs to cross the friction band; else 0.
+
+        The crossing time is the band's half-width in pressure, M1's sliding friction
+        ``F_fr(p_ch) / A_pst``, over M2's chamber rate at rest with all valves of that side open,
+        capped at ``t_preview``. The rule is the breakaway rule applied that far ahead: the planned
+        target then runs off faster than ``v_break`` and the piston, behind it, is slower.
+        """
+        plan = self._plan
+        assert plan is not None  # called with preview only
+        if not plan.ready:
+            return 0
+        cp, p, d = self.params, self.p, self.d
+        dp_band = abs(self._friction.F_fr(p_ch, 1.0)) / p.A_pst
+        q = self._flows(p_ch)
+        for side, sigma in ((1, q[0] + q[1]), (-1, q[2] + q[3])):
+            rate = side * chamber_rate(p, d, p_ch, 0.0, x_hat, sigma)
+            t_cross = min(dp_band / rate, plan.T) if rate > 0.0 else plan.T
+            g, v_g = plan.ahead(t_cross)
+            if side * v_g > cp.v_break and side * (g - x_hat) > 0.0 and side * v_hat < side * v_g:
+                return side
+        return 0
 
     @property
     def p_star(self) -> float:

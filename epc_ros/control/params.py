@@ -15,6 +15,9 @@ from ..models.parameters import spec as _p
 
 POLE_SHAPES: tuple[str, ...] = ("triple", "butterworth")
 
+T_PREVIEW_MAX = 0.2
+"""Longest set-point preview [s] (``t_preview``)."""
+
 
 @dataclass(frozen=True)
 class ControllerParams:
@@ -74,6 +77,9 @@ class ControllerParams:
     t_delay: float = _p(0.0, "s", "nonneg",
                         "loop delay compensated (Smith predictor):"
                         " duty cycles act this long after their sample (0: off)")
+    t_preview: float = dataclasses.field(default=0.0, metadata={
+        "unit": "s", "check": "range", "range": (0.0, T_PREVIEW_MAX),
+        "doc": "set-point preview: the controller is also given x_ref this long ahead and plans over it (0: off)"})
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -89,7 +95,7 @@ class ControllerParams:
                 if isinstance(value, bool) or value not in (0, 1, 2):
                     raise ParameterError(f"{f.name}: expected 0, 1 or 2, got {value!r}")
                 continue
-            check_value(f.name, value, f.metadata["unit"], check, verdict="refused")
+            check_value(f.name, value, f.metadata["unit"], check, verdict="refused", bounds=f.metadata.get("range"))
         if not self.u_big_min < 1.0:
             raise ParameterError(f"u_big_min={self.u_big_min!r} [-] is refused: must be < 1")
         if self.e_hold_exit <= self.e_hold:
