@@ -15,7 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from ..control import PROFILES, ControllerParams, PositionController, XRefProfile, replace_params
-from ..control.closed_loop import ClosedLoopResult, bound_rms, figures, run_closed_loop, settling_time
+from ..control.closed_loop import (
+    ClosedLoopResult,
+    bound_rms,
+    causal_bound_rms,
+    figures,
+    run_closed_loop,
+    settling_time,
+)
 from ..control.profiles import ProfileError, step_5mm
 from ..io.atomic import atomic_text
 from ..models import MODELS, ParameterError, make_model
@@ -48,6 +55,9 @@ def _parser() -> OneLineParser:
                     help="override a plant parameter or disturbance (EPC_MODEL.md symbol)")
     ap.add_argument("--ctl", action="append", default=[], metavar="NAME=VALUE",
                     help="override a ControllerParams field")
+    ap.add_argument("--preview", type=float, default=None, metavar="SECONDS",
+                    help="set-point preview: the controller is also given the profile this far ahead"
+                         " (the ControllerParams field t_preview, in [0, 0.2]; default: its value, 0 = off)")
     ap.add_argument("--noise-p", type=float, default=0.0, help=f"pressure noise std [Pa], at most {MAX_NOISE_P:g}")
     ap.add_argument("--noise-x", type=float, default=0.0, help=f"position noise std [m], at most {MAX_NOISE_X:g}")
     ap.add_argument("--delay", type=float, default=0.0, metavar="SECONDS",
@@ -125,7 +135,7 @@ def _run(argv: list[str] | None) -> int:
     _check_flags(args)
     timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter}
     p, d = split_overrides(parse_assignments(args.set))
-    cp = _controller_overrides(args.ctl)
+    cp = _controller_overrides(args.ctl + ([] if args.preview is None else [f"t_preview={args.preview!r}"]))
     profile = load_profile(args.profile)
     t_end = profile.t_end if args.t_end is None else args.t_end
     try:
@@ -139,8 +149,11 @@ def _run(argv: list[str] | None) -> int:
     print(f"  RMS |x_pst - x_r|   {fig.rms_error * 1e3:8.3f} mm")
     print(f"  max |x_pst - x_r|   {fig.max_error * 1e3:8.3f} mm")
     bound = bound_rms(make_model(args.model, p, d), profile, t_end)
-    print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm"
-          f" (bound {bound * 1e3:.3f} mm: rate-limited at full valves)")
+    causal = causal_bound_rms(make_model(args.model, p, d), profile, t_end)
+    preview = f", preview {cp.t_preview * 1e3:g} ms" if cp.t_preview > 0.0 else ""
+    print(f"  RMS |x_pst - x_ref| {fig.rms_error_set * 1e3:8.3f} mm{preview}"
+          f" (causal bound {causal * 1e3:.3f} mm: full valves from each move's first sample;"
+          f" rate-limited bound {bound * 1e3:.3f} mm)")
     print(f"  valve switchings    {fig.switches:8d}")
     if not args.no_step:
         step = step_5mm()

@@ -12,6 +12,8 @@ from typing import SupportsFloat
 import numpy as np
 
 from ..models.base import Model
+from ..models.clutch import chamber_volume
+from ..models.m2 import load_pressure
 from ..models.parameters import ParameterError
 from ..simulation import Stepper
 from .controller import PositionController
@@ -266,4 +268,79 @@ def rate_limited_bound(
 def bound_rms(model: Model, profile: XRefProfile, t_end: float | None = None) -> float:
     """RMS [m] of :func:`rate_limited_bound` against the set-point itself (same grid as ``figures``)."""
     t, y = rate_limited_bound(model, profile, t_end)
+    return float(np.sqrt(np.mean((y - profile(t)) ** 2)))
+
+
+def hold_state(model: Model, x_pst: float) -> np.ndarray:
+    """``model``'s state at rest at ``x_pst`` [m] with the valves closed and p_ch at M2's load pressure
+    (:func:`~epc_ros.models.m2.load_pressure`: the middle of the friction band, where a hold without
+    stick, M1's, must sit; the controller's hold pressure p* without trim); M0's chamber at T_amb."""
+    p, d = model.p, model.d
+    x = model.initial_state().copy()
+    names = list(model.state_names)
+    p_ch = load_pressure(p, d, x_pst)
+    x[names.index("p_ch")], x[names.index("x_pst")], x[names.index("v_pst")] = p_ch, x_pst, 0.0
+    if "m_ch" in names:
+        x[names.index("m_ch")] = p_ch * chamber_volume(x_pst, p.V_d, p.A_pst) / (p.R * d.T_amb)
+    return x
+
+
+def profile_segments(r: np.ndarray, tol: float = 1e-9) -> list[tuple[int, int, int]]:
+    """``(k_start, k_end, direction)`` of the moves of the sampled set-point ``r``: a segment starts at a
+    sample from which r moves after having held still or moved the other way, and lasts until the
+    next segment starts (or the end); direction +1 up, -1 down."""
+    step = np.diff(r)
+    direction = np.where(step > tol, 1, np.where(step < -tol, -1, 0))
+    starts = [k for k in range(direction.size)
+              if direction[k] != 0 and (k == 0 or direction[k - 1] != direction[k])]
+    return [(k, starts[i + 1] if i + 1 < len(starts) else r.size - 1, int(direction[k]))
+            for i, k in enumerate(starts)]
+
+
+def causal_bound(
+    model: Model, profile: XRefProfile, t_end: float | None = None, dt: float = 1e-3
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, y)`` [s, m]: an estimate of the best x_pst any causal controller reaches on ``profile``.
+
+    Per move of the set-point (:func:`profile_segments`: from the sample where it starts to move to the
+    start of the next move), the plant starts at rest at the set-point there in its hold state
+    (:func:`hold_state`: p_ch at the load pressure, the middle of the friction band) and gets all valves
+    of the move's direction fully open from the move's first sample (a causal controller cannot know
+    of the move earlier); ``y`` is that full-valve run ``x_full`` where it is behind the set-point and
+    the set-point itself where not (``y = min(x_ref, x_full)`` going up, ``max`` going down). Before the
+    first move y is the set-point.
+
+    What it assumes, and so what it is: (1) no input moves the piston toward the set-point faster than
+    all valves of that side open (monotone in the valve flow); (2) braking is free: the piston stops
+    dead on the set-point once it gets there (a real stop costs braking distance, an overshoot, so
+    leaving it out only lowers the figure); (3) each move starts from the hold state at the set-point,
+    also when the previous move has not arrived (optimistic); (4) the controller's hold sits in the
+    middle of the band, as the default one does (a hold nearer the band's edge in the coming move's
+    direction crosses it faster: a controller can beat the estimate that way, at the price of creep
+    or hunting at constant set-points). Under (1)-(3) it is a lower bound for a controller with such a
+    hold; (4) makes it an estimate, not a bound for every causal controller. Unlike
+    :func:`rate_limited_bound` it counts the friction-band crossing and the real fill and exhaust
+    dynamics at the start of each move.
+    """
+    t_end = profile.t_end if t_end is None else float(t_end)
+    t = np.arange(int(round(t_end / dt)) + 1) * dt
+    r = np.asarray(profile(t), float)
+    y = r.copy()
+    io = list(model.state_names).index("x_pst")
+    for k0, k1, direction in profile_segments(r):
+        u = _FULL_LOAD if direction > 0 else _FULL_EXHAUST
+        st = Stepper(model, hold_state(model, float(r[k0])))
+        target = float(r[k1])
+        x = float(r[k0])
+        for k in range(k0 + 1, k1 + 1):
+            if direction * (x - target) >= 0.0:
+                break  # arrived at the move's end: no error from here on (assumption 2)
+            x = float(st.advance_to(t[k] - t[k0], u)[io])
+            y[k] = min(r[k], x) if direction > 0 else max(r[k], x)
+    return t, y
+
+
+def causal_bound_rms(model: Model, profile: XRefProfile, t_end: float | None = None) -> float:
+    """RMS [m] of :func:`causal_bound` against the set-point (same grid as ``figures``)."""
+    t, y = causal_bound(model, profile, t_end)
     return float(np.sqrt(np.mean((y - profile(t)) ** 2)))

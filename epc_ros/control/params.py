@@ -95,7 +95,14 @@ class ControllerParams:
                 if isinstance(value, bool) or value not in (0, 1, 2):
                     raise ParameterError(f"{f.name}: expected 0, 1 or 2, got {value!r}")
                 continue
-            check_value(f.name, value, f.metadata["unit"], check, verdict="refused", bounds=f.metadata.get("range"))
+            if check == "range":
+                check_value(f.name, value, f.metadata["unit"], "any")
+                lo, hi = f.metadata["range"]
+                if not lo <= value <= hi:
+                    raise ParameterError(f"{f.name}={value!r} [{f.metadata['unit']}] is refused: must be in"
+                                         f" [{lo:g}, {hi:g}]")
+                continue
+            check_value(f.name, value, f.metadata["unit"], check, verdict="refused")
         if not self.u_big_min < 1.0:
             raise ParameterError(f"u_big_min={self.u_big_min!r} [-] is refused: must be < 1")
         if self.e_hold_exit <= self.e_hold:
