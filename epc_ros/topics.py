@@ -17,6 +17,7 @@ P_CH = "/epc/p_ch"  # std_msgs/msg/Float64, Pa absolute
 X_PST = "/epc/x_pst"  # std_msgs/msg/Float64, m
 STATE = "/epc/state"  # std_msgs/msg/Float64MultiArray, SI, the model's full state
 X_REF = "/epc/x_ref"  # std_msgs/msg/Float64, m
+X_REF_PREVIEW = "/epc/x_ref_preview"  # std_msgs/msg/Float64, m: x_ref t_preview ahead (optional extension)
 DEVIATION = "/epc/deviation"  # std_msgs/msg/Float64MultiArray, [chi_p, chi_x, chi]
 CLOCK = "/clock"  # rosgraph_msgs/msg/Clock, global
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/msg/DiagnosticArray, global
@@ -32,6 +33,7 @@ TYPES: dict[str, str] = {
     P_CH: FLOAT64,
     X_PST: FLOAT64,
     X_REF: FLOAT64,
+    X_REF_PREVIEW: FLOAT64,
     STATE: FLOAT64_MULTI_ARRAY,
     DEVIATION: FLOAT64_MULTI_ARRAY,
 }

@@ -18,6 +18,13 @@ ignored non-finite inputs go to ``/diagnostics`` at 1 Hz (:mod:`epc_ros.nodes.di
 Lockstep (``lockstep:=true``, plant ``clock_mode:=sim lockstep:=true``): the n-th
 ``/epc/p_ch``, ``/epc/x_pst`` and ``/epc/x_ref`` belong to plant step n, answered at
 ``t_n = n / rate_hz`` with all four duty cycles (:class:`~epc_ros.timing.lockstep.StepPairing`).
+
+Set-point preview (``t_preview`` > 0): the node also subscribes ``/epc/x_ref_preview``
+(std_msgs/Float64, m: the set-point ``t_preview`` ahead, e.g. from ``epc_replay -p preview:=T`` or
+the user's own trajectory planner) and passes the latest one with each update; in lockstep, when
+``t_preview`` > 0 at start-up, the n-th preview belongs to step n like the n-th x_ref. With
+``t_preview`` = 0 (default) the topic is not subscribed. Until a preview arrives the set-point
+itself stands in.
 """
 
 from __future__ import annotations
@@ -26,6 +33,7 @@ import math
 import time
 from dataclasses import dataclass
 
+from rclpy.qos import QoSProfile
 from std_msgs.msg import Float64
 
 from .. import topics
@@ -33,7 +41,7 @@ from ..control import ControllerParams, PositionController
 from ..models.parameters import VALVES
 from ..timing.deadlines import LatenessLog
 from ..timing.lockstep import StepPairing
-from ._common import LATEST, MAX_RATE_HZ, QOS, StoppableNode, run, setting, validate_settings
+from ._common import LATEST, MAX_RATE_HZ, QOS, StoppableNode, _qos_kw, run, setting, validate_settings
 from .diagnostics import attach_controller
 
 
@@ -68,7 +76,10 @@ class ControllerNode(StoppableNode):
         self._started = False
         self._p_ch: float | None = None
         self._x_ref: float | None = None
-        self.pairing = StepPairing(("p_ch", "x_pst", "x_ref"), 1.0 / self.rate_hz)
+        self._x_ahead = math.nan  # the latest set-point preview [m]
+        self._preview_sub = None
+        names = ("p_ch", "x_pst", "x_ref") + (("x_ref_preview",) if self.params.t_preview > 0.0 else ())
+        self.pairing = StepPairing(names, 1.0 / self.rate_hz)
         self.n_steps = 0  # samples answered
         self.cost = LatenessLog(1.0 / self.rate_hz)  # update wall cost [s]
         self.n_rejected = 0  # non-finite measurements and set-points ignored
@@ -81,6 +92,8 @@ class ControllerNode(StoppableNode):
         self.epc_subscription(Float64, topics.X_REF, self._on_x_ref, qos)
         self.epc_subscription(Float64, topics.P_CH, self._on_p_ch, qos)
         self.epc_subscription(Float64, topics.X_PST, self._on_x_pst, qos)
+        self._qos = qos
+        self._subscribe_preview(at_start=True)
         self.diagnostics = attach_controller(self)
 
     def apply_config(self, config: object, changed: set[str]) -> None:
@@ -89,6 +102,26 @@ class ControllerNode(StoppableNode):
             self.params = config
             self.controller = PositionController(config)
             self._started = False
+            self._subscribe_preview()
+
+    def _subscribe_preview(self, at_start: bool = False) -> None:
+        """Subscribe ``/epc/x_ref_preview`` once ``t_preview`` > 0 (never before: the default graph is
+        unchanged). At start-up with the QoS override parameters; later (a parameter change) without
+        (parameters are not declared from inside a parameter callback)."""
+        if self.params.t_preview <= 0.0 or self._preview_sub is not None:
+            return
+        if at_start:
+            self._preview_sub = self.epc_subscription(Float64, topics.X_REF_PREVIEW, self._on_x_ref_preview,
+                                                      self._qos)
+        else:
+            self._preview_sub = self.create_subscription(
+                Float64, topics.local(topics.X_REF_PREVIEW), self._on_x_ref_preview, QoSProfile(**_qos_kw(self._qos)))
+
+    def _on_x_ref_preview(self, msg: Float64) -> None:
+        if self.lockstep and "x_ref_preview" in self.pairing.names:
+            self._answer_lockstep("x_ref_preview", msg.data)
+        elif self._finite(msg.data):
+            self._x_ahead = float(msg.data)
 
     def _finite(self, value: float) -> bool:
         """A usable input; a non-finite one is counted (diagnostics) and ignored."""
@@ -118,9 +151,11 @@ class ControllerNode(StoppableNode):
 
     def _answer_lockstep(self, name: str, value: float) -> None:
         """Answer every counted step whose p_ch, x_pst and set-point have all arrived."""
-        for t, (p_ch, x_pst, x_ref) in self.pairing.push(name, float(value)):
+        for t, (p_ch, x_pst, x_ref, *ahead) in self.pairing.push(name, float(value)):
             if self._finite(x_ref):
                 self._x_ref = x_ref
+            if ahead and self._finite(ahead[0]):
+                self._x_ahead = ahead[0]
             if self._finite(p_ch):
                 self._p_ch = p_ch
             if self._finite(x_pst) and self._p_ch is not None:
@@ -133,7 +168,11 @@ class ControllerNode(StoppableNode):
         if not self._started:
             self.controller.reset(t, p_ch, x_pst)
             self._started = True
-        duty = self.controller.update(t, p_ch, x_pst, x_pst if self._x_ref is None else self._x_ref)
+        x_ref = x_pst if self._x_ref is None else self._x_ref
+        if self.params.t_preview > 0.0:
+            duty = self.controller.update(t, p_ch, x_pst, x_ref, self._x_ahead)
+        else:
+            duty = self.controller.update(t, p_ch, x_pst, x_ref)
         self.cost.add(time.perf_counter() - start)
         self._publish(duty)
 

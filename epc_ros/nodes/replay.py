@@ -10,6 +10,10 @@ Lockstep mode (``lockstep:=true``, for a plant in ``clock_mode:=sim`` + ``lockst
 timing of its own; on the plant's step k (its k-th ``/epc/x_pst``, ``t_k = k / rate_hz``) it answers with all four duty
 cycles in force at ``t_k`` and, one step ahead, the set-point ``x_ref(t_{k+1})`` (at step 0
 also ``x_ref(t_0)``), so that the n-th set-point message belongs to step n (:mod:`epc_ros.timing.lockstep`).
+
+Set-point preview (``preview:=T`` > 0, for a controller with ``t_preview:=T``): with every x_ref
+message ``x_ref(t)`` also ``epc/x_ref_preview`` = ``x_ref(t + T)`` (the recording's last value past its
+end), published with it (lockstep: just before it); what a planner that knows its trajectory ahead would publish.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64
 
 from .. import topics
+from ..control.params import T_PREVIEW_MAX
 from ..control.profiles import ProfileError, XRefProfile
 from ..io.bags import BagError, first_duty_ns, read_bag
 from ..io.formats import resolve
@@ -100,6 +105,8 @@ class ReplayConfig:
     t_end: float = setting(0.0, "stop at this recording time (0: its end)", unit="s", lo=0.0, hi=1e9)
     skip_repeats: bool = setting(True, "timed mode: leave out a message repeating its topic's previous value")
     exit_at_end: bool = setting(True, "stop the node after the last message")
+    preview: float = setting(0.0, "with each x_ref(t) also publish epc/x_ref_preview = x_ref(t + preview)"
+                             " (0: not)", unit="s", lo=0.0, hi=T_PREVIEW_MAX)
 
     def __post_init__(self) -> None:
         validate_settings(self)
@@ -132,6 +139,11 @@ class ReplayNode(StoppableNode):
             (float(s.t[i]), topic, float(s.values[i]))
             for topic, s in self.series.items() for i in range(s.t.size)
             if s.t[i] <= self.t_end + 1e-12 and not (skip and i > 0 and s.values[i] == s.values[i - 1]))
+        self.preview = cfg.preview if topics.X_REF in self.series else 0.0
+        if self.preview > 0.0:
+            self.pubs[topics.X_REF_PREVIEW] = self.epc_publisher(Float64, topics.local(topics.X_REF_PREVIEW))
+            self.n_published[topics.X_REF_PREVIEW] = 0
+            self._events = sorted(self._events + self._preview_events(skip))
         self._next = 0
         self._k = 0
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -145,6 +157,22 @@ class ReplayNode(StoppableNode):
         self.get_logger().info(
             f"{path}: {len(self._events)} messages on {', '.join(self.series)} over {self.t_end:g} s"
             f"{' (lockstep)' if self.lockstep else f' at rate {self.rate:g}'}")
+
+    def _preview_events(self, skip: bool) -> list[tuple[float, str, float]]:
+        """Timed mode: ``(t, X_REF_PREVIEW, x_ref(t + preview))`` at every x_ref sample time t (a value
+        repeating the previous one left out with ``skip``)."""
+        s = self.series[topics.X_REF]
+        out: list[tuple[float, str, float]] = []
+        last = None
+        for t in s.t:
+            if t > self.t_end + 1e-12:
+                break
+            value = s.at(float(t) + self.preview)
+            value = float(s.values[-1] if value is None else value)
+            if not (skip and value == last):
+                out.append((float(t), topics.X_REF_PREVIEW, value))
+            last = value
+        return out
 
     def _publish(self, topic: str, value: float) -> None:
         self.pubs[topic].publish(Float64(data=value))
@@ -160,6 +188,9 @@ class ReplayNode(StoppableNode):
             duty = topic in topics.DUTY.values()
             before_start = 0.0 if duty else float(s.values[0])  # valves closed; the first set-point
             for t in ((t_k,) if duty else t_refs):
+                if not duty and self.preview > 0.0:
+                    ahead = s.at(t + self.preview)
+                    self._publish(topics.X_REF_PREVIEW, before_start if ahead is None else ahead)
                 value = s.at(t)
                 self._publish(topic, before_start if value is None else value)
         self._k += 1

@@ -1,0 +1,65 @@
+"""Set-point preview on the ROS graph: replay publishes epc/x_ref_preview, the controller plans over it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from epc_ros import topics
+from epc_ros.control import ControllerParams, PositionController, clutch_ramps, replace_params, run_closed_loop
+from epc_ros.models import make_model
+from epc_ros.nodes.controller import ControllerNode
+from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.replay import ReplayNode
+
+PROFILE = Path(__file__).resolve().parents[2] / "launch_scripts" / "manoeuvres" / "clutch_ramps.csv"
+T_END = 1.2
+"""Up ramp, hold, the fast down ramp and its plateau of clutch_ramps [s]."""
+PREVIEW = 0.1
+
+
+def lockstep_run(graph, preview: float) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """M1 plant, controller (``t_preview``) and replay (``preview``) in lockstep on the graph:
+    ``(x_pst, x_ref, preview messages the probe saw, the preview topic's subscribers)`` per step."""
+    probe = graph.probe(record=[topics.X_PST, topics.X_REF, topics.X_REF_PREVIEW])
+    ctl = graph.add(ControllerNode, lockstep=True, t_preview=preview)
+    assert (ctl._preview_sub is not None) == (preview > 0.0)
+    graph.add(ReplayNode, file=str(PROFILE), lockstep=True, t_end=T_END, preview=preview)
+    graph.add(PlantNode, model="M1", clock_mode="sim", lockstep=True, t_end=T_END,
+              wait_for_subscribers=3, start_delay=3.0)
+    n = round(T_END * 1000) + 1
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) == n, timeout=120)
+    graph.wait_for(lambda: False, timeout=0.3)
+    subscribers = graph.count_subscribers(topics.X_REF_PREVIEW) - 1  # but the probe
+    return probe.array(topics.X_PST), probe.array(topics.X_REF), probe.count(topics.X_REF_PREVIEW), subscribers
+
+
+def rms(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.sqrt(np.mean((a - b) ** 2)))
+
+
+def test_preview_topic_drives_the_controller_in_lockstep():
+    """With t_preview = preview = 0.1 s the replay publishes one preview per set-point, the controller
+    consumes it and tracks clutch_ramps better than without (on M1: as the offline loop does); without
+    preview no preview topic is on the graph."""
+    from epc_ros.testing import EpcGraph
+
+    runs = {}
+    for preview in (0.0, PREVIEW):
+        with EpcGraph() as graph:
+            runs[preview] = lockstep_run(graph, preview)
+    n = round(T_END * 1000) + 1
+    (x0, r0, n0, s0), (x1, r1, n1, s1) = runs[0.0], runs[PREVIEW]
+    assert (n0, s0) == (0, 0) and n1 >= n and s1 == 1
+    np.testing.assert_array_equal(r0[:n], r1[:n])
+    e_plain, e_preview = rms(x0, r0[:n]), rms(x1, r1[:n])
+    # the offline loop of the same controller and plant (lockstep = sample and hold)
+    offline = {}
+    for preview in (0.0, PREVIEW):
+        cp = replace_params(ControllerParams(), {"t_preview": preview})
+        res = run_closed_loop(make_model("M1"), PositionController(cp), clutch_ramps(), T_END)
+        offline[preview] = rms(res.x_pst, res.x_set)
+    assert e_preview < 0.7 * e_plain, (e_preview, e_plain)
+    for got, want in ((e_plain, offline[0.0]), (e_preview, offline[PREVIEW])):
+        assert abs(got - want) < 0.05e-3, (got, want)
