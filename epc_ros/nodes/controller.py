@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Float64
@@ -77,7 +78,7 @@ class ControllerNode(StoppableNode):
         self._p_ch: float | None = None
         self._x_ref: float | None = None
         self._x_ahead = math.nan  # the latest set-point preview [m]
-        self._preview_sub = None
+        self._preview_sub: Any = None
         names = ("p_ch", "x_pst", "x_ref") + (("x_ref_preview",) if self.params.t_preview > 0.0 else ())
         self.pairing = StepPairing(names, 1.0 / self.rate_hz)
         self.n_steps = 0  # samples answered

@@ -6,14 +6,16 @@
    valves open (``epc_ros.control.closed_loop.rate_limited_bound``, as a function of x_pst), i.e. what an actuator that always moves at
    full flow in the right direction, with no delay and no friction transient, would reach. Also the
    RMS error against the shaped reference x_r, the lag on the slow ramp (8 -> 3 mm at 6.25 mm/s), and
-   the valve switchings.
+   the valve switchings; beside it the *causal bound* (``causal_bound``: each move from the plant's hold
+   state, full valves from its first sample, free braking), then the same with set-point preview
+   (``t_preview`` 0.02-0.15 s), its 5 mm step and its constant set-points.
 2. Robustness on ``clutch_ramps`` (M0, M1; the controller keeps its nominal model): p_sup 6-10 bar,
    clutch load F_l +-20 % (a0..a3 scaled), sensor noise, 2 ms loop delay with 0.5 ms jitter; and the
    5 mm step 3 -> 8 mm: settling into +-0.25 / +-0.5 mm and the offset at the end.
 3. Constant set-points held 6 s (no limit cycle): position p-p and duty changes per second.
 4. ``clutch_engagement`` (issue 5's profile) and the loop-delay tables (issue 8).
 
-Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--plots DIR]`` (2-3 min here with
+Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--preview-only] [--plots DIR]`` (2-3 min here with
 the compiled models, 30 s with ``--ramps-only``: the first two tables); ``--plots`` writes ``DIR/controller_ramps_{M0,M1}.png`` (x_ref, the
 shaped reference x_r and x_pst; p_ch; duty cycles).
 """
@@ -26,7 +28,14 @@ from pathlib import Path
 import numpy as np
 
 from epc_ros.control import ControllerParams, PositionController, replace_params
-from epc_ros.control.closed_loop import ClosedLoopResult, bound_rms, figures, run_closed_loop, settling_time
+from epc_ros.control.closed_loop import (
+    ClosedLoopResult,
+    bound_rms,
+    causal_bound_rms,
+    figures,
+    run_closed_loop,
+    settling_time,
+)
 from epc_ros.control.profiles import clutch_engagement, clutch_ramps, from_knots, step_5mm
 from epc_ros.models import make_model
 from epc_ros.models.base import Model
@@ -63,9 +72,14 @@ def slow_ramp_lag(res: ClosedLoopResult) -> float:
     return float(np.mean(res.x_pst[m] - res.x_set[m]) / slope)
 
 
-def ramps_run(name: str, case: str) -> ClosedLoopResult:
+def ramps_run(name: str, case: str, t_preview: float = 0.0) -> ClosedLoopResult:
     prof = clutch_ramps()
-    return run_closed_loop(plant(name, case), PositionController(), prof, prof.t_end, **CASES[case][2])
+    cp = replace_params(ControllerParams(), {"t_preview": t_preview})
+    return run_closed_loop(plant(name, case), PositionController(cp), prof, prof.t_end, **CASES[case][2])
+
+
+PREVIEWS = (0.0, 0.02, 0.05, 0.08, 0.1, 0.15)
+"""Set-point preview lengths [s] of the preview table."""
 
 
 # ------------------------------------------------------------------ tables
@@ -73,13 +87,28 @@ def ramps_row(name: str, case: str) -> str:
     res = ramps_run(name, case)
     fig = figures(res)
     bound = bound_rms(plant(name, case), clutch_ramps())
-    return (f"| {name} | {case} | {fig.rms_error_set * 1e3:.3f} | {bound * 1e3:.3f} | {fig.rms_error_set / bound:.2f} | "
-            f"{fig.rms_error * 1e3:.3f} | {slow_ramp_lag(res) * 1e3:.1f} | {fig.switches} |")
+    causal = causal_bound_rms(plant(name, case), clutch_ramps())
+    return (f"| {name} | {case} | {fig.rms_error_set * 1e3:.3f} | {causal * 1e3:.3f} | {bound * 1e3:.3f} | "
+            f"{fig.rms_error_set / bound:.2f} | {fig.rms_error * 1e3:.3f} | {slow_ramp_lag(res) * 1e3:.1f} | "
+            f"{fig.switches} |")
 
 
-def step_cells(name: str, case: str) -> str:
+def preview_rows(name: str, case: str) -> list[str]:
+    """clutch_ramps with each preview length: RMS vs set-point and vs x_r, slow-ramp lag, switchings."""
+    causal = causal_bound_rms(plant(name, case), clutch_ramps())
+    rows = []
+    for t_preview in PREVIEWS:
+        res = ramps_run(name, case, t_preview)
+        fig = figures(res)
+        rows.append(f"| {name} | {case} | {t_preview * 1e3:g} | {fig.rms_error_set * 1e3:.3f} | {causal * 1e3:.3f} | "
+                    f"{fig.rms_error * 1e3:.3f} | {slow_ramp_lag(res) * 1e3:.1f} | {fig.switches} |")
+    return rows
+
+
+def step_cells(name: str, case: str, t_preview: float = 0.0) -> str:
     step = step_5mm(0.4, 1.5)
-    res = run_closed_loop(plant(name, case), PositionController(), step, step.t_end, **CASES[case][2])
+    cp = replace_params(ControllerParams(), {"t_preview": t_preview})
+    res = run_closed_loop(plant(name, case), PositionController(cp), step, step.t_end, **CASES[case][2])
     ts = [settling_time(res, 0.4, band) * 1e3 for band in (0.25e-3, 0.5e-3)]
     return f"{ts[0]:.0f} / {ts[1]:.0f} | {(res.x_pst[-1] - 8e-3) * 1e3:+.3f}"
 
@@ -92,9 +121,10 @@ def robustness_row(name: str, case: str) -> str:
             f"{slow_ramp_lag(res) * 1e3:.1f} | {step_cells(name, case)} | {fig.switches} |")
 
 
-def hold_row(name: str, x_from: float, x_to: float) -> str:
+def hold_row(name: str, x_from: float, x_to: float, t_preview: float = 0.0) -> str:
     prof = from_knots([(0.0, x_from), (0.05, x_from), (0.051, x_to), (6.0, x_to)])
-    res = run_closed_loop(make_model(name), PositionController(), prof, 6.0)
+    cp = replace_params(ControllerParams(), {"t_preview": t_preview})
+    res = run_closed_loop(make_model(name), PositionController(cp), prof, 6.0)
     cells = []
     for a, b in ((2.0, 4.0), (4.0, 6.0)):
         w = (res.t >= a) & (res.t < b)
@@ -152,11 +182,41 @@ def delay_hold_row(name: str, x_from: float, x_to: float) -> str:
     return f"| {name} | {x_from * 1e3:.0f} -> {x_to * 1e3:.0f} mm | {' | '.join(cells)} |"
 
 
-def ramps_tables() -> None:
-    print("clutch_ramps: RMS |x_pst - x_ref| [mm] against the physically rate-limited bound")
+def preview_tables() -> None:
+    print("clutch_ramps with set-point preview (t_preview [ms]; 0 = off, the causal controller):"
+          " RMS |x_pst - x_ref| [mm] against the causal bound")
     print()
-    print("| plant | case | RMS vs set-point [mm] | bound [mm] | ratio | RMS vs x_r [mm] | slow-ramp lag [ms] | switchings |")
+    print("| plant | case | preview [ms] | RMS vs set-point [mm] | causal bound [mm] | RMS vs x_r [mm] | "
+          "slow-ramp lag [ms] | switchings |")
     print("|---|---|---|---|---|---|---|---|")
+    for name, case in (("M1", "nominal"), ("M0", "nominal"), ("M0", "p_sup=6 bar"), ("M0", "p_sup=10 bar"),
+                       ("M2", "nominal"), ("M1", "delay 2 ms, jitter 0.5 ms")):
+        for row in preview_rows(name, case):
+            print(row, flush=True)
+    print()
+    print("With preview 0.1 s: 5 mm step 3 -> 8 mm at 0.4 s (settling ±0.25 / ±0.5 mm [ms] | offset at 1.5 s [mm])")
+    print()
+    print("| plant | step settling ±0.25 / ±0.5 mm [ms] | step offset at 1.5 s [mm] |")
+    print("|---|---|---|")
+    for name in ("M0", "M1"):
+        print(f"| {name} | {step_cells(name, 'nominal', 0.1)} |", flush=True)
+    print()
+    print("With preview 0.1 s: constant set-points held 6 s")
+    print()
+    print("| plant | hold | p-p 2-4 s [mm] | duty changes/s 2-4 s | p-p 4-6 s [mm] | duty changes/s 4-6 s "
+          "| offset at 6 s [mm] |")
+    print("|---|---|---|---|---|---|---|")
+    for name in ("M0", "M1"):
+        for x_from, x_to in ((0.0, 8e-3), (3e-3, 8e-3), (0.0, 15e-3)):
+            print(hold_row(name, x_from, x_to, 0.1), flush=True)
+
+
+def ramps_tables() -> None:
+    print("clutch_ramps: RMS |x_pst - x_ref| [mm] against the causal bound and the physically rate-limited bound")
+    print()
+    print("| plant | case | RMS vs set-point [mm] | causal bound [mm] | rate-limited bound [mm] | ratio | "
+          "RMS vs x_r [mm] | slow-ramp lag [ms] | switchings |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for name, case in (("M0", "nominal"), ("M0", "p_sup=6 bar"), ("M0", "p_sup=10 bar"), ("M1", "nominal"),
                        ("M2", "nominal")):
         print(ramps_row(name, case), flush=True)
@@ -204,7 +264,12 @@ def plots(folder: Path) -> None:
 def main(argv: list[str]) -> None:
     if "--plots" in argv:
         plots(Path(argv[argv.index("--plots") + 1]))
+    if "--preview-only" in argv:
+        preview_tables()
+        return
     ramps_tables()
+    print()
+    preview_tables()
     if "--ramps-only" in argv:
         return
     print()

@@ -11,7 +11,7 @@ from epc_ros.control import ControllerParams, PositionController, replace_params
 from epc_ros.control.closed_loop import bound_rms, causal_bound, causal_bound_rms, figures, profile_segments
 from epc_ros.control.preview import PreviewPlanner
 from epc_ros.control.profiles import clutch_ramps, from_knots
-from epc_ros.models import Disturbances, Parameters, ParameterError, make_model
+from epc_ros.models import Disturbances, ParameterError, Parameters, make_model
 from epc_ros.simulation import Stepper
 
 SLOW = (1.3, 1.85, -5e-3 / 0.8)  # clutch_ramps' slow clutching ramp: window [s], slope [m/s]
