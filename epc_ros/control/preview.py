@@ -28,6 +28,7 @@ every ramp, also on the feasible ones: the plan does not.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
 
@@ -112,11 +113,22 @@ class PreviewPlanner:
         s.append(t_end)
         r.append(float(x_ahead))
         y.append(float(x_ahead))
+        # the hot loop of _limit, inlined (up to t_preview / dt samples per update while the window changes)
+        x0, dx, top = self._x0, self._dx, N_SPEED - 2
+        lo_t, hi_t = self._v_lo, self._v_hi
+        y_next, s_next = y[-1], s[-1]
         for i in range(len(s) - 2, -1, -1):
-            value = self._limit(r[i], y[i + 1], s[i + 1] - s[i])
+            u = (y_next - x0) / dx
+            k = min(max(int(u), 0), top)
+            f = min(max(u - k, 0.0), 1.0)
+            h = s_next - s[i]
+            v_lo = lo_t[k] + f * (lo_t[k + 1] - lo_t[k])
+            v_hi = hi_t[k] + f * (hi_t[k + 1] - hi_t[k])
+            value = min(max(r[i], y_next - v_hi * h), y_next - v_lo * h)
             if value == y[i]:
                 break
             y[i] = value
+            y_next, s_next = value, s[i]
         self._t = t
         self._r_now = float(x_ref)
         self._y_now = self._limit(x_ref, y[0], s[0] - t)
@@ -129,11 +141,9 @@ class PreviewPlanner:
         """``(g, g')`` [m, m/s]: the planned target and its speed ``tau`` [s] (0 <= tau <= T) after the
         last :meth:`push` (nearest previewed sample at or before ``t + tau``, speed toward the next)."""
         s, r, y = self._s, self._r, self._y
-        t_a = self._t + tau
-        g_prev, s_prev = self.target(), self._t
-        for i in range(len(s)):
-            g_i = 0.5 * (r[i] + y[i])
-            if s[i] > t_a + 1e-12:
-                return g_prev, (g_i - g_prev) / (s[i] - s_prev)
-            g_prev, s_prev = g_i, s[i]
-        return g_prev, 0.0
+        i = bisect.bisect_right(s, self._t + tau + 1e-12)  # the first previewed sample after t + tau
+        if i >= len(s):
+            return 0.5 * (r[-1] + y[-1]), 0.0
+        g_i = 0.5 * (r[i] + y[i])
+        g_prev, s_prev = (0.5 * (r[i - 1] + y[i - 1]), s[i - 1]) if i > 0 else (self.target(), self._t)
+        return g_prev, (g_i - g_prev) / (s[i] - s_prev)
