@@ -15,9 +15,10 @@
 3. Constant set-points held 6 s (no limit cycle): position p-p and duty changes per second.
 4. ``clutch_engagement`` (issue 5's profile) and the loop-delay tables (issue 8).
 
-Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--preview-only] [--plots DIR]`` (2-3 min here with
-the compiled models, 30 s with ``--ramps-only``: the first two tables); ``--plots`` writes ``DIR/controller_ramps_{M0,M1}.png`` (x_ref, the
-shaped reference x_r and x_pst; p_ch; duty cycles).
+Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--preview-only] [--plots DIR]`` (about 4 min here with
+the compiled models; ``--ramps-only``: the clutch_ramps, robustness and preview tables; ``--preview-only``: the
+preview tables, about 2 min); ``--plots`` writes ``DIR/controller_ramps_{M0,M1}.png`` (x_ref, the shaped reference
+x_r and x_pst; p_ch; duty cycles) and ``DIR/controller_ramps_M1_preview.png`` (M1 with ``t_preview`` = 0.1 s).
 """
 
 from __future__ import annotations
@@ -259,6 +260,9 @@ def plots(folder: Path) -> None:
         path = folder / f"controller_ramps_{name}.png"
         plot_closed_loop(ramps_run(name, "nominal"), path, f"{name}: clutch_ramps, default ControllerParams")
         print(f"wrote {path}", file=sys.stderr)
+    path = folder / "controller_ramps_M1_preview.png"
+    plot_closed_loop(ramps_run("M1", "nominal", 0.1), path, "M1: clutch_ramps, t_preview = 0.1 s")
+    print(f"wrote {path}", file=sys.stderr)
 
 
 def main(argv: list[str]) -> None:
