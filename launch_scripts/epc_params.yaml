@@ -27,6 +27,7 @@ epc_controller:
     rate_hz: 1000.0           # the plant's step rate [Hz]
     republish_period: 0.1     # real time: all four duty cycles again after this long [s]
     # every ControllerParams field (docs/controller.md), e.g. lambda_c: 70.0
+    # t_preview: 0.1          # set-point preview [s]: subscribes epc/x_ref_preview (replay preview: 0.1)
 
 epc_evaluator:
   ros__parameters:
@@ -50,3 +51,4 @@ epc_replay:
     start_delay: 1.5
     t_end: 0.0
     exit_at_end: true
+    preview: 0.0              # [s] > 0: also publish epc/x_ref_preview = x_ref(t + preview)
