@@ -322,7 +322,7 @@ class PositionController:
         if not plan.ready:
             return 0
         cp, p, d = self.params, self.p, self.d
-        dp_band = abs(self._friction.F_fr(p_ch, 1.0)) / p.A_pst
+        dp_band = abs(self._friction.F_fr(p_ch, 1.0)) / p.A_pst  # at 1 m/s the sigmoid is saturated: sliding
         q = self._flows(p_ch)
         for side, sigma in ((1, q[0] + q[1]), (-1, q[2] + q[3])):
             rate = side * chamber_rate(p, d, p_ch, 0.0, x_hat, sigma)
