@@ -15,6 +15,9 @@ from ..models.parameters import spec as _p
 
 POLE_SHAPES: tuple[str, ...] = ("triple", "butterworth")
 
+T_PREVIEW_MAX = 0.2
+"""Longest set-point preview [s] (``t_preview``)."""
+
 
 @dataclass(frozen=True)
 class ControllerParams:
@@ -74,6 +77,9 @@ class ControllerParams:
     t_delay: float = _p(0.0, "s", "nonneg",
                         "loop delay compensated (Smith predictor):"
                         " duty cycles act this long after their sample (0: off)")
+    t_preview: float = dataclasses.field(default=0.0, metadata={
+        "unit": "s", "check": "range", "range": (0.0, T_PREVIEW_MAX),
+        "doc": "set-point preview: the controller is also given x_ref this long ahead and plans over it (0: off)"})
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -88,6 +94,13 @@ class ControllerParams:
             if check == "order":
                 if isinstance(value, bool) or value not in (0, 1, 2):
                     raise ParameterError(f"{f.name}: expected 0, 1 or 2, got {value!r}")
+                continue
+            if check == "range":
+                check_value(f.name, value, f.metadata["unit"], "any")
+                lo, hi = f.metadata["range"]
+                if not lo <= value <= hi:
+                    raise ParameterError(f"{f.name}={value!r} [{f.metadata['unit']}] is refused: must be in"
+                                         f" [{lo:g}, {hi:g}]")
                 continue
             check_value(f.name, value, f.metadata["unit"], check, verdict="refused")
         if not self.u_big_min < 1.0:
