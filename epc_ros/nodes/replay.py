@@ -99,7 +99,7 @@ class ReplayConfig:
     rate_hz: float = setting(1000.0, "lockstep: the plant's step rate; sampling rate of x_ref profiles",
                              unit="Hz", lo=1.0, hi=MAX_RATE_HZ)
     wait_for_subscribers: int = setting(1, "timed mode: start once every played topic (and /clock) has this many "
-                                        "subscribers", lo=0, hi=1000)
+                                        "subscribers (epc/x_ref_preview: one)", lo=0, hi=1000)
     start_delay: float = setting(1.5, "wall time from matched to start: lets the readers match too (DDS matches "
                                  "the writer side first)", unit="s", lo=0.0, hi=3600.0)
     t_end: float = setting(0.0, "stop at this recording time (0: its end)", unit="s", lo=0.0, hi=1e9)
@@ -202,8 +202,11 @@ class ReplayNode(StoppableNode):
         now = time.monotonic()
         if self._wall0 is None:
             n = self.config.wait_for_subscribers
-            outputs = list(self.pubs.values()) + ([self.pub_clock] if self.pub_clock is not None else [])
-            if min(pub.get_subscription_count() for pub in outputs) < n:  # every topic matched
+            outputs = [(pub, min(n, 1) if topic == topics.X_REF_PREVIEW else n) for topic, pub in self.pubs.items()]
+            if self.pub_clock is not None:
+                outputs.append((self.pub_clock, n))
+            # every topic matched; the preview has one reader (the controller) where x_ref has several
+            if any(pub.get_subscription_count() < need for pub, need in outputs):
                 self._ready_at = None
                 return
             self._ready_at = self._ready_at or now

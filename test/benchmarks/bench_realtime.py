@@ -15,7 +15,9 @@ outside rclpy subscriber counting ``/epc/x_pst``. Printed per model:
 - the lockstep closed loop of the main job (M0, ``clutch_engagement``, all four nodes): its
   real-time factor (simulated s per wall s) from the plant's log.
 
-    python test/benchmarks/bench_realtime.py [--models M1 M0] [--skip-lockstep]
+    python test/benchmarks/bench_realtime.py [--models M1 M0] [--skip-lockstep] [--preview SECONDS]
+
+``--preview T``: the same with set-point preview (controller ``t_preview:=T``, replay ``preview:=T``).
 """
 
 from __future__ import annotations
@@ -104,8 +106,8 @@ def log_figures(text: str) -> dict[str, float]:
     return out
 
 
-def realtime_case(model: str, tmp: Path) -> dict[str, float]:
-    """clutch_ramps on the wall clock; the figures of one model."""
+def realtime_case(model: str, tmp: Path, preview: float = 0.0) -> dict[str, float]:
+    """clutch_ramps on the wall clock; the figures of one model (``preview`` [s]: set-point preview)."""
     from epc_ros import topics
     from epc_ros.control import clutch_ramps
     from epc_ros.evaluation import tracking
@@ -119,10 +121,11 @@ def realtime_case(model: str, tmp: Path) -> dict[str, float]:
     with EpcGraph() as g:
         probe = g.probe(record=[topics.X_PST])
         ev = g.spawn("evaluator", {"bag": str(bag)})
-        ctl = g.spawn("controller", {})
+        ctl = g.spawn("controller", {"t_preview": preview} if preview > 0.0 else {})
         plant = g.spawn("plant", {"model": model, "wait_for_subscribers": 3, "start_delay": 1.5})
         assert g.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=60), "plant did not start"
-        replay = g.spawn("replay", {"file": str(csv), "wait_for_subscribers": 2, "start_delay": 1.0})
+        replay = g.spawn("replay", {"file": str(csv), "wait_for_subscribers": 2, "start_delay": 1.0,
+                                    **({"preview": preview} if preview > 0.0 else {})})
         n0 = probe.count(topics.X_PST)
         c0 = {name: cpu_seconds(p.pid) for name, p in (("plant", plant), ("controller", ctl), ("evaluator", ev))}
         w0 = time.monotonic()
@@ -142,15 +145,16 @@ def realtime_case(model: str, tmp: Path) -> dict[str, float]:
     return {"rms_rt": rms, "rate": rate, **{f"cpu_{k}": v for k, v in cpu.items()}, **log_figures(logs)}
 
 
-def offline_rms(model: str) -> tuple[float, float]:
+def offline_rms(model: str, preview: float = 0.0) -> tuple[float, float]:
     """RMS |x_pst - x_set| offline on clutch_ramps: undelayed, and 2 ms delay / 0.5 ms jitter."""
-    from epc_ros.control import PositionController, clutch_ramps, figures, run_closed_loop
+    from epc_ros.control import ControllerParams, PositionController, clutch_ramps, figures, run_closed_loop
     from epc_ros.models import make_model
 
     profile = clutch_ramps()
     out = []
     for delay, jitter in ((0.0, 0.0), (2e-3, 0.5e-3)):
-        res = run_closed_loop(make_model(model), PositionController(), profile, profile.t_end,
+        res = run_closed_loop(make_model(model), PositionController(ControllerParams(t_preview=preview)), profile,
+                              profile.t_end,
                               delay=delay, jitter=jitter)
         out.append(figures(res).rms_error_set)
     return out[0], out[1]
@@ -178,6 +182,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--models", nargs="+", default=["M1", "M0"])
     ap.add_argument("--skip-lockstep", action="store_true")
+    ap.add_argument("--preview", type=float, default=0.0, metavar="SECONDS", help="set-point preview (0: off)")
     args = ap.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     labels = {"single": "rclpy timer, SingleThreadedExecutor", "events": "rclpy timer, EventsExecutor",
@@ -187,9 +192,10 @@ def main() -> None:
         print(f"bare 1 kHz loop, 3 publishes, {label:38s}: {b['rate_hz']:7.1f} Hz, CPU {b['cpu']:5.1f} %")
     with TemporaryDirectory() as tmp:
         for model in args.models:
-            rms0, rms_d = offline_rms(model)
-            r = realtime_case(model, Path(tmp))
-            print(f"\n{model} on clutch_ramps, real time (1 kHz, wall clock):")
+            rms0, rms_d = offline_rms(model, args.preview)
+            r = realtime_case(model, Path(tmp), args.preview)
+            pv = f", preview {args.preview * 1e3:g} ms" if args.preview > 0.0 else ""
+            print(f"\n{model} on clutch_ramps, real time (1 kHz, wall clock){pv}:")
             print(f"  RMS |x_pst - x_ref|: real time {r['rms_rt'] * 1e3:.3f} mm; offline {rms0 * 1e3:.3f} mm, "
                   f"offline with 2 ms delay + 0.5 ms jitter {rms_d * 1e3:.3f} mm")
             print(f"  plant: {r['rate']:.1f} msg/s seen outside; lateness p50 {r.get('late_p50', float('nan')):.3f} "

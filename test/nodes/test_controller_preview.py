@@ -71,11 +71,13 @@ def test_preview_topic_drives_the_controller_in_lockstep():
 
 def test_timed_replay_publishes_the_set_point_ahead(graph, tmp_path):
     """Wall-clock replay with preview:=0.1: one epc/x_ref_preview per x_ref, equal to x_ref 0.1 s later
-    (the last value past the end)."""
+    (the last value past the end). ``wait_for_subscribers:=2`` (a controller and a recorder on x_ref)
+    starts with the preview's one reader: the preview topic is not held to the x_ref count."""
     path = tmp_path / "ramp.csv"
     from_knots([(0.0, 0.0), (0.1, 0.0), (0.3, 0.014), (0.4, 0.014)]).to_csv(path)
     probe = graph.probe(record=[topics.X_REF, topics.X_REF_PREVIEW])
-    graph.add(ReplayNode, file=str(path), preview=PREVIEW, skip_repeats=False, start_delay=1.0)
+    probe.create_subscription(Float64, topics.local(topics.X_REF), lambda _msg: None, QOS)  # a second x_ref reader
+    graph.add(ReplayNode, file=str(path), preview=PREVIEW, skip_repeats=False, start_delay=1.0, wait_for_subscribers=2)
     n = 401
     assert graph.wait_for(lambda: probe.count(topics.X_REF_PREVIEW) == n and probe.count(topics.X_REF) == n,
                           timeout=30)
