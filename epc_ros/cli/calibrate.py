@@ -27,7 +27,7 @@ from .common import OneLineParser, UsageError, guarded
 
 PROG = "epc-calibrate"
 
-DEFAULT_VARIANTS: tuple[str, ...] = ("M1:areas", "M1:dead-times", "M2:dead-times")
+DEFAULT_VARIANTS: tuple[str, ...] = ("M1:areas", "M1:dead-times", "M1:coils", "M2:dead-times", "M2:coils")
 
 
 def bag_dirs(root: Path) -> list[Path]:

@@ -30,7 +30,7 @@ import yaml
 from scipy.optimize import least_squares
 
 from ..models.deadtime import SYMBOLS as DEAD_TIMES
-from ..models.parameters import TD_MAX, VALVES, Parameters
+from ..models.parameters import TD_MAX, VALVE_SIZE, VALVES, Parameters
 from ..simulation.simulate import resimulate
 from ..trace import Trace
 from .indices import Deviation, deviation_of, residuals_of
@@ -49,17 +49,24 @@ TD_START_MS: dict[str, float] = {"on": 2.0, "off": 10.0}
 """Start values of the opening / closing dead-times in a fit [ms]: M0's valves open 3-4 ms
 and close 6-17 ms after the command (docs/model_notes.md)."""
 
+TRAVEL_START_MS: dict[tuple[str, str], float] = {
+    ("on", "small"): 1.2, ("on", "big"): 3.2, ("off", "small"): 5.2, ("off", "big"): 8.8}
+"""Start values of the armature travel times under the coil law [ms]: what M0's valves take
+beyond the coil law's switching instants (docs/model_notes.md)."""
+
 MS = 1e-3
 
 
 @dataclass(frozen=True)
 class FitSpace:
     """The unknowns of a calibration mode: area factor groups (group -> valves whose
-    default area the factor scales) and whether the eight dead-times are fitted too."""
+    default area the factor scales) and whether the eight dead-times are fitted too;
+    ``coils``: the model runs with ``valve_coils = 1`` (the dead-times are then travel times)."""
 
     name: str
     groups: Mapping[str, tuple[str, ...]]
     dead_times: bool
+    coils: bool = False
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -67,8 +74,13 @@ class FitSpace:
         return tuple(self.groups) + (DEAD_TIMES if self.dead_times else ())
 
     def start(self) -> np.ndarray:
-        """Start theta: factors 1, dead-times TD_START_MS."""
-        tds = [TD_START_MS[s.split("_")[1]] for s in DEAD_TIMES] if self.dead_times else []
+        """Start theta: factors 1, dead-times TD_START_MS (travel times TRAVEL_START_MS)."""
+        if not self.dead_times:
+            tds: list[float] = []
+        elif self.coils:
+            tds = [TRAVEL_START_MS[s.split("_")[1], VALVE_SIZE[s.split("_")[2]]] for s in DEAD_TIMES]
+        else:
+            tds = [TD_START_MS[s.split("_")[1]] for s in DEAD_TIMES]
         return np.array([0.0] * len(self.groups) + tds)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -79,9 +91,13 @@ class FitSpace:
         return np.array(lo), np.array(hi)
 
     def defaults(self) -> dict[str, float]:
-        """The paper's values of the unknowns (factors 1, dead-times 0) as overrides: the
-        uncalibrated model whatever a reference recorded (e.g. a bag of a calibrated plant)."""
-        return self.overrides(np.zeros(len(self.names)))
+        """The paper's values of the unknowns (factors 1, dead-times 0, ideal valves) as
+        overrides: the uncalibrated model whatever a reference recorded (e.g. a bag of a
+        calibrated plant)."""
+        out = self.overrides(np.zeros(len(self.names)))
+        if self.coils:
+            out["valve_coils"] = 0.0
+        return out
 
     def factors(self, theta: np.ndarray) -> dict[str, float]:
         """Area factor per group [-] of theta."""
@@ -92,6 +108,8 @@ class FitSpace:
         out = area_overrides(self.factors(theta), self.name, p)
         if self.dead_times:
             out.update({s: float(v) * MS for s, v in zip(DEAD_TIMES, theta[len(self.groups):])})
+        if self.coils:
+            out["valve_coils"] = 1.0
         return out
 
 
@@ -99,8 +117,10 @@ MODES: dict[str, FitSpace] = {
     "factors": FitSpace("factors", {"load": ("sl", "bl"), "exhaust": ("se", "be")}, False),
     "areas": FitSpace("areas", {v: (v,) for v in VALVES}, False),
     "dead-times": FitSpace("dead-times", {v: (v,) for v in VALVES}, True),
+    "coils": FitSpace("coils", {v: (v,) for v in VALVES}, True, coils=True),
 }
-"""Calibration modes: two area factors, four areas, four areas and eight dead-times."""
+"""Calibration modes: two area factors, four areas, four areas and eight dead-times, and the
+coil law with four areas and eight travel times."""
 
 
 def area_overrides(factors: Mapping[str, float], mode: str = "factors",
@@ -233,7 +253,8 @@ def _resimulate(job: Job) -> Trace:
     return resimulate(job.reference, job.model, job.overrides)
 
 
-MODE_LABELS: dict[str, str] = {"factors": "area factors", "areas": "areas", "dead-times": "areas + dead-times"}
+MODE_LABELS: dict[str, str] = {"factors": "area factors", "areas": "areas", "dead-times": "areas + dead-times",
+                               "coils": "coils + areas + travel times"}
 """What each mode fits, for tables."""
 
 

@@ -64,12 +64,15 @@ class CommandDelay:
             if value == self.commanded[j]:
                 continue
             td = self.td_on[j] if value > self.commanded[j] else self.td_off[j]
-            t_eff = t + td
-            queue = self._pending[j]
-            while queue and queue[-1][0] >= t_eff:
-                queue.pop()  # superseded before it took effect
-            queue.append((t_eff, value))
+            self._queue(j, t + td, value)
             self.commanded[j] = value
+
+    def _queue(self, j: int, t_eff: float, value: float) -> None:
+        """Valve j's flow takes ``value`` at ``t_eff`` [s]; later pending changes are superseded."""
+        queue = self._pending[j]
+        while queue and queue[-1][0] >= t_eff:
+            queue.pop()  # superseded before it took effect
+        queue.append((t_eff, value))
 
     def advance(self, t: float) -> None:
         """Apply every pending change due at or before ``t`` [s] (within T_SNAP)."""

@@ -28,6 +28,7 @@ from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .deadtime import SYMBOLS as DEAD_TIME_SYMBOLS
 from .deadtime import dead_times
+from .valve_coil import COIL_SYMBOLS, coils
 from .orifice import pi_crit, signed_flow, signed_flow_derivs
 from .parameters import VALVES, Disturbances, Parameters
 
@@ -189,6 +190,9 @@ class M1:
 
     ``dead_times``: (td_on, td_off) per valve [s] that the stepper applies to the duty
     commands (:mod:`epc_ros.models.deadtime`), or None when all are 0 (the paper's M1).
+    ``valve_coils``: the four valves' coils when ``p.valve_coils`` is 1
+    (:mod:`epc_ros.models.valve_coil`; the dead-times are then the armatures' travel
+    times), else None (ideal valves, A1).
     """
 
     p: Parameters = field(default_factory=Parameters)
@@ -207,10 +211,18 @@ class M1:
         object.__setattr__(self, "P", pack(self.p, self.d, self.friction))
         td = dead_times(self.p)
         object.__setattr__(self, "dead_times", td)
-        if td is not None and DEAD_TIME_SYMBOLS[0] not in self.structure.parameters:
+        coil = coils(self.p, self.d) if self.p.valve_coils else None
+        object.__setattr__(self, "valve_coils", coil)
+        st = self.structure
+        if td is not None and DEAD_TIME_SYMBOLS[0] not in st.parameters:
             # the command dead-times are parameters of this variant (size index)
-            object.__setattr__(self, "structure", dataclasses.replace(
-                self.structure, parameters=self.structure.parameters + DEAD_TIME_SYMBOLS))
+            st = dataclasses.replace(st, parameters=st.parameters + DEAD_TIME_SYMBOLS)
+        if coil is not None and COIL_SYMBOLS[0] not in st.parameters:
+            # the coil law: its M0 parameters, the supply voltage, one switching term per valve
+            st = dataclasses.replace(
+                st, parameters=st.parameters + COIL_SYMBOLS, disturbances=("U_sup", *st.disturbances),
+                hybrid_terms=st.hybrid_terms + tuple(f"armature_{v}" for v in VALVES))
+        object.__setattr__(self, "structure", st)
 
     def with_disturbances(self, d: Disturbances) -> M1:
         return type(self)(self.p, d)

@@ -142,6 +142,8 @@ class Parameters:
     td_off_se: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 closing dead-time of valve se (small exhaust)")
     td_on_be: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 opening dead-time of valve be (big exhaust)")
     td_off_be: float = _r(0.0, "s", 0.0, TD_MAX, "M1/M2 closing dead-time of valve be (big exhaust)")
+    valve_coils: float = _r(0.0, "-", 0.0, 1.0,
+                            "M1/M2 valves: 0 ideal (A1, the paper), 1 opened and shut by M0's coil law")
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -151,6 +153,8 @@ class Parameters:
                 raise ParameterError(
                     f"x_lim2_{size}={x_lim2!r} [m]: the stroke limit must lie above the seat x_lim1={self.x_lim1!r}"
                 )
+        if self.valve_coils not in (0.0, 1.0):
+            raise ParameterError(f"valve_coils={self.valve_coils!r}: must be 0 (ideal valves) or 1 (coil law)")
         if self.x_pst_lim2 <= self.x_pst_lim1:
             raise ParameterError(
                 f"x_pst_lim2={self.x_pst_lim2!r} [m]: the upper piston stop must lie above"

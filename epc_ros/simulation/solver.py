@@ -27,6 +27,7 @@ import numpy as np
 
 from ..models.base import Model, as_vector
 from ..models.deadtime import T_SNAP, CommandDelay
+from ..models.valve_coil import ValveCoils
 from ..models.m0 import N_MODE
 from . import rosenbrock as rb
 
@@ -103,9 +104,10 @@ class Stepper:
     h_max: largest step [s]. Statistics: ``n_steps``, ``n_rejected``, ``n_events``.
     ``model`` may be replaced between calls by one with the same states (the plant swaps
     in a model with new disturbances). A model with valve dead-times (``dead_times``, M1/M2)
-    gets its commands delayed by a :class:`~epc_ros.models.deadtime.CommandDelay`: each call
-    records its ``u`` as commanded from ``t`` on, and the steps split where a delayed
-    command takes effect.
+    gets its commands delayed by a :class:`~epc_ros.models.deadtime.CommandDelay`, one with
+    valve coils (``valve_coils``) opened and shut by a
+    :class:`~epc_ros.models.valve_coil.ValveCoils`: each call records its ``u`` as commanded
+    from ``t`` on, and the steps split where a valve's flow changes.
     """
 
     def __init__(
@@ -143,12 +145,20 @@ class Stepper:
             self._s.gs = np.zeros((rb.N_GS, self._gtol.size))
         self._s.si[rb.C_FSAL] = 0  # f(x) of the old model does not carry over
         td = getattr(model, "dead_times", None)
-        if td is None:
+        coil = getattr(model, "valve_coils", None)
+        if td is None and coil is None:
             self._delay = None
-        elif self._delay is None:
-            self._delay = CommandDelay(*td)
+            return
+        on, off = td if td is not None else ((0.0,) * 4, (0.0,) * 4)
+        if coil is None:
+            if type(self._delay) is not CommandDelay:
+                self._delay = CommandDelay(on, off)
+        elif not isinstance(self._delay, ValveCoils):
+            self._delay = ValveCoils(coil, on, off)
         else:
-            self._delay.set_dead_times(*td)  # pending commands stay pending
+            self._delay.set_coils(coil)
+        assert self._delay is not None
+        self._delay.set_dead_times(on, off)  # pending commands stay pending
 
     @property
     def x(self) -> np.ndarray:

@@ -62,6 +62,40 @@ def test_calibration_recovers_known_dead_times_from_a_bag(tmp_path):
     assert after < 1e-3 < 0.05 < before
 
 
+def test_calibration_recovers_known_travel_times_under_the_coil_law(tmp_path):
+    """The same with the coil law (mode ``coils``): an M1 bag made with valve_coils = 1,
+    known areas and travel times is fitted back to them from M0's travel times: every
+    travel time within 0.1 ms, every area within 0.5 %."""
+    truth = {**area_overrides(TRUTH_AREAS, "areas"), **TRUTH_TD, "valve_coils": 1.0}
+    made = simulate_named("M1", PULSES, truth)
+    ref = trace_from_bag(write_trace_bag(tmp_path / "made_with_coils", made))
+    result = fit("M1", {"bag": ref}, "coils", max_nfev=30)
+    assert result.overrides["valve_coils"] == 1.0
+    for s, v in TRUTH_TD.items():
+        assert result.overrides[s] == pytest.approx(v, abs=1e-4), s
+    assert result.factors == pytest.approx(TRUTH_AREAS, rel=5e-3)
+    assert MODES["coils"].defaults()["valve_coils"] == 0.0  # "before" is the paper's M1
+
+
+def test_coil_law_generalises_where_dead_times_do_not():
+    """Trained on M0's pulse sequence, M1 is scored on an M0 manoeuvre it has not seen:
+    held fractional duties (sl 0.5, se 0.3 and 0.25, be 0.4) and pulses of other widths.
+    The coil law keeps M1 near 5 % there (measured 4.6 %) and well closer than the edge
+    dead-times (9.8 %), which pass a held duty d as d times the area where M0's valve opens
+    fully or not at all (both fit the training pulses to 1.5 %)."""
+    train = {"m0": simulate_named("M0", PULSES)}
+    unseen = DutySchedule.from_rows([
+        (0.0, 0, 0, 0, 0), (0.02, 0.5, 0, 0, 0), (0.12, 0, 1, 0, 0), (0.132, 0, 0, 0, 0), (0.16, 1, 1, 0, 0),
+        (0.22, 0, 0, 0, 0), (0.26, 0, 0, 0.3, 0), (0.36, 0, 0, 0.25, 0), (0.42, 0, 0, 0, 0.4), (0.46, 0, 0, 0, 0),
+        (0.5, 0, 0, 0, 1), (0.525, 0, 0, 0, 0), (0.6, 0, 0, 0, 0)])
+    test = {"m0": simulate_named("M0", unseen)}
+    chi = {}
+    for mode in ("dead-times", "coils"):
+        fitted = fit("M1", train, mode, max_nfev=15)
+        chi[mode] = deviations("M1", test, fitted.overrides)["m0"].chi
+    assert chi["coils"] < 0.055 and chi["coils"] < 0.6 * chi["dead-times"], chi
+
+
 def test_leave_one_bag_out_fits_each_fold_without_its_bag():
     """Two M1 references made with different load/exhaust factors: the full fit is a
     compromise, but each held-out chi is that of the *other* bag's factors (the fold
