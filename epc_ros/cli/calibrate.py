@@ -1,6 +1,7 @@
 """``epc-calibrate``: fit M1/M2's effective areas (A6) and valve dead-times to reference bags.
 
-Each variant (``MODEL:MODE``; default ``M1:areas``, ``M1:dead-times``, ``M2:dead-times``) is
+Each variant (``MODEL:MODE``; default ``M1:areas``, ``M1:dead-times``, ``M1:coils``,
+``M2:dead-times``, ``M2:coils``; ``coils``: under M0's coil law, ``valve_coils = 1``) is
 fitted jointly on the training bags and cross-validated leave-one-bag-out. Prints, per bag,
 chi uncalibrated, on training (fit on all bags) and held out (fit on the others), and
 writes, per model, the variant with the lowest RMS held-out chi as a parameter file

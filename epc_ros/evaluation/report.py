@@ -130,8 +130,10 @@ def size_table(report: Report) -> list[str]:
 
 
 def _ms_or_area(symbol: str, value: float) -> str:
-    """A fitted value in the report's units: dead-times in ms, areas in mm^2."""
-    return f"{value * 1e3:.2f} ms" if symbol.startswith("td_") else f"{value * 1e6:.4g} mm^2"
+    """A fitted value in the report's units: dead-times in ms, areas in mm^2, switches as is."""
+    if symbol.startswith("td_"):
+        return f"{value * 1e3:.2f} ms"
+    return f"{value * 1e6:.4g} mm^2" if symbol.startswith("A_eff") else f"{value:g}"
 
 
 def calibration_tables(cv: Mapping[str, Any], target: Mapping[str, float],
@@ -220,7 +222,9 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
             "the bags) and once more for each bag on all the others (leave-one-bag-out): the "
             "**held-out** chi of a bag is that of a fit that never saw it. *areas*: the four "
             "lumped effective areas (A6); *areas + dead-times*: those and the eight valve "
-            "command dead-times `td_on_*`, `td_off_*` (docs/model_notes.md). In the parameter "
+            "command dead-times `td_on_*`, `td_off_*`; *coils + areas + travel times*: the valves "
+            "opened and shut by M0's coil law (`valve_coils = 1`), the four areas and the eight "
+            "`td_*` as the armatures' travel times (docs/model_notes.md). In the parameter "
             "files: " + ", ".join(f"`{m}_calibrated.yaml` = {lab}" for m, lab in best.items())
             + " (the lowest RMS held-out chi of its model). chi in %.",
             "",
@@ -241,8 +245,9 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
         f"({report.timed_span:.1f} s simulated, best of 3, this machine). The paper's time "
         "units are not stated and its relative degrees are not printed (n/a); its printed "
         "xi cannot be recomputed from its printed counts, so both are given. A variant with "
-        "valve dead-times counts its eight `td_*` as parameters: the table shows what the "
-        "accuracy above costs in size.",
+        "valve dead-times counts its eight `td_*` as parameters, one with the coil law also "
+        "the 17 M0 parameters it uses, U_sup and a switching term per valve: the table shows "
+        "what the accuracy above costs in size.",
         "",
         *size_table(report),
         "",

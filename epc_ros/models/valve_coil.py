@@ -107,6 +107,7 @@ class ValveCoils(CommandDelay):
         self._i0 = [0.0] * 4  # coil current then [A]
         self._open = [False] * 4  # armature at the stroke limit
         self._t_switch = [math.inf] * 4  # time of the next armature switch under the drive [s]
+        self._t_pull = [0.0] * 4  # time of the last pull-in [s]
 
     def set_coils(self, coil: Sequence[Coil]) -> None:
         """New coil constants (another U_sup) from the next drive change on."""
@@ -162,8 +163,9 @@ class ValveCoils(CommandDelay):
             if opening:  # travel time: td_on at twice the pull-in current, longer the weaker the pull
                 i_inf = self.commanded[j] * c.i_full
                 self._queue(j, t_sw + self.td_on[j] / math.sqrt(max(i_inf / c.i_pull - 1.0, RHO_MIN)), 1.0)
-            else:
-                self._queue(j, t_sw + self.td_off[j], 0.0)
+                self._t_pull[j] = t_sw
+            else:  # back no longer than it has been out (released on its way out, it turns early)
+                self._queue(j, t_sw + min(self.td_off[j], t_sw - self._t_pull[j]), 0.0)
             self._plan(j)
 
 
