@@ -18,6 +18,7 @@ parallel map (a process pool's, a Dask client's) evaluates them side by side.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -29,6 +30,7 @@ import numpy as np
 import yaml
 from scipy.optimize import least_squares
 
+from ..models import MODELS
 from ..models.deadtime import SYMBOLS as DEAD_TIMES
 from ..models.parameters import TD_MAX, VALVE_SIZE, VALVES, Parameters
 from ..simulation.simulate import resimulate
@@ -45,6 +47,10 @@ DIFF_STEP = 1e-3
 FACTOR_RANGE = (0.1, 10.0)
 """Bounds on an area factor [-]."""
 
+FRICTION_RANGE = (0.1, 100.0)
+"""Bounds on the factor on M1's friction steepness u_fr [-] (up to 1e5 s/m: within 0.1 mm/s of
+a true stick, which M0 has; the solver's cost does not change, measured)."""
+
 TD_START_MS: dict[str, float] = {"on": 2.0, "off": 10.0}
 """Start values of the opening / closing dead-times in a fit [ms]: M0's valves open 3-4 ms
 and close 6-17 ms after the command (docs/model_notes.md)."""
@@ -60,18 +66,29 @@ MS = 1e-3
 @dataclass(frozen=True)
 class FitSpace:
     """The unknowns of a calibration mode: area factor groups (group -> valves whose
-    default area the factor scales) and whether the eight dead-times are fitted too;
-    ``coils``: the model runs with ``valve_coils = 1`` (the dead-times are then travel times)."""
+    default area the factor scales), whether M1's friction steepness ``u_fr`` (A5; as a log
+    factor on its default) and the eight dead-times are fitted too; ``coils``: the model runs
+    with ``valve_coils = 1`` (the dead-times are then travel times). Theta is laid out as
+    :attr:`names`."""
 
     name: str
     groups: Mapping[str, tuple[str, ...]]
     dead_times: bool
     coils: bool = False
+    friction: bool = False
 
     @property
     def names(self) -> tuple[str, ...]:
-        """Names of the unknowns: the factor groups, then the dead-time symbols."""
-        return tuple(self.groups) + (DEAD_TIMES if self.dead_times else ())
+        """Names of the unknowns: the factor groups, ``u_fr``, then the dead-time symbols."""
+        return tuple(self.groups) + (("u_fr",) if self.friction else ()) + (DEAD_TIMES if self.dead_times else ())
+
+    def for_model(self, model: str) -> FitSpace:
+        """This space for ``model``: without ``u_fr`` for a model without friction (M2, A2)."""
+        return self if MODELS[model].friction or not self.friction else dataclasses.replace(self, friction=False)
+
+    @property
+    def _n_log(self) -> int:
+        return len(self.groups) + int(self.friction)
 
     def start(self) -> np.ndarray:
         """Start theta: factors 1, dead-times TD_START_MS (travel times TRAVEL_START_MS)."""
@@ -81,13 +98,13 @@ class FitSpace:
             tds = [TRAVEL_START_MS[s.split("_")[1], VALVE_SIZE[s.split("_")[2]]] for s in DEAD_TIMES]
         else:
             tds = [TD_START_MS[s.split("_")[1]] for s in DEAD_TIMES]
-        return np.array([0.0] * len(self.groups) + tds)
+        return np.array([0.0] * self._n_log + tds)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(lower, upper) on theta: log FACTOR_RANGE, dead-times in [0, TD_MAX] ms."""
-        n_g, n_t = len(self.groups), 8 if self.dead_times else 0
-        lo = [math.log(FACTOR_RANGE[0])] * n_g + [0.0] * n_t
-        hi = [math.log(FACTOR_RANGE[1])] * n_g + [TD_MAX / MS] * n_t
+        """(lower, upper) on theta: log FACTOR_RANGE, log FRICTION_RANGE, dead-times in [0, TD_MAX] ms."""
+        n_g, n_f, n_t = len(self.groups), int(self.friction), 8 if self.dead_times else 0
+        lo = [math.log(FACTOR_RANGE[0])] * n_g + [math.log(FRICTION_RANGE[0])] * n_f + [0.0] * n_t
+        hi = [math.log(FACTOR_RANGE[1])] * n_g + [math.log(FRICTION_RANGE[1])] * n_f + [TD_MAX / MS] * n_t
         return np.array(lo), np.array(hi)
 
     def defaults(self) -> dict[str, float]:
@@ -104,10 +121,13 @@ class FitSpace:
         return {g: float(math.exp(v)) for g, v in zip(self.groups, theta)}
 
     def overrides(self, theta: np.ndarray, p: Parameters | None = None) -> dict[str, float]:
-        """Parameter overrides of theta: ``A_eff_<valve>`` [m^2] and ``td_*`` [s]."""
+        """Parameter overrides of theta: ``A_eff_<valve>`` [m^2], ``u_fr`` [s/m] and ``td_*`` [s]."""
+        p = p or Parameters()
         out = area_overrides(self.factors(theta), self.name, p)
+        if self.friction:
+            out["u_fr"] = float(math.exp(theta[len(self.groups)])) * p.u_fr
         if self.dead_times:
-            out.update({s: float(v) * MS for s, v in zip(DEAD_TIMES, theta[len(self.groups):])})
+            out.update({s: float(v) * MS for s, v in zip(DEAD_TIMES, theta[self._n_log:])})
         if self.coils:
             out["valve_coils"] = 1.0
         return out
@@ -117,10 +137,10 @@ MODES: dict[str, FitSpace] = {
     "factors": FitSpace("factors", {"load": ("sl", "bl"), "exhaust": ("se", "be")}, False),
     "areas": FitSpace("areas", {v: (v,) for v in VALVES}, False),
     "dead-times": FitSpace("dead-times", {v: (v,) for v in VALVES}, True),
-    "coils": FitSpace("coils", {v: (v,) for v in VALVES}, True, coils=True),
+    "coils": FitSpace("coils", {v: (v,) for v in VALVES}, True, coils=True, friction=True),
 }
 """Calibration modes: two area factors, four areas, four areas and eight dead-times, and the
-coil law with four areas and eight travel times."""
+coil law with four areas, the friction steepness (M1) and eight travel times."""
 
 
 def area_overrides(factors: Mapping[str, float], mode: str = "factors",
@@ -233,7 +253,7 @@ def fit(model: str, references: Mapping[str, Trace], mode: str = "dead-times", *
         raise ValueError(f"unknown calibration mode {mode!r}: expected one of {', '.join(MODES)}")
     if not references:
         raise ValueError("calibration needs at least one reference trace")
-    space = MODES[mode]
+    space = MODES[mode].for_model(model)
     obj = Objective(model, list(references.values()), space, mapper)
     res = least_squares(obj.residual, space.start(), jac=obj.jacobian, bounds=(obj.lower, obj.upper),
                         method="trf", x_scale=1.0, xtol=1e-6, ftol=1e-8, max_nfev=max_nfev)
@@ -255,7 +275,7 @@ def _resimulate(job: Job) -> Trace:
 
 MODE_LABELS: dict[str, str] = {"factors": "area factors", "areas": "areas", "dead-times": "areas + dead-times",
                                "coils": "coils + areas + travel times"}
-"""What each mode fits, for tables."""
+"""What each mode fits, for tables (``coils`` also fits M1's u_fr: its parameter table shows it)."""
 
 
 @dataclass(frozen=True)
@@ -353,7 +373,7 @@ def cross_validate(model: str, references: Mapping[str, Trace], mode: str = "dea
             fold_overrides[name] = fold.overrides
     return CrossValidation(
         fit=full,
-        before=deviations(model, references, MODES[mode].defaults(), mapper),
+        before=deviations(model, references, MODES[mode].for_model(model).defaults(), mapper),
         training=deviations(model, references, full.overrides, mapper),
         held_out=held,
         folds=fold_overrides,

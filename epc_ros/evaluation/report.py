@@ -133,6 +133,8 @@ def _ms_or_area(symbol: str, value: float) -> str:
     """A fitted value in the report's units: dead-times in ms, areas in mm^2, switches as is."""
     if symbol.startswith("td_"):
         return f"{value * 1e3:.2f} ms"
+    if symbol == "u_fr":
+        return f"{value:.0f} s/m"
     return f"{value * 1e6:.4g} mm^2" if symbol.startswith("A_eff") else f"{value:g}"
 
 
@@ -224,7 +226,8 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
             "lumped effective areas (A6); *areas + dead-times*: those and the eight valve "
             "command dead-times `td_on_*`, `td_off_*`; *coils + areas + travel times*: the valves "
             "opened and shut by M0's coil law (`valve_coils = 1`), the four areas and the eight "
-            "`td_*` as the armatures' travel times (docs/model_notes.md). In the parameter "
+            "`td_*` as the armatures' travel times, for M1 also its friction steepness `u_fr` (A5; "
+            "docs/model_notes.md). In the parameter "
             "files: " + ", ".join(f"`{m}_calibrated.yaml` = {lab}" for m, lab in best.items())
             + " (the lowest RMS held-out chi of its model). chi in %.",
             "",
