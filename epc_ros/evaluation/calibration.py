@@ -84,7 +84,8 @@ class FitSpace:
 
     def for_model(self, model: str) -> FitSpace:
         """This space for ``model``: without ``u_fr`` for a model without friction (M2, A2)."""
-        return self if MODELS[model].friction or not self.friction else dataclasses.replace(self, friction=False)
+        has_friction = bool(getattr(MODELS[model], "friction", False))
+        return self if has_friction or not self.friction else dataclasses.replace(self, friction=False)
 
     @property
     def _n_log(self) -> int:

@@ -28,9 +28,9 @@ from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .deadtime import SYMBOLS as DEAD_TIME_SYMBOLS
 from .deadtime import dead_times
-from .valve_coil import COIL_SYMBOLS, coils
 from .orifice import pi_crit, signed_flow, signed_flow_derivs
 from .parameters import VALVES, Disturbances, Parameters
+from .valve_coil import COIL_SYMBOLS, coils
 
 STATE_NAMES: tuple[str, ...] = ("p_ch", "v_pst", "x_pst")
 ATOL = np.array([10.0, 1e-5, 1e-7])

@@ -27,8 +27,8 @@ import numpy as np
 
 from ..models.base import Model, as_vector
 from ..models.deadtime import T_SNAP, CommandDelay
-from ..models.valve_coil import ValveCoils
 from ..models.m0 import N_MODE
+from ..models.valve_coil import ValveCoils
 from . import rosenbrock as rb
 
 

@@ -71,12 +71,18 @@ def test_single_pulse_is_shifted_by_its_edge_delays(name):
     assert rise.max() > 1.3 * (plain.p_ch.max() - 1e5)  # open 22 ms instead of 15 ms
 
 
-def test_real_time_ticks_match_the_offline_run():
+@pytest.mark.parametrize("overrides", [
+    {"td_on_bl": TD_ON, "td_off_bl": TD_OFF, "td_on_se": 0.0015, "td_off_se": 0.008},
+    {"valve_coils": 1.0, "td_on_bl": 0.0032, "td_off_bl": 0.0088, "td_on_se": 0.0012, "td_off_se": 0.0052},
+], ids=["dead-times", "coil law"])
+def test_real_time_ticks_match_the_offline_run(overrides):
     """Stepping by advance_to every 1 ms with the command latched (the plant's pattern)
-    gives the offline simulation's trace: the delay line does not depend on call sizes."""
-    p, d = split_overrides({"td_on_bl": TD_ON, "td_off_bl": TD_OFF, "td_on_se": 0.0015, "td_off_se": 0.008})
+    through pulses, a PWM train and a held duty gives the offline simulation's trace: the
+    delay line (and the coil law's current) does not depend on call sizes."""
+    p, d = split_overrides(overrides)
     rows = [(0.0, 0, 0, 0, 0)] + pulse_sequence(0.01, [(0.012, 1), (0.02, 2), (0.006, 1)], 0.03)
-    schedule = DutySchedule.from_rows(rows + [(0.2, 0, 0, 0, 0)])
+    rows += [(0.15, 0, 0, 0.5, 0), (0.2, 0, 0, 0, 0)]
+    schedule = DutySchedule.from_rows(rows + [(0.3, 0, 0, 0, 0)])
     model = M1(p, d)
     offline = simulate(model, schedule, dt_out=1e-3)
     st = Stepper(model)

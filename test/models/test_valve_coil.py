@@ -1,6 +1,6 @@
 """The coil law of M1/M2 (``valve_coils = 1``): its constants are M0's, it opens and shuts
 the valves when M0's armatures do, a held duty below pull-in passes nothing and one above
-passes the full area, and the stepper's call pattern does not matter."""
+passes the full area (that the stepper's call pattern does not matter: test_deadtime)."""
 
 from __future__ import annotations
 
@@ -12,8 +12,7 @@ import pytest
 from epc_ros.models import M0, M1, make_model
 from epc_ros.models.parameters import Disturbances, ParameterError, Parameters, split_overrides
 from epc_ros.models.valve_coil import ValveCoils, coils
-from epc_ros.simulation import DutySchedule, Stepper, simulate
-from epc_ros.simulation.manoeuvres import pulse_sequence
+from epc_ros.simulation import DutySchedule, simulate
 
 TRAVEL = {"td_on_sl": 1.2e-3, "td_on_bl": 3.2e-3, "td_on_se": 1.2e-3, "td_on_be": 3.2e-3,
           "td_off_sl": 5.2e-3, "td_off_bl": 8.8e-3, "td_off_se": 5.2e-3, "td_off_be": 8.8e-3}
@@ -142,24 +141,6 @@ def test_supply_voltage_moves_the_threshold_as_in_m0():
     m1_low = simulate(M1(p, low), _one_valve(0, [(0.0, 0.5)], 0.1), dt_out=1e-3)
     m1_nom = simulate(M1(p, Disturbances()), _one_valve(0, [(0.0, 0.5)], 0.1), dt_out=1e-3)
     assert m1_low.p_ch.max() == pytest.approx(low.p_amb) and m1_nom.p_ch.max() > 1.2 * low.p_amb
-
-
-def test_real_time_ticks_match_the_offline_run_under_the_coil_law():
-    """Stepping every 1 ms with the command latched (the plant's pattern) through a PWM
-    train and pulses gives the offline trace: the coil state does not depend on call sizes."""
-    p, d = split_overrides({"valve_coils": 1.0, **TRAVEL})
-    rows = [(0.0, 0, 0, 0, 0)] + pulse_sequence(0.01, [(0.012, 1), (0.02, 0), (0.006, 1)], 0.03)
-    rows += [(0.15, 0, 0, 0.5, 0), (0.2, 0, 0, 0, 0)]
-    schedule = DutySchedule.from_rows(rows + [(0.3, 0, 0, 0, 0)])
-    model = M1(p, d)
-    offline = simulate(model, schedule, dt_out=1e-3)
-    st = Stepper(model)
-    ticks = np.empty_like(offline.states)
-    ticks[0] = st.x
-    for k in range(1, offline.t.size):
-        ticks[k] = st.advance_to(offline.t[k], schedule.at(offline.t[k - 1]))
-    np.testing.assert_allclose(ticks[:, 0], offline.p_ch, rtol=2e-4)
-    np.testing.assert_allclose(ticks[:, 2], offline.x_pst, rtol=2e-3, atol=2e-7)
 
 
 def test_valve_coils_is_a_switch():
