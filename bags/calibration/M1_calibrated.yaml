@@ -1,24 +1,26 @@
 parameters:
-  A_eff_sl: 1.3974843591238312e-06
-  A_eff_bl: 7.3374130154889546e-06
-  A_eff_se: 1.6533858809551647e-06
-  A_eff_be: 8.045261508195163e-06
-  td_on_sl: 3.70204201448887e-16
-  td_off_sl: 0.005810681010491816
-  td_on_bl: 2.0967453887498975e-12
-  td_off_bl: 0.008130830771486812
-  td_on_se: 1.445309553026984e-14
-  td_off_se: 0.0012777236829431783
-  td_on_be: 2.847864185721903e-15
-  td_off_be: 0.007204999490190102
+  A_eff_sl: 1.390702482975992e-06
+  A_eff_bl: 7.4917211939011676e-06
+  A_eff_se: 1.5124030463913114e-06
+  A_eff_be: 7.864669937732378e-06
+  u_fr: 9535.802673277505
+  td_on_sl: 2.106538921313266e-09
+  td_off_sl: 0.0038865393122353258
+  td_on_bl: 4.8390124997116385e-12
+  td_off_bl: 0.0037279740312972758
+  td_on_se: 2.106538921313266e-09
+  td_off_se: 0.0038865393122353258
+  td_on_be: 4.8390124997116385e-12
+  td_off_be: 0.0037279740312972758
+  valve_coils: 1.0
 meta:
   model: M1
-  mode: dead-times
+  mode: coils
   factors:
-    sl: 1.255261
-    bl: 1.210532
-    se: 1.485119
-    be: 1.327314
+    sl: 1.249169
+    bl: 1.23599
+    se: 1.358484
+    be: 1.29752
   trained_on:
   - mixed_valves
   - pulse_widths_big
@@ -48,30 +50,30 @@ meta:
     steps_small: 0.250043
     steps_small_p_sup_7p5bar: 0.299711
   chi_training:
-    mixed_valves: 0.087549
-    pulse_widths_big: 0.030344
-    pulse_widths_small: 0.02786
-    pulse_widths_small_p_sup_7p5bar: 0.030444
-    pulses_big: 0.049554
-    pulses_small: 0.04131
-    reference_clutch_cycle: 0.055676
-    reference_clutch_cycle_p_sup_10bar: 0.054286
-    reference_clutch_cycle_p_sup_6bar: 0.081798
-    slow_clutching_pwm: 0.036381
-    steps_big: 0.039927
-    steps_small: 0.030062
-    steps_small_p_sup_7p5bar: 0.040934
+    mixed_valves: 0.038949
+    pulse_widths_big: 0.02269
+    pulse_widths_small: 0.009681
+    pulse_widths_small_p_sup_7p5bar: 0.01338
+    pulses_big: 0.038036
+    pulses_small: 0.024083
+    reference_clutch_cycle: 0.025092
+    reference_clutch_cycle_p_sup_10bar: 0.025009
+    reference_clutch_cycle_p_sup_6bar: 0.025612
+    slow_clutching_pwm: 0.021901
+    steps_big: 0.019033
+    steps_small: 0.026532
+    steps_small_p_sup_7p5bar: 0.027546
   chi_held_out:
-    mixed_valves: 0.101715
-    pulse_widths_big: 0.032334
-    pulse_widths_small: 0.029512
-    pulse_widths_small_p_sup_7p5bar: 0.031749
-    pulses_big: 0.074107
-    pulses_small: 0.04308
-    reference_clutch_cycle: 0.058842
-    reference_clutch_cycle_p_sup_10bar: 0.056941
-    reference_clutch_cycle_p_sup_6bar: 0.093408
-    slow_clutching_pwm: 0.039919
-    steps_big: 0.053117
-    steps_small: 0.031913
-    steps_small_p_sup_7p5bar: 0.058813
+    mixed_valves: 0.046072
+    pulse_widths_big: 0.027785
+    pulse_widths_small: 0.009985
+    pulse_widths_small_p_sup_7p5bar: 0.017415
+    pulses_big: 0.050999
+    pulses_small: 0.029154
+    reference_clutch_cycle: 0.026753
+    reference_clutch_cycle_p_sup_10bar: 0.026736
+    reference_clutch_cycle_p_sup_6bar: 0.026338
+    slow_clutching_pwm: 0.022969
+    steps_big: 0.02039
+    steps_small: 0.02866
+    steps_small_p_sup_7p5bar: 0.036004

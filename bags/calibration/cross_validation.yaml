@@ -1,6 +1,6 @@
 best:
-  M1: M1 areas + dead-times
-  M2: M2 areas + dead-times
+  M1: M1 coils + areas + travel times
+  M2: M2 coils + areas + travel times
 variants:
 - label: M1 areas
   model: M1
@@ -386,6 +386,282 @@ variants:
       td_on_be: 4.252654511945514e-13
       td_off_be: 0.0073859937939945355
   n_simulations: 24431
+- label: M1 coils + areas + travel times
+  model: M1
+  mode: coils
+  factors:
+    sl: 1.249169
+    bl: 1.23599
+    se: 1.358484
+    be: 1.29752
+  trained_on:
+  - mixed_valves
+  - pulse_widths_big
+  - pulse_widths_small
+  - pulse_widths_small_p_sup_7p5bar
+  - pulses_big
+  - pulses_small
+  - reference_clutch_cycle
+  - reference_clutch_cycle_p_sup_10bar
+  - reference_clutch_cycle_p_sup_6bar
+  - slow_clutching_pwm
+  - steps_big
+  - steps_small
+  - steps_small_p_sup_7p5bar
+  chi_before:
+    mixed_valves: 0.526537
+    pulse_widths_big: 0.633645
+    pulse_widths_small: 0.527595
+    pulse_widths_small_p_sup_7p5bar: 0.515721
+    pulses_big: 0.628688
+    pulses_small: 0.547595
+    reference_clutch_cycle: 0.197184
+    reference_clutch_cycle_p_sup_10bar: 0.190993
+    reference_clutch_cycle_p_sup_6bar: 0.320329
+    slow_clutching_pwm: 0.182942
+    steps_big: 0.184416
+    steps_small: 0.250043
+    steps_small_p_sup_7p5bar: 0.299711
+  chi_training:
+    mixed_valves: 0.038949
+    pulse_widths_big: 0.02269
+    pulse_widths_small: 0.009681
+    pulse_widths_small_p_sup_7p5bar: 0.01338
+    pulses_big: 0.038036
+    pulses_small: 0.024083
+    reference_clutch_cycle: 0.025092
+    reference_clutch_cycle_p_sup_10bar: 0.025009
+    reference_clutch_cycle_p_sup_6bar: 0.025612
+    slow_clutching_pwm: 0.021901
+    steps_big: 0.019033
+    steps_small: 0.026532
+    steps_small_p_sup_7p5bar: 0.027546
+  chi_held_out:
+    mixed_valves: 0.046072
+    pulse_widths_big: 0.027785
+    pulse_widths_small: 0.009985
+    pulse_widths_small_p_sup_7p5bar: 0.017415
+    pulses_big: 0.050999
+    pulses_small: 0.029154
+    reference_clutch_cycle: 0.026753
+    reference_clutch_cycle_p_sup_10bar: 0.026736
+    reference_clutch_cycle_p_sup_6bar: 0.026338
+    slow_clutching_pwm: 0.022969
+    steps_big: 0.02039
+    steps_small: 0.02866
+    steps_small_p_sup_7p5bar: 0.036004
+  parameters:
+    A_eff_sl: 1.390702482975992e-06
+    A_eff_bl: 7.4917211939011676e-06
+    A_eff_se: 1.5124030463913114e-06
+    A_eff_be: 7.864669937732378e-06
+    u_fr: 9535.802673277505
+    td_on_sl: 2.106538921313266e-09
+    td_off_sl: 0.0038865393122353258
+    td_on_bl: 4.8390124997116385e-12
+    td_off_bl: 0.0037279740312972758
+    td_on_se: 2.106538921313266e-09
+    td_off_se: 0.0038865393122353258
+    td_on_be: 4.8390124997116385e-12
+    td_off_be: 0.0037279740312972758
+    valve_coils: 1.0
+  folds:
+    mixed_valves:
+      A_eff_sl: 1.3920670475275761e-06
+      A_eff_bl: 7.464323401712989e-06
+      A_eff_se: 1.514033915332629e-06
+      A_eff_be: 7.82039683281028e-06
+      u_fr: 13351.690552185943
+      td_on_sl: 1.6446067545933234e-12
+      td_off_sl: 0.003858292899352757
+      td_on_bl: 7.428455764617044e-13
+      td_off_bl: 0.0036558112592400094
+      td_on_se: 1.6446067545933234e-12
+      td_off_se: 0.003858292899352757
+      td_on_be: 7.428455764617044e-13
+      td_off_be: 0.0036558112592400094
+      valve_coils: 1.0
+    pulse_widths_big:
+      A_eff_sl: 1.3914899143127237e-06
+      A_eff_bl: 7.490703759215129e-06
+      A_eff_se: 1.5178414741380973e-06
+      A_eff_be: 7.818959565515652e-06
+      u_fr: 10602.68270694751
+      td_on_sl: 8.749374137314255e-08
+      td_off_sl: 0.0038963687650701855
+      td_on_bl: 1.89226868026923e-09
+      td_off_bl: 0.003591056093557589
+      td_on_se: 8.749374137314255e-08
+      td_off_se: 0.0038963687650701855
+      td_on_be: 1.89226868026923e-09
+      td_off_be: 0.003591056093557589
+      valve_coils: 1.0
+    pulse_widths_small:
+      A_eff_sl: 1.3903787963998383e-06
+      A_eff_bl: 7.490460230843004e-06
+      A_eff_se: 1.5095579738261828e-06
+      A_eff_be: 7.865433713956498e-06
+      u_fr: 9133.935427537534
+      td_on_sl: 2.3392960078020926e-08
+      td_off_sl: 0.0038954589557439715
+      td_on_bl: 8.762070240563483e-12
+      td_off_bl: 0.0037316569697764153
+      td_on_se: 2.3392960078020926e-08
+      td_off_se: 0.0038954589557439715
+      td_on_be: 8.762070240563483e-12
+      td_off_be: 0.0037316569697764153
+      valve_coils: 1.0
+    pulse_widths_small_p_sup_7p5bar:
+      A_eff_sl: 1.3914945789731968e-06
+      A_eff_bl: 7.492588255977441e-06
+      A_eff_se: 1.517752770894896e-06
+      A_eff_be: 7.861288763642234e-06
+      u_fr: 9004.02936631839
+      td_on_sl: 4.307768920375433e-10
+      td_off_sl: 0.0038001934575196705
+      td_on_bl: 1.76156380291132e-16
+      td_off_bl: 0.003722313977715716
+      td_on_se: 4.307768920375433e-10
+      td_off_se: 0.0038001934575196705
+      td_on_be: 1.76156380291132e-16
+      td_off_be: 0.003722313977715716
+      valve_coils: 1.0
+    pulses_big:
+      A_eff_sl: 1.3911714257494498e-06
+      A_eff_bl: 7.477368417910188e-06
+      A_eff_se: 1.514620750373002e-06
+      A_eff_be: 7.830008018255313e-06
+      u_fr: 9964.874741250625
+      td_on_sl: 6.183847571208317e-12
+      td_off_sl: 0.0038799730670509673
+      td_on_bl: 9.913101800056767e-12
+      td_off_bl: 0.004042849962660331
+      td_on_se: 6.183847571208317e-12
+      td_off_se: 0.0038799730670509673
+      td_on_be: 9.913101800056767e-12
+      td_off_be: 0.004042849962660331
+      valve_coils: 1.0
+    pulses_small:
+      A_eff_sl: 1.390824786098966e-06
+      A_eff_bl: 7.485831432453991e-06
+      A_eff_se: 1.5106252397433019e-06
+      A_eff_be: 7.856845411891094e-06
+      u_fr: 6700.058928755368
+      td_on_sl: 1.8733936039466435e-15
+      td_off_sl: 0.003961643092675882
+      td_on_bl: 5.135073592471006e-19
+      td_off_bl: 0.0037282610443781835
+      td_on_se: 1.8733936039466435e-15
+      td_off_se: 0.003961643092675882
+      td_on_be: 5.135073592471006e-19
+      td_off_be: 0.0037282610443781835
+      valve_coils: 1.0
+    reference_clutch_cycle:
+      A_eff_sl: 1.3915647771616435e-06
+      A_eff_bl: 7.510836410633471e-06
+      A_eff_se: 1.5167460028084483e-06
+      A_eff_be: 7.908701432125007e-06
+      u_fr: 11168.566403580175
+      td_on_sl: 5.767284775031977e-10
+      td_off_sl: 0.0038910824642602116
+      td_on_bl: 6.962341126204249e-14
+      td_off_bl: 0.0036876028294901947
+      td_on_se: 5.767284775031977e-10
+      td_off_se: 0.0038910824642602116
+      td_on_be: 6.962341126204249e-14
+      td_off_be: 0.0036876028294901947
+      valve_coils: 1.0
+    reference_clutch_cycle_p_sup_10bar:
+      A_eff_sl: 1.3916080957931667e-06
+      A_eff_bl: 7.510309646417207e-06
+      A_eff_se: 1.5169569025317361e-06
+      A_eff_be: 7.90970423766624e-06
+      u_fr: 11343.183721614047
+      td_on_sl: 6.602611349765855e-12
+      td_off_sl: 0.0038917938861419803
+      td_on_bl: 4.494134808374626e-14
+      td_off_bl: 0.0036907612096455946
+      td_on_se: 6.602611349765855e-12
+      td_off_se: 0.0038917938861419803
+      td_on_be: 4.494134808374626e-14
+      td_off_be: 0.0036907612096455946
+      valve_coils: 1.0
+    reference_clutch_cycle_p_sup_6bar:
+      A_eff_sl: 1.3914257566434153e-06
+      A_eff_bl: 7.4841337536609305e-06
+      A_eff_se: 1.5168997919331949e-06
+      A_eff_be: 7.870605371929215e-06
+      u_fr: 9999.364166857033
+      td_on_sl: 1.021165722276803e-16
+      td_off_sl: 0.0038868080081513145
+      td_on_bl: 1.635767701768854e-16
+      td_off_bl: 0.0037653827158747447
+      td_on_se: 1.021165722276803e-16
+      td_off_se: 0.0038868080081513145
+      td_on_be: 1.635767701768854e-16
+      td_off_be: 0.0037653827158747447
+      valve_coils: 1.0
+    slow_clutching_pwm:
+      A_eff_sl: 1.3912966892132262e-06
+      A_eff_bl: 7.5074338811646495e-06
+      A_eff_se: 1.5153331862941428e-06
+      A_eff_be: 7.896781364423125e-06
+      u_fr: 10883.44322286961
+      td_on_sl: 4.1685157025646875e-13
+      td_off_sl: 0.0038917050398105777
+      td_on_bl: 5.377020093778247e-16
+      td_off_bl: 0.0036918948979795196
+      td_on_se: 4.1685157025646875e-13
+      td_off_se: 0.0038917050398105777
+      td_on_be: 5.377020093778247e-16
+      td_off_be: 0.0036918948979795196
+      valve_coils: 1.0
+    steps_big:
+      A_eff_sl: 1.3909722361787604e-06
+      A_eff_bl: 7.4953404262455124e-06
+      A_eff_se: 1.5161051804459073e-06
+      A_eff_be: 7.837792175003266e-06
+      u_fr: 9588.332427350433
+      td_on_sl: 1.0444610479624512e-12
+      td_off_sl: 0.0038912861758004158
+      td_on_bl: 1.4136676028055095e-15
+      td_off_bl: 0.003695435715221551
+      td_on_se: 1.0444610479624512e-12
+      td_off_se: 0.0038912861758004158
+      td_on_be: 1.4136676028055095e-15
+      td_off_be: 0.003695435715221551
+      valve_coils: 1.0
+    steps_small:
+      A_eff_sl: 1.3939336135759711e-06
+      A_eff_bl: 7.484247139386884e-06
+      A_eff_se: 1.5053853556200005e-06
+      A_eff_be: 7.864509383496685e-06
+      u_fr: 7994.926100414535
+      td_on_sl: 2.7661201182608214e-09
+      td_off_sl: 0.003792490558668951
+      td_on_bl: 1.3283829158520524e-08
+      td_off_bl: 0.003751242978300913
+      td_on_se: 2.7661201182608214e-09
+      td_off_se: 0.003792490558668951
+      td_on_be: 1.3283829158520524e-08
+      td_off_be: 0.003751242978300913
+      valve_coils: 1.0
+    steps_small_p_sup_7p5bar:
+      A_eff_sl: 1.3763954771557447e-06
+      A_eff_bl: 7.495713629814206e-06
+      A_eff_se: 1.4933451673923762e-06
+      A_eff_be: 7.875488773025508e-06
+      u_fr: 7850.766414409323
+      td_on_sl: 2.984764625672445e-16
+      td_off_sl: 0.0041063934295717
+      td_on_bl: 2.8333094058565768e-14
+      td_off_bl: 0.003712836215967633
+      td_on_se: 2.984764625672445e-16
+      td_off_se: 0.0041063934295717
+      td_on_be: 2.8333094058565768e-14
+      td_off_be: 0.003712836215967633
+      valve_coils: 1.0
+  n_simulations: 19824
 - label: M2 areas + dead-times
   model: M2
   mode: dead-times
@@ -634,3 +910,265 @@ variants:
       td_on_be: 0.003291029522100117
       td_off_be: 0.005071762166255663
   n_simulations: 41527
+- label: M2 coils + areas + travel times
+  model: M2
+  mode: coils
+  factors:
+    sl: 1.183631
+    bl: 1.214011
+    se: 0.931616
+    be: 1.183758
+  trained_on:
+  - mixed_valves
+  - pulse_widths_big
+  - pulse_widths_small
+  - pulse_widths_small_p_sup_7p5bar
+  - pulses_big
+  - pulses_small
+  - reference_clutch_cycle
+  - reference_clutch_cycle_p_sup_10bar
+  - reference_clutch_cycle_p_sup_6bar
+  - slow_clutching_pwm
+  - steps_big
+  - steps_small
+  - steps_small_p_sup_7p5bar
+  chi_before:
+    mixed_valves: 0.531919
+    pulse_widths_big: 0.644635
+    pulse_widths_small: 0.531286
+    pulse_widths_small_p_sup_7p5bar: 0.517866
+    pulses_big: 0.628273
+    pulses_small: 0.539913
+    reference_clutch_cycle: 0.20327
+    reference_clutch_cycle_p_sup_10bar: 0.195589
+    reference_clutch_cycle_p_sup_6bar: 0.328811
+    slow_clutching_pwm: 0.204256
+    steps_big: 0.208019
+    steps_small: 0.257182
+    steps_small_p_sup_7p5bar: 0.303347
+  chi_training:
+    mixed_valves: 0.113615
+    pulse_widths_big: 0.140245
+    pulse_widths_small: 0.097177
+    pulse_widths_small_p_sup_7p5bar: 0.097579
+    pulses_big: 0.116449
+    pulses_small: 0.106659
+    reference_clutch_cycle: 0.091639
+    reference_clutch_cycle_p_sup_10bar: 0.08964
+    reference_clutch_cycle_p_sup_6bar: 0.141609
+    slow_clutching_pwm: 0.079445
+    steps_big: 0.076983
+    steps_small: 0.091643
+    steps_small_p_sup_7p5bar: 0.105772
+  chi_held_out:
+    mixed_valves: 0.11554
+    pulse_widths_big: 0.149556
+    pulse_widths_small: 0.097311
+    pulse_widths_small_p_sup_7p5bar: 0.099814
+    pulses_big: 0.12504
+    pulses_small: 0.11521
+    reference_clutch_cycle: 0.095357
+    reference_clutch_cycle_p_sup_10bar: 0.093859
+    reference_clutch_cycle_p_sup_6bar: 0.144522
+    slow_clutching_pwm: 0.080048
+    steps_big: 0.077125
+    steps_small: 0.092744
+    steps_small_p_sup_7p5bar: 0.108522
+  parameters:
+    A_eff_sl: 1.3177386919072197e-06
+    A_eff_bl: 7.35849883731333e-06
+    A_eff_se: 1.0371695356974333e-06
+    A_eff_be: 7.175123721269159e-06
+    td_on_sl: 0.003976827199981323
+    td_off_sl: 0.006230196627763465
+    td_on_bl: 0.008656611195592597
+    td_off_bl: 0.007395651625087526
+    td_on_se: 0.003976827199981323
+    td_off_se: 0.006230196627763465
+    td_on_be: 0.008656611195592597
+    td_off_be: 0.007395651625087526
+    valve_coils: 1.0
+  folds:
+    mixed_valves:
+      A_eff_sl: 1.3181789269030933e-06
+      A_eff_bl: 7.331192099026567e-06
+      A_eff_se: 1.034739915500074e-06
+      A_eff_be: 7.184961572594353e-06
+      td_on_sl: 0.004041565110022287
+      td_off_sl: 0.006230366247302516
+      td_on_bl: 0.008348404699924443
+      td_off_bl: 0.007258520972333718
+      td_on_se: 0.004041565110022287
+      td_off_se: 0.006230366247302516
+      td_on_be: 0.008348404699924443
+      td_off_be: 0.007258520972333718
+      valve_coils: 1.0
+    pulse_widths_big:
+      A_eff_sl: 1.3163628274827583e-06
+      A_eff_bl: 7.385577435290369e-06
+      A_eff_se: 1.0227738147858986e-06
+      A_eff_be: 7.358554097380575e-06
+      td_on_sl: 0.004001156918973101
+      td_off_sl: 0.006230810914081918
+      td_on_bl: 0.012771503718660857
+      td_off_bl: 0.009093527028737612
+      td_on_se: 0.004001156918973101
+      td_off_se: 0.006230810914081918
+      td_on_be: 0.012771503718660857
+      td_off_be: 0.009093527028737612
+      valve_coils: 1.0
+    pulse_widths_small:
+      A_eff_sl: 1.3157711649342868e-06
+      A_eff_bl: 7.358257919507964e-06
+      A_eff_se: 1.0296195820972093e-06
+      A_eff_be: 7.181766022862896e-06
+      td_on_sl: 0.003954844754431833
+      td_off_sl: 0.006229356533758651
+      td_on_bl: 0.008697936610139956
+      td_off_bl: 0.007422350926053899
+      td_on_se: 0.003954844754431833
+      td_off_se: 0.006229356533758651
+      td_on_be: 0.008697936610139956
+      td_off_be: 0.007422350926053899
+      valve_coils: 1.0
+    pulse_widths_small_p_sup_7p5bar:
+      A_eff_sl: 1.3122877265026864e-06
+      A_eff_bl: 7.358617000535247e-06
+      A_eff_se: 1.0027874208686847e-06
+      A_eff_be: 7.19994985209669e-06
+      td_on_sl: 0.0031495312034209343
+      td_off_sl: 0.0056840955066069935
+      td_on_bl: 0.008675112062961416
+      td_off_bl: 0.007423186427868148
+      td_on_se: 0.0031495312034209343
+      td_off_se: 0.0056840955066069935
+      td_on_be: 0.008675112062961416
+      td_off_be: 0.007423186427868148
+      valve_coils: 1.0
+    pulses_big:
+      A_eff_sl: 1.3169680000725511e-06
+      A_eff_bl: 7.345792037302783e-06
+      A_eff_se: 1.0236479251875637e-06
+      A_eff_be: 7.2870681782806005e-06
+      td_on_sl: 0.004038087814776047
+      td_off_sl: 0.006230798245065344
+      td_on_bl: 0.010581902845195659
+      td_off_bl: 0.008829705450889585
+      td_on_se: 0.004038087814776047
+      td_off_se: 0.006230798245065344
+      td_on_be: 0.010581902845195659
+      td_off_be: 0.008829705450889585
+      valve_coils: 1.0
+    pulses_small:
+      A_eff_sl: 1.3240562566074961e-06
+      A_eff_bl: 7.357090230686572e-06
+      A_eff_se: 1.0876394386272742e-06
+      A_eff_be: 7.135830550887992e-06
+      td_on_sl: 0.005258493804693822
+      td_off_sl: 0.007419302398354957
+      td_on_bl: 0.008529416635979926
+      td_off_bl: 0.007298182011099462
+      td_on_se: 0.005258493804693822
+      td_off_se: 0.007419302398354957
+      td_on_be: 0.008529416635979926
+      td_off_be: 0.007298182011099462
+      valve_coils: 1.0
+    reference_clutch_cycle:
+      A_eff_sl: 1.3165563759901403e-06
+      A_eff_bl: 7.362386553725133e-06
+      A_eff_se: 1.0248757604104676e-06
+      A_eff_be: 7.0965201007193e-06
+      td_on_sl: 0.004001205834378034
+      td_off_sl: 0.006230804043176494
+      td_on_bl: 0.008377894098271891
+      td_off_bl: 0.0071821826788322
+      td_on_se: 0.004001205834378034
+      td_off_se: 0.006230804043176494
+      td_on_be: 0.008377894098271891
+      td_off_be: 0.0071821826788322
+      valve_coils: 1.0
+    reference_clutch_cycle_p_sup_10bar:
+      A_eff_sl: 1.3164456035427912e-06
+      A_eff_bl: 7.360842531574655e-06
+      A_eff_se: 1.0241176636470206e-06
+      A_eff_be: 7.0899350002409915e-06
+      td_on_sl: 0.004000982293800947
+      td_off_sl: 0.00623085622304153
+      td_on_bl: 0.008369325371845539
+      td_off_bl: 0.007179696453460846
+      td_on_se: 0.004000982293800947
+      td_off_se: 0.00623085622304153
+      td_on_be: 0.008369325371845539
+      td_off_be: 0.007179696453460846
+      valve_coils: 1.0
+    reference_clutch_cycle_p_sup_6bar:
+      A_eff_sl: 1.3158161060026562e-06
+      A_eff_bl: 7.376230249343628e-06
+      A_eff_se: 1.0253516121023925e-06
+      A_eff_be: 7.159736743513273e-06
+      td_on_sl: 1.2061764849673208e-22
+      td_off_sl: 0.0036498905933761566
+      td_on_bl: 0.008773898629385522
+      td_off_bl: 0.007375688641589847
+      td_on_se: 1.2061764849673208e-22
+      td_off_se: 0.0036498905933761566
+      td_on_be: 0.008773898629385522
+      td_off_be: 0.007375688641589847
+      valve_coils: 1.0
+    slow_clutching_pwm:
+      A_eff_sl: 1.3177951760345257e-06
+      A_eff_bl: 7.358294733882935e-06
+      A_eff_se: 1.0337973358218328e-06
+      A_eff_be: 7.143223889355672e-06
+      td_on_sl: 0.0039972428565226
+      td_off_sl: 0.006227615253171416
+      td_on_bl: 0.008555686091882462
+      td_off_bl: 0.007322787553620984
+      td_on_se: 0.0039972428565226
+      td_off_se: 0.006227615253171416
+      td_on_be: 0.008555686091882462
+      td_off_be: 0.007322787553620984
+      valve_coils: 1.0
+    steps_big:
+      A_eff_sl: 1.3174509079672627e-06
+      A_eff_bl: 7.362215922761946e-06
+      A_eff_se: 1.035028166459245e-06
+      A_eff_be: 7.194094308461084e-06
+      td_on_sl: 0.003977109437309257
+      td_off_sl: 0.006229839354678353
+      td_on_bl: 0.008479419638589699
+      td_off_bl: 0.007303856123850043
+      td_on_se: 0.003977109437309257
+      td_off_se: 0.006229839354678353
+      td_on_be: 0.008479419638589699
+      td_off_be: 0.007303856123850043
+      valve_coils: 1.0
+    steps_small:
+      A_eff_sl: 1.3253619566767362e-06
+      A_eff_bl: 7.3559612824855095e-06
+      A_eff_se: 1.0552144771265691e-06
+      A_eff_be: 7.161239260931828e-06
+      td_on_sl: 0.004141561171833833
+      td_off_sl: 0.0062301603841311785
+      td_on_bl: 0.008718762434864512
+      td_off_bl: 0.007427704222623322
+      td_on_se: 0.004141561171833833
+      td_off_se: 0.0062301603841311785
+      td_on_be: 0.008718762434864512
+      td_off_be: 0.007427704222623322
+      valve_coils: 1.0
+    steps_small_p_sup_7p5bar:
+      A_eff_sl: 1.3188175357283646e-06
+      A_eff_bl: 7.36852641965427e-06
+      A_eff_se: 1.0707981166874777e-06
+      A_eff_be: 7.1513377540884844e-06
+      td_on_sl: 0.003871841723581607
+      td_off_sl: 0.006228848362311463
+      td_on_bl: 0.008826328189047572
+      td_off_bl: 0.007417992483650356
+      td_on_se: 0.003871841723581607
+      td_off_se: 0.006228848362311463
+      td_on_be: 0.008826328189047572
+      td_off_be: 0.007417992483650356
+      valve_coils: 1.0
+  n_simulations: 18642

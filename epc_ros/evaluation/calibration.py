@@ -55,6 +55,9 @@ TD_START_MS: dict[str, float] = {"on": 2.0, "off": 10.0}
 """Start values of the opening / closing dead-times in a fit [ms]: M0's valves open 3-4 ms
 and close 6-17 ms after the command (docs/model_notes.md)."""
 
+TRAVEL_TIMES: tuple[str, ...] = ("td_on_small", "td_off_small", "td_on_big", "td_off_big")
+"""The coil law's fitted travel times: one opening and one closing time per valve size."""
+
 TRAVEL_START_MS: dict[tuple[str, str], float] = {
     ("on", "small"): 1.2, ("on", "big"): 3.2, ("off", "small"): 5.2, ("off", "big"): 8.8}
 """Start values of the armature travel times under the coil law [ms]: what M0's valves take
@@ -78,9 +81,18 @@ class FitSpace:
     friction: bool = False
 
     @property
+    def times(self) -> tuple[str, ...]:
+        """Names of the fitted times: the eight dead-time symbols, or under the coil law the four
+        travel times per valve size (``td_on_small`` ...: sl and se are one valve type, bl and be
+        the other, with one armature, spring and coil each)."""
+        if not self.dead_times:
+            return ()
+        return TRAVEL_TIMES if self.coils else DEAD_TIMES
+
+    @property
     def names(self) -> tuple[str, ...]:
-        """Names of the unknowns: the factor groups, ``u_fr``, then the dead-time symbols."""
-        return tuple(self.groups) + (("u_fr",) if self.friction else ()) + (DEAD_TIMES if self.dead_times else ())
+        """Names of the unknowns: the factor groups, ``u_fr``, then :attr:`times`."""
+        return tuple(self.groups) + (("u_fr",) if self.friction else ()) + self.times
 
     def for_model(self, model: str) -> FitSpace:
         """This space for ``model``: without ``u_fr`` for a model without friction (M2, A2)."""
@@ -93,17 +105,15 @@ class FitSpace:
 
     def start(self) -> np.ndarray:
         """Start theta: factors 1, dead-times TD_START_MS (travel times TRAVEL_START_MS)."""
-        if not self.dead_times:
-            tds: list[float] = []
-        elif self.coils:
-            tds = [TRAVEL_START_MS[s.split("_")[1], VALVE_SIZE[s.split("_")[2]]] for s in DEAD_TIMES]
+        if self.coils:
+            tds = [TRAVEL_START_MS[name.split("_")[1], name.split("_")[2]] for name in self.times]
         else:
-            tds = [TD_START_MS[s.split("_")[1]] for s in DEAD_TIMES]
+            tds = [TD_START_MS[name.split("_")[1]] for name in self.times]
         return np.array([0.0] * self._n_log + tds)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) on theta: log FACTOR_RANGE, log FRICTION_RANGE, dead-times in [0, TD_MAX] ms."""
-        n_g, n_f, n_t = len(self.groups), int(self.friction), 8 if self.dead_times else 0
+        n_g, n_f, n_t = len(self.groups), int(self.friction), len(self.times)
         lo = [math.log(FACTOR_RANGE[0])] * n_g + [math.log(FRICTION_RANGE[0])] * n_f + [0.0] * n_t
         hi = [math.log(FACTOR_RANGE[1])] * n_g + [math.log(FRICTION_RANGE[1])] * n_f + [TD_MAX / MS] * n_t
         return np.array(lo), np.array(hi)
@@ -127,8 +137,11 @@ class FitSpace:
         out = area_overrides(self.factors(theta), self.name, p)
         if self.friction:
             out["u_fr"] = float(math.exp(theta[len(self.groups)])) * p.u_fr
-        if self.dead_times:
-            out.update({s: float(v) * MS for s, v in zip(DEAD_TIMES, theta[self._n_log:])})
+        times = dict(zip(self.times, theta[self._n_log:]))
+        for symbol in DEAD_TIMES if self.dead_times else ():
+            kind, valve = symbol.split("_")[1:]
+            value = times[f"td_{kind}_{VALVE_SIZE[valve]}"] if self.coils else times[symbol]
+            out[symbol] = float(value) * MS
         if self.coils:
             out["valve_coils"] = 1.0
         return out
@@ -141,7 +154,7 @@ MODES: dict[str, FitSpace] = {
     "coils": FitSpace("coils", {v: (v,) for v in VALVES}, True, coils=True, friction=True),
 }
 """Calibration modes: two area factors, four areas, four areas and eight dead-times, and the
-coil law with four areas, the friction steepness (M1) and eight travel times."""
+coil law with four areas, the friction steepness (M1) and four travel times (per valve size)."""
 
 
 def area_overrides(factors: Mapping[str, float], mode: str = "factors",

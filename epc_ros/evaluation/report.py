@@ -225,9 +225,9 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
             "**held-out** chi of a bag is that of a fit that never saw it. *areas*: the four "
             "lumped effective areas (A6); *areas + dead-times*: those and the eight valve "
             "command dead-times `td_on_*`, `td_off_*`; *coils + areas + travel times*: the valves "
-            "opened and shut by M0's coil law (`valve_coils = 1`), the four areas and the eight "
-            "`td_*` as the armatures' travel times, for M1 also its friction steepness `u_fr` (A5; "
-            "docs/model_notes.md). In the parameter "
+            "opened and shut by M0's coil law (`valve_coils = 1`), the four areas, the armatures' "
+            "travel times (one opening and one closing time per valve size, as the eight `td_*`) "
+            "and for M1 its friction steepness `u_fr` (A5; docs/model_notes.md). In the parameter "
             "files: " + ", ".join(f"`{m}_calibrated.yaml` = {lab}" for m, lab in best.items())
             + " (the lowest RMS held-out chi of its model). chi in %.",
             "",

@@ -21,7 +21,7 @@ from epc_ros.evaluation.calibration import (
 )
 from epc_ros.io.bags import trace_from_bag, write_trace_bag
 from epc_ros.models import Parameters, make_model
-from epc_ros.models.parameters import load_parameter_file, save_parameter_file, split_overrides
+from epc_ros.models.parameters import VALVE_SIZE, load_parameter_file, save_parameter_file, split_overrides
 from epc_ros.simulation import DutySchedule
 from epc_ros.simulation.simulate import simulate_named
 
@@ -64,16 +64,20 @@ def test_calibration_recovers_known_dead_times_from_a_bag(tmp_path):
 
 def test_calibration_recovers_known_travel_times_under_the_coil_law(tmp_path):
     """The same with the coil law (mode ``coils``): an M1 bag made with valve_coils = 1,
-    known areas and travel times is fitted back to them from M0's travel times: every
-    travel time within 0.1 ms, every area within 0.5 %."""
-    truth = {**area_overrides(TRUTH_AREAS, "areas"), **TRUTH_TD, "valve_coils": 1.0}
+    known areas, friction steepness and travel times (one pair per valve size) is fitted
+    back to them from M0's travel times and u_fr 1000 s/m: every travel time within 0.1 ms,
+    every area and u_fr within 0.5 %."""
+    travel = {"td_on_small": 0.8e-3, "td_off_small": 4.0e-3, "td_on_big": 2.0e-3, "td_off_big": 6.5e-3}
+    truth_td = {s: travel[f"td_{s.split('_')[1]}_{VALVE_SIZE[s.split('_')[2]]}"] for s in TRUTH_TD}
+    truth = {**area_overrides(TRUTH_AREAS, "areas"), **truth_td, "u_fr": 3000.0, "valve_coils": 1.0}
     made = simulate_named("M1", PULSES, truth)
     ref = trace_from_bag(write_trace_bag(tmp_path / "made_with_coils", made))
     result = fit("M1", {"bag": ref}, "coils", max_nfev=30)
     assert result.overrides["valve_coils"] == 1.0
-    for s, v in TRUTH_TD.items():
+    for s, v in truth_td.items():
         assert result.overrides[s] == pytest.approx(v, abs=1e-4), s
     assert result.factors == pytest.approx(TRUTH_AREAS, rel=5e-3)
+    assert result.overrides["u_fr"] == pytest.approx(3000.0, rel=5e-3)
     assert MODES["coils"].defaults()["valve_coils"] == 0.0  # "before" is the paper's M1
 
 

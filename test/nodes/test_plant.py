@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from epc_ros import topics
-from epc_ros.models import make_model
+from epc_ros.models import Model, make_model
+from epc_ros.models.parameters import load_parameter_file, split_overrides
 from epc_ros.nodes.plant import PlantNode
 from epc_ros.nodes.replay import ReplayNode
 from epc_ros.simulation import Stepper, reference_clutch_cycle, simulate
@@ -20,11 +22,20 @@ stepper (rtol 1e-4) but end steps at different times (the plant at every 1 ms st
 simulate at the schedule's rows); M0's stick/slip and valve events amplify that."""
 
 
-def offline_per_step(model: str, t_end: float, rate_hz: float = 1000.0) -> np.ndarray:
+CALIBRATED = Path(__file__).resolve().parents[2] / "bags" / "calibration" / "M1_calibrated.yaml"
+"""The committed calibrated M1 (under the coil law: the reference cycle's se at 0.3 is just above pull-in)."""
+
+
+def plant_model(model: str, params_file: str = "") -> Model:
+    """The model a plant with ``model`` and ``model_params_file`` steps."""
+    return make_model(model, *split_overrides(load_parameter_file(params_file))) if params_file else make_model(model)
+
+
+def offline_per_step(model: Model, t_end: float, rate_hz: float = 1000.0) -> np.ndarray:
     """Outputs [p_ch, x_pst] of the plant's engine driven offline exactly as the plant is:
     one Stepper, advance_to(k / rate_hz) with the duty cycles in force at the step start."""
     schedule = reference_clutch_cycle()
-    stepper = Stepper(make_model(model))
+    stepper = Stepper(model)
     out = [stepper.model.outputs(stepper.x)]
     for k in range(round(t_end * rate_hz)):
         stepper.advance_to((k + 1) * (1.0 / rate_hz), schedule.at(k / rate_hz))
@@ -32,20 +43,21 @@ def offline_per_step(model: str, t_end: float, rate_hz: float = 1000.0) -> np.nd
     return np.array(out)
 
 
-@pytest.mark.parametrize("model,t_end", [("M0", 0.7), ("M1", 1.2)])
-def test_lockstep_outputs_match_offline_simulation(graph, duty_csv, model, t_end):
+@pytest.mark.parametrize("model,t_end,params_file", [("M0", 0.7, ""), ("M1", 1.2, ""), ("M1", 1.2, str(CALIBRATED))],
+                         ids=["M0", "M1", "M1 calibrated"])
+def test_lockstep_outputs_match_offline_simulation(graph, duty_csv, model, t_end, params_file):
     """Lockstep outputs equal the offline per-step run bit for bit, and simulate() within TOL."""
     probe = graph.probe()
-    graph.add(PlantNode, model=model, clock_mode="sim", lockstep=True, t_end=t_end,
+    graph.add(PlantNode, model=model, clock_mode="sim", lockstep=True, t_end=t_end, model_params_file=params_file,
               wait_for_subscribers=2, start_delay=0.2)  # probe and replay
     graph.add(ReplayNode, file=str(duty_csv), lockstep=True)
     n = round(t_end * 1000) + 1
     assert graph.wait_for(lambda: probe.count(topics.X_PST) >= n, timeout=60)
     t, p_ch, x_pst = probe.outputs(rate_hz=1000.0)
-    ref = simulate(make_model(model), reference_clutch_cycle(), t_end)
+    ref = simulate(plant_model(model, params_file), reference_clutch_cycle(), t_end)
     assert t.size == ref.t.size == n
     assert np.ptp(ref.x_pst) > 5e-3  # the manoeuvre really moves the piston
-    np.testing.assert_array_equal(np.column_stack([p_ch, x_pst]), offline_per_step(model, t_end))
+    np.testing.assert_array_equal(np.column_stack([p_ch, x_pst]), offline_per_step(plant_model(model, params_file), t_end))
     assert np.max(np.abs(p_ch - ref.p_ch)) <= TOL[model] * np.ptp(ref.p_ch)
     assert np.max(np.abs(x_pst - ref.x_pst)) <= TOL[model] * np.ptp(ref.x_pst)
     state = probe.array(topics.STATE)
