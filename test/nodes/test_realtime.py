@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from epc_ros import topics
-from epc_ros.control import PositionController, clutch_ramps, figures, run_closed_loop
+from epc_ros.control import ControllerParams, PositionController, clutch_ramps, figures, run_closed_loop
 from epc_ros.evaluation import tracking
 from epc_ros.io.bags import read_bag
 from epc_ros.models import make_model
@@ -28,12 +28,13 @@ def published_steps(proc) -> int:
     return int(m.group(1))
 
 
-def start_loop(graph, bag: Path, model: str):
-    """Evaluator, controller and a wall-clock plant as subprocesses; the plant starts once the
-    controller, the evaluator and the probe have matched its x_pst."""
+def start_loop(graph, bag: Path, model: str, controller: dict | None = None):
+    """Evaluator, controller (with parameters ``controller``) and a wall-clock plant as
+    subprocesses; the plant starts once the controller, the evaluator and the probe have
+    matched its x_pst."""
     probe = graph.probe(record=[topics.X_PST])
     ev = graph.spawn("evaluator", {"bag": str(bag)})
-    ctl = graph.spawn("controller", {})
+    ctl = graph.spawn("controller", controller or {})
     plant = graph.spawn("plant", {"model": model, "wait_for_subscribers": 3, "start_delay": 1.5})
     assert graph.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=60)
     return probe, ev, ctl, plant
@@ -68,16 +69,19 @@ def test_real_time_loop_holds_a_set_point(graph, tmp_path, model):
     assert read_bag(bag, only=(topics.X_PST,)).times[topics.X_PST].size == n  # every step recorded
 
 
-@pytest.mark.parametrize("model", ["M1", "M0"])
-def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path, model):
+@pytest.mark.parametrize(("model", "preview"), [("M1", 0.0), ("M0", 0.0), ("M1", 0.1)],
+                         ids=["M1", "M0", "M1 preview 0.1 s"])
+def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path, model, preview):
     """clutch_ramps replayed on the wall clock: RMS |x_pst - x_ref| within max(0.3 mm, 50 %)
-    of the offline closed loop's on the same profile (recorded by the evaluator)."""
+    of the offline closed loop's on the same profile (recorded by the evaluator); with
+    set-point preview the replay publishes epc/x_ref_preview and the controller plans over it."""
     profile = clutch_ramps()
     csv = tmp_path / "clutch_ramps.csv"
     profile.to_csv(csv)
     bag = tmp_path / "ramps"
-    probe, ev, ctl, plant = start_loop(graph, bag, model)
-    replay = graph.spawn("replay", {"file": str(csv), "wait_for_subscribers": 2, "start_delay": 1.0})
+    probe, ev, ctl, plant = start_loop(graph, bag, model, {"t_preview": preview} if preview else None)
+    replay = graph.spawn("replay", {"file": str(csv), "wait_for_subscribers": 2, "start_delay": 1.0,
+                                    **({"preview": preview} if preview else {})})
     assert replay.wait(timeout=60) == 0  # exits after the profile's last set-point
     graph.wait_for(lambda: False, timeout=0.5)
     for proc in (plant, ctl, ev):
@@ -86,8 +90,9 @@ def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path, model):
     rt = tracking(rec.times[topics.X_REF] * 1e-9, rec.values[topics.X_REF],
                   rec.times[topics.X_PST] * 1e-9, rec.values[topics.X_PST], duration=profile.t_end)
     rms_rt = rt.rms_error
-    offline = run_closed_loop(make_model(model), PositionController(), profile, profile.t_end)
+    offline = run_closed_loop(make_model(model), PositionController(ControllerParams(t_preview=preview)), profile,
+                              profile.t_end)
     rms_off = figures(offline).rms_error_set
     assert rt.n >= 0.5 * 1000 * profile.t_end, rt.n  # dropped steps are integrated, not queued
-    print(f"{model} ramps RMS real time {rms_rt * 1e3:.3f} mm, offline {rms_off * 1e3:.3f} mm")
+    print(f"{model} ramps (preview {preview} s) RMS real time {rms_rt * 1e3:.3f} mm, offline {rms_off * 1e3:.3f} mm")
     assert rms_rt <= rms_off + max(0.3e-3, 0.5 * rms_off), (rms_rt, rms_off)
