@@ -34,7 +34,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .deadtime import T_SNAP, CommandDelay
-from .parameters import VALVES, Disturbances, Parameters
+from .parameters import VALVES, Disturbances, ParameterError, Parameters
 
 COIL_SYMBOLS: tuple[str, ...] = tuple(
     f"{s}_{size}" for size in ("small", "big") for s in ("N", "R_coil", "d_arm", "s", "x_0", "x_lim2")
@@ -77,7 +77,7 @@ def coils(p: Parameters, d: Disturbances) -> tuple[Coil, ...]:
         rel_shut = p.Rel - p.x_lim1 / mu_A
         rel_open = p.Rel - x_lim2 / mu_A
         if rel_open <= 0.0:
-            raise ValueError(f"valve {v}: Rel(x_lim2) = {rel_open:g} A/Vs must stay positive for the coil law")
+            raise ParameterError(f"valve {v}: Rel(x_lim2) = {rel_open:g} A/Vs must stay positive for the coil law")
         R_on = R_coil + p.r_DS
         out.append(Coil(
             L_shut=N * N / rel_shut,

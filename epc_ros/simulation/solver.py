@@ -150,15 +150,16 @@ class Stepper:
             self._delay = None
             return
         on, off = td if td is not None else ((0.0,) * 4, (0.0,) * 4)
+        delay = self._delay
         if coil is None:
-            if type(self._delay) is not CommandDelay:
-                self._delay = CommandDelay(on, off)
-        elif not isinstance(self._delay, ValveCoils):
-            self._delay = ValveCoils(coil, on, off)
+            if type(delay) is not CommandDelay:
+                delay = CommandDelay(on, off)
+        elif not isinstance(delay, ValveCoils):
+            delay = ValveCoils(coil, on, off)
         else:
-            self._delay.set_coils(coil)
-        assert self._delay is not None
-        self._delay.set_dead_times(on, off)  # pending commands stay pending
+            delay.set_coils(coil)
+        delay.set_dead_times(on, off)  # pending commands stay pending
+        self._delay = delay
 
     @property
     def x(self) -> np.ndarray:
