@@ -83,6 +83,25 @@ def test_wall_clock_plant_keeps_simulated_time(graph):
     assert graph.wait_for(lambda: probe.count(topics.X_PST) >= 1500, timeout=10)
 
 
+def test_wall_clock_plant_runs_the_coil_law_of_the_calibrated_m1(graph):
+    """The committed calibrated M1 (valve_coils = 1) on the wall clock: a held sl duty of 0.25,
+    below the small valve's pull-in (0.30), passes no air; 0.5 opens the valve and fills."""
+    probe = graph.probe()
+    plant = graph.add(PlantNode, model="M1", model_params_file=str(CALIBRATED))
+    assert plant.stepper.model.valve_coils is not None
+    assert graph.wait_matched(list(probe.duty_pubs.values()))
+    probe.publish_duty(0.25, 0.0, 0.0, 0.0)
+    assert graph.wait_for(lambda: plant.u[0] == 0.25, timeout=5)
+    n0 = probe.count(topics.P_CH)
+    assert graph.wait_for(lambda: probe.count(topics.P_CH) > n0 + 300, timeout=20)
+    assert np.max(probe.array(topics.P_CH)[n0:]) == pytest.approx(plant.stepper.model.d.p_amb, abs=1.0)
+    probe.publish_duty(0.5, 0.0, 0.0, 0.0)
+    assert graph.wait_for(lambda: plant.u[0] == 0.5, timeout=5)
+    n1 = probe.count(topics.P_CH)
+    assert graph.wait_for(lambda: probe.count(topics.P_CH) > n1 + 300, timeout=20)
+    assert probe.array(topics.P_CH)[-1] > 1.1e5
+
+
 def test_plant_survives_bad_duty_burst(graph):
     """NaN, inf, 2.0 and -1 duty cycles never reach the model; the plant keeps stepping.
 
