@@ -159,19 +159,39 @@ def _sigint_held(pending: list[int]) -> Iterator[None]:
         signal.signal(signal.SIGINT, old)
 
 
+@contextmanager
+def _sigint_blocked_for_children() -> Iterator[None]:
+    """SIGINT blocked in this (main) thread meanwhile, and held for this process: a process
+    started now inherits the blocked signal across exec (until :data:`PRELOAD` ignores it),
+    while a Ctrl-C meanwhile is delivered here once the block ends, to the handler that was
+    in place before (not lost, as with SIGINT ignored, nor cutting the start in half)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    with _sigint_held(pending):
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            yield
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # into pending, if any
+    for signum in pending:
+        os.kill(os.getpid(), signum)
+
+
 def _start_preloaded_forkserver() -> bool:
     """Start the server the embedded cluster's workers fork from: it imports epc_ros and Dask
     and loads the compiled kernels once (:data:`PRELOAD`; in the background, while this
     process goes on), instead of each worker being a fresh interpreter that does all that
-    (1-3 s of CPU per worker). It starts with SIGINT ignored, and so does every worker forked
-    from it. False where forkserver is unavailable (then Dask's default, spawn)."""
+    (1-3 s of CPU per worker). It starts with SIGINT blocked, then ignores it, and so does
+    every worker forked from it. False where forkserver is unavailable (then Dask's default, spawn)."""
     import multiprocessing
     import multiprocessing.forkserver
 
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return False
     multiprocessing.get_context("forkserver").set_forkserver_preload(["distributed", PRELOAD])
-    with _sigint_ignored():
+    with _sigint_blocked_for_children():
         multiprocessing.forkserver.ensure_running()
     return True
 

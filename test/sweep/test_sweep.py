@@ -287,6 +287,46 @@ def test_a_ctrl_c_swallowed_while_the_cluster_starts_still_interrupts(tmp_path, 
     assert not out.exists() and not out.with_name("r.csv.sweep.json").exists()
 
 
+def test_ctrl_c_while_the_forkserver_is_spawned_is_not_lost(monkeypatch):
+    """Ctrl-C in the moment the workers' server is spawned (the window the signal used to be
+    ignored in, seen in CI as a sweep that ran to the end with exit 0) is delivered once the
+    spawn is done, and remembered; the server itself starts with SIGINT blocked, then ignores it."""
+    import multiprocessing.forkserver
+
+    from epc_ros.io.atomic import check_interrupted, remembered_interrupts
+    from epc_ros.sweep import engine
+
+    seen: list[str] = []
+
+    def ensure_running() -> None:  # a Ctrl-C reaches the process group mid-spawn
+        child = subprocess.run([sys.executable, "-c", "import signal; print(signal.SIGINT in "
+                                "signal.pthread_sigmask(signal.SIG_BLOCK, set()))"],
+                               capture_output=True, text=True, check=True)
+        seen.append(child.stdout.strip())
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.2)  # the signal would be handled here, were it not held
+        seen.append("spawned")
+
+    monkeypatch.setattr(multiprocessing.forkserver, "ensure_running", ensure_running)
+    with remembered_interrupts():
+        with pytest.raises(KeyboardInterrupt):
+            engine._start_preloaded_forkserver()
+        assert seen == ["True", "spawned"]  # the child inherited the block; the spawn was not cut
+        with pytest.raises(KeyboardInterrupt):
+            check_interrupted()
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+
+
+def test_the_workers_server_ignores_ctrl_c_once_preloaded():
+    """The preload module turns the inherited block into SIGINT ignored (no pending Ctrl-C kept)."""
+    code = ("import os, signal; signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}); "
+            "os.kill(os.getpid(), signal.SIGINT); import epc_ros.sweep._preload; "
+            "print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN, "
+            "signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, set()))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert out.returncode == 0 and out.stdout.split() == ["True", "False"], out.stderr
+
+
 def _session(sid: int, wait: float) -> list[int]:
     """Processes of session ``sid`` (the sweep's forkserver and workers) still alive after up to ``wait`` s."""
     import psutil
