@@ -1,26 +1,27 @@
 parameters:
-  A_eff_sl: 1.390702482975992e-06
-  A_eff_bl: 7.4917211939011676e-06
-  A_eff_se: 1.5124030463913114e-06
-  A_eff_be: 7.864669937732378e-06
-  u_fr: 9535.802673277505
-  td_on_sl: 2.106538921313266e-09
-  td_off_sl: 0.0038865393122353258
-  td_on_bl: 4.8390124997116385e-12
-  td_off_bl: 0.0037279740312972758
-  td_on_se: 2.106538921313266e-09
-  td_off_se: 0.0038865393122353258
-  td_on_be: 4.8390124997116385e-12
-  td_off_be: 0.0037279740312972758
+  A_eff_sl: 1.1110137107849492e-06
+  A_eff_bl: 6.044155713589928e-06
+  A_eff_se: 1.1786076535348741e-06
+  A_eff_be: 6.274741777659254e-06
+  u_fr: 12769.72960089403
+  td_on_sl: 0.0015195904525419734
+  td_off_sl: 0.003870697726990489
+  td_on_bl: 0.004346921450827835
+  td_off_bl: 0.005103350561404526
+  td_on_se: 0.0015195904525419734
+  td_off_se: 0.003870697726990489
+  td_on_be: 0.004346921450827835
+  td_off_be: 0.005103350561404526
   valve_coils: 1.0
+  n_pol: 1.3999999812042923
 meta:
   model: M1
-  mode: coils
+  mode: polytropic
   factors:
-    sl: 1.249169
-    bl: 1.23599
-    se: 1.358484
-    be: 1.29752
+    sl: 0.997945
+    bl: 0.99717
+    se: 1.05866
+    be: 1.035212
   trained_on:
   - mixed_valves
   - pulse_widths_big
@@ -50,30 +51,30 @@ meta:
     steps_small: 0.250043
     steps_small_p_sup_7p5bar: 0.299711
   chi_training:
-    mixed_valves: 0.038949
-    pulse_widths_big: 0.02269
-    pulse_widths_small: 0.009681
-    pulse_widths_small_p_sup_7p5bar: 0.01338
-    pulses_big: 0.038036
-    pulses_small: 0.024083
-    reference_clutch_cycle: 0.025092
-    reference_clutch_cycle_p_sup_10bar: 0.025009
-    reference_clutch_cycle_p_sup_6bar: 0.025612
-    slow_clutching_pwm: 0.021901
-    steps_big: 0.019033
-    steps_small: 0.026532
-    steps_small_p_sup_7p5bar: 0.027546
+    mixed_valves: 0.009728
+    pulse_widths_big: 0.012944
+    pulse_widths_small: 0.006062
+    pulse_widths_small_p_sup_7p5bar: 0.006634
+    pulses_big: 0.009111
+    pulses_small: 0.009212
+    reference_clutch_cycle: 0.013444
+    reference_clutch_cycle_p_sup_10bar: 0.014
+    reference_clutch_cycle_p_sup_6bar: 0.010436
+    slow_clutching_pwm: 0.008471
+    steps_big: 0.00611
+    steps_small: 0.002181
+    steps_small_p_sup_7p5bar: 0.002925
   chi_held_out:
-    mixed_valves: 0.046072
-    pulse_widths_big: 0.027785
-    pulse_widths_small: 0.009985
-    pulse_widths_small_p_sup_7p5bar: 0.017415
-    pulses_big: 0.050999
-    pulses_small: 0.029154
-    reference_clutch_cycle: 0.026753
-    reference_clutch_cycle_p_sup_10bar: 0.026736
-    reference_clutch_cycle_p_sup_6bar: 0.026338
-    slow_clutching_pwm: 0.022969
-    steps_big: 0.02039
-    steps_small: 0.02866
-    steps_small_p_sup_7p5bar: 0.036004
+    mixed_valves: 0.010843
+    pulse_widths_big: 0.015151
+    pulse_widths_small: 0.00794
+    pulse_widths_small_p_sup_7p5bar: 0.008307
+    pulses_big: 0.010306
+    pulses_small: 0.013499
+    reference_clutch_cycle: 0.014276
+    reference_clutch_cycle_p_sup_10bar: 0.014952
+    reference_clutch_cycle_p_sup_6bar: 0.012323
+    slow_clutching_pwm: 0.008919
+    steps_big: 0.006729
+    steps_small: 0.002286
+    steps_small_p_sup_7p5bar: 0.003782

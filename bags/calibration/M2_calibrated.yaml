@@ -1,25 +1,26 @@
 parameters:
-  A_eff_sl: 1.3177386919072197e-06
-  A_eff_bl: 7.35849883731333e-06
-  A_eff_se: 1.0371695356974333e-06
-  A_eff_be: 7.175123721269159e-06
-  td_on_sl: 0.003976827199981323
-  td_off_sl: 0.006230196627763465
-  td_on_bl: 0.008656611195592597
-  td_off_bl: 0.007395651625087526
-  td_on_se: 0.003976827199981323
-  td_off_se: 0.006230196627763465
-  td_on_be: 0.008656611195592597
-  td_off_be: 0.007395651625087526
+  A_eff_sl: 1.0519947220718159e-06
+  A_eff_bl: 5.896063555815362e-06
+  A_eff_se: 8.51661262096742e-07
+  A_eff_be: 5.853883210564232e-06
+  td_on_sl: 0.00654037606100415
+  td_off_sl: 0.007127081577181623
+  td_on_bl: 0.012059912166004974
+  td_off_bl: 0.008665863407144522
+  td_on_se: 0.00654037606100415
+  td_off_se: 0.007127081577181623
+  td_on_be: 0.012059912166004974
+  td_off_be: 0.008665863407144522
   valve_coils: 1.0
+  n_pol: 1.3999999999999992
 meta:
   model: M2
-  mode: coils
+  mode: polytropic
   factors:
-    sl: 1.183631
-    bl: 1.214011
-    se: 0.931616
-    be: 1.183758
+    sl: 0.944932
+    bl: 0.972737
+    se: 0.764987
+    be: 0.965779
   trained_on:
   - mixed_valves
   - pulse_widths_big
@@ -49,30 +50,30 @@ meta:
     steps_small: 0.257182
     steps_small_p_sup_7p5bar: 0.303347
   chi_training:
-    mixed_valves: 0.113615
-    pulse_widths_big: 0.140245
-    pulse_widths_small: 0.097177
-    pulse_widths_small_p_sup_7p5bar: 0.097579
-    pulses_big: 0.116449
-    pulses_small: 0.106659
-    reference_clutch_cycle: 0.091639
-    reference_clutch_cycle_p_sup_10bar: 0.08964
-    reference_clutch_cycle_p_sup_6bar: 0.141609
-    slow_clutching_pwm: 0.079445
-    steps_big: 0.076983
-    steps_small: 0.091643
-    steps_small_p_sup_7p5bar: 0.105772
+    mixed_valves: 0.106347
+    pulse_widths_big: 0.13366
+    pulse_widths_small: 0.095696
+    pulse_widths_small_p_sup_7p5bar: 0.094318
+    pulses_big: 0.112045
+    pulses_small: 0.104256
+    reference_clutch_cycle: 0.090322
+    reference_clutch_cycle_p_sup_10bar: 0.08784
+    reference_clutch_cycle_p_sup_6bar: 0.136387
+    slow_clutching_pwm: 0.079952
+    steps_big: 0.077393
+    steps_small: 0.092253
+    steps_small_p_sup_7p5bar: 0.105021
   chi_held_out:
-    mixed_valves: 0.11554
-    pulse_widths_big: 0.149556
-    pulse_widths_small: 0.097311
-    pulse_widths_small_p_sup_7p5bar: 0.099814
-    pulses_big: 0.12504
-    pulses_small: 0.11521
-    reference_clutch_cycle: 0.095357
-    reference_clutch_cycle_p_sup_10bar: 0.093859
-    reference_clutch_cycle_p_sup_6bar: 0.144522
-    slow_clutching_pwm: 0.080048
-    steps_big: 0.077125
-    steps_small: 0.092744
-    steps_small_p_sup_7p5bar: 0.108522
+    mixed_valves: 0.107125
+    pulse_widths_big: 0.170167
+    pulse_widths_small: 0.095788
+    pulse_widths_small_p_sup_7p5bar: 0.09618
+    pulses_big: 0.114538
+    pulses_small: 0.106821
+    reference_clutch_cycle: 0.093637
+    reference_clutch_cycle_p_sup_10bar: 0.091587
+    reference_clutch_cycle_p_sup_6bar: 0.138054
+    slow_clutching_pwm: 0.080635
+    steps_big: 0.07791
+    steps_small: 0.093035
+    steps_small_p_sup_7p5bar: 0.108491

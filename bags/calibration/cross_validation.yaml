@@ -1,6 +1,6 @@
 best:
-  M1: M1 coils + areas + travel times
-  M2: M2 coils + areas + travel times
+  M1: M1 coils + areas + travel times + polytropic chamber
+  M2: M2 coils + areas + travel times + polytropic chamber
 variants:
 - label: M1 areas
   model: M1
@@ -662,6 +662,296 @@ variants:
       td_off_be: 0.003712836215967633
       valve_coils: 1.0
   n_simulations: 19824
+- label: M1 coils + areas + travel times + polytropic chamber
+  model: M1
+  mode: polytropic
+  factors:
+    sl: 0.997945
+    bl: 0.99717
+    se: 1.05866
+    be: 1.035212
+  trained_on:
+  - mixed_valves
+  - pulse_widths_big
+  - pulse_widths_small
+  - pulse_widths_small_p_sup_7p5bar
+  - pulses_big
+  - pulses_small
+  - reference_clutch_cycle
+  - reference_clutch_cycle_p_sup_10bar
+  - reference_clutch_cycle_p_sup_6bar
+  - slow_clutching_pwm
+  - steps_big
+  - steps_small
+  - steps_small_p_sup_7p5bar
+  chi_before:
+    mixed_valves: 0.526537
+    pulse_widths_big: 0.633645
+    pulse_widths_small: 0.527595
+    pulse_widths_small_p_sup_7p5bar: 0.515721
+    pulses_big: 0.628688
+    pulses_small: 0.547595
+    reference_clutch_cycle: 0.197184
+    reference_clutch_cycle_p_sup_10bar: 0.190993
+    reference_clutch_cycle_p_sup_6bar: 0.320329
+    slow_clutching_pwm: 0.182942
+    steps_big: 0.184416
+    steps_small: 0.250043
+    steps_small_p_sup_7p5bar: 0.299711
+  chi_training:
+    mixed_valves: 0.009728
+    pulse_widths_big: 0.012944
+    pulse_widths_small: 0.006062
+    pulse_widths_small_p_sup_7p5bar: 0.006634
+    pulses_big: 0.009111
+    pulses_small: 0.009212
+    reference_clutch_cycle: 0.013444
+    reference_clutch_cycle_p_sup_10bar: 0.014
+    reference_clutch_cycle_p_sup_6bar: 0.010436
+    slow_clutching_pwm: 0.008471
+    steps_big: 0.00611
+    steps_small: 0.002181
+    steps_small_p_sup_7p5bar: 0.002925
+  chi_held_out:
+    mixed_valves: 0.010843
+    pulse_widths_big: 0.015151
+    pulse_widths_small: 0.00794
+    pulse_widths_small_p_sup_7p5bar: 0.008307
+    pulses_big: 0.010306
+    pulses_small: 0.013499
+    reference_clutch_cycle: 0.014276
+    reference_clutch_cycle_p_sup_10bar: 0.014952
+    reference_clutch_cycle_p_sup_6bar: 0.012323
+    slow_clutching_pwm: 0.008919
+    steps_big: 0.006729
+    steps_small: 0.002286
+    steps_small_p_sup_7p5bar: 0.003782
+  parameters:
+    A_eff_sl: 1.1110137107849492e-06
+    A_eff_bl: 6.044155713589928e-06
+    A_eff_se: 1.1786076535348741e-06
+    A_eff_be: 6.274741777659254e-06
+    u_fr: 12769.72960089403
+    td_on_sl: 0.0015195904525419734
+    td_off_sl: 0.003870697726990489
+    td_on_bl: 0.004346921450827835
+    td_off_bl: 0.005103350561404526
+    td_on_se: 0.0015195904525419734
+    td_off_se: 0.003870697726990489
+    td_on_be: 0.004346921450827835
+    td_off_be: 0.005103350561404526
+    valve_coils: 1.0
+    n_pol: 1.3999999812042923
+  folds:
+    mixed_valves:
+      A_eff_sl: 1.1113106126306484e-06
+      A_eff_bl: 6.039298927903907e-06
+      A_eff_se: 1.1793200430757475e-06
+      A_eff_be: 6.261903905841929e-06
+      u_fr: 14462.663696996857
+      td_on_sl: 0.0016006597771989247
+      td_off_sl: 0.003921055369195226
+      td_on_bl: 0.00410808893173538
+      td_off_bl: 0.0049845867423299025
+      td_on_se: 0.0016006597771989247
+      td_off_se: 0.003921055369195226
+      td_on_be: 0.00410808893173538
+      td_off_be: 0.0049845867423299025
+      valve_coils: 1.0
+      n_pol: 1.3999999999999997
+    pulse_widths_big:
+      A_eff_sl: 1.1114022231487165e-06
+      A_eff_bl: 6.0401366092608405e-06
+      A_eff_se: 1.1806732526421557e-06
+      A_eff_be: 6.251417675078282e-06
+      u_fr: 14610.20167828633
+      td_on_sl: 0.0014417451007049428
+      td_off_sl: 0.003824123189739954
+      td_on_bl: 0.004172132459116058
+      td_off_bl: 0.0050768528578204125
+      td_on_se: 0.0014417451007049428
+      td_off_se: 0.003824123189739954
+      td_on_be: 0.004172132459116058
+      td_off_be: 0.0050768528578204125
+      valve_coils: 1.0
+      n_pol: 1.3999999317047553
+    pulse_widths_small:
+      A_eff_sl: 1.1105100232977129e-06
+      A_eff_bl: 6.044345176004157e-06
+      A_eff_se: 1.1757786252710496e-06
+      A_eff_be: 6.275692027435307e-06
+      u_fr: 12398.10782814646
+      td_on_sl: 0.0013936979776260651
+      td_off_sl: 0.0038267746123545414
+      td_on_bl: 0.004351337470311147
+      td_off_bl: 0.005103417468618186
+      td_on_se: 0.0013936979776260651
+      td_off_se: 0.0038267746123545414
+      td_on_be: 0.004351337470311147
+      td_off_be: 0.005103417468618186
+      valve_coils: 1.0
+      n_pol: 1.3999999999999997
+    pulse_widths_small_p_sup_7p5bar:
+      A_eff_sl: 1.1105566206320615e-06
+      A_eff_bl: 6.043898569569322e-06
+      A_eff_se: 1.176963332212626e-06
+      A_eff_be: 6.2740118086959825e-06
+      u_fr: 11319.187239415796
+      td_on_sl: 0.00142901009303559
+      td_off_sl: 0.0038460264682760666
+      td_on_bl: 0.004335796524915708
+      td_off_bl: 0.005094955451257381
+      td_on_se: 0.00142901009303559
+      td_off_se: 0.0038460264682760666
+      td_on_be: 0.004335796524915708
+      td_off_be: 0.005094955451257381
+      valve_coils: 1.0
+      n_pol: 1.3999999991113
+    pulses_big:
+      A_eff_sl: 1.1110623065183548e-06
+      A_eff_bl: 6.0450002579516315e-06
+      A_eff_se: 1.1794660759707812e-06
+      A_eff_be: 6.258407587017992e-06
+      u_fr: 12876.903680255225
+      td_on_sl: 0.0012854945950484292
+      td_off_sl: 0.0037208611782624957
+      td_on_bl: 0.004397420972234917
+      td_off_bl: 0.005108798114709228
+      td_on_se: 0.0012854945950484292
+      td_off_se: 0.0037208611782624957
+      td_on_be: 0.004397420972234917
+      td_off_be: 0.005108798114709228
+      valve_coils: 1.0
+      n_pol: 1.3999999999999997
+    pulses_small:
+      A_eff_sl: 1.109647631378139e-06
+      A_eff_bl: 6.0442455413099755e-06
+      A_eff_se: 1.1723131823524067e-06
+      A_eff_be: 6.277071923107959e-06
+      u_fr: 10730.31981689477
+      td_on_sl: 0.0012999893246577953
+      td_off_sl: 0.0036613821069807805
+      td_on_bl: 0.004330941472056511
+      td_off_bl: 0.005095687553800416
+      td_on_se: 0.0012999893246577953
+      td_off_se: 0.0036613821069807805
+      td_on_be: 0.004330941472056511
+      td_off_be: 0.005095687553800416
+      valve_coils: 1.0
+      n_pol: 1.3999999998603572
+    reference_clutch_cycle:
+      A_eff_sl: 1.1112765769592328e-06
+      A_eff_bl: 6.047667283861995e-06
+      A_eff_se: 1.1801901487644053e-06
+      A_eff_be: 6.292626403290424e-06
+      u_fr: 13508.94840618308
+      td_on_sl: 0.0014670033675302722
+      td_off_sl: 0.0038379223131548017
+      td_on_bl: 0.0045198808077365465
+      td_off_bl: 0.005180292545645218
+      td_on_se: 0.0014670033675302722
+      td_off_se: 0.0038379223131548017
+      td_on_be: 0.0045198808077365465
+      td_off_be: 0.005180292545645218
+      valve_coils: 1.0
+      n_pol: 1.3999999999874815
+    reference_clutch_cycle_p_sup_10bar:
+      A_eff_sl: 1.1112990006270789e-06
+      A_eff_bl: 6.048162974907339e-06
+      A_eff_se: 1.1803181450118367e-06
+      A_eff_be: 6.294534579470182e-06
+      u_fr: 13594.736843350192
+      td_on_sl: 0.0014592538424245435
+      td_off_sl: 0.003833054728729452
+      td_on_bl: 0.004547790326627123
+      td_off_bl: 0.005192141249245873
+      td_on_se: 0.0014592538424245435
+      td_off_se: 0.003833054728729452
+      td_on_be: 0.004547790326627123
+      td_off_be: 0.005192141249245873
+      valve_coils: 1.0
+      n_pol: 1.399999999999973
+    reference_clutch_cycle_p_sup_6bar:
+      A_eff_sl: 1.111672935742055e-06
+      A_eff_bl: 6.046126376452232e-06
+      A_eff_se: 1.1821536550524157e-06
+      A_eff_be: 6.284680683640216e-06
+      u_fr: 14674.455951470198
+      td_on_sl: 0.002517163723658392
+      td_off_sl: 0.004522178692067021
+      td_on_bl: 0.004322896131818388
+      td_off_bl: 0.005093840938461195
+      td_on_se: 0.002517163723658392
+      td_off_se: 0.004522178692067021
+      td_on_be: 0.004322896131818388
+      td_off_be: 0.005093840938461195
+      valve_coils: 1.0
+      n_pol: 1.3999999999999997
+    slow_clutching_pwm:
+      A_eff_sl: 1.1111527429923179e-06
+      A_eff_bl: 6.043195049088208e-06
+      A_eff_se: 1.180188217003807e-06
+      A_eff_be: 6.282477012154682e-06
+      u_fr: 13382.48241543935
+      td_on_sl: 0.0017434634697959849
+      td_off_sl: 0.004022109602206992
+      td_on_bl: 0.004364691019401001
+      td_off_bl: 0.005123709044767278
+      td_on_se: 0.0017434634697959849
+      td_off_se: 0.004022109602206992
+      td_on_be: 0.004364691019401001
+      td_off_be: 0.005123709044767278
+      valve_coils: 1.0
+      n_pol: 1.3999999999921855
+    steps_big:
+      A_eff_sl: 1.1109480050887839e-06
+      A_eff_bl: 6.044235797553985e-06
+      A_eff_se: 1.1787364375955389e-06
+      A_eff_be: 6.264457189380485e-06
+      u_fr: 12191.862755650352
+      td_on_sl: 0.0013728322355115383
+      td_off_sl: 0.003774730830267151
+      td_on_bl: 0.004317072908414812
+      td_off_bl: 0.0050795835536713565
+      td_on_se: 0.0013728322355115383
+      td_off_se: 0.003774730830267151
+      td_on_be: 0.004317072908414812
+      td_off_be: 0.0050795835536713565
+      valve_coils: 1.0
+      n_pol: 1.3999999999556343
+    steps_small:
+      A_eff_sl: 1.1110117470006969e-06
+      A_eff_bl: 6.04380774030502e-06
+      A_eff_se: 1.1779603874340275e-06
+      A_eff_be: 6.274812374867412e-06
+      u_fr: 12423.809268090314
+      td_on_sl: 0.00151713888168425
+      td_off_sl: 0.0038654779039117644
+      td_on_bl: 0.004340416385453918
+      td_off_bl: 0.005101573315378149
+      td_on_se: 0.00151713888168425
+      td_off_se: 0.0038654779039117644
+      td_on_be: 0.004340416385453918
+      td_off_be: 0.005101573315378149
+      valve_coils: 1.0
+      n_pol: 1.399999821929441
+    steps_small_p_sup_7p5bar:
+      A_eff_sl: 1.1117160588000742e-06
+      A_eff_bl: 6.04302237821032e-06
+      A_eff_se: 1.1774181855298021e-06
+      A_eff_be: 6.27460316102389e-06
+      u_fr: 12104.381812924723
+      td_on_sl: 0.0014935908842010706
+      td_off_sl: 0.0038306742128382523
+      td_on_bl: 0.00433307740000833
+      td_off_bl: 0.0051012903437400925
+      td_on_se: 0.0014935908842010706
+      td_off_se: 0.0038306742128382523
+      td_on_be: 0.00433307740000833
+      td_off_be: 0.0051012903437400925
+      valve_coils: 1.0
+      n_pol: 1.3999999998844264
+  n_simulations: 30614
 - label: M2 areas + dead-times
   model: M2
   mode: dead-times
@@ -1172,3 +1462,279 @@ variants:
       td_off_be: 0.007417992483650356
       valve_coils: 1.0
   n_simulations: 18642
+- label: M2 coils + areas + travel times + polytropic chamber
+  model: M2
+  mode: polytropic
+  factors:
+    sl: 0.944932
+    bl: 0.972737
+    se: 0.764987
+    be: 0.965779
+  trained_on:
+  - mixed_valves
+  - pulse_widths_big
+  - pulse_widths_small
+  - pulse_widths_small_p_sup_7p5bar
+  - pulses_big
+  - pulses_small
+  - reference_clutch_cycle
+  - reference_clutch_cycle_p_sup_10bar
+  - reference_clutch_cycle_p_sup_6bar
+  - slow_clutching_pwm
+  - steps_big
+  - steps_small
+  - steps_small_p_sup_7p5bar
+  chi_before:
+    mixed_valves: 0.531919
+    pulse_widths_big: 0.644635
+    pulse_widths_small: 0.531286
+    pulse_widths_small_p_sup_7p5bar: 0.517866
+    pulses_big: 0.628273
+    pulses_small: 0.539913
+    reference_clutch_cycle: 0.20327
+    reference_clutch_cycle_p_sup_10bar: 0.195589
+    reference_clutch_cycle_p_sup_6bar: 0.328811
+    slow_clutching_pwm: 0.204256
+    steps_big: 0.208019
+    steps_small: 0.257182
+    steps_small_p_sup_7p5bar: 0.303347
+  chi_training:
+    mixed_valves: 0.106347
+    pulse_widths_big: 0.13366
+    pulse_widths_small: 0.095696
+    pulse_widths_small_p_sup_7p5bar: 0.094318
+    pulses_big: 0.112045
+    pulses_small: 0.104256
+    reference_clutch_cycle: 0.090322
+    reference_clutch_cycle_p_sup_10bar: 0.08784
+    reference_clutch_cycle_p_sup_6bar: 0.136387
+    slow_clutching_pwm: 0.079952
+    steps_big: 0.077393
+    steps_small: 0.092253
+    steps_small_p_sup_7p5bar: 0.105021
+  chi_held_out:
+    mixed_valves: 0.107125
+    pulse_widths_big: 0.170167
+    pulse_widths_small: 0.095788
+    pulse_widths_small_p_sup_7p5bar: 0.09618
+    pulses_big: 0.114538
+    pulses_small: 0.106821
+    reference_clutch_cycle: 0.093637
+    reference_clutch_cycle_p_sup_10bar: 0.091587
+    reference_clutch_cycle_p_sup_6bar: 0.138054
+    slow_clutching_pwm: 0.080635
+    steps_big: 0.07791
+    steps_small: 0.093035
+    steps_small_p_sup_7p5bar: 0.108491
+  parameters:
+    A_eff_sl: 1.0519947220718159e-06
+    A_eff_bl: 5.896063555815362e-06
+    A_eff_se: 8.51661262096742e-07
+    A_eff_be: 5.853883210564232e-06
+    td_on_sl: 0.00654037606100415
+    td_off_sl: 0.007127081577181623
+    td_on_bl: 0.012059912166004974
+    td_off_bl: 0.008665863407144522
+    td_on_se: 0.00654037606100415
+    td_off_se: 0.007127081577181623
+    td_on_be: 0.012059912166004974
+    td_off_be: 0.008665863407144522
+    valve_coils: 1.0
+    n_pol: 1.3999999999999992
+  folds:
+    mixed_valves:
+      A_eff_sl: 1.0517583036612817e-06
+      A_eff_bl: 5.894803189028262e-06
+      A_eff_se: 8.502409575976302e-07
+      A_eff_be: 5.89113281862344e-06
+      td_on_sl: 0.006650684812556274
+      td_off_sl: 0.007210434015196965
+      td_on_bl: 0.012329769786624216
+      td_off_bl: 0.00889030960562439
+      td_on_se: 0.006650684812556274
+      td_off_se: 0.007210434015196965
+      td_on_be: 0.012329769786624216
+      td_off_be: 0.00889030960562439
+      valve_coils: 1.0
+      n_pol: 1.399999999999917
+    pulse_widths_big:
+      A_eff_sl: 1.0509284612201601e-06
+      A_eff_bl: 5.930223233202863e-06
+      A_eff_se: 8.405754327956627e-07
+      A_eff_be: 6.081450440115541e-06
+      td_on_sl: 0.006634753868807287
+      td_off_sl: 0.007177520424043972
+      td_on_bl: 0.02316160316803747
+      td_off_bl: 0.013433749767285093
+      td_on_se: 0.006634753868807287
+      td_off_se: 0.007177520424043972
+      td_on_be: 0.02316160316803747
+      td_off_be: 0.013433749767285093
+      valve_coils: 1.0
+      n_pol: 1.3999999999998693
+    pulse_widths_small:
+      A_eff_sl: 1.050614697535615e-06
+      A_eff_bl: 5.895794414825488e-06
+      A_eff_se: 8.484623667764453e-07
+      A_eff_be: 5.856966200517547e-06
+      td_on_sl: 0.006667031985610027
+      td_off_sl: 0.007229064873136664
+      td_on_bl: 0.012052347115022705
+      td_off_bl: 0.008666719255845062
+      td_on_se: 0.006667031985610027
+      td_off_se: 0.007229064873136664
+      td_on_be: 0.012052347115022705
+      td_off_be: 0.008666719255845062
+      valve_coils: 1.0
+      n_pol: 1.3999999999979045
+    pulse_widths_small_p_sup_7p5bar:
+      A_eff_sl: 1.0479314490347699e-06
+      A_eff_bl: 5.8952426853943655e-06
+      A_eff_se: 8.284985338363206e-07
+      A_eff_be: 5.870799374602186e-06
+      td_on_sl: 0.00613310178167161
+      td_off_sl: 0.006908671691550032
+      td_on_bl: 0.012044983263698118
+      td_off_bl: 0.008677528938935664
+      td_on_se: 0.00613310178167161
+      td_off_se: 0.006908671691550032
+      td_on_be: 0.012044983263698118
+      td_off_be: 0.008677528938935664
+      valve_coils: 1.0
+      n_pol: 1.3999999999999997
+    pulses_big:
+      A_eff_sl: 1.0510575276353623e-06
+      A_eff_bl: 5.894562397080077e-06
+      A_eff_se: 8.42342861016218e-07
+      A_eff_be: 5.926666140685096e-06
+      td_on_sl: 0.006831522411027824
+      td_off_sl: 0.0073264925527260156
+      td_on_bl: 0.01208925758949847
+      td_off_bl: 0.00885865854502617
+      td_on_se: 0.006831522411027824
+      td_off_se: 0.0073264925527260156
+      td_on_be: 0.01208925758949847
+      td_off_be: 0.00885865854502617
+      valve_coils: 1.0
+      n_pol: 1.3999999930644016
+    pulses_small:
+      A_eff_sl: 1.0548226831759678e-06
+      A_eff_bl: 5.902045941297074e-06
+      A_eff_se: 8.795961104154096e-07
+      A_eff_be: 5.832107126376535e-06
+      td_on_sl: 0.006378837671376108
+      td_off_sl: 0.007040489767151447
+      td_on_bl: 0.012114889767068355
+      td_off_bl: 0.008640479935474845
+      td_on_se: 0.006378837671376108
+      td_off_se: 0.007040489767151447
+      td_on_be: 0.012114889767068355
+      td_off_be: 0.008640479935474845
+      valve_coils: 1.0
+      n_pol: 1.399999988191859
+    reference_clutch_cycle:
+      A_eff_sl: 1.050631517152101e-06
+      A_eff_bl: 5.8874066099543794e-06
+      A_eff_se: 8.421634813957395e-07
+      A_eff_be: 5.783420236062562e-06
+      td_on_sl: 0.006885068321921987
+      td_off_sl: 0.007383932157068689
+      td_on_bl: 0.011712540671358136
+      td_off_bl: 0.008472235229251593
+      td_on_se: 0.006885068321921987
+      td_off_se: 0.007383932157068689
+      td_on_be: 0.011712540671358136
+      td_off_be: 0.008472235229251593
+      valve_coils: 1.0
+      n_pol: 1.3999999999998924
+    reference_clutch_cycle_p_sup_10bar:
+      A_eff_sl: 1.0505989816698849e-06
+      A_eff_bl: 5.887083324992372e-06
+      A_eff_se: 8.418647108345298e-07
+      A_eff_be: 5.7801570796013875e-06
+      td_on_sl: 0.006929794086528162
+      td_off_sl: 0.007416738548539624
+      td_on_bl: 0.011714852751986068
+      td_off_bl: 0.008471821080938632
+      td_on_se: 0.006929794086528162
+      td_off_se: 0.007416738548539624
+      td_on_be: 0.011714852751986068
+      td_off_be: 0.008471821080938632
+      valve_coils: 1.0
+      n_pol: 1.3999998259151933
+    reference_clutch_cycle_p_sup_6bar:
+      A_eff_sl: 1.0510353938301824e-06
+      A_eff_bl: 5.927768049246654e-06
+      A_eff_se: 8.421126231160628e-07
+      A_eff_be: 5.852888616698513e-06
+      td_on_sl: 0.0036353732677515548
+      td_off_sl: 0.005111503405734101
+      td_on_bl: 0.01208813719037311
+      td_off_bl: 0.008520149466554666
+      td_on_se: 0.0036353732677515548
+      td_off_se: 0.005111503405734101
+      td_on_be: 0.01208813719037311
+      td_off_be: 0.008520149466554666
+      valve_coils: 1.0
+      n_pol: 1.399999999999763
+    slow_clutching_pwm:
+      A_eff_sl: 1.0518750962157633e-06
+      A_eff_bl: 5.884589203736769e-06
+      A_eff_se: 8.48773107592032e-07
+      A_eff_be: 5.815618081403875e-06
+      td_on_sl: 0.0064219121046960445
+      td_off_sl: 0.007026921127599205
+      td_on_bl: 0.011889837826260045
+      td_off_bl: 0.008607812490269522
+      td_on_se: 0.0064219121046960445
+      td_off_se: 0.007026921127599205
+      td_on_be: 0.011889837826260045
+      td_off_be: 0.008607812490269522
+      valve_coils: 1.0
+      n_pol: 1.399999999976094
+    steps_big:
+      A_eff_sl: 1.0517465698334473e-06
+      A_eff_bl: 5.888956814555218e-06
+      A_eff_se: 8.479090082335085e-07
+      A_eff_be: 5.871565585495073e-06
+      td_on_sl: 0.006717663415370047
+      td_off_sl: 0.00725029996405945
+      td_on_bl: 0.011782313764950982
+      td_off_bl: 0.008581222524139993
+      td_on_se: 0.006717663415370047
+      td_off_se: 0.00725029996405945
+      td_on_be: 0.011782313764950982
+      td_off_be: 0.008581222524139993
+      valve_coils: 1.0
+      n_pol: 1.3999999999999897
+    steps_small:
+      A_eff_sl: 1.0540224344862535e-06
+      A_eff_bl: 5.89916587947739e-06
+      A_eff_se: 8.662027431885335e-07
+      A_eff_be: 5.842313022258379e-06
+      td_on_sl: 0.0063699420146040835
+      td_off_sl: 0.007000500955073276
+      td_on_bl: 0.012098542634638415
+      td_off_bl: 0.008657801507173593
+      td_on_se: 0.0063699420146040835
+      td_off_se: 0.007000500955073276
+      td_on_be: 0.012098542634638415
+      td_off_be: 0.008657801507173593
+      valve_coils: 1.0
+      n_pol: 1.3999999999999997
+    steps_small_p_sup_7p5bar:
+      A_eff_sl: 1.062340846916155e-06
+      A_eff_bl: 5.897165048100225e-06
+      A_eff_se: 8.84081786462232e-07
+      A_eff_be: 5.827343161666877e-06
+      td_on_sl: 0.006307759728191805
+      td_off_sl: 0.006795509117696881
+      td_on_bl: 0.012123999876533552
+      td_off_bl: 0.00866767847823256
+      td_on_se: 0.006307759728191805
+      td_off_se: 0.006795509117696881
+      td_on_be: 0.012123999876533552
+      td_off_be: 0.00866767847823256
+      valve_coils: 1.0
+      n_pol: 1.3999999999999913
+  n_simulations: 21550

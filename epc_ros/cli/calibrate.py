@@ -1,7 +1,8 @@
 """``epc-calibrate``: fit M1/M2's effective areas (A6) and valve dead-times to reference bags.
 
 Each variant (``MODEL:MODE``; default ``M1:areas``, ``M1:dead-times``, ``M1:coils``,
-``M2:dead-times``, ``M2:coils``; ``coils``: under M0's coil law, ``valve_coils = 1``) is
+``M1:polytropic``, ``M2:dead-times``, ``M2:coils``, ``M2:polytropic``; ``coils``: under M0's
+coil law, ``valve_coils = 1``; ``polytropic``: that and the chamber's exponent ``n_pol``) is
 fitted jointly on the training bags and cross-validated leave-one-bag-out. Prints, per bag,
 chi uncalibrated, on training (fit on all bags) and held out (fit on the others), and
 writes, per model, the variant with the lowest RMS held-out chi as a parameter file
@@ -28,7 +29,8 @@ from .common import OneLineParser, UsageError, guarded
 
 PROG = "epc-calibrate"
 
-DEFAULT_VARIANTS: tuple[str, ...] = ("M1:areas", "M1:dead-times", "M1:coils", "M2:dead-times", "M2:coils")
+DEFAULT_VARIANTS: tuple[str, ...] = ("M1:areas", "M1:dead-times", "M1:coils", "M1:polytropic", "M2:dead-times",
+                                     "M2:coils", "M2:polytropic")
 
 
 def bag_dirs(root: Path) -> list[Path]:

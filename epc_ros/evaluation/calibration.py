@@ -63,6 +63,12 @@ TRAVEL_START_MS: dict[tuple[str, str], float] = {
 """Start values of the armature travel times under the coil law [ms]: what M0's valves take
 beyond the coil law's switching instants (docs/model_notes.md)."""
 
+N_POL_RANGE = (1.0, 1.4)
+"""Bounds on the chamber's polytropic exponent n_pol [-]: isothermal (A2) to adiabatic (kappa)."""
+
+N_POL_START = 1.1
+"""Start value of n_pol in a fit [-] (inside the bounds)."""
+
 MS = 1e-3
 
 
@@ -79,6 +85,7 @@ class FitSpace:
     dead_times: bool
     coils: bool = False
     friction: bool = False
+    polytropic: bool = False
 
     @property
     def times(self) -> tuple[str, ...]:
@@ -91,8 +98,9 @@ class FitSpace:
 
     @property
     def names(self) -> tuple[str, ...]:
-        """Names of the unknowns: the factor groups, ``u_fr``, then :attr:`times`."""
-        return tuple(self.groups) + (("u_fr",) if self.friction else ()) + self.times
+        """Names of the unknowns: the factor groups, ``u_fr``, :attr:`times`, then ``n_pol``."""
+        return (tuple(self.groups) + (("u_fr",) if self.friction else ()) + self.times
+                + (("n_pol",) if self.polytropic else ()))
 
     def for_model(self, model: str) -> FitSpace:
         """This space for ``model``: without ``u_fr`` for a model without friction (M2, A2)."""
@@ -109,20 +117,24 @@ class FitSpace:
             tds = [TRAVEL_START_MS[name.split("_")[1], name.split("_")[2]] for name in self.times]
         else:
             tds = [TD_START_MS[name.split("_")[1]] for name in self.times]
-        return np.array([0.0] * self._n_log + tds)
+        return np.array([0.0] * self._n_log + tds + [N_POL_START] * int(self.polytropic))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) on theta: log FACTOR_RANGE, log FRICTION_RANGE, dead-times in [0, TD_MAX] ms."""
-        n_g, n_f, n_t = len(self.groups), int(self.friction), len(self.times)
-        lo = [math.log(FACTOR_RANGE[0])] * n_g + [math.log(FRICTION_RANGE[0])] * n_f + [0.0] * n_t
-        hi = [math.log(FACTOR_RANGE[1])] * n_g + [math.log(FRICTION_RANGE[1])] * n_f + [TD_MAX / MS] * n_t
+        n_g, n_f, n_t, n_n = len(self.groups), int(self.friction), len(self.times), int(self.polytropic)
+        lo = ([math.log(FACTOR_RANGE[0])] * n_g + [math.log(FRICTION_RANGE[0])] * n_f + [0.0] * n_t
+              + [N_POL_RANGE[0]] * n_n)
+        hi = ([math.log(FACTOR_RANGE[1])] * n_g + [math.log(FRICTION_RANGE[1])] * n_f + [TD_MAX / MS] * n_t
+              + [N_POL_RANGE[1]] * n_n)
         return np.array(lo), np.array(hi)
 
     def defaults(self) -> dict[str, float]:
-        """The paper's values of the unknowns (factors 1, dead-times 0, ideal valves) as
+        """The paper's values of the unknowns (factors 1, dead-times 0, ideal valves, isothermal) as
         overrides: the uncalibrated model whatever a reference recorded (e.g. a bag of a
         calibrated plant)."""
         out = self.overrides(np.zeros(len(self.names)))
+        if self.polytropic:
+            out["n_pol"] = 1.0
         if self.coils:
             out["valve_coils"] = 0.0
         return out
@@ -132,18 +144,20 @@ class FitSpace:
         return {g: float(math.exp(v)) for g, v in zip(self.groups, theta)}
 
     def overrides(self, theta: np.ndarray, p: Parameters | None = None) -> dict[str, float]:
-        """Parameter overrides of theta: ``A_eff_<valve>`` [m^2], ``u_fr`` [s/m] and ``td_*`` [s]."""
+        """Parameter overrides of theta: ``A_eff_<valve>`` [m^2], ``u_fr`` [s/m], ``td_*`` [s], ``n_pol`` [-]."""
         p = p or Parameters()
         out = area_overrides(self.factors(theta), self.name, p)
         if self.friction:
             out["u_fr"] = float(math.exp(theta[len(self.groups)])) * p.u_fr
-        times = dict(zip(self.times, theta[self._n_log:]))
+        times = dict(zip(self.times, theta[self._n_log:self._n_log + len(self.times)]))
         for symbol in DEAD_TIMES if self.dead_times else ():
             kind, valve = symbol.split("_")[1:]
             value = times[f"td_{kind}_{VALVE_SIZE[valve]}"] if self.coils else times[symbol]
             out[symbol] = float(value) * MS
         if self.coils:
             out["valve_coils"] = 1.0
+        if self.polytropic:
+            out["n_pol"] = float(theta[-1])
         return out
 
 
@@ -152,6 +166,8 @@ MODES: dict[str, FitSpace] = {
     "areas": FitSpace("areas", {v: (v,) for v in VALVES}, False),
     "dead-times": FitSpace("dead-times", {v: (v,) for v in VALVES}, True),
     "coils": FitSpace("coils", {v: (v,) for v in VALVES}, True, coils=True, friction=True),
+    "polytropic": FitSpace("polytropic", {v: (v,) for v in VALVES}, True, coils=True, friction=True,
+                           polytropic=True),
 }
 """Calibration modes: two area factors, four areas, four areas and eight dead-times, and the
 coil law with four areas, the friction steepness (M1) and four travel times (per valve size)."""
@@ -288,7 +304,8 @@ def _resimulate(job: Job) -> Trace:
 
 
 MODE_LABELS: dict[str, str] = {"factors": "area factors", "areas": "areas", "dead-times": "areas + dead-times",
-                               "coils": "coils + areas + travel times"}
+                               "coils": "coils + areas + travel times",
+                               "polytropic": "coils + areas + travel times + polytropic chamber"}
 """What each mode fits, for tables (``coils`` also fits M1's u_fr: its parameter table shows it)."""
 
 

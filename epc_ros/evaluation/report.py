@@ -227,7 +227,9 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
             "command dead-times `td_on_*`, `td_off_*`; *coils + areas + travel times*: the valves "
             "opened and shut by M0's coil law (`valve_coils = 1`), the four areas, the armatures' "
             "travel times (one opening and one closing time per valve size, as the eight `td_*`) "
-            "and for M1 its friction steepness `u_fr` (A5; docs/model_notes.md). In the parameter "
+            "and for M1 its friction steepness `u_fr` (A5; docs/model_notes.md); *+ polytropic "
+            "chamber*: that and the chamber's polytropic exponent `n_pol` in [1, kappa] (A2 relaxed: "
+            "1 is the paper's isothermal chamber). In the parameter "
             "files: " + ", ".join(f"`{m}_calibrated.yaml` = {lab}" for m, lab in best.items())
             + " (the lowest RMS held-out chi of its model). chi in %.",
             "",

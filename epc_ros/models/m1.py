@@ -2,7 +2,10 @@
 
 State ``x = [p_ch, v_pst, x_pst]``: chamber pressure [Pa, absolute], piston velocity [m/s],
 piston stroke [m]. Input ``u = [m_d_sl, m_d_bl, m_d_se, m_d_be]`` (duty cycles, ideal
-valves, A1). Disturbances used: ``p_sup, p_amb, T_amb`` (isothermal at T_amb, A2).
+valves, A1). Disturbances used: ``p_sup, p_amb, T_amb`` (isothermal at T_amb, A2; the
+optional polytropic exponent ``n_pol`` relaxes it: ``dp_ch/dt = n_pol [R T_amb (mdot_l -
+mdot_e) - p_ch v_pst A_pst] / V``, 1 the paper's isothermal chamber, kappa an adiabatic one
+filled at T_amb).
 Friction is the sigmoid of A5, ``tanh(u_fr v / 2)``, with bound ``mu_pst |p_ch - p_amb| A_pst``
 (the absolute value makes the printed ``(p_ch - p_amb)`` hold below ambient too).
 
@@ -51,8 +54,8 @@ STRUCTURE = Structure(
 # Layout of the constants array P of M1 and M2.
 (P_A_SL, P_A_BL, P_A_SE, P_A_BE, P_P_SUP, P_P_AMB, P_T_AMB, P_KAPPA, P_R, P_V_D, P_A_PST,
  P_M_PST, P_K_PST, P_MU_PST, P_U_FR, P_FRICTION, P_A0, P_A1, P_A2, P_A3, P_S_HSP,
- P_X_HSP0) = range(22)
-N_P = 22
+ P_X_HSP0, P_N_POL) = range(23)
+N_P = 23
 
 
 def pack(p: Parameters, d: Disturbances, friction: bool) -> np.ndarray:
@@ -65,6 +68,7 @@ def pack(p: Parameters, d: Disturbances, friction: bool) -> np.ndarray:
     P[P_FRICTION] = 1.0 if friction else 0.0
     P[P_A0], P[P_A1], P[P_A2], P[P_A3] = p.a0, p.a1, p.a2, p.a3
     P[P_S_HSP], P[P_X_HSP0] = p.s_hsp, p.x_hsp0
+    P[P_N_POL] = p.n_pol
     P.setflags(write=False)
     return P
 
@@ -114,9 +118,9 @@ def _friction(p_ch: float, v: float, P) -> float:
 
 @kernel
 def drift(p_ch: float, v: float, xp: float, sigma: float, P) -> tuple[float, float, float]:
-    """(dp_ch/dt, dv_pst/dt, dx_pst/dt) for valve mass flow ``sigma`` (eq. 39-40)."""
+    """(dp_ch/dt, dv_pst/dt, dx_pst/dt) for valve mass flow ``sigma`` (eq. 39-40, times n_pol)."""
     V = chamber_volume(xp, P[P_V_D], P[P_A_PST])
-    dp = (P[P_R] * P[P_T_AMB] * sigma - p_ch * v * P[P_A_PST]) / V
+    dp = P[P_N_POL] * (P[P_R] * P[P_T_AMB] * sigma - p_ch * v * P[P_A_PST]) / V
     F_l1 = merged_load(xp, P[P_A0], P[P_A1], P[P_A2], P[P_A3], P[P_S_HSP], P[P_X_HSP0])
     F = (p_ch - P[P_P_AMB]) * P[P_A_PST] - P[P_K_PST] * v - F_l1 - _friction(p_ch, v, P)
     return dp, F / P[P_M_PST], v
@@ -140,14 +144,15 @@ def m1_jac(x, u, P, J) -> None:
     me, dme, _ = signed_flow_derivs(A_e, p_ch, T_amb, p_amb, T_amb, kappa, R)
     V = chamber_volume(xp, P[P_V_D], A_pst)
     RT = R * T_amb
-    dp = (RT * (ml - me) - p_ch * v * A_pst) / V
+    n = P[P_N_POL]
+    dp = n * (RT * (ml - me) - p_ch * v * A_pst) / V
     dFfr_dp = dFfr_dv = 0.0
     if P[P_FRICTION] != 0.0:
         th = math.tanh(P[P_U_FR] * v / 2.0)
         dFfr_dp = P[P_MU_PST] * A_pst * (1.0 if p_ch >= p_amb else -1.0) * th
         dFfr_dv = friction_bound(p_ch, p_amb, P[P_MU_PST], A_pst) * P[P_U_FR] / 2.0 * (1.0 - th * th)
-    J[0, 0] = (RT * (dml - dme) - v * A_pst) / V
-    J[0, 1] = -p_ch * A_pst / V
+    J[0, 0] = n * (RT * (dml - dme) - v * A_pst) / V
+    J[0, 1] = -n * p_ch * A_pst / V
     J[0, 2] = -dp * A_pst / V
     J[1, 0] = (A_pst - dFfr_dp) / m_pst
     J[1, 1] = (-P[P_K_PST] - dFfr_dv) / m_pst
@@ -222,6 +227,8 @@ class M1:
             st = dataclasses.replace(
                 st, parameters=st.parameters + COIL_SYMBOLS, disturbances=("U_sup", *st.disturbances),
                 hybrid_terms=st.hybrid_terms + tuple(f"armature_{v}" for v in VALVES))
+        if self.p.n_pol != 1.0 and "n_pol" not in st.parameters:
+            st = dataclasses.replace(st, parameters=st.parameters + ("n_pol",))  # A2 relaxed
         object.__setattr__(self, "structure", st)
 
     def with_disturbances(self, d: Disturbances) -> M1:

@@ -4,8 +4,9 @@ State ``x = [p_ch, v_pst, x_pst]`` [Pa, m/s, m]; input sigma_v, the total valve 
 into the chamber [kg/s]; no friction; disturbances ``p_amb, T_amb``.
 ``dx/dt = f(x) + g(x) sigma_v`` with
 
-- ``f = [-p_ch v_pst A_pst / V, ((p_ch - p_amb) A_pst - k_pst v_pst - F_l1(x_pst)) / m_pst, v_pst]``
-- ``g = [R T_amb / V, 0, 0]``, ``V = V_d + x_pst A_pst``.
+- ``f = [-n_pol p_ch v_pst A_pst / V, ((p_ch - p_amb) A_pst - k_pst v_pst - F_l1(x_pst)) / m_pst, v_pst]``
+- ``g = [n_pol R T_amb / V, 0, 0]``, ``V = V_d + x_pst A_pst``; ``n_pol`` the chamber's
+  polytropic exponent, 1 in the paper (isothermal, A2 of M1).
 
 Performance output ``h = x_pst`` has relative degree 3. As a plant, M2 is driven by duty
 cycles through eq. 44 (:func:`epc_ros.models.m1.sigma_v`, which also needs p_sup).
@@ -20,7 +21,7 @@ import numpy as np
 
 from .base import Structure
 from .clutch import chamber_volume
-from .m1 import M1, P_A_PST, P_R, P_T_AMB, P_V_D, drift
+from .m1 import M1, P_A_PST, P_N_POL, P_R, P_T_AMB, P_V_D, drift
 from .parameters import Disturbances, Parameters
 
 STRUCTURE = Structure(
@@ -48,7 +49,7 @@ class M2(M1):
     def g(self, x: np.ndarray) -> np.ndarray:
         """Input vector field g(x) [Pa/kg, 0, 0]: d drift / d sigma_v."""
         P = self.P
-        return np.array([P[P_R] * P[P_T_AMB] / self.V(float(x[2])), 0.0, 0.0])
+        return np.array([P[P_N_POL] * P[P_R] * P[P_T_AMB] / self.V(float(x[2])), 0.0, 0.0])
 
     def V(self, x_pst: float) -> float:
         """Chamber volume [m^3]."""
@@ -60,13 +61,13 @@ class M2(M1):
 # M2's equations for the controller (law, observers, prediction, pressure hold, reference
 # shaping): scalar floats in and out, on the Parameters/Disturbances the controller models.
 def chamber_rate(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float, sigma_v: float) -> float:
-    """M2's dp_ch/dt [Pa/s] = (R T_amb sigma_v - p_ch A_pst v_pst) / V(x_pst) (f_1 + g_1 sigma_v)."""
-    return (p.R * d.T_amb * sigma_v - p_ch * p.A_pst * v_pst) / chamber_volume(x_pst, p.V_d, p.A_pst)
+    """M2's dp_ch/dt [Pa/s] = n_pol (R T_amb sigma_v - p_ch A_pst v_pst) / V(x_pst) (f_1 + g_1 sigma_v)."""
+    return p.n_pol * (p.R * d.T_amb * sigma_v - p_ch * p.A_pst * v_pst) / chamber_volume(x_pst, p.V_d, p.A_pst)
 
 
 def flow_for_rate(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float, dp_dt: float) -> float:
     """sigma_v [kg/s] that gives M2's chamber the pressure rate ``dp_dt`` [Pa/s] (inverse of :func:`chamber_rate`)."""
-    return (dp_dt * chamber_volume(x_pst, p.V_d, p.A_pst) + p_ch * p.A_pst * v_pst) / (p.R * d.T_amb)
+    return (dp_dt * chamber_volume(x_pst, p.V_d, p.A_pst) / p.n_pol + p_ch * p.A_pst * v_pst) / (p.R * d.T_amb)
 
 
 def piston_accel(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float, F_d: float = 0.0) -> float:
@@ -89,7 +90,7 @@ def lie_derivatives(
     a = piston_accel(p, d, p_ch, v_pst, x_pst, F_d)
     dp_f = chamber_rate(p, d, p_ch, v_pst, x_pst, 0.0) + delta_p
     Lf3 = (p.A_pst * dp_f - p.k_pst * a - p.dF_l1(x_pst) * v_pst + dF_d) / p.m_pst
-    LgLf2 = p.A_pst * p.R * d.T_amb / (p.m_pst * chamber_volume(x_pst, p.V_d, p.A_pst))
+    LgLf2 = p.n_pol * p.A_pst * p.R * d.T_amb / (p.m_pst * chamber_volume(x_pst, p.V_d, p.A_pst))
     return a, Lf3, LgLf2
 
 
@@ -102,8 +103,8 @@ def reachable_speed(p: Parameters, d: Disturbances, p_ch: float, x_pst: float, s
     """Piston speed [m/s] that the valve flow ``sigma_v`` [kg/s] sustains in M2 with p_ch on the load curve.
 
     Moving at v with ``p_ch = load_pressure(x_pst)`` needs ``dp_ch/dt = dF_l1 v / A_pst``; M2's chamber
-    gives that for ``R T_amb sigma_v = v (p_ch A_pst + V dF_l1 / A_pst)``. With the valves' full flow at
+    gives that for ``R T_amb sigma_v = v (p_ch A_pst + V dF_l1 / (n_pol A_pst))``. With the valves' full flow at
     p_ch this is the fastest stroke the actuator can keep up now (negative for an exhaust flow).
     """
     V = chamber_volume(x_pst, p.V_d, p.A_pst)
-    return p.R * d.T_amb * sigma_v / (p_ch * p.A_pst + V * max(p.dF_l1(x_pst), 0.0) / p.A_pst)
+    return p.R * d.T_amb * sigma_v / (p_ch * p.A_pst + V * max(p.dF_l1(x_pst), 0.0) / (p.n_pol * p.A_pst))

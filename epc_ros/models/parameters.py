@@ -126,6 +126,8 @@ class Parameters:
     c_pst: float = _r(1e8, "N/m", 1e5, 1e10, "piston stop stiffness")
     k_pst_lim: float = _r(1e8, "Ns/m", 0.0, 1e10, "piston stop damping")
     u_fr: float = _r(1000.0, "s/m", 1.0, 1e6, "M1 friction sigmoid steepness")
+    n_pol: float = _r(1.0, "-", 1.0, 1.67,
+                      "M1/M2 chamber polytropic exponent: 1 isothermal (A2, the paper), kappa adiabatic")
     a0: float = _r(600.0, "N", -1e6, 1e6, "clutch characteristic F_l, constant")
     a1: float = _r(1.2e6, "N/m", -5e7, 5e7, "clutch characteristic F_l, linear")
     a2: float = _r(-9.75e7, "N/m^2", -1e9, 1e9, "clutch characteristic F_l, quadratic")

@@ -81,6 +81,21 @@ def test_calibration_recovers_known_travel_times_under_the_coil_law(tmp_path):
     assert MODES["coils"].defaults()["valve_coils"] == 0.0  # "before" is the paper's M1
 
 
+def test_calibration_recovers_a_known_polytropic_exponent(tmp_path):
+    """Mode ``polytropic``: an M1 bag made under the coil law with a chamber exponent n_pol
+    1.25 (between isothermal and adiabatic) and known areas is fitted back from n_pol 1.1:
+    n_pol within 0.2 %, every area within 0.5 %; "before" is the isothermal paper M1."""
+    travel = {"td_on_small": 0.8e-3, "td_off_small": 4.0e-3, "td_on_big": 2.0e-3, "td_off_big": 6.5e-3}
+    truth_td = {s: travel[f"td_{s.split('_')[1]}_{VALVE_SIZE[s.split('_')[2]]}"] for s in TRUTH_TD}
+    truth = {**area_overrides(TRUTH_AREAS, "areas"), **truth_td, "valve_coils": 1.0, "n_pol": 1.25}
+    made = simulate_named("M1", PULSES, truth)
+    ref = trace_from_bag(write_trace_bag(tmp_path / "made_polytropic", made))
+    result = fit("M1", {"bag": ref}, "polytropic", max_nfev=30)
+    assert result.overrides["n_pol"] == pytest.approx(1.25, rel=2e-3)
+    assert result.factors == pytest.approx(TRUTH_AREAS, rel=5e-3)
+    assert MODES["polytropic"].defaults()["n_pol"] == 1.0
+
+
 def test_coil_law_generalises_where_dead_times_do_not():
     """Trained on M0's pulse sequence, M1 is scored on an M0 manoeuvre it has not seen:
     held fractional duties (sl 0.5, se 0.3 and 0.25, be 0.4) and pulses of other widths.

@@ -1,12 +1,11 @@
 """The committed calibration (bags/calibration) against an independent M0 on manoeuvres no
 bag holds: other pressures, held fractional duties, pulse widths and PWM periods that the
 training set does not have. Goals (issue 11): chi <= 5 % on step-like manoeuvres, <= 10 % on
-pulse manoeuvres, for the calibrated M1.
+pulse manoeuvres, for the calibrated M1 (measured with the committed polytropic fit: 0.9-4.0 %).
 
-One case misses its goal and is held to what it measured instead (``NOT_MET``): a fill with
-the small load valve stopped halfway (0.55 s) and held. M0 is adiabatic (its heat transfer
-is 1.4 mW/K), M1 isothermal (A2): the areas that are right for long fills and pulses leave a
-halfway fill 5 % short in stroke (with duty 1 as with 0.6: not a valve effect)."""
+Supply and ambient air are at one temperature in every case (M1's A2 takes the air at
+T_amb on both sides).
+"""
 
 from __future__ import annotations
 
@@ -43,13 +42,19 @@ UNSEEN: dict[str, tuple[str, dict[str, float], list]] = {
     "PWM 20 ms: bl 50 %, be 30 %": ("pulse", {}, [
         (0, *OFF), *pulse_train(0.05, 0.45, 0.02, 0.01, 1), (0.6, *OFF), *pulse_train(0.7, 1.3, 0.02, 0.006, 3),
         (1.4, *OFF)]),
+    "reference cycle at 263 K": ("step", {"T_amb": 263.0, "T_sup": 263.0}, [
+        (0, *OFF), (0.05, 1, 1, 0, 0), (0.3, *OFF), (0.55, 0, 0, 1, 1), (0.62, *OFF), (0.7, 0, 0, 0.3, 0),
+        (1.15, 0, 0, 1, 1), (2.0, 0, 0, 1, 1)]),
+    "held duties at 12 V: sl 0.8, se 0.7": ("step", {"U_sup": 12.0}, [
+        (0, *OFF), (0.05, 0.8, 0, 0, 0), (0.6, *OFF), (0.8, 0, 0, 0.7, 0), (1.4, *OFF)]),
+    "313 K, 7 bar: sl fill, 10 ms be pulses": ("pulse", {"T_amb": 313.0, "T_sup": 313.0, "p_sup": 7e5}, [
+        (0, *OFF), (0.05, 1, 0, 0, 0), (0.5, *OFF), *pulse_train(0.7, 1.3, 0.04, 0.01, 3), (1.4, *OFF)]),
+    "5 ms big-valve pulses every 10 ms": ("pulse", {}, [
+        (0, *OFF), *pulse_train(0.05, 0.5, 0.01, 0.005, 1), (0.6, *OFF)]),
 }
 """name -> (kind, conditions, duty rows)."""
 
 GOAL = {"step": 0.05, "pulse": 0.10}
-
-NOT_MET = {"held duties sl 0.6, se 0.45, be 0.3": 0.065}
-"""Cases held to their measured chi (+ ~10 %) instead of the goal, and why: module docstring."""
 
 
 @pytest.mark.parametrize("name", list(UNSEEN))
@@ -59,5 +64,5 @@ def test_calibrated_m1_follows_an_independent_m0(name):
     overrides = yaml.safe_load((CALIBRATION / "M1_calibrated.yaml").read_text())["parameters"]
     ref = simulate_named("M0", schedule, conditions)
     chi = deviation_of(ref, simulate_named("M1", schedule, {**overrides, **conditions})).chi
-    limit = NOT_MET.get(name, GOAL[kind])
+    limit = GOAL[kind]
     assert chi <= limit, f"{name}: chi {chi:.2%} > {limit:.1%}"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from epc_ros.models import M0, M1, M2, make_model
-from epc_ros.models.m0 import I_M_CH, I_P_CH, I_V_PST, I_X_PST, STICK
+from epc_ros.models.m0 import I_M_CH, I_P_CH, I_V_PST, I_X_PST, STICK, area
 from epc_ros.models.m1 import sigma_v
 from epc_ros.models.parameters import Disturbances, Parameters, replace
 from epc_ros.simulation import DutySchedule, Stepper, reference_clutch_cycle, simulate
@@ -75,15 +75,33 @@ def test_m0_closed_chamber_conserves_mass_and_is_adiabatic():
     assert np.max(np.abs(invariant / invariant[0] - 1.0)) < 1e-5
 
 
+@pytest.mark.parametrize("n_pol", [1.0, 1.25, 1.4])
 @pytest.mark.parametrize("cls", [M1, M2])
-def test_m1_m2_closed_chamber_isothermal(cls):
-    """M1/M2 with valves closed: p V stays constant (isothermal, mass conserved)."""
-    p = replace(Parameters(), {"mu_pst": 0.0})
+def test_m1_m2_closed_chamber_is_polytropic(cls, n_pol):
+    """M1/M2 with valves closed: p V^n_pol stays constant (n_pol 1: the paper's isothermal
+    chamber, p V constant; kappa: adiabatic, as M0's)."""
+    p = replace(Parameters(), {"mu_pst": 0.0, "n_pol": n_pol})
     model = cls(p)
     tr = simulate(model, hold((0, 0, 0, 0), 0.3), x0=np.array([4e5, 0.0, 0.004]))
     V = p.V_d + tr.x_pst * p.A_pst
     assert np.ptp(tr.x_pst) > 1e-3
-    assert np.max(np.abs(tr.p_ch * V / (4e5 * (p.V_d + 0.004 * p.A_pst)) - 1.0)) < 1e-5
+    invariant = tr.p_ch * V**n_pol
+    assert np.max(np.abs(invariant / invariant[0] - 1.0)) < 1e-5
+
+
+def test_m1_adiabatic_fill_rate_is_m0s():
+    """Filling a chamber at rest with air at T_amb: M1 with n_pol = kappa raises the pressure
+    at M0's rate (adiabatic, dp/dt = kappa R T_amb mdot / V), the paper's M1 at 1/kappa of it."""
+    m0 = M0(replace(Parameters(), {"k_ht": 0.0}))
+    u = np.array([1.0, 0, 0, 0])
+    x = _pressurised_m0_state(m0, 2e5, 0.0, 0.0)
+    x[2] = m0.p.x_lim2_small  # sl's armature at its stroke limit: open
+    dp_m0 = m0.rhs(x, u, m0.mode(x, u))[I_P_CH]
+    A_open = m0.p.alpha * area.py_func(x[2], m0.p.valve("sl", "d"), m0.p.x_lim1)
+    for n_pol, ratio in ((1.4, 1.0), (1.0, 1 / 1.4)):
+        m1 = M1(replace(Parameters(), {"A_eff_sl": A_open, "n_pol": n_pol}))
+        dp_m1 = m1.rhs(np.array([2e5, 0.0, 0.0]), u)[0]
+        assert dp_m1 == pytest.approx(ratio * dp_m0, rel=1e-6)
 
 
 def test_m0_valve_opens_within_milliseconds_and_closes_after_current_decays():
@@ -143,9 +161,11 @@ def test_m0_reference_cycle_shape():
     assert tr.x_pst[-1] <= 1e-5
 
 
-def test_m2_equals_m1_without_friction_same_flow():
-    """M2 (f + g sigma_v, sigma_v from the duties by eq. 44) equals M1 with mu_pst = 0."""
-    p = replace(Parameters(), {"mu_pst": 0.0})
+@pytest.mark.parametrize("n_pol", [1.0, 1.4])
+def test_m2_equals_m1_without_friction_same_flow(n_pol):
+    """M2 (f + g sigma_v, sigma_v from the duties by eq. 44) equals M1 with mu_pst = 0,
+    isothermal or polytropic."""
+    p = replace(Parameters(), {"mu_pst": 0.0, "n_pol": n_pol})
     m1, m2 = M1(p), M2(p)
     rng = np.random.default_rng(1)
     for _ in range(50):
@@ -155,7 +175,7 @@ def test_m2_equals_m1_without_friction_same_flow():
         np.testing.assert_allclose(affine, m1.rhs(x, u), rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(m2.rhs(x, u), m1.rhs(x, u), rtol=1e-12, atol=1e-12)
     a = simulate(m1, reference_clutch_cycle())
-    b = simulate(M2(), reference_clutch_cycle())  # default mu_pst is irrelevant to M2
+    b = simulate(M2(replace(Parameters(), {"n_pol": n_pol})), reference_clutch_cycle())  # mu_pst is irrelevant to M2
     np.testing.assert_allclose(a.p_ch, b.p_ch, atol=1.0)
     np.testing.assert_allclose(a.x_pst, b.x_pst, atol=1e-7)
 
