@@ -6,15 +6,15 @@ from __future__ import annotations
 
 import signal
 
+import distributed  # noqa: F401 - the worker's own imports, done once here
+
+from .scenario import warm_kernels
+
 # The server starts with SIGINT blocked (engine._sigint_blocked_for_children): from here on
 # Ctrl-C is ignored instead, by the server and by every worker forked from it (the process
 # that started them handles it and shuts them down).
 signal.signal(signal.SIGINT, signal.SIG_IGN)
 signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-
-import distributed  # noqa: E402, F401 - the worker's own imports, done once here
-
-from .scenario import warm_kernels
 
 for _model in ("M0", "M1", "M2"):
     try:
