@@ -104,6 +104,9 @@ class PositionController:
         self.holding = False
         self.F_trim = 0.0
         self._valves_open = False
+        self._x_break: float | None = None  # x_hat [m] where the hold's breakaway started (None: none under way)
+        self._F_break = 0.0  # F_trim [N] it started from
+        self._break_side = 0  # side of the set-point the hold's breakaways start from (0: none yet)
         self._t_closed = -math.inf
         self._t_moving = self._t
         self._x_set = self._x_raw = x_pst if x_ref is None else float(x_ref)
@@ -303,6 +306,7 @@ class PositionController:
             F_fr = min(max(F_fr, min(0.0, -self.obs.F_d)), max(0.0, -self.obs.F_d))
             self.F_trim = -self.obs.F_d - F_fr
             self._valves_open = False
+            self._x_break, self._break_side = None, 0
             ref.q = (self._x_set, 0.0, 0.0)  # hold around the set-point itself
         elif self.holding and not holding:
             ref.move_to(x_hat)
@@ -343,7 +347,12 @@ class PositionController:
         """sigma_v [kg/s] of the pressure hold: first-order p_ch loop to p* through M2's chamber.
 
         The trim F_trim [N] integrates the position error outside the deadband e_trim with time
-        constant tau_trim (``F_trim' = -dF_l1(x_set) dz(e) / tau_trim``); the valves open when
+        constant tau_trim (``F_trim' = -dF_l1(x_set) dz(e) / tau_trim``). Once per hold, a piston
+        stuck (|v_hat| < v_stuck for t_stuck) with |e| > e_hold breaks away by pressure: the trim
+        then moves at least at the friction band's half-width per t_break (an error of 0.3 mm is
+        1/9 of M0's band at 8 mm, which the creep rate alone takes 10 s to cross) until the piston
+        has come half-way, and then p* is set to p_ch (the valves' after-flow and the slide do the
+        rest; pushing on would overshoot by M0's stick-slip step, about 0.2 mm). The valves open when
         |p* - p_ch| > dp_hold and close again below dp_hold / 4, but not within t_dwell of closing (a
         valve's after-flow and the loop delay would make the hold chase its own overshoot: a load/exhaust
         limit cycle, seen on M0 at 3 mm with 3 ms delay). ``lo`` <= 0 <= ``hi``: the sigma_v bounds.
@@ -351,7 +360,22 @@ class PositionController:
         assert self._t is not None  # set by update
         cp, p, d = self.params, self.p, self.d
         e_dz = math.copysign(max(abs(e) - cp.e_trim, 0.0), e)
-        self.F_trim -= p.dF_l1(self._x_set) * e_dz * dt / cp.tau_trim
+        rate = p.dF_l1(self._x_set) * e_dz / cp.tau_trim
+        breaking = self._x_break is not None
+        side = 1 if e > 0.0 else -1
+        if breaking and abs(x_hat - self._x_break) > 0.5 * abs(self._x_break - self._x_set):
+            # it broke away and is half-way there: back to the trim it started from (the piston
+            # stops as the pressure returns: no overshoot, whatever the friction law)
+            self._x_break, self.F_trim, rate = None, self._F_break, 0.0
+        elif cp.t_break > 0.0 and (breaking or (
+                abs(e) > cp.e_hold and self._t - self._t_moving >= cp.t_stuck and self._break_side in (0, side))):
+            # stuck outside the in-position window: cross the friction band (M1's sliding friction
+            # at p_ch, each side) in t_break, not at the creep rate of an error far inside it
+            band = abs(self._friction.F_fr(p_ch, 1.0))
+            rate = math.copysign(max(abs(rate), band / cp.t_break), e)
+            if not breaking:
+                self._x_break, self._F_break, self._break_side = x_hat, self.F_trim, side
+        self.F_trim -= rate * dt
         dp = self.p_star - p_ch
         if self._valves_open:
             self._valves_open = abs(dp) > 0.25 * cp.dp_hold

@@ -68,6 +68,9 @@ class ControllerParams:
     e_trim: float = _p(0.05e-3, "m", "nonneg",
                        "deadband of the hold's position trim: integrates only while |e| > e_trim")
     tau_trim: float = _p(1.0, "s", "pos", "time constant of the hold's position trim (slower than the friction creep)")
+    t_break: float = _p(0.5, "s", "nonneg",
+                        "while stuck off the set-point, the hold's trim crosses half the friction band in at most"
+                        " this time (breakaway by pressure; 0: off, the trim alone)")
     sigma_deadband: float = _p(0.0, "kg/s", "nonneg", "|sigma_v| below this gives all valves closed")
     u_big_min: float = _p(0.2, "-", "nonneg",
                           "on a set-point ramp, the smallest duty cycle given to a big valve (below: the small valve"

@@ -150,3 +150,23 @@ def test_m0_hold_at_3_mm_with_3_ms_delay_has_no_pressure_limit_cycle() -> None:
     changes = np.count_nonzero(np.any(np.diff(res.duty[late], axis=0) != 0.0, axis=1)) / 2.0
     assert changes < 10
     assert np.ptp(res.x_pst[late]) <= 0.3e-3 and abs(np.mean(res.x_pst[late]) - 0.003) <= 0.3e-3
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_m0_piston_stuck_short_of_its_hold_breaks_away_by_pressure(seed: int) -> None:
+    """M0, 0 -> 8 mm held 4 s, sampled every 2 ms with 4 ms delay (a loaded machine's wall clock):
+    the piston sticks 0.19-0.33 mm short on arrival, where the trim alone (t_break 0) leaves it
+    (its rate, 76 N/s at 0.3 mm, takes 10 s to cross M0's +-680 N friction band). With the hold's
+    breakaway it ends within 0.1 mm (measured 0.03-0.09 mm), at rest over 2-4 s."""
+    from epc_ros.models import make_model
+
+    prof = from_knots([(0.0, 0.0), (0.05, 0.0), (0.051, 0.008), (4.0, 0.008)])
+    offsets = {}
+    for t_break in (0.0, 0.5):
+        res = run_closed_loop(make_model("M0"), PositionController(ControllerParams(t_break=t_break)), prof, 4.0,
+                              2e-3, delay=4e-3, jitter=1.8e-3, seed=seed)
+        late = res.t >= 2.0
+        offsets[t_break] = float(np.mean(res.x_pst[late]) - 0.008)
+        assert np.ptp(res.x_pst[late]) <= 0.05e-3
+    assert offsets[0.0] < -0.15e-3, offsets  # stuck short: what the breakaway is for
+    assert abs(offsets[0.5]) <= 0.1e-3, offsets
