@@ -36,6 +36,9 @@ PULSES = DutySchedule.from_rows([  # rising and falling edges of every valve, 0.
 TRUTH_TD = {"td_on_sl": 1.0e-3, "td_off_sl": 6.0e-3, "td_on_bl": 2.5e-3, "td_off_bl": 12.0e-3,
             "td_on_se": 1.5e-3, "td_off_se": 8.0e-3, "td_on_be": 3.0e-3, "td_off_be": 10.0e-3}
 TRUTH_AREAS = {"sl": 1.2, "bl": 1.1, "se": 1.3, "be": 0.9}
+TRUTH_TRAVEL = {"td_on_small": 0.8e-3, "td_off_small": 4.0e-3, "td_on_big": 2.0e-3, "td_off_big": 6.5e-3}
+TRUTH_TRAVEL_TD = {s: TRUTH_TRAVEL[f"td_{s.split('_')[1]}_{VALVE_SIZE[s.split('_')[2]]}"] for s in TRUTH_TD}
+"""Travel times under the coil law (one pair per valve size), as the eight td_* symbols."""
 
 
 def test_area_overrides_scale_the_default_areas():
@@ -67,8 +70,7 @@ def test_calibration_recovers_known_travel_times_under_the_coil_law(tmp_path):
     known areas, friction steepness and travel times (one pair per valve size) is fitted
     back to them from M0's travel times and u_fr 1000 s/m: every travel time within 0.1 ms,
     every area and u_fr within 0.5 %."""
-    travel = {"td_on_small": 0.8e-3, "td_off_small": 4.0e-3, "td_on_big": 2.0e-3, "td_off_big": 6.5e-3}
-    truth_td = {s: travel[f"td_{s.split('_')[1]}_{VALVE_SIZE[s.split('_')[2]]}"] for s in TRUTH_TD}
+    truth_td = TRUTH_TRAVEL_TD
     truth = {**area_overrides(TRUTH_AREAS, "areas"), **truth_td, "u_fr": 3000.0, "valve_coils": 1.0}
     made = simulate_named("M1", PULSES, truth)
     ref = trace_from_bag(write_trace_bag(tmp_path / "made_with_coils", made))
@@ -85,8 +87,7 @@ def test_calibration_recovers_a_known_polytropic_exponent(tmp_path):
     """Mode ``polytropic``: an M1 bag made under the coil law with a chamber exponent n_pol
     1.25 (between isothermal and adiabatic) and known areas is fitted back from n_pol 1.1:
     n_pol within 0.2 %, every area within 0.5 %; "before" is the isothermal paper M1."""
-    travel = {"td_on_small": 0.8e-3, "td_off_small": 4.0e-3, "td_on_big": 2.0e-3, "td_off_big": 6.5e-3}
-    truth_td = {s: travel[f"td_{s.split('_')[1]}_{VALVE_SIZE[s.split('_')[2]]}"] for s in TRUTH_TD}
+    truth_td = TRUTH_TRAVEL_TD
     truth = {**area_overrides(TRUTH_AREAS, "areas"), **truth_td, "valve_coils": 1.0, "n_pol": 1.25}
     made = simulate_named("M1", PULSES, truth)
     ref = trace_from_bag(write_trace_bag(tmp_path / "made_polytropic", made))
