@@ -347,12 +347,13 @@ class PositionController:
         """sigma_v [kg/s] of the pressure hold: first-order p_ch loop to p* through M2's chamber.
 
         The trim F_trim [N] integrates the position error outside the deadband e_trim with time
-        constant tau_trim (``F_trim' = -dF_l1(x_set) dz(e) / tau_trim``). Once per hold, a piston
-        stuck (|v_hat| < v_stuck for t_stuck) with |e| > e_hold breaks away by pressure: the trim
-        then moves at least at the friction band's half-width per t_break (an error of 0.3 mm is
-        1/9 of M0's band at 8 mm, which the creep rate alone takes 10 s to cross) until the piston
-        has come half-way, and then p* is set to p_ch (the valves' after-flow and the slide do the
-        rest; pushing on would overshoot by M0's stick-slip step, about 0.2 mm). The valves open when
+        constant tau_trim (``F_trim' = -dF_l1(x_set) dz(e) / tau_trim``). A piston stuck
+        (|v_hat| < v_stuck for t_stuck) with |e| > e_hold breaks away by pressure: the trim then
+        moves at least at the friction band's half-width per t_break (an error of 0.3 mm is 1/9
+        of M0's band at 8 mm, which the creep rate alone takes 10 s to cross) until the piston has
+        come half-way, and then returns to where it started (the piston stops as the pressure
+        does; pushing on overshot by M0's stick-slip step, about 0.2 mm, and made M1 creep on).
+        Breakaways start only from the side of the set-point the first one did (no hunting). The valves open when
         |p* - p_ch| > dp_hold and close again below dp_hold / 4, but not within t_dwell of closing (a
         valve's after-flow and the loop delay would make the hold chase its own overshoot: a load/exhaust
         limit cycle, seen on M0 at 3 mm with 3 ms delay). ``lo`` <= 0 <= ``hi``: the sigma_v bounds.

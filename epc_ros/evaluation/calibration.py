@@ -5,7 +5,8 @@ cross-validation.
 A fit space (:data:`MODES`) names the unknowns ``theta``: log factors on the default areas
 ``A_eff = alpha pi d^2 / 4`` per group of valves (``factors``: one load and one exhaust
 factor, as EPC_MODEL.md describes; ``areas``: one per valve) and, for ``dead-times``, the
-eight ``td_on_v`` / ``td_off_v`` in ms (so that every unknown is of order 1). scipy's
+eight ``td_on_v`` / ``td_off_v`` in ms (so that every unknown is of order 1), for
+``polytropic`` also the chamber's exponent ``n_pol`` itself (of order 1 too). scipy's
 ``least_squares`` (trust-region reflective, bounded) minimises ``sum_j chi_j^2`` over the
 training references j, on the residuals of :func:`epc_ros.evaluation.residuals_of` (the
 normalised output errors of eq. 34 with trapezoidal weights).
@@ -120,7 +121,7 @@ class FitSpace:
         return np.array([0.0] * self._n_log + tds + [N_POL_START] * int(self.polytropic))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """(lower, upper) on theta: log FACTOR_RANGE, log FRICTION_RANGE, dead-times in [0, TD_MAX] ms."""
+        """(lower, upper) on theta: log FACTOR_RANGE, log FRICTION_RANGE, dead-times in [0, TD_MAX] ms, N_POL_RANGE."""
         n_g, n_f, n_t, n_n = len(self.groups), int(self.friction), len(self.times), int(self.polytropic)
         lo = ([math.log(FACTOR_RANGE[0])] * n_g + [math.log(FRICTION_RANGE[0])] * n_f + [0.0] * n_t
               + [N_POL_RANGE[0]] * n_n)
@@ -169,8 +170,9 @@ MODES: dict[str, FitSpace] = {
     "polytropic": FitSpace("polytropic", {v: (v,) for v in VALVES}, True, coils=True, friction=True,
                            polytropic=True),
 }
-"""Calibration modes: two area factors, four areas, four areas and eight dead-times, and the
-coil law with four areas, the friction steepness (M1) and four travel times (per valve size)."""
+"""Calibration modes: two area factors, four areas, four areas and eight dead-times, the coil
+law with four areas, the friction steepness (M1) and four travel times (per valve size), and
+that with the chamber's polytropic exponent."""
 
 
 def area_overrides(factors: Mapping[str, float], mode: str = "factors",
