@@ -362,9 +362,10 @@ class PositionController:
         cp, p, d = self.params, self.p, self.d
         e_dz = math.copysign(max(abs(e) - cp.e_trim, 0.0), e)
         rate = p.dF_l1(self._x_set) * e_dz / cp.tau_trim
-        breaking = self._x_break is not None
+        x_break = self._x_break
+        breaking = x_break is not None
         side = 1 if e > 0.0 else -1
-        if breaking and abs(x_hat - self._x_break) > 0.5 * abs(self._x_break - self._x_set):
+        if x_break is not None and abs(x_hat - x_break) > 0.5 * abs(x_break - self._x_set):
             # it broke away and is half-way there: back to the trim it started from (the piston
             # stops as the pressure returns: no overshoot, whatever the friction law)
             self._x_break, self.F_trim, rate = None, self._F_break, 0.0

@@ -10,7 +10,7 @@ import distributed  # noqa: F401 - the worker's own imports, done once here
 
 from .scenario import warm_kernels
 
-# The server starts with SIGINT blocked (engine._sigint_blocked_for_children): from here on
+# The server starts with SIGINT blocked (engine._start_preloaded_forkserver): from here on
 # Ctrl-C is ignored instead, by the server and by every worker forked from it (the process
 # that started them handles it and shuts them down).
 signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -159,26 +159,6 @@ def _sigint_held(pending: list[int]) -> Iterator[None]:
         signal.signal(signal.SIGINT, old)
 
 
-@contextmanager
-def _sigint_blocked_for_children() -> Iterator[None]:
-    """SIGINT blocked in this (main) thread meanwhile, and held for this process: a process
-    started now inherits the blocked signal across exec (until :data:`PRELOAD` ignores it),
-    while a Ctrl-C meanwhile is delivered here once the block ends, to the handler that was
-    in place before (not lost, as with SIGINT ignored, nor cutting the start in half)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    pending: list[int] = []
-    with _sigint_held(pending):
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        try:
-            yield
-        finally:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # into pending, if any
-    for signum in pending:
-        os.kill(os.getpid(), signum)
-
-
 def _start_preloaded_forkserver() -> bool:
     """Start the server the embedded cluster's workers fork from: it imports epc_ros and Dask
     and loads the compiled kernels once (:data:`PRELOAD`; in the background, while this
@@ -187,12 +167,29 @@ def _start_preloaded_forkserver() -> bool:
     every worker forked from it. False where forkserver is unavailable (then Dask's default, spawn)."""
     import multiprocessing
     import multiprocessing.forkserver
+    import multiprocessing.resource_tracker
 
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return False
     multiprocessing.get_context("forkserver").set_forkserver_preload(["distributed", PRELOAD])
-    with _sigint_blocked_for_children():
-        multiprocessing.forkserver.ensure_running()
+    # SIGINT is held for this process meanwhile (a Ctrl-C is delivered once the server runs, not
+    # lost, as with SIGINT ignored, nor cutting its start in half) and blocked while the server is
+    # spawned: a blocked signal is inherited across exec, until PRELOAD ignores it. The resource
+    # tracker the server needs is started first: it blocks SIGINT for its own child and unblocks
+    # it after, which must not happen while the server is spawned.
+    pending: list[int] = []
+    in_main = threading.current_thread() is threading.main_thread()
+    with _sigint_held(pending):
+        multiprocessing.resource_tracker.ensure_running()
+        if in_main:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            multiprocessing.forkserver.ensure_running()
+        finally:
+            if in_main:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # into pending, if any
+    for signum in pending:
+        os.kill(os.getpid(), signum)
     return True
 
 

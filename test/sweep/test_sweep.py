@@ -287,34 +287,48 @@ def test_a_ctrl_c_swallowed_while_the_cluster_starts_still_interrupts(tmp_path, 
     assert not out.exists() and not out.with_name("r.csv.sweep.json").exists()
 
 
-def test_ctrl_c_while_the_forkserver_is_spawned_is_not_lost(monkeypatch):
-    """Ctrl-C in the moment the workers' server is spawned (the window the signal used to be
-    ignored in, seen in CI as a sweep that ran to the end with exit 0) is delivered once the
-    spawn is done, and remembered; the server itself starts with SIGINT blocked, then ignores it."""
-    import multiprocessing.forkserver
+FORKSERVER_SPAWN_SCRIPT = """
+import multiprocessing.forkserver, multiprocessing.resource_tracker, os, signal, subprocess, sys, time
+from epc_ros.io.atomic import check_interrupted, remembered_interrupts
+from epc_ros.sweep import engine
 
-    from epc_ros.io.atomic import check_interrupted, remembered_interrupts
-    from epc_ros.sweep import engine
+seen = []
+def ensure_running():  # as multiprocessing's: the resource tracker first, then the spawn
+    multiprocessing.resource_tracker.ensure_running()
+    seen.append(signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, set()))
+    child = subprocess.run([sys.executable, "-c", "import signal; print(signal.SIGINT in "
+                            "signal.pthread_sigmask(signal.SIG_BLOCK, set()))"], capture_output=True, text=True)
+    seen.append(child.stdout.strip() == "True")
+    os.kill(os.getpid(), signal.SIGINT)  # a Ctrl-C reaches the process group mid-spawn
+    time.sleep(0.2)  # the signal would be handled here, were it not held
+    seen.append("spawned")
 
-    seen: list[str] = []
+multiprocessing.forkserver.ensure_running = ensure_running
+with remembered_interrupts():
+    try:
+        engine._start_preloaded_forkserver()
+        seen.append("not interrupted")
+    except KeyboardInterrupt:
+        seen.append("interrupted")
+    try:
+        check_interrupted()
+    except KeyboardInterrupt:
+        seen.append("remembered")
+seen.append(signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, set()))
+print(seen)
+"""
 
-    def ensure_running() -> None:  # a Ctrl-C reaches the process group mid-spawn
-        child = subprocess.run([sys.executable, "-c", "import signal; print(signal.SIGINT in "
-                                "signal.pthread_sigmask(signal.SIG_BLOCK, set()))"],
-                               capture_output=True, text=True, check=True)
-        seen.append(child.stdout.strip())
-        os.kill(os.getpid(), signal.SIGINT)
-        time.sleep(0.2)  # the signal would be handled here, were it not held
-        seen.append("spawned")
 
-    monkeypatch.setattr(multiprocessing.forkserver, "ensure_running", ensure_running)
-    with remembered_interrupts():
-        with pytest.raises(KeyboardInterrupt):
-            engine._start_preloaded_forkserver()
-        assert seen == ["True", "spawned"]  # the child inherited the block; the spawn was not cut
-        with pytest.raises(KeyboardInterrupt):
-            check_interrupted()
-    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+def test_ctrl_c_while_the_forkserver_is_spawned_is_not_lost():
+    """Ctrl-C in the moment the workers' server is spawned (where the signal used to be ignored:
+    seen in CI as a sweep that ran to the end with exit 0) is delivered once the spawn is done,
+    and remembered. The server starts with SIGINT blocked, also in a fresh process where
+    multiprocessing's resource tracker (which unblocks SIGINT after its own spawn; seen in CI as
+    a server killed in its start-up) is not running yet. Afterwards nothing is left blocked."""
+    out = subprocess.run([sys.executable, "-c", FORKSERVER_SPAWN_SCRIPT], capture_output=True, text=True,
+                         cwd=ROOT, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[True, True, 'spawned', 'interrupted', 'remembered', False]", out.stdout
 
 
 def test_the_workers_server_ignores_ctrl_c_once_preloaded():
