@@ -1,26 +1,27 @@
 parameters:
-  A_eff_sl: 1.0519947220718159e-06
-  A_eff_bl: 5.896063555815362e-06
-  A_eff_se: 8.51661262096742e-07
-  A_eff_be: 5.853883210564232e-06
-  td_on_sl: 0.00654037606100415
-  td_off_sl: 0.007127081577181623
-  td_on_bl: 0.012059912166004974
-  td_off_bl: 0.008665863407144522
-  td_on_se: 0.00654037606100415
-  td_off_se: 0.007127081577181623
-  td_on_be: 0.012059912166004974
-  td_off_be: 0.008665863407144522
+  A_eff_sl: 1.0685422248801986e-06
+  A_eff_bl: 6.155882874820975e-06
+  A_eff_se: 9.098171566731266e-07
+  A_eff_be: 6.365089674448822e-06
+  k_pst: 25586.363885108218
+  td_on_sl: 0.0008937278989433475
+  td_off_sl: 0.003288835694480128
+  td_on_bl: 8.492977351433941e-20
+  td_off_bl: 0.0027455586232866553
+  td_on_se: 0.0008937278989433475
+  td_off_se: 0.003288835694480128
+  td_on_be: 8.492977351433941e-20
+  td_off_be: 0.0027455586232866553
   valve_coils: 1.0
-  n_pol: 1.3999999999999992
+  n_pol: 1.3999999999999997
 meta:
   model: M2
   mode: polytropic
   factors:
-    sl: 0.944932
-    bl: 0.972737
-    se: 0.764987
-    be: 0.965779
+    sl: 0.959796
+    bl: 1.015603
+    se: 0.817224
+    be: 1.050118
   trained_on:
   - mixed_valves
   - pulse_widths_big
@@ -50,30 +51,30 @@ meta:
     steps_small: 0.257182
     steps_small_p_sup_7p5bar: 0.303347
   chi_training:
-    mixed_valves: 0.106347
-    pulse_widths_big: 0.13366
-    pulse_widths_small: 0.095696
-    pulse_widths_small_p_sup_7p5bar: 0.094318
-    pulses_big: 0.112045
-    pulses_small: 0.104256
-    reference_clutch_cycle: 0.090322
-    reference_clutch_cycle_p_sup_10bar: 0.08784
-    reference_clutch_cycle_p_sup_6bar: 0.136387
-    slow_clutching_pwm: 0.079952
-    steps_big: 0.077393
-    steps_small: 0.092253
-    steps_small_p_sup_7p5bar: 0.105021
+    mixed_valves: 0.087617
+    pulse_widths_big: 0.079191
+    pulse_widths_small: 0.082478
+    pulse_widths_small_p_sup_7p5bar: 0.081678
+    pulses_big: 0.06685
+    pulses_small: 0.091388
+    reference_clutch_cycle: 0.07952
+    reference_clutch_cycle_p_sup_10bar: 0.077025
+    reference_clutch_cycle_p_sup_6bar: 0.112352
+    slow_clutching_pwm: 0.072596
+    steps_big: 0.054628
+    steps_small: 0.070786
+    steps_small_p_sup_7p5bar: 0.082891
   chi_held_out:
-    mixed_valves: 0.107125
-    pulse_widths_big: 0.170167
-    pulse_widths_small: 0.095788
-    pulse_widths_small_p_sup_7p5bar: 0.09618
-    pulses_big: 0.114538
-    pulses_small: 0.106821
-    reference_clutch_cycle: 0.093637
-    reference_clutch_cycle_p_sup_10bar: 0.091587
-    reference_clutch_cycle_p_sup_6bar: 0.138054
-    slow_clutching_pwm: 0.080635
-    steps_big: 0.07791
-    steps_small: 0.093035
-    steps_small_p_sup_7p5bar: 0.108491
+    mixed_valves: 0.088422
+    pulse_widths_big: 0.083028
+    pulse_widths_small: 0.082831
+    pulse_widths_small_p_sup_7p5bar: 0.083467
+    pulses_big: 0.069125
+    pulses_small: 0.093795
+    reference_clutch_cycle: 0.083741
+    reference_clutch_cycle_p_sup_10bar: 0.081161
+    reference_clutch_cycle_p_sup_6bar: 0.112874
+    slow_clutching_pwm: 0.074591
+    steps_big: 0.056015
+    steps_small: 0.071784
+    steps_small_p_sup_7p5bar: 0.087279

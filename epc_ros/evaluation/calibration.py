@@ -50,7 +50,8 @@ FACTOR_RANGE = (0.1, 10.0)
 
 FRICTION_RANGE = (0.1, 100.0)
 """Bounds on the factor on M1's friction steepness u_fr [-] (up to 1e5 s/m: within 0.1 mm/s of
-a true stick, which M0 has; the solver's cost does not change, measured)."""
+a true stick, which M0 has; the solver's cost does not change, measured), or on M2's piston
+damping k_pst [-] (up to 2.25e5 Ns/m)."""
 
 TD_START_MS: dict[str, float] = {"on": 2.0, "off": 10.0}
 """Start values of the opening / closing dead-times in a fit [ms]: M0's valves open 3-4 ms
@@ -76,8 +77,9 @@ MS = 1e-3
 @dataclass(frozen=True)
 class FitSpace:
     """The unknowns of a calibration mode: area factor groups (group -> valves whose
-    default area the factor scales), whether M1's friction steepness ``u_fr`` (A5; as a log
-    factor on its default) and the eight dead-times are fitted too; ``coils``: the model runs
+    default area the factor scales), whether the piston's dissipation (``friction_symbol``: M1's
+    friction steepness ``u_fr``, A5, or for M2, which has no friction, its damping ``k_pst``; as a
+    log factor on its default) and the eight dead-times are fitted too; ``coils``: the model runs
     with ``valve_coils = 1`` (the dead-times are then travel times). Theta is laid out as
     :attr:`names`."""
 
@@ -87,6 +89,7 @@ class FitSpace:
     coils: bool = False
     friction: bool = False
     polytropic: bool = False
+    friction_symbol: str = "u_fr"
 
     @property
     def times(self) -> tuple[str, ...]:
@@ -99,14 +102,15 @@ class FitSpace:
 
     @property
     def names(self) -> tuple[str, ...]:
-        """Names of the unknowns: the factor groups, ``u_fr``, :attr:`times`, then ``n_pol``."""
-        return (tuple(self.groups) + (("u_fr",) if self.friction else ()) + self.times
+        """Names of the unknowns: the factor groups, ``u_fr`` (or ``k_pst``), :attr:`times`, then ``n_pol``."""
+        return (tuple(self.groups) + ((self.friction_symbol,) if self.friction else ()) + self.times
                 + (("n_pol",) if self.polytropic else ()))
 
     def for_model(self, model: str) -> FitSpace:
-        """This space for ``model``: without ``u_fr`` for a model without friction (M2, A2)."""
+        """This space for ``model``: for a model without friction (M2, A2) its piston damping
+        ``k_pst`` stands in for ``u_fr`` (the one dissipation M2 has, eq. 40 without friction)."""
         has_friction = bool(getattr(MODELS[model], "friction", False))
-        return self if has_friction or not self.friction else dataclasses.replace(self, friction=False)
+        return self if has_friction or not self.friction else dataclasses.replace(self, friction_symbol="k_pst")
 
     @property
     def _n_log(self) -> int:
@@ -145,11 +149,12 @@ class FitSpace:
         return {g: float(math.exp(v)) for g, v in zip(self.groups, theta)}
 
     def overrides(self, theta: np.ndarray, p: Parameters | None = None) -> dict[str, float]:
-        """Parameter overrides of theta: ``A_eff_<valve>`` [m^2], ``u_fr`` [s/m], ``td_*`` [s], ``n_pol`` [-]."""
+        """Parameter overrides of theta: ``A_eff_<valve>`` [m^2], ``u_fr`` [s/m] (or ``k_pst`` [Ns/m]), ``td_*`` [s],
+        ``n_pol`` [-]."""
         p = p or Parameters()
         out = area_overrides(self.factors(theta), self.name, p)
         if self.friction:
-            out["u_fr"] = float(math.exp(theta[len(self.groups)])) * p.u_fr
+            out[self.friction_symbol] = float(math.exp(theta[len(self.groups)])) * getattr(p, self.friction_symbol)
         times = dict(zip(self.times, theta[self._n_log:self._n_log + len(self.times)]))
         for symbol in DEAD_TIMES if self.dead_times else ():
             kind, valve = symbol.split("_")[1:]
@@ -308,7 +313,7 @@ def _resimulate(job: Job) -> Trace:
 MODE_LABELS: dict[str, str] = {"factors": "area factors", "areas": "areas", "dead-times": "areas + dead-times",
                                "coils": "coils + areas + travel times",
                                "polytropic": "coils + areas + travel times + polytropic chamber"}
-"""What each mode fits, for tables (``coils`` also fits M1's u_fr: its parameter table shows it)."""
+"""What each mode fits, for tables (``coils`` also fits M1's u_fr or M2's k_pst: its parameter table shows it)."""
 
 
 @dataclass(frozen=True)

@@ -135,6 +135,8 @@ def _ms_or_area(symbol: str, value: float) -> str:
         return f"{value * 1e3:.2f} ms"
     if symbol == "u_fr":
         return f"{value:.0f} s/m"
+    if symbol == "k_pst":
+        return f"{value:.0f} Ns/m"
     return f"{value * 1e6:.4g} mm^2" if symbol.startswith("A_eff") else f"{value:g}"
 
 
@@ -227,7 +229,8 @@ def render_markdown(report: Report, docs_dir: str | Path, calibration: Mapping[s
             "command dead-times `td_on_*`, `td_off_*`; *coils + areas + travel times*: the valves "
             "opened and shut by M0's coil law (`valve_coils = 1`), the four areas, the armatures' "
             "travel times (one opening and one closing time per valve size, as the eight `td_*`) "
-            "and for M1 its friction steepness `u_fr` (A5; docs/model_notes.md); *+ polytropic "
+            "and for M1 its friction steepness `u_fr` (A5; docs/model_notes.md), for M2, which has no "
+            "friction, its piston damping `k_pst`; *+ polytropic "
             "chamber*: that and the chamber's polytropic exponent `n_pol` in [1, kappa] (A2 relaxed: "
             "1 is the paper's isothermal chamber). In the parameter "
             "files: " + ", ".join(f"`{m}_calibrated.yaml` = {lab}" for m, lab in best.items())

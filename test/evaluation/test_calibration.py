@@ -97,6 +97,23 @@ def test_calibration_recovers_a_known_polytropic_exponent(tmp_path):
     assert MODES["polytropic"].defaults()["n_pol"] == 1.0
 
 
+def test_m2_calibration_fits_its_damping_in_place_of_the_friction(tmp_path):
+    """M2 has no friction (A2 of the control model): where M1's modes fit u_fr, M2's fit its
+    piston damping k_pst, the one dissipation it has. An M2 bag made under the coil law with
+    k_pst 3 times the paper's is fitted back within 1 %, the areas within 0.5 %; "before" is
+    the paper's k_pst."""
+    space = MODES["coils"].for_model("M2")
+    assert "k_pst" in space.names and "u_fr" not in space.names
+    truth = {**area_overrides(TRUTH_AREAS, "areas"), **TRUTH_TRAVEL_TD, "valve_coils": 1.0,
+             "k_pst": 3.0 * Parameters().k_pst}
+    made = simulate_named("M2", PULSES, truth)
+    ref = trace_from_bag(write_trace_bag(tmp_path / "made_with_damping", made))
+    result = fit("M2", {"bag": ref}, "coils", max_nfev=30)
+    assert result.overrides["k_pst"] == pytest.approx(3.0 * Parameters().k_pst, rel=1e-2)
+    assert result.factors == pytest.approx(TRUTH_AREAS, rel=5e-3)
+    assert space.defaults()["k_pst"] == Parameters().k_pst
+
+
 def test_coil_law_generalises_where_dead_times_do_not():
     """Trained on M0's pulse sequence, M1 is scored on an M0 manoeuvre it has not seen:
     held fractional duties (sl 0.5, se 0.3 and 0.25, be 0.4) and pulses of other widths.
