@@ -15,8 +15,9 @@ import sys
 import numpy as np
 import pytest
 
-from epc_ros.models import M0, M1, M2, m0, m1, orifice
+from epc_ros.models import M0, M1, M2, m0, m1, make_model, orifice
 from epc_ros.models.clutch import clutch_load, clutch_load_slope, merged_load, merged_load_slope
+from epc_ros.models.parameters import Parameters, replace
 from epc_ros.simulation import rosenbrock as rb
 
 N = 300
@@ -114,6 +115,23 @@ def test_m0_jacobian_matches_differences_of_the_rhs():
         e[j] = scale[j]
         col = (model.rhs(x + e, u, q) - model.rhs(x - e, u, q)) / (2.0 * scale[j])
         np.testing.assert_allclose(J[:, j], col, rtol=2e-3, atol=1e-6 * np.max(np.abs(col)) + 1e-9)
+
+
+@pytest.mark.parametrize("n_pol", [1.0, 1.4])
+@pytest.mark.parametrize("name", ["M1", "M2"])
+def test_m1_m2_jacobian_matches_differences_of_the_rhs(name, n_pol):
+    """M1/M2's analytic Jacobian against central differences of the rhs, isothermal and
+    polytropic, with valves open on both sides and the piston moving (friction sigmoid steep)."""
+    model = make_model(name, replace(Parameters(), {"n_pol": n_pol, "u_fr": 1e4}))
+    u = np.array([0.7, 0.3, 0.2, 0.5])
+    for x in (np.array([4e5, 0.02, 0.01]), np.array([2.5e5, -0.05, 0.004]), np.array([6e5, 1e-4, 0.016])):
+        J = model.jac(x, u)
+        scale = np.array([1.0, 1e-7, 1e-8])
+        for j in range(3):
+            e = np.zeros(3)
+            e[j] = scale[j]
+            col = (model.rhs(x + e, u) - model.rhs(x - e, u)) / (2.0 * scale[j])
+            np.testing.assert_allclose(J[:, j], col, rtol=1e-4, atol=1e-6 * np.max(np.abs(col)) + 1e-9)
 
 
 def test_linear_algebra_kernels():
