@@ -183,7 +183,9 @@ def test_workers_of_another_epc_ros_are_refused(dask_cluster, tmp_path, monkeypa
 
 
 # ------------------------------------------------------------------ resume after an interrupt
-N_RESUME = 16
+N_RESUME = 40
+"""Scenarios of the resume test: enough that neither run ends before its interrupt (with 16, the
+second run, on two workers, once finished all 10 it had left before the test saw its rows)."""
 
 
 def _wait_rows(path: Path, n: int, proc: subprocess.Popen, timeout: float = 300.0) -> None:
