@@ -408,12 +408,14 @@ def _destroy_half_built(node: Node) -> None:
 
 
 def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
-        args: Sequence[str] | None = None, *, drain_s: float = 0.2, prog: str | None = None) -> int:
+        args: Sequence[str] | None = None, *, drain_s: float = 0.2, prog: str | None = None,
+        compose: Callable[[list[StoppableNode]], object] | None = None) -> int:
     """Spin a node (or several in one process, one executor, as a component container
     would) until SIGINT/SIGTERM or a node's ``done``; then drain queued messages for
     ``drain_s`` [s] of quiet, call each ``finish()`` and shut down. Returns the exit status:
     0, or 2 for bad input at start-up and for a node whose fully qualified name another node
-    on the graph already has (:data:`UNIQUE_NAME_WINDOW`).
+    on the graph already has (:data:`UNIQUE_NAME_WINDOW`). ``compose``: called with the built
+    nodes before they spin (``epc_loop``'s in-process delivery).
 
     rclpy's own signal handlers are off: a signal only sets a flag, so the nodes' context
     stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
@@ -425,6 +427,8 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
         return built
     nodes = built
     started_at = time.monotonic()  # the nodes are on the graph (a slow build does not eat the window)
+    if compose is not None:
+        compose(nodes)
     stop = {"signal": 0}
 
     def on_signal(signum: int, _frame: object) -> None:

@@ -19,13 +19,14 @@ from __future__ import annotations
 
 from ._common import run
 from .controller import ControllerNode
+from .intra import LocalDelivery
 from .plant import PlantNode
 from .replay import ReplayNode
 
 
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``epc-loop`` / ``ros2 run epc_ros loop``."""
-    raise SystemExit(run((ControllerNode, ReplayNode, PlantNode), args))
+    raise SystemExit(run((ControllerNode, ReplayNode, PlantNode), args, compose=LocalDelivery))
 
 
 if __name__ == "__main__":
