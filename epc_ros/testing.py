@@ -34,11 +34,12 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.signals import SignalHandlerOptions
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Float64MultiArray
 
 from . import topics
 from .models.parameters import VALVES
-from .nodes._common import QOS, StoppableNode
+from .nodes._common import MESSAGES, QOS, StoppableNode
 
 _used: set[int] = set()
 
@@ -86,17 +87,24 @@ class Probe(Node):
         self._lock = threading.Lock()
         self.messages: dict[str, list] = {t: [] for t in topics.TYPES}
         self.received_at: dict[str, list[float]] = {t: [] for t in topics.TYPES}  # monotonic [s]
+        self.stamps: dict[str, list[int]] = {t: [] for t in topics.TYPES}  # header.stamp [ns] (stamped types)
         for topic, msgtype in topics.TYPES.items():
             if record is not None and topic not in record:
                 continue
-            cls = Float64 if msgtype == topics.FLOAT64 else Float64MultiArray
-            self.create_subscription(cls, topics.local(topic), lambda m, t=topic: self._on(t, m), QOS)
+            self.create_subscription(MESSAGES[msgtype], topics.local(topic), lambda m, t=topic: self._on(t, m), QOS)
         self.duty_pubs = {v: self.create_publisher(Float64, topics.local(topics.DUTY[v]), QOS) for v in VALVES}
         self.x_ref_pub = self.create_publisher(Float64, topics.local(topics.X_REF), QOS)
         self.sent: dict[str, int] = dict.fromkeys((*topics.DUTY.values(), topics.X_REF), 0)
 
-    def _on(self, topic: str, msg: Float64 | Float64MultiArray) -> None:
-        value = msg.data if isinstance(msg, Float64) else np.asarray(msg.data, float)
+    def _on(self, topic: str, msg: Any) -> None:
+        if isinstance(msg, Float64):
+            value = msg.data
+        elif isinstance(msg, Float64MultiArray):
+            value = np.asarray(msg.data, float)
+        else:  # stamped: JointState (x_pst) or FluidPressure (p_ch)
+            value = msg.position[0] if isinstance(msg, JointState) else msg.fluid_pressure
+            with self._lock:
+                self.stamps[topic].append(msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec)
         with self._lock:
             self.messages[topic].append(value)
             self.received_at[topic].append(time.monotonic())
@@ -119,6 +127,14 @@ class Probe(Node):
         with self._lock:
             t, vals = list(self.received_at[topic]), list(self.messages[topic])
         return np.asarray(t, float), np.asarray(vals, float)
+
+    def stamped(self, topic: str) -> tuple[np.ndarray, np.ndarray]:
+        """(header stamps [ns], values) of a stamped topic (``topics.JOINT_STATES``: x_pst,
+        ``topics.CHAMBER_PRESSURE``: p_ch), one snapshot."""
+        with self._lock:
+            n = len(self.stamps[topic])
+            stamps, vals = list(self.stamps[topic]), list(self.messages[topic][:n])
+        return np.asarray(stamps, np.int64), np.asarray(vals, float)
 
     def outputs(self, rate_hz: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, p_ch, x_pst) of a sim-mode plant: step k at ``t = k / rate_hz``."""

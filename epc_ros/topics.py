@@ -19,6 +19,10 @@ STATE = "/epc/state"  # std_msgs/msg/Float64MultiArray, SI, the model's full sta
 X_REF = "/epc/x_ref"  # std_msgs/msg/Float64, m
 X_REF_PREVIEW = "/epc/x_ref_preview"  # std_msgs/msg/Float64, m: x_ref t_preview ahead (optional extension)
 DEVIATION = "/epc/deviation"  # std_msgs/msg/Float64MultiArray, [chi_p, chi_x, chi]
+JOINT_STATES = "/epc/joint_states"  # sensor_msgs/msg/JointState: joint PISTON_JOINT, x_pst [m], v_pst [m/s], stamp t_k
+CHAMBER_PRESSURE = "/epc/chamber_pressure"  # sensor_msgs/msg/FluidPressure: p_ch [Pa abs], stamp t_k
+PISTON_JOINT = "piston"
+"""The joint name of the piston in ``/epc/joint_states``."""
 CLOCK = "/clock"  # rosgraph_msgs/msg/Clock, global
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/msg/DiagnosticArray, global
 
@@ -27,6 +31,10 @@ GLOBAL: frozenset[str] = frozenset({CLOCK, DIAGNOSTICS})
 
 FLOAT64 = "std_msgs/msg/Float64"
 FLOAT64_MULTI_ARRAY = "std_msgs/msg/Float64MultiArray"
+JOINT_STATE = "sensor_msgs/msg/JointState"
+FLUID_PRESSURE = "sensor_msgs/msg/FluidPressure"
+STAMPED: frozenset[str] = frozenset({JOINT_STATE, FLUID_PRESSURE})
+"""Types with a ``header.stamp``: the plant's step time."""
 
 TYPES: dict[str, str] = {
     **dict.fromkeys(DUTY.values(), FLOAT64),
@@ -35,6 +43,8 @@ TYPES: dict[str, str] = {
     X_REF: FLOAT64,
     X_REF_PREVIEW: FLOAT64,
     STATE: FLOAT64_MULTI_ARRAY,
+    JOINT_STATES: JOINT_STATE,
+    CHAMBER_PRESSURE: FLUID_PRESSURE,
     DEVIATION: FLOAT64_MULTI_ARRAY,
 }
 """Message type of each EPC topic (what the evaluator records)."""

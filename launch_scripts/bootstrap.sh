@@ -16,10 +16,10 @@ if [ ! -f "$stamp" ] || [ setup.py -nt "$stamp" ] || [ launch_scripts/bootstrap.
   "$venv/bin/python" -m pip install -q --disable-pip-version-check --upgrade pip 2>&1 | grep -v '^WARNING: Location' >&2 || true
   "$venv/bin/python" -m pip install -q --disable-pip-version-check \
     "ros-$d-rclpy[fastrtps]" "ros-$d-std-msgs" "ros-$d-std-srvs" "ros-$d-rosgraph-msgs" \
-    "ros-$d-diagnostic-msgs" colcon-common-extensions 2>&1 | grep -v '^WARNING: Location' >&2 || true
+    "ros-$d-diagnostic-msgs" "ros-$d-sensor-msgs" colcon-common-extensions 2>&1 | grep -v '^WARNING: Location' >&2 || true
   "$venv/bin/python" -m pip install -q --disable-pip-version-check -e '.[test]' 2>&1 | grep -v '^WARNING: Location' >&2 || true
   # fail loudly if anything is missing
-  "$venv/bin/python" -c 'import rclpy, diagnostic_msgs.msg, numpy, scipy, mcap, rosbags, epc_ros'
+  "$venv/bin/python" -c 'import rclpy, diagnostic_msgs.msg, sensor_msgs.msg, numpy, scipy, mcap, rosbags, epc_ros'
   touch "$stamp"
 fi
 # Compile the model kernels once (about 15 s the first time after a change to their sources;

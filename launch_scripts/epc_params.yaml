@@ -17,7 +17,7 @@ epc_plant:
     lockstep_timeout: 1.0     # [s] wall
     real_time_factor: 1.0     # sim mode without lockstep
     max_catch_up: 20          # real time: late steps computed after a stall; beyond, integrated in one step
-    wait_for_subscribers: 0   # start once /epc/x_pst has this many subscribers
+    wait_for_subscribers: 0   # start once this many nodes read the position (x_pst or joint_states)
     start_delay: 0.0          # [s] wall, after the start condition
     t_end: 0.0                # stop stepping at this simulated time [s]; 0: never
 

@@ -297,6 +297,9 @@ class Bag:
     values: dict[str, np.ndarray]
     labels: dict[str, str] = field(default_factory=dict)
     custom_data: dict[str, str] = field(default_factory=dict)
+    stamps: dict[str, np.ndarray] = field(default_factory=dict)
+    """``header.stamp`` [ns] of the stamped topics (``/epc/joint_states``: values x_pst, and
+    ``/epc/chamber_pressure``: values p_ch), the plant's step times."""
 
     def require(self, *names: str) -> None:
         missing = [n for n in names if n not in self.times or self.times[n].size == 0]
@@ -424,6 +427,7 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
     times: dict[str, list[int]] = {}
     values: dict[str, list] = {}
     labels: dict[str, str] = {}
+    stamps: dict[str, list[int]] = {}
     try:
         with Reader(path) as reader:
             conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
@@ -436,6 +440,10 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
                     values.setdefault(conn.topic, []).append(np.asarray(msg.data, dtype=float))
                     if msg.layout.dim:
                         labels[conn.topic] = msg.layout.dim[0].label
+                elif conn.msgtype in topics.STAMPED:
+                    stamps.setdefault(conn.topic, []).append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
+                    value = msg.fluid_pressure if conn.msgtype == topics.FLUID_PRESSURE else msg.position[0]
+                    values.setdefault(conn.topic, []).append(float(value))
     except Exception as exc:  # rosbags raises several reader errors
         raise BagError(f"{path}: cannot read bag: {exc}") from None
     out_v: dict[str, np.ndarray] = {}
@@ -447,6 +455,7 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
         values=out_v,
         labels=labels,
         custom_data=checked.custom_data,
+        stamps={k: np.asarray(v, dtype=np.int64) for k, v in stamps.items()},
     )
 
 

@@ -13,6 +13,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import rclpy
@@ -36,11 +37,13 @@ from rclpy.qos_overriding_options import (
 )
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
+from sensor_msgs.msg import FluidPressure, JointState
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from .. import topics
 from ..control.params import POLE_SHAPES
 from ..models.parameters import ParameterError
+from ..timing.realtime import MAX_PRIORITY, make_realtime
 
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 """QoS of every EPC topic: reliable, keep the last 1000 (no loss at 1 kHz for a 1 s stall)."""
@@ -48,6 +51,10 @@ QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=Reliab
 LATEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 """QoS of a real-time input (controller measurements, set-point): only the latest value
 counts, a node that fell behind never works through a backlog of stale samples."""
+
+MESSAGES: dict[str, type] = {topics.FLOAT64: Float64, topics.FLOAT64_MULTI_ARRAY: Float64MultiArray,
+                              topics.JOINT_STATE: JointState, topics.FLUID_PRESSURE: FluidPressure}
+"""The message class of each EPC topic type (:data:`epc_ros.topics.TYPES`)."""
 
 OVERRIDABLE = QoSOverridingOptions.with_default_policies()
 """Every publisher and subscription takes rclpy's QoS override parameters (history, depth,
@@ -112,6 +119,10 @@ def validate_settings(obj: Any) -> None:
         if kind is tuple:
             if isinstance(value, str) or not isinstance(value, (tuple, list)) or not value:
                 raise ParameterError(f"{f.name}: expected a non-empty list, got {value!r}")
+            if isinstance(default_of(f)[0], int):
+                if any(isinstance(v, bool) or not isinstance(v, int) for v in value):
+                    raise ParameterError(f"{f.name}: expected a list of integers, got {list(value)!r}")
+                continue
             bad = [v for v in value if not isinstance(v, str) or (meta["choices"] and v not in meta["choices"])]
             if bad:
                 raise ParameterError(f"{f.name}: {bad[0]!r} is not one of {', '.join(meta['choices'])}")
@@ -173,6 +184,28 @@ def build(cls: type[C], values: Mapping[str, Any], base: C | None = None) -> C:
     kw = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in names}
     obj = dataclasses.replace(base, **kw) if base is not None else cls(**kw)
     return obj
+
+
+@dataclass(frozen=True)
+class RealtimeConfig:
+    """Real-time scheduling of a wall-clock node's process, as ros2_control's controller_manager
+    (:mod:`epc_ros.timing.realtime`; read-only)."""
+
+    thread_priority: int = setting(50, "SCHED_FIFO priority of the process's threads on the wall clock, where the "
+                                   "process may (root, CAP_SYS_NICE or an rtprio limit); 0: the normal scheduler",
+                                   lo=0, hi=MAX_PRIORITY)
+    lock_memory: bool = setting(True, "on the wall clock: lock the process's memory (mlockall), where permitted")
+    cpu_affinity: tuple[int, ...] = setting((-1,), "on the wall clock: CPUs the process runs on ([-1]: all)")
+
+    def __post_init__(self) -> None:
+        validate_settings(self)
+        if any(c < -1 for c in self.cpu_affinity) or (-1 in self.cpu_affinity and len(self.cpu_affinity) > 1):
+            raise ParameterError(f"cpu_affinity={list(self.cpu_affinity)}: CPU numbers >= 0, or [-1] for all")
+
+    @property
+    def cpus(self) -> tuple[int, ...]:
+        """The CPUs asked for (empty: all)."""
+        return () if self.cpu_affinity == (-1,) else self.cpu_affinity
 
 
 # ------------------------------------------------------------------ nodes
@@ -270,6 +303,10 @@ class StoppableNode(Node):
 
     def finish(self) -> None:
         """Called once after spinning ends, with the context still valid (override)."""
+
+    def realtime_request(self) -> RealtimeConfig | None:
+        """The real-time scheduling this node asks of its process (wall-clock nodes), or None."""
+        return None
 
 
 def overridable_qos(node: Node, topic: str, qos: QoSProfile) -> QoSProfile:
@@ -407,6 +444,19 @@ def _destroy_half_built(node: Node) -> None:
         pass
 
 
+def _make_realtime(nodes: Sequence[StoppableNode]) -> None:
+    """Apply the nodes' real-time requests to this process (the highest priority asked, memory
+    locked if any asks, the first affinity given) and log the outcome in one line."""
+    requests = [(node, r) for node in nodes if (r := node.realtime_request()) is not None]
+    if not requests:
+        return
+    priority = max(r.thread_priority for _, r in requests)
+    cpus = next((r.cpus for _, r in requests if r.cpus), ())
+    status = make_realtime(priority, lock_memory=any(r.lock_memory for _, r in requests), cpu_affinity=cpus)
+    log = requests[0][0].get_logger()
+    (log.warning if status.notes else log.info)(status.summary())
+
+
 def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
         args: Sequence[str] | None = None, *, drain_s: float = 0.2, prog: str | None = None) -> int:
     """Spin a node (or several in one process, one executor, as a component container
@@ -441,6 +491,7 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
             time.sleep(0.02)
         if dup := duplicates(nodes):
             return fail(prog, _duplicate_message(dup[0]))
+        _make_realtime(nodes)
         for node in nodes:
             executor.add_node(node)
             added.append(node)

@@ -1,19 +1,26 @@
 """``epc_controller``: the M2-based position controller as a ROS 2 node.
 
-Subscribes ``/epc/x_ref``, ``/epc/p_ch``, ``/epc/x_pst`` (std_msgs/Float64, m / Pa abs / m);
-publishes ``/epc/duty/sl|bl|se|be`` (std_msgs/Float64, [0, 1]). Every ControllerParams field
-is a ROS parameter of the same name; a change rebuilds the controller (state reset).
+Subscribes ``/epc/x_ref`` (std_msgs/Float64, m) and the plant's measurements; publishes
+``/epc/duty/sl|bl|se|be`` (std_msgs/Float64, [0, 1]). Every ControllerParams field is a ROS
+parameter of the same name; a change rebuilds the controller (state reset).
 
-Real time (default): one control step per received plant sample (``/epc/x_pst``; the plant
-publishes ``p_ch`` just before it), at the sample's receipt time on the node clock, on the
-latest set-point and pressure. Per sample rather than on a timer of its own: the decision
-goes out as soon as the measurement is in (a second free-running 1 kHz task would add a
-beating 0-1 ms delay), and a stopped plant stops the valves' updates instead of
-integrating stale data. The measurement subscriptions keep only the latest value, so a
-controller that fell behind takes the newest sample, never a backlog. A valve's duty cycle
-is published when it changes, and all four every ``republish_period`` (the plant holds
-them). The update cost (p50/p99/max) is logged at shutdown; it, the measurement age and
-ignored non-finite inputs go to ``/diagnostics`` at 1 Hz (:mod:`epc_ros.nodes.diagnostics`).
+Real time (default): one control step per plant sample, on the latest set-point. With
+``measurements:=stamped`` (default) the samples are ``/epc/chamber_pressure``
+(sensor_msgs/FluidPressure) and ``/epc/joint_states`` (sensor_msgs/JointState), paired by
+their common stamp, the plant's step time t_k, and the update runs at that time: exact
+step lengths however late or bunched the samples arrive
+(:class:`~epc_ros.timing.samples.StampPairing`; a sample that a newer one replaced before it
+was taken is counted as superseded, from the stamps). With ``measurements:=float64``
+(a plant that publishes only the contract's Float64 topics) the samples are ``/epc/p_ch`` and
+``/epc/x_pst``, at their receipt time on the node clock. Per sample rather than on a timer of
+its own: the decision goes out as soon as the measurement is in, and a stopped plant stops the
+valves' updates instead of integrating stale data. The measurement subscriptions keep only the
+latest value, so a controller that fell behind takes the newest sample, never a backlog. A
+valve's duty cycle is published when it changes, and all four every ``republish_period`` (the
+plant holds them). The process runs SCHED_FIFO ``thread_priority`` where permitted
+(:mod:`epc_ros.timing.realtime`). The update cost (p50/p99/max) and the sample counts are
+logged at shutdown; the cost, the measurement age and ignored non-finite inputs go to
+``/diagnostics`` at 1 Hz (:mod:`epc_ros.nodes.diagnostics`).
 
 Lockstep (``lockstep:=true``, plant ``clock_mode:=sim lockstep:=true``): the n-th
 ``/epc/p_ch``, ``/epc/x_pst`` and ``/epc/x_ref`` belong to plant step n, answered at
@@ -35,6 +42,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from rclpy.qos import QoSProfile
+from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Float64
 
 from .. import topics
@@ -42,8 +50,21 @@ from ..control import ControllerParams, PositionController
 from ..models.parameters import VALVES
 from ..timing.deadlines import LatenessLog
 from ..timing.lockstep import StepPairing
-from ._common import LATEST, MAX_RATE_HZ, QOS, StoppableNode, _qos_kw, run, setting, validate_settings
+from ..timing.samples import StampPairing
+from ._common import (
+    LATEST,
+    MAX_RATE_HZ,
+    QOS,
+    RealtimeConfig,
+    StoppableNode,
+    _qos_kw,
+    run,
+    setting,
+    validate_settings,
+)
 from .diagnostics import attach_controller
+
+MEASUREMENTS = ("stamped", "float64")
 
 
 @dataclass(frozen=True)
@@ -51,7 +72,11 @@ class ControllerNodeConfig:
     """The node's own parameters (read-only); the control law's are ControllerParams'."""
 
     lockstep: bool = setting(False, "count step times (n / rate_hz) and take the n-th x_ref for step n")
-    rate_hz: float = setting(1000.0, "lockstep: the plant's step rate", unit="Hz", lo=1.0, hi=MAX_RATE_HZ)
+    rate_hz: float = setting(1000.0, "the plant's step rate (lockstep: the step times; real time: counting "
+                             "superseded samples)", unit="Hz", lo=1.0, hi=MAX_RATE_HZ)
+    measurements: str = setting("stamped", "real time: stamped (epc/chamber_pressure + epc/joint_states, updates "
+                                "on the plant's step stamps) | float64 (epc/p_ch + epc/x_pst, at receipt)",
+                                choices=MEASUREMENTS)
     republish_period: float = setting(0.1, "real time: all four duty cycles again after this long "
                                       "(changes go out at once)", unit="s", lo=1e-3, hi=3600.0)
 
@@ -65,6 +90,7 @@ class ControllerNode(StoppableNode):
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_controller", **kwargs)
         cfg = self.declare_config(ControllerNodeConfig)
+        self.realtime = self.declare_config(RealtimeConfig)
         self.params = self.declare_config(ControllerParams)
         self.controller = PositionController(self.params)
         warm = PositionController(self.params)  # first calls load compiled code: not on the first sample
@@ -90,12 +116,22 @@ class ControllerNode(StoppableNode):
         self._msgs = [Float64() for _ in VALVES]
         self.pub = [self.epc_publisher(Float64, topics.DUTY[v]) for v in VALVES]
         qos = QOS if self.lockstep else LATEST
+        self.stamped = not self.lockstep and cfg.measurements == "stamped"
+        self.samples = StampPairing(round(1e9 / self.rate_hz))
         self.epc_subscription(Float64, topics.X_REF, self._on_x_ref, qos)
-        self.epc_subscription(Float64, topics.P_CH, self._on_p_ch, qos)
-        self.epc_subscription(Float64, topics.X_PST, self._on_x_pst, qos)
+        if self.stamped:
+            self.epc_subscription(FluidPressure, topics.CHAMBER_PRESSURE, self._on_pressure, qos)
+            self.epc_subscription(JointState, topics.JOINT_STATES, self._on_joints, qos)
+        else:
+            self.epc_subscription(Float64, topics.P_CH, self._on_p_ch, qos)
+            self.epc_subscription(Float64, topics.X_PST, self._on_x_pst, qos)
         self._qos = qos
         self._subscribe_preview(at_start=True)
         self.diagnostics = attach_controller(self)
+
+    def realtime_request(self) -> RealtimeConfig | None:
+        """Real-time scheduling on the wall clock (not in lockstep)."""
+        return None if self.lockstep else self.realtime
 
     def apply_config(self, config: object, changed: set[str]) -> None:
         """Validated ControllerParams: a new controller (state reset at the next sample)."""
@@ -142,6 +178,27 @@ class ControllerNode(StoppableNode):
             self._answer_lockstep("p_ch", msg.data)
         elif self._finite(msg.data):
             self._p_ch = float(msg.data)
+
+    def _on_pressure(self, msg: FluidPressure) -> None:
+        stamp = msg.header.stamp
+        if self._finite(msg.fluid_pressure):
+            done = self.samples.pressure(stamp.sec * 1_000_000_000 + stamp.nanosec, msg.fluid_pressure)
+            if done is not None:
+                self._control_sample(done.stamp_ns, done.p_ch, done.x_pst)
+
+    def _on_joints(self, msg: JointState) -> None:
+        self.measured_at = time.monotonic()
+        stamp = msg.header.stamp
+        if msg.position and self._finite(msg.position[0]):
+            done = self.samples.position(stamp.sec * 1_000_000_000 + stamp.nanosec, msg.position[0])
+            if done is not None:
+                self._control_sample(done.stamp_ns, done.p_ch, done.x_pst)
+
+    def _control_sample(self, stamp_ns: int, p_ch: float, x_pst: float) -> None:
+        """A complete stamped step: an update at its own time (since the first sample, exact)."""
+        assert self.samples.first_ns is not None  # set by the first complete step
+        self._p_ch = p_ch
+        self._control((stamp_ns - self.samples.first_ns) * 1e-9, p_ch, x_pst)
 
     def _on_x_pst(self, msg: Float64) -> None:
         self.measured_at = time.monotonic()
@@ -194,7 +251,8 @@ class ControllerNode(StoppableNode):
     def finish(self) -> None:
         """Log the update cost."""
         if self.cost.steps:
-            self.get_logger().info(f"controller: {self.cost.figures().summary('update cost')}")
+            counts = f"; {self.samples.summary()}" if self.stamped else ""
+            self.get_logger().info(f"controller: {self.cost.figures().summary('update cost')}{counts}")
 
 
 def main(args: list[str] | None = None) -> None:

@@ -54,7 +54,7 @@ from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from rclpy.type_support import check_is_valid_msg_type
 from rosgraph_msgs.msg import Clock as ClockMsg
-from std_msgs.msg import Float64, Float64MultiArray
+from std_msgs.msg import Float64MultiArray
 
 from .. import topics
 from ..evaluation import DeviationError, deviation_of, tracking
@@ -62,11 +62,21 @@ from ..io.bags import FLUSH_PERIOD, BagError, BagWriter, read_bag, trace_from_ba
 from ..io.formats import load_trace
 from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
 from ..timing.stamps import INPUT_STAMPS, InputStamps, Stamped, StepStamper
-from ._common import DISTURBANCES, QOS, StoppableNode, multi_array, overridable_qos, run, setting, validate_settings
+from ._common import (
+    DISTURBANCES,
+    MESSAGES,
+    QOS,
+    StoppableNode,
+    multi_array,
+    overridable_qos,
+    run,
+    setting,
+    validate_settings,
+)
 
-RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, topics.STATE, topics.P_CH, topics.X_PST)
+OUTPUTS: tuple[str, ...] = (topics.STATE, topics.P_CH, topics.X_PST, topics.JOINT_STATES, topics.CHAMBER_PRESSURE)
+RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, *OUTPUTS)
 """Topics recorded by default."""
-OUTPUTS: tuple[str, ...] = (topics.STATE, topics.P_CH, topics.X_PST)
 """The plant's per-step outputs, stamped alike."""
 TOPIC_NAMES: tuple[str, ...] = (*(topics.local(t) for t in topics.TYPES), *topics.TYPES)
 """What ``topics`` may list: relative (in the node's namespace) or absolute EPC topic names."""
@@ -156,7 +166,7 @@ class EvaluatorNode(StoppableNode):
         for topic, name in recorded.items():
             writer.add_topic(topic)
             self.counts[topic] = 0
-            self._add_taker(topic, name, Float64 if topics.TYPES[topic] == topics.FLOAT64 else Float64MultiArray)
+            self._add_taker(topic, name, MESSAGES[topics.TYPES[topic]])
         if self.sim_time:
             self._add_taker(topics.CLOCK, topics.CLOCK, ClockMsg)
         writer.write_metadata(durable=True)  # the topics, before the first message

@@ -40,6 +40,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
@@ -50,7 +51,17 @@ from ..simulation import SolverError, Stepper
 from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
 from ..timing.lockstep import LockstepGate
-from ._common import LATEST, MAX_RATE_HZ, QOS, StoppableNode, multi_array, run, setting, validate_settings
+from ._common import (
+    LATEST,
+    MAX_RATE_HZ,
+    QOS,
+    RealtimeConfig,
+    StoppableNode,
+    multi_array,
+    run,
+    setting,
+    validate_settings,
+)
 from .diagnostics import SolverHealth, attach_plant
 
 SIM_EPOCH_NS = BAG_EPOCH_NS
@@ -84,7 +95,8 @@ class PlantConfig:
     max_catch_up: int = setting(20, "real time: most late steps computed and published after a stall; a longer "
                                 "backlog is integrated in one step (counted as dropped)",
                                 unit="steps", lo=1, hi=100_000)
-    wait_for_subscribers: int = setting(0, "start stepping once /epc/x_pst has this many subscribers", lo=0, hi=1000)
+    wait_for_subscribers: int = setting(0, "start stepping once this many nodes read the piston position "
+                                        "(epc/x_pst or epc/joint_states), each matched", lo=0, hi=1000)
     start_delay: float = setting(0.0, "wall time between start condition and step 0: lets late readers match "
                                  "(DDS matches the writer side first)", unit="s", lo=0.0, hi=3600.0)
     t_end: float = setting(0.0, "stop stepping at this simulated time (0: never)", unit="s", lo=0.0, hi=1e9)
@@ -103,6 +115,7 @@ class PlantNode(StoppableNode):
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_plant", **kwargs)
         self.config = cfg = self.declare_config(PlantConfig)
+        self.realtime = self.declare_config(RealtimeConfig)
         self.rate_hz = cfg.rate_hz
         self.clock_mode = cfg.clock_mode
         self.lockstep = cfg.lockstep and self.clock_mode == "sim"
@@ -141,6 +154,12 @@ class PlantNode(StoppableNode):
         self.health = SolverHealth()  # solver record: steps per period, failures, holding
         self.loop: DeadlineLoop | None = None
 
+        self._i_v = model.state_names.index("v_pst")
+        self._epoch_ns = SIM_EPOCH_NS  # stamp of step 0 [ns]: /clock's in sim mode, the node clock at the start else
+        self.pub_pressure = self.epc_publisher(FluidPressure, topics.CHAMBER_PRESSURE)
+        self.pub_joints = self.epc_publisher(JointState, topics.JOINT_STATES)
+        self._msg_pressure = FluidPressure()
+        self._msg_joints = JointState(name=[topics.PISTON_JOINT], position=[0.0], velocity=[0.0])
         self.pub_state = self.epc_publisher(Float64MultiArray, topics.STATE)
         self.pub_p_ch = self.epc_publisher(Float64, topics.P_CH)
         self.pub_x_pst = self.epc_publisher(Float64, topics.X_PST)
@@ -160,6 +179,10 @@ class PlantNode(StoppableNode):
         self.get_logger().info(
             f"{cfg.model} at {self.rate_hz:g} Hz, clock_mode={self.clock_mode}"
             f"{' lockstep' if self.lockstep else ''}, conditions {self.conditions}")
+
+    def realtime_request(self) -> RealtimeConfig | None:
+        """Real-time scheduling when a thread of ours paces the steps (not lockstep, not /clock)."""
+        return None if self.lockstep or self.follows_clock else self.realtime
 
     # ------------------------------------------------------------ parameters
     def apply_config(self, config: object, changed: set[str]) -> None:
@@ -205,7 +228,7 @@ class PlantNode(StoppableNode):
         """Wait for the start condition (subscribers, lockstep peers), then start stepping."""
         if self._started:
             return
-        ready = self.pub_x_pst.get_subscription_count() >= self.config.wait_for_subscribers
+        ready = self._position_readers() >= self.config.wait_for_subscribers
         if self.lockstep:
             ready = ready and all(self.count_publishers(self.resolve_topic_name(topics.local(LOCKSTEP_TOPICS[v]))) >= 1
                                   for v in self.gate.required)
@@ -228,9 +251,22 @@ class PlantNode(StoppableNode):
         else:
             sys.setswitchinterval(2e-4)  # the stepping thread gets the GIL soon after its deadline
             self.latch = InputLatch(self.u)  # what came before the start holds from step 0
+            if self.clock_mode == "node":  # step k is stamped with its deadline on the node clock
+                self._epoch_ns = self.get_clock().now().nanoseconds - round((time.monotonic() - now) * 1e9)
             grid = DeadlineGrid(self._dt, now, rtf=self.rtf, max_catch_up=self.max_catch_up)
             self.loop = DeadlineLoop(grid, self._step_realtime, now=time.monotonic, sleep=time.sleep)
             self.loop.start("epc_plant_steps")
+
+    def _position_readers(self) -> int:
+        """Nodes reading the piston position (epc/x_pst or epc/joint_states), each counted once,
+        0 while a reader the graph shows has not matched its publisher yet (data would not flow)."""
+        nodes: set[tuple[str, str]] = set()
+        for pub in (self.pub_x_pst, self.pub_joints):
+            seen = self.get_subscriptions_info_by_topic(pub.topic_name)
+            if pub.get_subscription_count() < len(seen):
+                return 0
+            nodes.update((info.node_namespace, info.node_name) for info in seen)
+        return len(nodes)
 
     def _node_time(self) -> float:
         """Following /clock: simulated time [s] = node clock since the first tick (<= t_end)."""
@@ -244,11 +280,11 @@ class PlantNode(StoppableNode):
             now_ns = self.get_clock().now().nanoseconds
             if now_ns == 0:  # use_sim_time and no /clock yet
                 return
-            self._t0_ns = now_ns
+            self._t0_ns = self._epoch_ns = now_ns
         t = self._node_time()
         if t > self.stepper.t or self.n_steps == 0:
             self._advance(t)
-            self._publish()
+            self._publish(self._epoch_ns + round(t * 1e9))
         if self.t_end and self.stepper.t >= self.t_end:
             self._stop_stepping()
 
@@ -262,7 +298,7 @@ class PlantNode(StoppableNode):
         if k > 0:
             self._advance(t_k)  # u: latched at the previous grid point
         self._k = k
-        self._publish()
+        self._publish(self._epoch_ns + k * self._dt_ns)
         assert self.loop is not None  # this runs in its thread
         self.u = self.latch.take_until(self.loop.grid.deadline(k)).copy()
         return True
@@ -284,7 +320,7 @@ class PlantNode(StoppableNode):
             self._advance(t_next)
             self._k += 1
         self.gate.open()
-        self._publish()
+        self._publish(SIM_EPOCH_NS + self._k * self._dt_ns)
         self._published_at = time.monotonic()
         return True
 
@@ -323,18 +359,27 @@ class PlantNode(StoppableNode):
             self.get_logger().info(f"t_end={self.t_end:g} s reached after {self.n_steps} steps in {wall:.3f} s wall "
                                    f"({self.t_end / wall:.2f}x real time)")
 
-    def _publish(self) -> None:
-        """Publish p_ch, x_pst (what the controller waits for) first, then /clock (sim mode)
-        and the state of the current step (the recorder's; it pairs them by count)."""
+    def _publish(self, stamp_ns: int) -> None:
+        """Publish step ``stamp_ns`` [ns]: the stamped p_ch and joint state first (what the
+        controller waits for), then the Float64 p_ch and x_pst, /clock (sim mode) and the state
+        (the recorder pairs the unstamped ones by count)."""
         x = self.stepper.x
         p_ch, x_pst = self.stepper.model.outputs(x)
+        sec, nanosec = divmod(stamp_ns, 10**9)
+        m = self._msg_pressure
+        m.header.stamp.sec, m.header.stamp.nanosec = sec, nanosec
+        m.fluid_pressure = float(p_ch)
+        self.pub_pressure.publish(m)
+        j = self._msg_joints
+        j.header.stamp.sec, j.header.stamp.nanosec = sec, nanosec
+        j.position[0], j.velocity[0] = x_pst, x[self._i_v]
+        self.pub_joints.publish(j)
         self._msg_p_ch.data = float(p_ch)
         self.pub_p_ch.publish(self._msg_p_ch)
         self._msg_x_pst.data = float(x_pst)
         self.pub_x_pst.publish(self._msg_x_pst)
         if self.pub_clock is not None:
-            stamp = divmod(SIM_EPOCH_NS + self._k * self._dt_ns, 10**9)
-            self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = stamp
+            self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = sec, nanosec
             self.pub_clock.publish(self._msg_clock)
         self._msg_state.data = x.tolist()
         self.pub_state.publish(self._msg_state)
