@@ -198,11 +198,13 @@ class EpcGraph:
         return node
 
     def spawn(self, name: str, params: Mapping[str, Any] | None = None, *, namespace: str | None = None,
-              extra_args: Sequence[str] = (), stdout: Any = subprocess.PIPE) -> subprocess.Popen:
+              extra_args: Sequence[str] = (), stdout: Any = subprocess.PIPE,
+              prefix: Sequence[str] = ()) -> subprocess.Popen:
         """Start node ``name`` (plant, controller, evaluator, replay, loop) as a subprocess
-        (``-r __ns:=namespace`` with ``namespace``; stderr joins stdout)."""
+        (``-r __ns:=namespace`` with ``namespace``; stderr joins stdout; ``prefix``: a command
+        that runs it, e.g. ``chrt -f 50``)."""
         ns = [] if namespace is None else ["-r", f"__ns:={namespace}"]
-        cmd = [sys.executable, "-m", f"epc_ros.nodes.{name}", *ros_args(params or {}), *ns, *extra_args]
+        cmd = [*prefix, sys.executable, "-m", f"epc_ros.nodes.{name}", *ros_args(params or {}), *ns, *extra_args]
         proc = subprocess.Popen(cmd, env=self.env, stdout=stdout, stderr=subprocess.STDOUT, text=True)
         self.processes.append(proc)
         return proc

@@ -36,6 +36,7 @@ from rclpy.qos_overriding_options import (
     _declare_qos_parameters,  # what create_subscription calls
 )
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.subscription import Subscription
 from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
@@ -496,8 +497,9 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
             executor.add_node(node)
             added.append(node)
         checked = time.monotonic()
+        never = Future()  # spin in C++ for up to 50 ms at a time, not one event per Python call
         while not stop["signal"] and not any(node.done for node in nodes) and rclpy.ok():
-            executor.spin_once(timeout_sec=0.05)
+            executor.spin_until_future_complete(never, timeout_sec=0.05)
             now = time.monotonic()
             if now - started_at < UNIQUE_NAME_WINDOW and now - checked > 0.1:
                 checked = now

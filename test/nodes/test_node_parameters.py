@@ -18,7 +18,7 @@ from std_msgs.msg import Float64
 from epc_ros import topics
 from epc_ros.control import ControllerParams
 from epc_ros.models.parameters import Disturbances
-from epc_ros.nodes._common import bounds, default_of, interval
+from epc_ros.nodes._common import RealtimeConfig, bounds, default_of, interval
 from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
 from epc_ros.nodes.evaluator import EvaluatorConfig
 from epc_ros.nodes.plant import PlantConfig, PlantNode
@@ -84,12 +84,13 @@ def test_valid_changes_at_run_time_are_applied(graph):
 
 
 def test_qos_override_lets_a_best_effort_sensor_match(graph):
-    """A best-effort sensor (rclpy's sensor-data QoS) on p_ch / x_pst: a controller started with
+    """A best-effort sensor (rclpy's sensor-data QoS) on p_ch / x_pst (Float64: a controller with
+    ``measurements:=float64``): a controller started with
     ``qos_overrides.<topic>.subscription.reliability:=best_effort`` matches and controls on its
     samples; one with the defaults (reliable) never matches it."""
     override = {f"qos_overrides./sensor{t}.subscription.reliability": "best_effort" for t in (topics.P_CH, topics.X_PST)}
-    tuned = graph.add(ControllerNode, namespace="/sensor", **override)
-    plain = graph.add(ControllerNode)
+    tuned = graph.add(ControllerNode, namespace="/sensor", measurements="float64", **override)
+    plain = graph.add(ControllerNode, measurements="float64")
     sensor = graph.add(lambda **kw: Node("sensor", **kw))
     pubs = {ns: [sensor.create_publisher(Float64, f"{ns}{t}", qos_profile_sensor_data) for t in (topics.P_CH, topics.X_PST)]
             for ns in ("/sensor", "")}
@@ -116,7 +117,8 @@ def test_docs_list_every_parameter_with_its_range():
     with the range (or choices) the descriptor carries."""
     text = (Path(__file__).resolve().parents[2] / "docs" / "nodes.md").read_text()
     rows = [line for line in text.splitlines() if line.startswith("| `")]
-    for cls in (PlantConfig, Disturbances, ControllerNodeConfig, ControllerParams, EvaluatorConfig, ReplayConfig):
+    for cls in (PlantConfig, RealtimeConfig, Disturbances, ControllerNodeConfig, ControllerParams, EvaluatorConfig,
+                ReplayConfig):
         for f in dataclasses.fields(cls):
             mine = [row for row in rows if row.startswith(f"| `{f.name}` |")]
             assert mine, f"{cls.__name__}.{f.name} missing from docs/nodes.md"

@@ -12,7 +12,7 @@ import pytest
 from epc_ros import topics
 from epc_ros.models import Model, make_model
 from epc_ros.models.parameters import load_parameter_file, split_overrides
-from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.plant import SIM_EPOCH_NS, PlantNode
 from epc_ros.nodes.replay import ReplayNode
 from epc_ros.simulation import Stepper, reference_clutch_cycle, simulate
 
@@ -62,6 +62,13 @@ def test_lockstep_outputs_match_offline_simulation(graph, duty_csv, model, t_end
     assert np.max(np.abs(x_pst - ref.x_pst)) <= TOL[model] * np.ptp(ref.x_pst)
     state = probe.array(topics.STATE)
     assert state.shape == (n, len(ref.state_names))
+    # the stamped outputs: the same values, stamped with the step's time on /clock's epoch
+    stamps, x_stamped = probe.stamped(topics.JOINT_STATES)
+    p_stamps, p_stamped = probe.stamped(topics.CHAMBER_PRESSURE)
+    np.testing.assert_array_equal(stamps, SIM_EPOCH_NS + np.arange(n) * 1_000_000)
+    np.testing.assert_array_equal(p_stamps, stamps)
+    np.testing.assert_array_equal(x_stamped, x_pst)
+    np.testing.assert_array_equal(p_stamped, p_ch)
 
 
 def test_wall_clock_plant_keeps_simulated_time(graph):
@@ -71,7 +78,7 @@ def test_wall_clock_plant_keeps_simulated_time(graph):
     plant = graph.add(PlantNode, model="M1")
     log: list[tuple[float, float]] = []
     publish = plant._publish
-    plant._publish = lambda: (log.append((time.monotonic(), plant.stepper.t)), publish())
+    plant._publish = lambda stamp_ns: (log.append((time.monotonic(), plant.stepper.t)), publish(stamp_ns))
     assert graph.wait_for(lambda: len(log) > 1500, timeout=20)
     wall, sim = np.array(log[:1500]).T
     k = np.round(sim / 1e-3)
@@ -81,6 +88,14 @@ def test_wall_clock_plant_keeps_simulated_time(graph):
     assert plant.timing().late_max < (plant.max_catch_up + 0.5) * 1e-3  # never staler than the catch-up bound
     # a subscriber sees them too (its executor may lag the publisher by a few messages under load)
     assert graph.wait_for(lambda: probe.count(topics.X_PST) >= 1500, timeout=10)
+    # stamped with the step's deadline on the node clock: t_k after the start, exactly k dt apart
+    assert graph.wait_for(lambda: probe.count(topics.JOINT_STATES) >= 1500, timeout=10)
+    stamps, _ = probe.stamped(topics.JOINT_STATES)
+    steps = (stamps - plant._epoch_ns) / 1e6
+    np.testing.assert_array_equal(steps, np.round(steps))
+    assert np.all(np.diff(steps) >= 1)
+    received_ns = (np.asarray(probe.received_at[topics.JOINT_STATES][:stamps.size]) - plant.loop.grid.wall0) * 1e9
+    assert np.all(received_ns + 2e6 >= stamps - plant._epoch_ns)  # received after its deadline (2 ms: clock drift)
 
 
 def test_wall_clock_plant_runs_the_coil_law_of_the_calibrated_m1(graph):

@@ -1,6 +1,8 @@
-"""The real-time loop: plant and controller on the wall clock at 1 kHz, as separate processes,
-with the evaluator recording alongside (issue 8). Nothing here is lockstep: every step
-is timed by the wall clock, on whatever load the machine has."""
+"""The real-time loop: plant and controller on the wall clock at 1 kHz, as separate processes
+with their defaults (SCHED_FIFO 50 where permitted; the controller on the plant's step
+stamps), with the evaluator recording alongside. Nothing here is lockstep: every step is
+timed by the wall clock, on whatever load the machine has. Positions are taken at their
+stamps (the plant's step times), set-points at their receipt by the recorder."""
 
 from __future__ import annotations
 
@@ -32,11 +34,11 @@ def start_loop(graph, bag: Path, model: str, controller: dict | None = None):
     """Evaluator, controller (with parameters ``controller``) and a wall-clock plant as
     subprocesses; the plant starts once the controller, the evaluator and the probe have
     matched its x_pst."""
-    probe = graph.probe(record=[topics.X_PST])
+    probe = graph.probe(record=[topics.JOINT_STATES])
     ev = graph.spawn("evaluator", {"bag": str(bag)})
     ctl = graph.spawn("controller", controller or {})
     plant = graph.spawn("plant", {"model": model, "wait_for_subscribers": 3, "start_delay": 1.5})
-    assert graph.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=60)
+    assert graph.wait_for(lambda: probe.count(topics.JOINT_STATES) > 0, timeout=60)
     return probe, ev, ctl, plant
 
 
@@ -48,25 +50,30 @@ def test_real_time_loop_holds_a_set_point(graph, tmp_path, model):
     probe, ev, ctl, plant = start_loop(graph, bag, model)
     assert graph.wait_matched([probe.x_ref_pub], n=2)  # controller and evaluator
     t0 = time.monotonic()
+    t0_ns = time.time_ns()  # the stamps' clock (ROS time: the system clock)
     while time.monotonic() - t0 < 4.0:  # latest-value input: a set-point now and then
         probe.publish_x_ref(X_SET)
         time.sleep(0.02)
-    t, x = probe.series(topics.X_PST)
-    last = (t >= t0 + 2.0) & (t <= t0 + 4.0)
+    stamps, x = probe.stamped(topics.JOINT_STATES)
+    t = (stamps - t0_ns) * 1e-9
+    last = (t >= 2.0) & (t <= 4.0)
     print(f"{model} hold: offset {(np.mean(x[last]) - X_SET) * 1e3:.3f} mm,"
           f" peak to peak {np.ptp(x[last]) * 1e3:.3f} mm")
     assert abs(np.mean(x[last]) - X_SET) <= 0.3e-3
     assert np.ptp(x[last]) <= 0.3e-3
     # real time: a step that cannot be published on time is integrated into the next (dropped,
     # counted), never queued; on a 2-core machine shared with other work up to half may go
-    n_window = np.count_nonzero((t >= t0) & (t <= t0 + 4.0))
+    n_window = np.count_nonzero((t >= 0.0) & (t <= 4.0))
     assert n_window >= 0.5 * 4000, n_window
     assert np.all(np.diff(t[last]) < 0.25), "a stall of a quarter second"  # the plant never stops
     assert graph.stop(plant) == 0 and graph.stop(ctl) == 0
     n = published_steps(plant)
     graph.wait_for(lambda: False, timeout=0.5)
     assert graph.stop(ev) == 0
-    assert read_bag(bag, only=(topics.X_PST,)).times[topics.X_PST].size == n  # every step recorded
+    rec = read_bag(bag, only=(topics.X_PST, topics.JOINT_STATES))
+    counts = (rec.times[topics.X_PST].size, rec.stamps[topics.JOINT_STATES].size)
+    assert counts == (n, n), (counts, n)  # every step recorded
+    assert np.all(np.diff(rec.stamps[topics.JOINT_STATES]) >= 1_000_000)  # the step times, in order
 
 
 @pytest.mark.parametrize(("model", "preview"), [("M1", 0.0), ("M0", 0.0), ("M1", 0.1)],
@@ -86,9 +93,9 @@ def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path, model, previ
     graph.wait_for(lambda: False, timeout=0.5)
     for proc in (plant, ctl, ev):
         assert graph.stop(proc) == 0
-    rec = read_bag(bag, only=(topics.X_REF, topics.X_PST))
+    rec = read_bag(bag, only=(topics.X_REF, topics.JOINT_STATES))
     rt = tracking(rec.times[topics.X_REF] * 1e-9, rec.values[topics.X_REF],
-                  rec.times[topics.X_PST] * 1e-9, rec.values[topics.X_PST], duration=profile.t_end)
+                  rec.stamps[topics.JOINT_STATES] * 1e-9, rec.values[topics.JOINT_STATES], duration=profile.t_end)
     rms_rt = rt.rms_error
     offline = run_closed_loop(make_model(model), PositionController(ControllerParams(t_preview=preview)), profile,
                               profile.t_end)
