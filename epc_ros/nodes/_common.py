@@ -36,8 +36,8 @@ from rclpy.qos_overriding_options import (
     _declare_qos_parameters,  # what create_subscription calls
 )
 from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
 from rclpy.subscription import Subscription
+from rclpy.task import Future
 from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
