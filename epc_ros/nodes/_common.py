@@ -296,11 +296,12 @@ class StoppableNode(Node):
                                          qos_overriding_options=OVERRIDABLE)
 
     def epc_subscription(self, msgtype: type, topic: str, callback: Callable[[Any], None],
-                         qos: QoSProfile = QOS) -> Any:
-        """A subscription of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable."""
+                         qos: QoSProfile = QOS, *, raw: bool = False) -> Any:
+        """A subscription of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable;
+        ``raw``: the callback gets the serialised bytes (:mod:`epc_ros.io.cdr` reads them)."""
         with _untyped_overrides(self, topic, "subscription"):
             return self.create_subscription(msgtype, topics.local(topic), callback, QoSProfile(**_qos_kw(qos)),
-                                            qos_overriding_options=OVERRIDABLE)
+                                            qos_overriding_options=OVERRIDABLE, raw=raw)
 
     def finish(self) -> None:
         """Called once after spinning ends, with the context still valid (override)."""
@@ -497,7 +498,7 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
             executor.add_node(node)
             added.append(node)
         checked = time.monotonic()
-        never = Future()  # spin in C++ for up to 50 ms at a time, not one event per Python call
+        never: Future[None] = Future()  # spin in C++ for up to 50 ms at a time, not one event per Python call
         while not stop["signal"] and not any(node.done for node in nodes) and rclpy.ok():
             executor.spin_until_future_complete(never, timeout_sec=0.05)
             now = time.monotonic()

@@ -47,6 +47,7 @@ from std_msgs.msg import Float64
 
 from .. import topics
 from ..control import ControllerParams, PositionController
+from ..io.cdr import fluid_pressure, joint_position
 from ..models.parameters import VALVES
 from ..timing.deadlines import LatenessLog
 from ..timing.lockstep import StepPairing
@@ -120,8 +121,9 @@ class ControllerNode(StoppableNode):
         self.samples = StampPairing(round(1e9 / self.rate_hz))
         self.epc_subscription(Float64, topics.X_REF, self._on_x_ref, qos)
         if self.stamped:
-            self.epc_subscription(FluidPressure, topics.CHAMBER_PRESSURE, self._on_pressure, qos)
-            self.epc_subscription(JointState, topics.JOINT_STATES, self._on_joints, qos)
+            # raw bytes: two fields read with struct (1-2 us) instead of a Python message (17-22 us)
+            self.epc_subscription(FluidPressure, topics.CHAMBER_PRESSURE, self._on_pressure, qos, raw=True)
+            self.epc_subscription(JointState, topics.JOINT_STATES, self._on_joints, qos, raw=True)
         else:
             self.epc_subscription(Float64, topics.P_CH, self._on_p_ch, qos)
             self.epc_subscription(Float64, topics.X_PST, self._on_x_pst, qos)
@@ -179,18 +181,18 @@ class ControllerNode(StoppableNode):
         elif self._finite(msg.data):
             self._p_ch = float(msg.data)
 
-    def _on_pressure(self, msg: FluidPressure) -> None:
-        stamp = msg.header.stamp
-        if self._finite(msg.fluid_pressure):
-            done = self.samples.pressure(stamp.sec * 1_000_000_000 + stamp.nanosec, msg.fluid_pressure)
+    def _on_pressure(self, raw: bytes) -> None:
+        stamp_ns, p_ch = fluid_pressure(raw)
+        if self._finite(p_ch):
+            done = self.samples.pressure(stamp_ns, p_ch)
             if done is not None:
                 self._control_sample(done.stamp_ns, done.p_ch, done.x_pst)
 
-    def _on_joints(self, msg: JointState) -> None:
+    def _on_joints(self, raw: bytes) -> None:
         self.measured_at = time.monotonic()
-        stamp = msg.header.stamp
-        if msg.position and self._finite(msg.position[0]):
-            done = self.samples.position(stamp.sec * 1_000_000_000 + stamp.nanosec, msg.position[0])
+        stamp_ns, x_pst = joint_position(raw, topics.PISTON_JOINT)
+        if self._finite(x_pst):
+            done = self.samples.position(stamp_ns, x_pst)
             if done is not None:
                 self._control_sample(done.stamp_ns, done.p_ch, done.x_pst)
 

@@ -91,7 +91,7 @@ def test_real_time_controller_takes_the_newest_preview(graph):
     """A real-time controller with t_preview > 0 subscribes epc/x_ref_preview, passes the newest one to
     its plan and answers samples; one started without preview subscribes only once t_preview is set > 0
     at run time, and then receives it."""
-    ctl = graph.add(ControllerNode, t_preview=PREVIEW)
+    ctl = graph.add(ControllerNode, t_preview=PREVIEW, measurements="float64")  # driven by Float64 samples
     probe = graph.probe(record=[topics.DUTY["se"]])
     pubs = {t: probe.create_publisher(Float64, topics.local(t), QOS)
             for t in (topics.P_CH, topics.X_PST, topics.X_REF_PREVIEW)}

@@ -17,15 +17,15 @@ from rclpy.context import Context
 
 from epc_ros.control import ControllerParams
 from epc_ros.models.parameters import Disturbances
-from epc_ros.nodes._common import default_of, start
+from epc_ros.nodes._common import RealtimeConfig, default_of, start
 from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
 from epc_ros.nodes.evaluator import EvaluatorConfig, EvaluatorNode
 from epc_ros.nodes.plant import PlantConfig, PlantNode
 from epc_ros.nodes.replay import ReplayConfig, ReplayNode
 
 NODES = {
-    "plant": (PlantNode, (PlantConfig, Disturbances)),
-    "controller": (ControllerNode, (ControllerNodeConfig, ControllerParams)),
+    "plant": (PlantNode, (PlantConfig, RealtimeConfig, Disturbances)),
+    "controller": (ControllerNode, (ControllerNodeConfig, RealtimeConfig, ControllerParams)),
     "evaluator": (EvaluatorNode, (EvaluatorConfig,)),
     "replay": (ReplayNode, (ReplayConfig,)),
 }

@@ -1,0 +1,45 @@
+"""The stamped messages' fields read from CDR bytes (io/cdr.py) equal rclpy's deserialisation."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import pytest
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import FluidPressure, JointState
+
+from epc_ros.io.cdr import CdrError, fluid_pressure, joint_position
+
+
+def stamped(msg, rng: random.Random):
+    msg.header.stamp.sec = rng.randint(0, 2**31 - 1)
+    msg.header.stamp.nanosec = rng.randint(0, 999_999_999)
+    msg.header.frame_id = "f" * rng.randint(0, 9)
+    return msg, msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+@pytest.mark.parametrize("seed", range(50))
+def test_fields_equal_rclpys_for_random_messages(seed):
+    rng = random.Random(seed)
+    msg, stamp = stamped(FluidPressure(fluid_pressure=rng.uniform(0, 2e6), variance=rng.random()), rng)
+    assert fluid_pressure(serialize_message(msg)) == (stamp, msg.fluid_pressure)
+    names = [("j" * rng.randint(1, 7)) + str(i) for i in range(rng.randint(0, 4))]
+    at = rng.randint(0, len(names))
+    names.insert(at, "piston")
+    values = [rng.uniform(-1, 1) for _ in names]
+    msg, stamp = stamped(JointState(name=names, position=values, velocity=values[:rng.randint(0, len(names))]), rng)
+    raw = serialize_message(msg)
+    assert joint_position(raw, "piston") == (stamp, values[at])
+    assert math.isnan(joint_position(raw, "crank")[1])  # no such joint
+
+
+def test_a_joint_without_a_position_is_nan_and_garbage_is_refused():
+    msg = JointState(name=["piston"])
+    assert math.isnan(joint_position(serialize_message(msg), "piston")[1])
+    raw = serialize_message(JointState(name=["piston"], position=[1.0]))
+    with pytest.raises(CdrError):
+        joint_position(raw[:48], "piston")  # the position (bytes 44-51) cut in half
+    with pytest.raises(CdrError):
+        fluid_pressure(b"\x07" * 32)
+
