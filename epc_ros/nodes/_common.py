@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import gc
 import math
 import os
 import re
@@ -494,6 +495,8 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
         if dup := duplicates(nodes):
             return fail(prog, _duplicate_message(dup[0]))
         _make_realtime(nodes)
+        gc.collect()
+        gc.freeze()  # the start-up's objects (numba, scipy, the nodes) are never traversed again: no long GC pause
         for node in nodes:
             executor.add_node(node)
             added.append(node)

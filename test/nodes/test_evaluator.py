@@ -20,7 +20,7 @@ from epc_ros import topics
 from epc_ros.io.bags import read_bag, trace_from_bag, write_trace_bag
 from epc_ros.models import make_model
 from epc_ros.nodes._common import QOS
-from epc_ros.nodes.evaluator import EvaluatorNode
+from epc_ros.nodes.evaluator import OUTPUTS, EvaluatorNode
 from epc_ros.nodes.plant import PlantNode
 from epc_ros.nodes.replay import ReplayNode
 from epc_ros.simulation import reference_clutch_cycle, simulate
@@ -61,7 +61,7 @@ def test_evaluator_subprocess_keeps_every_message_on_signal(graph, tmp_path, sig
     assert res.successful
     graph.wait_for(lambda: False, timeout=0.5)
     assert graph.stop(proc, sig) == 0, proc.stdout.read()
-    sent = {**probe.sent, topics.P_CH: n, topics.X_PST: n, topics.STATE: n}
+    sent = {**probe.sent, **dict.fromkeys(OUTPUTS, n)}
     recorded = read_bag(bag)
     assert {t: v.size for t, v in recorded.times.items()} == sent
     assert dict(mcap_counts(bag)) == sent

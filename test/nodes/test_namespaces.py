@@ -40,7 +40,8 @@ def test_two_namespaced_actuators_do_not_cross(graph, diagnostics, tmp_path):
 
     # publishers per namespace: the plant's outputs; x_ref: replay and probe; duty: controller and probe;
     # the set-point preview: none (no preview asked for)
-    expected = {topics.X_PST: 1, topics.P_CH: 1, topics.STATE: 1, topics.X_REF: 2, topics.X_REF_PREVIEW: 0,
+    expected = {topics.X_PST: 1, topics.P_CH: 1, topics.STATE: 1, topics.JOINT_STATES: 1, topics.CHAMBER_PRESSURE: 1,
+                topics.X_REF: 2, topics.X_REF_PREVIEW: 0,
                 **dict.fromkeys(topics.DUTY.values(), 2)}
 
     def wired() -> bool:
