@@ -46,14 +46,22 @@ def test_wall_clock_plant_and_controller_run_fifo_without_busy_waiting(graph):
     assert "real time: SCHED_FIFO 50, memory locked" in plant.stdout.read()
 
 
+def affinities(pid: int) -> set[tuple[int, ...]]:
+    return {tuple(sorted(os.sched_getaffinity(int(t)))) for t in os.listdir(f"/proc/{pid}/task")}
+
+
 def test_priority_zero_and_lockstep_keep_the_normal_scheduler(graph):
+    """thread_priority 0 (here with lock_memory off and one CPU) and a lockstep plant: SCHED_OTHER."""
     probe = graph.probe(record=[topics.X_PST])
-    plant = graph.spawn("plant", {"model": "M1", "thread_priority": 0})
+    cpu = max(os.sched_getaffinity(0))
+    plant = graph.spawn("plant", {"model": "M1", "thread_priority": 0, "lock_memory": False, "cpu_affinity": [cpu]})
     lockstep = graph.spawn("plant", {"model": "M1", "clock_mode": "sim", "lockstep": True},
                            extra_args=["-r", "__ns:=/other"])
     assert graph.wait_for(lambda: probe.count(topics.X_PST) > 100, timeout=60)
-    assert policies(plant.pid) == {("OTHER", 0)}
+    assert policies(plant.pid) == {("OTHER", 0)} and affinities(plant.pid) == {(cpu,)}
     assert policies(lockstep.pid) == {("OTHER", 0)}
+    assert graph.stop(plant) == 0
+    assert "real time: normal scheduler, CPUs" in plant.stdout.read()
 
 
 def test_without_the_permission_the_plant_says_so_once_and_steps(graph):
