@@ -218,6 +218,8 @@ class StoppableNode(Node):
     (:meth:`apply_config`); creates EPC topics with namespace-relative names and QoS overrides."""
 
     done: bool = False
+    local_delivery: Any = None
+    """The in-process delivery of a composed process (:class:`epc_ros.nodes.intra.LocalDelivery`), if any."""
 
     def declare_config(self, cls: type[C], defaults: C | None = None) -> C:
         """Declare a parameter per field of ``cls`` (defaults from ``defaults`` or ``cls()``);
@@ -303,6 +305,26 @@ class StoppableNode(Node):
         with _untyped_overrides(self, topic, "subscription"):
             return self.create_subscription(msgtype, topics.local(topic), callback, QoSProfile(**_qos_kw(qos)),
                                             qos_overriding_options=OVERRIDABLE, raw=raw)
+
+    def create_publisher(self, *args: Any, **kwargs: Any) -> Any:
+        """rclpy's; in a composed process also a publisher of its in-process delivery."""
+        pub = super().create_publisher(*args, **kwargs)
+        if self.local_delivery is not None:
+            self.local_delivery.add_publisher(pub)
+        return pub
+
+    def create_subscription(self, *args: Any, **kwargs: Any) -> Any:
+        """rclpy's; in a composed process also a subscription of its in-process delivery."""
+        sub = super().create_subscription(*args, **kwargs)
+        if self.local_delivery is not None:
+            self.local_delivery.add_subscription(sub)
+        return sub
+
+    def destroy_subscription(self, subscription: Subscription) -> bool:
+        """rclpy's; in a composed process its in-process delivery stops first."""
+        if self.local_delivery is not None:
+            self.local_delivery.remove_subscription(subscription)
+        return super().destroy_subscription(subscription)
 
     def finish(self) -> None:
         """Called once after spinning ends, with the context still valid (override)."""

@@ -1,118 +1,203 @@
-"""In-process delivery between nodes composed in one process (``epc_loop``), as rclcpp's
-intra-process communication does in a component container.
+"""In-process delivery between the nodes of one process (``epc_loop``), as rclcpp's
+intra-process communication in a component container.
 
-A message that one composed node publishes on an EPC topic that another composed node
-subscribes reaches that subscription's callback directly: a shallow copy taken at
-publication, queued in publication order and handed over by one executor task per batch.
-The message still goes to DDS for every reader outside the process (the recorder, probes),
-unchanged. Such a subscription has no DDS reader of its own: the DDS path within the process
-(delivery into the reader, the executor event, take, conversion to Python) costs about as
-much again as the publication itself, for every message. The publishers count their local
-subscriptions in ``get_subscription_count`` (start conditions such as ``wait_for_subscribers``
-hold as with separate processes). Subscriptions created later (a parameter change) are DDS
-subscriptions as usual, and so receive the local publishers' messages through DDS.
+DDS in the process ignores its own endpoints (Fast DDS participant property
+``fastdds.ignore_local_endpoints``, profile :data:`PROFILE`, set by :func:`use_profile` before
+rclpy starts): every publisher and subscription keeps its DDS endpoint, so the graph is what
+separate processes would show and messages from other processes arrive as before, but DDS
+carries nothing from a publisher of the process to a subscription of the process.
+:class:`LocalDelivery` does: a message published in the process goes to DDS (the readers in
+other processes: recorder, probes) and to every subscription of the process on that topic, as
+a copy taken at publication, queued in publication order and handed over by one executor task
+per :data:`BATCH` messages. DDS's own delivery into a reader of the same process costs about
+10 us per message on the publishing thread (measured here: 14 us a publish with one such
+reader, 4 us with none), its take and conversion to Python as much again.
+
+A publisher's ``get_subscription_count`` includes the process's subscriptions on its topic
+(start conditions count them as with separate processes). Publishers and subscriptions
+created or destroyed later are followed (:class:`~epc_ros.nodes._common.StoppableNode` tells).
+DDS services between nodes of the process would not connect (the composed nodes call none).
+With another RMW, or a profile file of the user's, the check at start-up finds the process's
+endpoints matched: then DDS delivers everything, as before, and LocalDelivery stays out.
 """
 
 from __future__ import annotations
 
+import copy
+import os
+import threading
+import time
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, MutableMapping, Sequence
+from pathlib import Path
 from typing import Any
 
 from rclpy.node import Node
 from rclpy.publisher import Publisher
+from rclpy.serialization import serialize_message
+from rclpy.subscription import Subscription
+from std_msgs.msg import Empty
 
-from .. import topics
+from ._common import StoppableNode
+
+PROFILE = Path(__file__).with_name("intra_process.xml")
+"""Fast DDS profile: the process's endpoints never match each other."""
+PROFILE_VARIABLES = ("FASTDDS_DEFAULT_PROFILES_FILE", "FASTRTPS_DEFAULT_PROFILES_FILE")
 
 BATCH = 256
-"""Deliveries per executor callback: timers, services and the stop flag are served between batches."""
+"""Deliveries per executor task: timers, services and the stop flag are served between batches."""
 
-Copier = Callable[[Any], Any]
+_PRIMITIVES = frozenset({"boolean", "byte", "char", "octet", "float", "double", "int8", "uint8", "int16", "uint16",
+                         "int32", "uint32", "int64", "uint64", "string", "wstring"})
+
+Receiver = Callable[[Any], None]
 
 
-def copier(msgtype: Any) -> Copier:
-    """A shallow copy of a message of ``msgtype`` (its ``__slots__``): what a subscriber gets,
-    whatever the publisher does with its message object afterwards (0.2 us for a Float64)."""
+def use_profile(environ: MutableMapping[str, str] = os.environ) -> bool:
+    """Before rclpy starts: let Fast DDS load :data:`PROFILE`, unless another RMW is selected or
+    a profile file is set already, and publish asynchronously unless ``RMW_FASTRTPS_PUBLICATION_MODE``
+    says otherwise (a DDS thread sends to the other processes: the nodes' thread, which runs
+    the lockstep loop, only queues; measured: 250-310 instead of 460-475 us of its CPU per
+    step); True if the profile will be loaded."""
+    if not environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp").startswith("rmw_fastrtps"):
+        return False
+    environ.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "ASYNCHRONOUS")
+    if any(environ.get(name) for name in PROFILE_VARIABLES) or not PROFILE.is_file():
+        return False
+    environ[PROFILE_VARIABLES[0]] = str(PROFILE)
+    return True
+
+
+def local_endpoints_ignored(node: Node) -> bool:
+    """Whether DDS leaves the endpoints of ``node``'s process unmatched (it matches them at
+    creation: a private publisher and subscription tell at once)."""
+    name = f"/_epc_intra_check_{os.getpid()}"
+    pub = node.create_publisher(Empty, name, 1)
+    sub = node.create_subscription(Empty, name, lambda _msg: None, 1)
+    try:
+        return pub.get_subscription_count() == 0
+    finally:
+        node.destroy_subscription(sub)
+        node.destroy_publisher(pub)
+
+
+def copier(msgtype: Any) -> Callable[[Any], Any]:
+    """A copy of a message of ``msgtype`` that later changes to the publisher's object do not
+    reach: of its slots for a message of primitive fields (0.2 us for a Float64), else deep."""
+    if not all(t.partition("<")[0] in _PRIMITIVES for t in msgtype.get_fields_and_field_types().values()):
+        return copy.deepcopy
     slots = tuple(msgtype.__slots__)
     new = msgtype.__new__
 
-    def copy(msg: Any) -> Any:
+    def shallow(msg: Any) -> Any:
         out = new(msgtype)
         for name in slots:
             object.__setattr__(out, name, getattr(msg, name))
         return out
 
-    return copy
+    return shallow
+
+
+def receiver(sub: Subscription) -> tuple[Receiver, bool]:
+    """What a local message goes to for ``sub`` and whether as bytes (a raw subscription)."""
+    callback: Callable[..., None] = sub.callback
+    if sub.raw:
+        return callback, True
+    if sub._callback_type is Subscription.CallbackType.WithMessageInfo:
+        def with_info(msg: Any) -> None:
+            now = time.time_ns()
+            callback(msg, {"source_timestamp": now, "received_timestamp": now,
+                           "publication_sequence_number": None, "reception_sequence_number": None})
+        return with_info, False
+    return callback, False
 
 
 class LocalDelivery:
-    """Links the EPC publishers and subscriptions of ``nodes`` (one process) on the same topic:
-    see the module docstring. Build it after the nodes, before they spin."""
+    """Carries the messages between the publishers and subscriptions of ``nodes`` (one process,
+    one executor): see the module docstring. Build it after the nodes, before they spin."""
 
-    def __init__(self, nodes: Sequence[Node], batch: int = BATCH) -> None:
+    def __init__(self, nodes: Sequence[StoppableNode], batch: int = BATCH) -> None:
         self.batch = batch
-        self.delivered = 0
-        self._queue: deque[tuple[Callable[..., None], Any]] = deque()
-        self._busy = False
-        published = {pub.topic_name for node in nodes for pub in node.publishers}
-        callbacks: dict[str, list[Callable[..., None]]] = {}
+        self.delivered = 0  # messages handed to a subscription
+        self._node = nodes[0]  # whose executor runs the deliveries
+        self._queue: deque[tuple[Receiver, Any]] = deque()
+        self._lock = threading.Lock()  # queue and flag: a stepping thread may publish too
+        self._scheduled = False  # a delivery task is pending or running
+        self._receivers: dict[str, list[tuple[Subscription, Receiver, bool]]] = {}
+        self.active = local_endpoints_ignored(nodes[0])
+        if not self.active:
+            nodes[0].get_logger().info("DDS matches this process's own endpoints (another RMW or DDS profile): "
+                                       "it delivers between the nodes, no in-process delivery")
+            return
         for node in nodes:
-            for sub in list(node.subscriptions):
-                name = sub.topic_name
-                if name in published and _is_epc(name, node):
-                    callbacks.setdefault(name, []).append(sub.callback)
-                    node.destroy_subscription(sub)
-        self.links = {name: len(cbs) for name, cbs in callbacks.items()}
+            for sub in node.subscriptions:
+                self.add_subscription(sub)
         for node in nodes:
             for pub in node.publishers:
-                cbs = callbacks.get(pub.topic_name)
-                if cbs:
-                    self._link(pub, tuple(cbs))
-        self._node = nodes[0]  # whose executor runs the deliveries
+                self.add_publisher(pub)
+            node.local_delivery = self  # told of endpoints created later (StoppableNode)
 
-    def _link(self, pub: Publisher, callbacks: tuple[Callable[..., None], ...]) -> None:
-        """``pub`` publishes to DDS and queues a copy for each of ``callbacks``."""
+    # ------------------------------------------------------------ endpoints
+    def add_subscription(self, sub: Subscription) -> None:
+        """Deliver the process's messages on ``sub``'s topic to it."""
+        receive, raw = receiver(sub)
+        self._receivers.setdefault(sub.topic_name, []).append((sub, receive, raw))
+
+    def remove_subscription(self, sub: Subscription) -> None:
+        """``sub`` is being destroyed: nothing more for it (queued messages included)."""
+        entries = self._receivers.get(sub.topic_name, [])
+        gone = [receive for s, receive, _ in entries if s is sub]
+        entries[:] = [e for e in entries if e[0] is not sub]
+        with self._lock:
+            kept = [e for e in self._queue if not any(e[0] is receive for receive in gone)]
+            self._queue.clear()
+            self._queue.extend(kept)
+
+    def add_publisher(self, pub: Publisher) -> None:
+        """``pub`` publishes to DDS and queues a copy for each subscription of the process on its topic."""
+        entries = self._receivers.setdefault(pub.topic_name, [])
         dds_publish, dds_count = pub.publish, pub.get_subscription_count
-        copy, queue, wake = copier(pub.msg_type), self._queue, self._wake
+        snapshot, queue, lock = copier(pub.msg_type), self._queue, self._lock
 
         def publish(msg: Any) -> None:
             dds_publish(msg)
-            if not queue:
-                wake()
-            mine = copy(msg)
-            for callback in callbacks:
-                queue.append((callback, mine))
-
-        pub.publish = publish  # type: ignore[method-assign]
-        pub.get_subscription_count = lambda: dds_count() + len(callbacks)  # type: ignore[method-assign]
-
-    def _wake(self) -> None:
-        if not self._busy:
-            self._schedule()
-
-    def _deliver(self) -> None:
-        """Executor callback: deliver up to ``batch`` queued messages (in order), and those
-        their callbacks publish, then leave the rest to the next callback."""
-        queue, n = self._queue, 0
-        self._busy = True
-        try:
-            while queue and n < self.batch:
-                callback, msg = queue.popleft()
-                callback(msg)
-                n += 1
-        finally:
-            self._busy = False
-            self.delivered += n
-            if queue:
+            if not entries:
+                return
+            mine, cdr = snapshot(msg), None
+            with lock:
+                for _sub, receive, raw in entries:
+                    if raw and cdr is None:
+                        cdr = serialize_message(msg)
+                    queue.append((receive, cdr if raw else mine))
+                start, self._scheduled = not self._scheduled, True
+            if start:
                 self._schedule()
 
+        pub.publish = publish  # type: ignore[method-assign]
+        pub.get_subscription_count = lambda: dds_count() + len(entries)  # type: ignore[method-assign]
+
+    # ------------------------------------------------------------ delivery
     def _schedule(self) -> None:
         executor = self._node.executor
-        assert executor is not None  # messages are published from the executor's callbacks
-        executor.create_task(self._deliver)
+        if executor is None:  # not spinning yet: deliver now
+            self._deliver()
+        else:
+            executor.create_task(self._deliver)
 
-
-def _is_epc(resolved: str, node: Node) -> bool:
-    """Whether ``resolved`` is an EPC topic (``topics.TYPES``) in ``node``'s namespace."""
-    ns = node.get_namespace().rstrip("/")
-    return any(resolved == (t if t in topics.GLOBAL else ns + t) for t in topics.TYPES)
+    def _deliver(self) -> None:
+        """Executor task: up to ``batch`` queued messages (in order, with those their callbacks
+        publish meanwhile); the rest goes to the next task."""
+        lock = self._lock
+        for _ in range(self.batch):
+            with lock:
+                if not self._queue:
+                    self._scheduled = False
+                    return
+                receive, msg = self._queue.popleft()
+            receive(msg)
+            self.delivered += 1
+        with lock:
+            if not self._queue:
+                self._scheduled = False
+                return
+        self._schedule()

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import csv
 import time
-from dataclasses import dataclass
+from bisect import bisect_right
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -49,11 +50,17 @@ class Series:
 
     t: np.ndarray
     values: np.ndarray
+    _t: list[float] = field(init=False, repr=False, compare=False)  # the same as Python floats:
+    _values: list[float] = field(init=False, repr=False, compare=False)  # a lookup per step costs 0.3 us, not 3
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_t", self.t.tolist())
+        object.__setattr__(self, "_values", [float(v) for v in self.values.tolist()])
 
     def at(self, t: float) -> float | None:
         """Value in force at ``t`` (None before the first sample)."""
-        k = int(np.searchsorted(self.t, t + 1e-12, side="right")) - 1
-        return None if k < 0 else float(self.values[k])
+        k = bisect_right(self._t, t + 1e-12) - 1
+        return None if k < 0 else self._values[k]
 
 
 def load_recording(path: str | Path, only: tuple[str, ...] = INPUTS,

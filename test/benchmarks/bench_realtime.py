@@ -13,9 +13,12 @@ outside rclpy subscriber counting ``/epc/x_pst``. Printed per model:
   SingleThreadedExecutor and under EventsExecutor; a thread on absolute deadlines as the
   plant steps) as the baseline an rclpy node cannot beat;
 - the lockstep closed loop of the main job (M0, ``clutch_engagement``, all four nodes): its
-  real-time factor (simulated s per wall s) from the plant's log.
+  real-time factor (simulated s per wall s) from the plant's log, ``--lockstep-runs`` times,
+  alternating with the baseline in the same run: ``epc-loop`` with DDS carrying the messages
+  between its nodes and publishing synchronously (as before its in-process delivery).
 
-    python test/benchmarks/bench_realtime.py [--models M1 M0] [--skip-lockstep] [--preview SECONDS]
+    python test/benchmarks/bench_realtime.py [--models M1 M0] [--skip-lockstep] [--lockstep-runs N]
+        [--preview SECONDS]
 
 ``--preview T``: the same with set-point preview (controller ``t_preview:=T``, replay ``preview:=T``).
 """
@@ -160,13 +163,26 @@ def offline_rms(model: str, preview: float = 0.0) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def lockstep_factor() -> tuple[float, float]:
-    """Main job's lockstep closed loop (M0, clutch_engagement): (real-time factor, chi)."""
+DDS_ONLY_PROFILE = """<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns="http://www.eprosima.com"><profiles><participant profile_name="p" is_default_profile="true"/></profiles></dds>
+"""
+"""A Fast DDS profile of the user's: epc-loop then leaves in-process delivery to DDS (epc_ros.nodes.intra)."""
+
+
+def lockstep_factor(dds_only: bool = False) -> tuple[float, float]:
+    """Main job's lockstep closed loop (M0, clutch_engagement): (real-time factor, chi).
+
+    ``dds_only``: the baseline, epc-loop as before its in-process delivery: DDS carries the
+    messages between the composed nodes too, and publishes synchronously."""
     from epc_ros.testing import free_domain_id
 
     with TemporaryDirectory() as tmp:
         offline = Path(tmp) / "offline.csv"
         env = {**os.environ, "ROS_DOMAIN_ID": str(free_domain_id())}
+        if dds_only:
+            profile = Path(tmp) / "dds_only.xml"
+            profile.write_text(DDS_ONLY_PROFILE)
+            env.update(FASTDDS_DEFAULT_PROFILES_FILE=str(profile), RMW_FASTRTPS_PUBLICATION_MODE="SYNCHRONOUS")
         subprocess.run(["epc-closed-loop", "--model", "M0", "--no-step", "--out", str(offline)],
                        check=True, capture_output=True, env=env)
         res = subprocess.run([str(ROOT / "launch_scripts" / "closed_loop.sh"), "-m", "M0", "-o",
@@ -180,8 +196,9 @@ def lockstep_factor() -> tuple[float, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--models", nargs="+", default=["M1", "M0"])
+    ap.add_argument("--models", nargs="*", default=["M1", "M0"], help="real-time cases (none: only the lockstep)")
     ap.add_argument("--skip-lockstep", action="store_true")
+    ap.add_argument("--lockstep-runs", type=int, default=3, metavar="N", help="lockstep runs of each kind")
     ap.add_argument("--preview", type=float, default=0.0, metavar="SECONDS", help="set-point preview (0: off)")
     args = ap.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
@@ -206,9 +223,13 @@ def main() -> None:
                   f"{r.get('cost_p99', float('nan')):.0f} us; CPU {r['cpu_controller']:.1f} %")
             print(f"  evaluator: CPU {r['cpu_evaluator']:.1f} %")
     if not args.skip_lockstep:
-        rtf, chi = lockstep_factor()
-        print(f"\nlockstep main job (M0, clutch_engagement, 2201 steps): {rtf:.2f}x real time, chi {chi:.2g} "
-              "against the offline loop")
+        print("\nlockstep main job (M0, clutch_engagement, 2201 steps), real-time factor and chi against the "
+              "offline loop, alternating:")
+        for _ in range(args.lockstep_runs):
+            for dds_only, label in ((False, "epc-loop (in-process delivery, asynchronous DDS)"),
+                                    (True, "baseline: DDS between the composed nodes, synchronous")):
+                rtf, chi = lockstep_factor(dds_only)
+                print(f"  {label:52s}: {rtf:.2f}x real time, chi {chi:.2g}")
     print(f"\nload average after: {os.getloadavg()[0]:.2f}")
 
 
