@@ -75,6 +75,7 @@ class ZohLti:
         self._inv_fact = tuple(1.0 / math.factorial(k) for k in range(n + 1))
         self._x_series = n + 4.0  # series below, complement above (there P(n, x) > 0.9)
         self._step = _compile_step(self._N, self._B, self.m, self._inv_fact)
+        self._last_t, self._scalars = math.nan, (0.0, 1.0, 0.0)  # dt [s] of the last step, its (x, e^-x, g_n)
 
     # ----------------------------------------------------------------- scalars
     def _g_top(self, x: float) -> float:
@@ -123,10 +124,16 @@ class ZohLti:
         return Ad, Bd
 
     def step(self, q: Sequence[float], w: Sequence[float], dt: float) -> list[float]:
-        """State after ``dt`` [s] with input ``w`` held (sequences of floats in, a list out)."""
+        """State after ``dt`` [s] with input ``w`` held (sequences of floats in, a list out).
+
+        The scalars of the last dt are kept: on a grid (stamped samples, lockstep) every step
+        after the first reuses them (the series costs about 5 us, the whole step 1-3 us)."""
         t = float(dt)
-        x = self.omega * t
-        return self._step(q, w, t, x, math.exp(-x), self._g_top(x))
+        if t != self._last_t:
+            x = self.omega * t
+            self._last_t, self._scalars = t, (x, math.exp(-x), self._g_top(x))
+        x, ex, g = self._scalars
+        return self._step(q, w, t, x, ex, g)
 
 
 def _num(c: float) -> str:
