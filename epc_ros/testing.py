@@ -39,6 +39,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from . import topics
 from .models.parameters import VALVES
 from .nodes._common import QOS, StoppableNode
+from .nodes._startwait import node_names
 
 _used: set[int] = set()
 
@@ -220,6 +221,37 @@ class EpcGraph:
         ok = self.wait_for(lambda: all(p.get_subscription_count() >= n for p in publishers), timeout)
         time.sleep(settle)
         return ok
+
+    def readers(self, topic: str) -> list[str]:
+        """Fully qualified names of the nodes subscribing ``topic``, as this process sees the graph."""
+        node = self.nodes[0] if self.nodes else self.probe()
+        return node_names(node.get_subscriptions_info_by_topic(topic))
+
+    def report(self, procs: Mapping[str, subprocess.Popen], topics_: Sequence[str] = ()) -> str:
+        """What a failed start looks like: the nodes on the graph, the readers of ``topics_``, and
+        for each of ``procs`` (stopped now, if still running) its exit status and output."""
+        node = self.nodes[0] if self.nodes else self.probe()
+        lines = [f"domain {self.domain_id}; nodes on the graph: {', '.join(sorted(node.get_node_names())) or 'none'}"]
+        lines += [f"readers of {t}: {', '.join(self.readers(t)) or 'none'}" for t in topics_]
+        for name, proc in procs.items():
+            running = proc.poll() is None
+            status = self.stop(proc)
+            out = proc.stdout.read() if proc.stdout is not None else ""
+            lines.append(f"--- {name} ({'stopped by the report, ' if running else ''}exit {status}):\n{out.rstrip()}")
+        return "\n".join(lines)
+
+    def wait_started(self, ready: Callable[[], bool], procs: Mapping[str, subprocess.Popen],
+                     what: str, topics_: Sequence[str] = (), timeout: float = 60.0) -> None:
+        """Wait until ``ready()`` (e.g. the probe has an x_pst); if a process of ``procs`` exits or
+        ``timeout`` [s] passes first, raise an AssertionError saying ``what`` did not happen, with
+        :meth:`report` (the graph, the readers of ``topics_``, each process's output)."""
+        end = time.monotonic() + timeout
+        while not ready():
+            exited = [name for name, proc in procs.items() if proc.poll() is not None]
+            if exited or time.monotonic() > end:
+                why = f"{', '.join(exited)} exited" if exited else f"not within {timeout:g} s"
+                raise AssertionError(f"{what}: {why}\n{self.report(procs, topics_)}")
+            time.sleep(0.01)
 
     def count_subscribers(self, topic: str) -> int:
         """Subscribers of ``topic`` in the graph (as seen from this process)."""

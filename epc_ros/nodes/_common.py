@@ -183,6 +183,7 @@ class StoppableNode(Node):
     (:meth:`apply_config`); creates EPC topics with namespace-relative names and QoS overrides."""
 
     done: bool = False
+    exit_status: int = 0  # what run() returns once this node is done (e.g. 3: start timeout)
 
     def declare_config(self, cls: type[C], defaults: C | None = None) -> C:
         """Declare a parameter per field of ``cls`` (defaults from ``defaults`` or ``cls()``);
@@ -412,8 +413,9 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
     """Spin a node (or several in one process, one executor, as a component container
     would) until SIGINT/SIGTERM or a node's ``done``; then drain queued messages for
     ``drain_s`` [s] of quiet, call each ``finish()`` and shut down. Returns the exit status:
-    0, or 2 for bad input at start-up and for a node whose fully qualified name another node
-    on the graph already has (:data:`UNIQUE_NAME_WINDOW`).
+    0, 2 for bad input at start-up and for a node whose fully qualified name another node
+    on the graph already has (:data:`UNIQUE_NAME_WINDOW`), else a node's ``exit_status``
+    (3: its start condition was not met within ``start_timeout``).
 
     rclpy's own signal handlers are off: a signal only sets a flag, so the nodes' context
     stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
@@ -474,4 +476,4 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
         rclpy.try_shutdown()
         for s, h in old.items():
             signal.signal(s, h)
-    return status
+    return status or max(node.exit_status for node in nodes)

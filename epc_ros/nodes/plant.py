@@ -51,6 +51,7 @@ from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
 from ..timing.lockstep import LockstepGate
 from ._common import LATEST, MAX_RATE_HZ, QOS, StoppableNode, multi_array, run, setting, validate_settings
+from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_publishers, missing_readers, node_names
 from .diagnostics import SolverHealth, attach_plant
 
 SIM_EPOCH_NS = BAG_EPOCH_NS
@@ -87,6 +88,9 @@ class PlantConfig:
     wait_for_subscribers: int = setting(0, "start stepping once /epc/x_pst has this many subscribers", lo=0, hi=1000)
     start_delay: float = setting(0.0, "wall time between start condition and step 0: lets late readers match "
                                  "(DDS matches the writer side first)", unit="s", lo=0.0, hi=3600.0)
+    start_timeout: float = setting(60.0, "most wall time to wait for the start condition (wait_for_subscribers, "
+                                   "lockstep peers); then one error line naming what is missing and exit status 3",
+                                   unit="s", lo=0.1, hi=86400.0)
     t_end: float = setting(0.0, "stop stepping at this simulated time (0: never)", unit="s", lo=0.0, hi=1e9)
     max_solver_steps: int = setting(1000, "solver steps allowed per step period; beyond, the step fails and the "
                                     "state is held", unit="steps", lo=1, hi=10_000_000)
@@ -154,6 +158,7 @@ class PlantNode(StoppableNode):
             self.epc_subscription(Float64, topics.X_REF, lambda _msg: self._on_answer("x_ref"))
 
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._start_wait = StartWait(self, cfg.start_timeout)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
         self._step_timer: Timer | None = None
         self.diagnostics = attach_plant(self)
@@ -201,20 +206,33 @@ class PlantNode(StoppableNode):
             self._step_sim()
 
     # ------------------------------------------------------------ stepping
-    def _try_start(self) -> None:
-        """Wait for the start condition (subscribers, lockstep peers), then start stepping."""
-        if self._started:
-            return
-        ready = self.pub_x_pst.get_subscription_count() >= self.config.wait_for_subscribers
+    def start_missing(self) -> list[str]:
+        """What the start condition still lacks: readers of /epc/x_pst (``wait_for_subscribers``),
+        in lockstep a publisher on each input (``lockstep_inputs``); empty once it holds."""
+        missing = missing_readers(self, [(self.pub_x_pst, self.config.wait_for_subscribers)])
         if self.lockstep:
-            ready = ready and all(self.count_publishers(self.resolve_topic_name(topics.local(LOCKSTEP_TOPICS[v]))) >= 1
-                                  for v in self.gate.required)
-        if not ready:
-            self._start_ready_at = None
+            missing += missing_publishers(
+                self, [self.resolve_topic_name(topics.local(LOCKSTEP_TOPICS[v])) for v in sorted(self.gate.required)])
+        return missing
+
+    def _try_start(self) -> None:
+        """Wait for the start condition (subscribers, lockstep peers; logged, at most
+        ``start_timeout``: then exit status 3), then start stepping."""
+        if self._started or self.done:
             return
         now = time.monotonic()
+        if missing := self.start_missing():
+            self._start_ready_at = None
+            if self._start_wait.waiting(missing, now):
+                self._start_timer.cancel()
+                self.exit_status = START_TIMEOUT_STATUS
+                self.done = True
+            return
         if self._start_ready_at is None:
             self._start_ready_at = now
+            readers = node_names(self.get_subscriptions_info_by_topic(self.pub_x_pst.topic_name))
+            self._start_wait.met(f"{self.pub_x_pst.topic_name} read by {', '.join(readers) or 'none'}; "
+                                 f"step 0 in {self.config.start_delay:g} s", now)
         if now - self._start_ready_at < self.config.start_delay:
             return
         self._started = True

@@ -38,6 +38,7 @@ from ..models.parameters import ParameterError
 from ..simulation import DutySchedule
 from ..timing.lockstep import replay_times
 from ._common import MAX_RATE_HZ, StoppableNode, run, setting, validate_settings
+from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_readers
 
 INPUTS: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF)
 """Topics a replay publishes by default: the inputs of the plant and of the controller."""
@@ -102,6 +103,9 @@ class ReplayConfig:
                                         "subscribers (epc/x_ref_preview: one)", lo=0, hi=1000)
     start_delay: float = setting(1.5, "wall time from matched to start: lets the readers match too (DDS matches "
                                  "the writer side first)", unit="s", lo=0.0, hi=3600.0)
+    start_timeout: float = setting(60.0, "timed mode: most wall time to wait for the readers "
+                                   "(wait_for_subscribers); then one error line naming what is missing and exit "
+                                   "status 3", unit="s", lo=0.1, hi=86400.0)
     t_end: float = setting(0.0, "stop at this recording time (0: its end)", unit="s", lo=0.0, hi=1e9)
     skip_repeats: bool = setting(True, "timed mode: leave out a message repeating its topic's previous value")
     exit_at_end: bool = setting(True, "stop the node after the last message")
@@ -153,6 +157,7 @@ class ReplayNode(StoppableNode):
         if self.lockstep:
             self.epc_subscription(Float64, topics.X_PST, self._on_step)
         else:
+            self._start_wait = StartWait(self, cfg.start_timeout)
             self.create_timer(min(1e-3, 1.0 / cfg.clock_hz), self._tick, clock=self._steady)
         self.get_logger().info(
             f"{path}: {len(self._events)} messages on {', '.join(self.series)} over {self.t_end:g} s"
@@ -197,19 +202,32 @@ class ReplayNode(StoppableNode):
         if t_k >= self.t_end - 1e-12:  # the last step answered
             self.done = self.config.exit_at_end
 
+    def start_missing(self) -> list[str]:
+        """Timed mode: the played topics (and /clock) with fewer readers than ``wait_for_subscribers``
+        (epc/x_ref_preview: one, the controller), named with the readers seen; empty once all have enough."""
+        n = self.config.wait_for_subscribers
+        outputs = [(pub, min(n, 1) if topic == topics.X_REF_PREVIEW else n) for topic, pub in self.pubs.items()]
+        if self.pub_clock is not None:
+            outputs.append((self.pub_clock, n))
+        return missing_readers(self, outputs)
+
     def _tick(self) -> None:
-        """Timed mode: publish everything due by now (wall time x rate)."""
+        """Timed mode: publish everything due by now (wall time x rate), once every played topic
+        has its readers (logged, at most ``start_timeout``: then exit status 3) and ``start_delay`` passed."""
+        if self.done:
+            return
         now = time.monotonic()
         if self._wall0 is None:
-            n = self.config.wait_for_subscribers
-            outputs = [(pub, min(n, 1) if topic == topics.X_REF_PREVIEW else n) for topic, pub in self.pubs.items()]
-            if self.pub_clock is not None:
-                outputs.append((self.pub_clock, n))
-            # every topic matched; the preview has one reader (the controller) where x_ref has several
-            if any(pub.get_subscription_count() < need for pub, need in outputs):
+            if missing := self.start_missing():
                 self._ready_at = None
+                if self._start_wait.waiting(missing, now):
+                    self.exit_status = START_TIMEOUT_STATUS
+                    self.done = True
                 return
-            self._ready_at = self._ready_at or now
+            if self._ready_at is None:
+                self._ready_at = now
+                self._start_wait.met(f"every played topic has {self.config.wait_for_subscribers} readers; "
+                                     f"first message in {self.config.start_delay:g} s", now)
             if now - self._ready_at < self.config.start_delay:
                 return
             self._wall0 = now

@@ -5,6 +5,7 @@ is timed by the wall clock, on whatever load the machine has."""
 from __future__ import annotations
 
 import re
+import subprocess
 import time
 from pathlib import Path
 
@@ -28,15 +29,21 @@ def published_steps(proc) -> int:
     return int(m.group(1))
 
 
+START_TIMEOUT = 30.0  # [s] the plant's bound on waiting for its three readers (seen: 2-8 s under load)
+
+
 def start_loop(graph, bag: Path, model: str, controller: dict | None = None):
     """Evaluator, controller (with parameters ``controller``) and a wall-clock plant as
     subprocesses; the plant starts once the controller, the evaluator and the probe have
-    matched its x_pst."""
+    matched its x_pst. If it does not (the plant exits after ``START_TIMEOUT`` naming the
+    readers it has), the failure shows the graph and every process's output."""
     probe = graph.probe(record=[topics.X_PST])
     ev = graph.spawn("evaluator", {"bag": str(bag)})
     ctl = graph.spawn("controller", controller or {})
-    plant = graph.spawn("plant", {"model": model, "wait_for_subscribers": 3, "start_delay": 1.5})
-    assert graph.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=60)
+    plant = graph.spawn("plant", {"model": model, "wait_for_subscribers": 3, "start_delay": 1.5,
+                                  "start_timeout": START_TIMEOUT})
+    graph.wait_started(lambda: probe.count(topics.X_PST) > 0, {"plant": plant, "controller": ctl, "evaluator": ev},
+                       "no x_pst at the probe", [topics.X_PST], timeout=START_TIMEOUT + 15.0)
     return probe, ev, ctl, plant
 
 
@@ -82,7 +89,11 @@ def test_real_time_ramps_track_as_the_offline_loop(graph, tmp_path, model, previ
     probe, ev, ctl, plant = start_loop(graph, bag, model, {"t_preview": preview} if preview else None)
     replay = graph.spawn("replay", {"file": str(csv), "wait_for_subscribers": 2, "start_delay": 1.0,
                                     **({"preview": preview} if preview else {})})
-    assert replay.wait(timeout=60) == 0  # exits after the profile's last set-point
+    try:
+        status = replay.wait(timeout=60)  # exits after the profile's last set-point (or its start_timeout)
+    except subprocess.TimeoutExpired:
+        status = None
+    assert status == 0, graph.report({"replay": replay}, [topics.X_REF])
     graph.wait_for(lambda: False, timeout=0.5)
     for proc in (plant, ctl, ev):
         assert graph.stop(proc) == 0

@@ -10,7 +10,9 @@ import sys
 import time
 
 import pytest
+import rclpy
 from rclpy.context import Context
+from std_msgs.msg import Float64
 
 from epc_ros import topics
 from epc_ros.nodes._common import UNIQUE_NAME_WINDOW, start
@@ -147,3 +149,76 @@ def test_second_node_of_the_same_name_refuses_to_start(graph):
     third = graph.spawn("plant", params, extra_args=["-r", "__node:=epc_plant_2"])  # the counter-check
     assert graph.wait_for(lambda: "/epc_plant_2" in probe.get_fully_qualified_node_names(), timeout=60)
     assert not graph.wait_for(lambda: third.poll() is not None, timeout=UNIQUE_NAME_WINDOW + 1.0)
+
+
+# ------------------------------------------------------------------ bounded start (issue 20)
+def error_lines(text: str) -> list[str]:
+    """The rclpy ERROR lines of a node's output."""
+    return [line for line in text.splitlines() if line.startswith("[ERROR]")]
+
+
+def test_plant_names_its_readers_while_waiting_and_exits_3_after_start_timeout(graph):
+    """A plant wanting 2 readers of /epc/x_pst, with only the probe there: every 5 s a line
+    "1 of 2 readers matched (on the graph: /epc_probe)", after start_timeout one error line
+    naming the same, exit status 3; it never stepped."""
+    probe = graph.probe(record=[topics.X_PST])
+    t0 = time.monotonic()
+    plant = graph.spawn("plant", {"model": "M1", "wait_for_subscribers": 2, "start_timeout": 7.0})
+    out, _ = plant.communicate(timeout=60)
+    waited = time.monotonic() - t0
+    missing = "/epc/x_pst: 1 of 2 readers matched (on the graph: /epc_probe)"
+    assert plant.returncode == 3 and "Traceback" not in out, out
+    assert [line for line in out.splitlines() if "waiting 5 s to start" in line and missing in line], out
+    errors = error_lines(out)
+    assert len(errors) == 1 and "start condition not met within start_timeout=7 s" in errors[0], out
+    assert missing in errors[0], out
+    assert 7.0 <= waited < 30.0 and probe.count(topics.X_PST) == 0
+
+
+def test_plant_starts_once_its_late_reader_has_matched(graph, capfd, monkeypatch):
+    """The counter-check, in-process: the plant waits (what it waits for is named) until a
+    second reader joins, then logs both readers and steps; no timeout, exit status 0."""
+    monkeypatch.setattr("epc_ros.nodes._startwait.LOG_PERIOD", 0.5)
+    probe = graph.probe(record=[topics.X_PST])
+    plant = graph.add(PlantNode, model="M1", clock_mode="sim", t_end=0.5, wait_for_subscribers=2, start_timeout=30.0)
+    time.sleep(2.0)
+    assert plant.state == "waiting" and plant.start_missing() == [
+        "/epc/x_pst: 1 of 2 readers matched (on the graph: /epc_probe)"]
+    graph.probe(name="late_reader", record=[topics.X_PST])
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=30)
+    assert plant.start_missing() == [] and plant.exit_status == 0 and not plant.done
+    err = capfd.readouterr().err
+    assert "/epc/x_pst: 1 of 2 readers matched (on the graph: /epc_probe)" in err, err
+    assert "start condition met after" in err and "/epc/x_pst read by /epc_probe, /late_reader" in err, err
+    assert not error_lines(err), err
+
+
+def test_lockstep_plant_names_the_inputs_without_publisher(graph, capfd):
+    """Lockstep on sl, bl, se, be and x_ref with publishers on sl and be only: the plant gives
+    up after start_timeout with one error line naming bl, se and x_ref; it never stepped."""
+    source = rclpy.create_node("duty_source", context=graph.context)
+    graph.executor.add_node(source)
+    graph.nodes.append(source)
+    for valve in ("sl", "be"):
+        source.create_publisher(Float64, topics.DUTY[valve], 10)
+    plant = graph.add(PlantNode, model="M1", clock_mode="sim", lockstep=True,
+                      lockstep_inputs=["sl", "bl", "se", "be", "x_ref"], start_timeout=3.0)
+    assert graph.wait_for(lambda: plant.done, timeout=20)
+    missing = ["/epc/duty/bl: no publisher", "/epc/duty/se: no publisher", "/epc/x_ref: no publisher"]  # sorted
+    assert plant.exit_status == 3 and plant.state == "waiting" and plant.start_missing() == missing
+    errors = error_lines(capfd.readouterr().err)
+    assert len(errors) == 1 and errors[0].endswith("start condition not met within start_timeout=3 s: "
+                                                   + "; ".join(missing) + "; giving up"), errors
+    assert plant.n_steps == 0
+
+
+def test_replay_gives_up_after_start_timeout_naming_the_topics_without_readers(graph, duty_csv, capfd):
+    """A timed replay of the four duty cycles and no plant reading them: after start_timeout one error line naming each duty topic with its 0 of 1 readers, nothing
+    published, exit status 3."""
+    replay = graph.add(ReplayNode, file=str(duty_csv), wait_for_subscribers=1, start_delay=0.0, start_timeout=2.0)
+    assert graph.wait_for(lambda: replay.done, timeout=20)
+    assert replay.exit_status == 3 and sum(replay.n_published.values()) == 0
+    errors = error_lines(capfd.readouterr().err)
+    assert len(errors) == 1 and "start_timeout=2 s" in errors[0], errors
+    for valve in ("sl", "bl", "se", "be"):
+        assert f"/epc/duty/{valve}: 0 of 1 readers matched (on the graph: none)" in errors[0], errors
