@@ -31,8 +31,8 @@ if [ "$wall" = 1 ]; then
   start evaluator -p bag:="$out" -p overwrite:=true "${ref_args[@]}"
   evaluator=${_epc_pids[-1]}
   start controller
-  start plant -p model:="$model" -p wait_for_subscribers:=2 -p start_delay:=1.5
-  start replay -p file:="$profile" -p t_end:="$t_end" -p wait_for_subscribers:=2
+  start plant -p model:="$model" -p wait_for_subscribers:=3 -p start_delay:=1.5  # evaluator, controller, replay
+  start replay -p file:="$profile" -p t_end:="$t_end" -p wait_for_subscribers:=2 -p wait_for_plant:=true
   replay=${_epc_pids[-1]}
   wait "$replay"  # plays the profile at its timing, exits after its end
   sleep 0.5

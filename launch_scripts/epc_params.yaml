@@ -19,6 +19,7 @@ epc_plant:
     max_catch_up: 20          # real time: late steps computed after a stall; beyond, integrated in one step
     wait_for_subscribers: 0   # start once /epc/x_pst has this many subscribers
     start_delay: 0.0          # [s] wall, after the start condition
+    start_timeout: 60.0       # [s] wall: start condition not met by then: error line, exit status 3
     t_end: 0.0                # stop stepping at this simulated time [s]; 0: never
 
 epc_controller:
@@ -48,7 +49,9 @@ epc_replay:
     rate_hz: 1000.0
     skip_repeats: true
     wait_for_subscribers: 1
+    wait_for_plant: false     # timed mode: also wait for the plant's first epc/x_pst
     start_delay: 1.5
+    start_timeout: 60.0       # [s] wall
     t_end: 0.0
     exit_at_end: true
     preview: 0.0              # [s] > 0: also publish epc/x_ref_preview = x_ref(t + preview)

@@ -18,9 +18,15 @@ START_TIMEOUT_STATUS = 3
 """Exit status of a node whose start condition was not met within its ``start_timeout``."""
 
 
+UNNAMED = "<unnamed>"
+"""An endpoint whose node is not known yet (its participant's ros_discovery_info has not arrived)."""
+
+
 def node_names(infos: Sequence[Any]) -> list[str]:
-    """Fully qualified, sorted node names of rclpy ``TopicEndpointInfo``s."""
-    return sorted(f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos)
+    """Fully qualified, sorted node names of rclpy ``TopicEndpointInfo``s (:data:`UNNAMED` for
+    an endpoint whose node rclpy does not know yet)."""
+    return sorted(UNNAMED if i.node_name == "_NODE_NAME_UNKNOWN_" else f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+                  for i in infos)
 
 
 def missing_readers(node: Node, outputs: Sequence[tuple[Any, int]]) -> list[str]:

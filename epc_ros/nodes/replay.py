@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from rclpy.subscription import Subscription
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64
 
@@ -37,8 +38,8 @@ from ..io.table import read_text
 from ..models.parameters import ParameterError
 from ..simulation import DutySchedule
 from ..timing.lockstep import replay_times
-from ._common import MAX_RATE_HZ, StoppableNode, run, setting, validate_settings
-from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_readers
+from ._common import LATEST, MAX_RATE_HZ, StoppableNode, run, setting, validate_settings
+from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_readers, node_names
 
 INPUTS: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF)
 """Topics a replay publishes by default: the inputs of the plant and of the controller."""
@@ -103,9 +104,10 @@ class ReplayConfig:
                                         "subscribers (epc/x_ref_preview: one)", lo=0, hi=1000)
     start_delay: float = setting(1.5, "wall time from matched to start: lets the readers match too (DDS matches "
                                  "the writer side first)", unit="s", lo=0.0, hi=3600.0)
+    wait_for_plant: bool = setting(False, "timed mode: also wait for the plant to step (a first epc/x_pst)")
     start_timeout: float = setting(60.0, "timed mode: most wall time to wait for the readers "
-                                   "(wait_for_subscribers); then one error line naming what is missing and exit "
-                                   "status 3", unit="s", lo=0.1, hi=86400.0)
+                                   "(wait_for_subscribers) and the plant (wait_for_plant); then one error line naming "
+                                   "what is missing and exit status 3", unit="s", lo=0.1, hi=86400.0)
     t_end: float = setting(0.0, "stop at this recording time (0: its end)", unit="s", lo=0.0, hi=1e9)
     skip_repeats: bool = setting(True, "timed mode: leave out a message repeating its topic's previous value")
     exit_at_end: bool = setting(True, "stop the node after the last message")
@@ -154,10 +156,14 @@ class ReplayNode(StoppableNode):
         self._wall0: float | None = None
         self._ready_at: float | None = None
         self.pub_clock = self.epc_publisher(ClockMsg, topics.CLOCK) if cfg.publish_clock else None
+        self._plant_sub: Subscription | None = None  # timed mode with wait_for_plant: until the start
         if self.lockstep:
             self.epc_subscription(Float64, topics.X_PST, self._on_step)
         else:
             self._start_wait = StartWait(self, cfg.start_timeout)
+            self._plant_stepping = not cfg.wait_for_plant
+            if cfg.wait_for_plant:
+                self._plant_sub = self.epc_subscription(Float64, topics.X_PST, self._on_plant_step, LATEST)
             self.create_timer(min(1e-3, 1.0 / cfg.clock_hz), self._tick, clock=self._steady)
         self.get_logger().info(
             f"{path}: {len(self._events)} messages on {', '.join(self.series)} over {self.t_end:g} s"
@@ -202,14 +208,23 @@ class ReplayNode(StoppableNode):
         if t_k >= self.t_end - 1e-12:  # the last step answered
             self.done = self.config.exit_at_end
 
+    def _on_plant_step(self, _msg: Float64) -> None:
+        self._plant_stepping = True
+
     def start_missing(self) -> list[str]:
         """Timed mode: the played topics (and /clock) with fewer readers than ``wait_for_subscribers``
-        (epc/x_ref_preview: one, the controller), named with the readers seen; empty once all have enough."""
+        (epc/x_ref_preview: one, the controller), named with the readers seen; with ``wait_for_plant``
+        the plant until its first x_pst; empty once all is there."""
         n = self.config.wait_for_subscribers
         outputs = [(pub, min(n, 1) if topic == topics.X_REF_PREVIEW else n) for topic, pub in self.pubs.items()]
         if self.pub_clock is not None:
             outputs.append((self.pub_clock, n))
-        return missing_readers(self, outputs)
+        missing = missing_readers(self, outputs)
+        if self._plant_sub is not None and not self._plant_stepping:
+            writers = ", ".join(node_names(self.get_publishers_info_by_topic(self._plant_sub.topic_name))) or "none"
+            missing.append(f"{self._plant_sub.topic_name}: no message yet (the plant is not stepping; "
+                           f"publishers on the graph: {writers})")
+        return missing
 
     def _tick(self) -> None:
         """Timed mode: publish everything due by now (wall time x rate), once every played topic
@@ -226,11 +241,15 @@ class ReplayNode(StoppableNode):
                 return
             if self._ready_at is None:
                 self._ready_at = now
-                self._start_wait.met(f"every played topic has {self.config.wait_for_subscribers} readers; "
+                self._start_wait.met(f"every played topic has {self.config.wait_for_subscribers} readers"
+                                     f"{', the plant steps' if self._plant_sub is not None else ''}; "
                                      f"first message in {self.config.start_delay:g} s", now)
             if now - self._ready_at < self.config.start_delay:
                 return
             self._wall0 = now
+            if self._plant_sub is not None:  # its 1 kHz callbacks are of no use from now on
+                self.destroy_subscription(self._plant_sub)
+                self._plant_sub = None
         t = (now - self._wall0) * self.rate
         if self.pub_clock is not None:
             msg = ClockMsg()

@@ -222,3 +222,21 @@ def test_replay_gives_up_after_start_timeout_naming_the_topics_without_readers(g
     assert len(errors) == 1 and "start_timeout=2 s" in errors[0], errors
     for valve in ("sl", "bl", "se", "be"):
         assert f"/epc/duty/{valve}: 0 of 1 readers matched (on the graph: none)" in errors[0], errors
+
+
+def test_replay_waiting_for_the_plant_starts_after_its_first_step(graph, duty_csv):
+    """wait_for_plant: with its readers there but no plant, the replay waits, naming the
+    missing x_pst; once a plant steps, its first duty cycle reaches the probe after the
+    plant's first x_pst (the order closed_loop.sh -w relies on)."""
+    probe = graph.probe(record=[topics.X_PST, *topics.DUTY.values()])
+    replay = graph.add(ReplayNode, file=str(duty_csv), wait_for_subscribers=1, wait_for_plant=True, start_delay=0.2)
+    time.sleep(2.0)
+    assert replay.start_missing() == ["/epc/x_pst: no message yet (the plant is not stepping; "
+                                      "publishers on the graph: none)"]
+    assert sum(replay.n_published.values()) == 0
+    graph.add(PlantNode, model="M1", clock_mode="sim", t_end=2.0)
+    assert graph.wait_for(lambda: probe.count(topics.DUTY["sl"]) > 0, timeout=30)
+    t_x, _ = probe.series(topics.X_PST)
+    t_sl, _ = probe.series(topics.DUTY["sl"])
+    assert t_x.size > 0 and t_sl[0] > t_x[0], (t_x[:1], t_sl[:1])
+    assert replay.start_missing() == [] and replay.exit_status == 0
