@@ -41,6 +41,12 @@ def missing_readers(node: Node, outputs: Sequence[tuple[Any, int]]) -> list[str]
     return out
 
 
+def readers_seen(node: Node, pub: Any) -> str:
+    """``TOPIC: k matched, on the graph: /a, /b`` for publisher ``pub`` of ``node``."""
+    seen = ", ".join(node_names(node.get_subscriptions_info_by_topic(pub.topic_name))) or "none"
+    return f"{pub.topic_name}: {pub.get_subscription_count()} matched, on the graph: {seen}"
+
+
 def missing_publishers(node: Node, inputs: Sequence[str]) -> list[str]:
     """``TOPIC: no publisher`` for each (resolved) input topic that no node publishes."""
     return [f"{topic}: no publisher" for topic in inputs if node.count_publishers(topic) < 1]

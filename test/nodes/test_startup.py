@@ -158,15 +158,16 @@ def error_lines(text: str) -> list[str]:
 
 
 def test_plant_names_its_readers_while_waiting_and_exits_3_after_start_timeout(graph):
-    """A plant wanting 2 readers of /epc/x_pst, with only the probe there: every 5 s a line
-    "1 of 2 readers matched (on the graph: /epc_probe)", after start_timeout one error line
-    naming the same, exit status 3; it never stepped."""
+    """A plant wanting 2 readers of the piston position, with only the probe there: every 5 s a
+    line "1 of 2 readers matched (/epc/x_pst: 1 matched, on the graph: /epc_probe; ...)", after
+    start_timeout one error line naming the same, exit status 3; it never stepped."""
     probe = graph.probe(record=[topics.X_PST])
     t0 = time.monotonic()
     plant = graph.spawn("plant", {"model": "M1", "wait_for_subscribers": 2, "start_timeout": 7.0})
     out, _ = plant.communicate(timeout=60)
     waited = time.monotonic() - t0
-    missing = "/epc/x_pst: 1 of 2 readers matched (on the graph: /epc_probe)"
+    missing = ("piston position: 1 of 2 readers matched (/epc/x_pst: 1 matched, on the graph: /epc_probe; "
+               "/epc/joint_states: 0 matched, on the graph: none)")
     assert plant.returncode == 3 and "Traceback" not in out, out
     assert [line for line in out.splitlines() if "waiting 5 s to start" in line and missing in line], out
     errors = error_lines(out)
@@ -182,14 +183,15 @@ def test_plant_starts_once_its_late_reader_has_matched(graph, capfd, monkeypatch
     probe = graph.probe(record=[topics.X_PST])
     plant = graph.add(PlantNode, model="M1", clock_mode="sim", t_end=0.5, wait_for_subscribers=2, start_timeout=30.0)
     time.sleep(2.0)
-    assert plant.state == "waiting" and plant.start_missing() == [
-        "/epc/x_pst: 1 of 2 readers matched (on the graph: /epc_probe)"]
+    missing = ("piston position: 1 of 2 readers matched (/epc/x_pst: 1 matched, on the graph: /epc_probe; "
+               "/epc/joint_states: 0 matched, on the graph: none)")
+    assert plant.state == "waiting" and plant.start_missing() == [missing]
     graph.probe(name="late_reader", record=[topics.X_PST])
     assert graph.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=30)
     assert plant.start_missing() == [] and plant.exit_status == 0 and not plant.done
     err = capfd.readouterr().err
-    assert "/epc/x_pst: 1 of 2 readers matched (on the graph: /epc_probe)" in err, err
-    assert "start condition met after" in err and "/epc/x_pst read by /epc_probe, /late_reader" in err, err
+    assert missing in err, err
+    assert "start condition met after" in err and "piston position read by /epc_probe, /late_reader" in err, err
     assert not error_lines(err), err
 
 
