@@ -31,7 +31,9 @@ def published_steps(proc) -> int:
     return int(m.group(1))
 
 
-START_TIMEOUT = 30.0  # [s] the plant's bound on waiting for its three readers (seen: 2-8 s under load)
+START_TIMEOUT = 45.0
+"""[s] the plant's bound on waiting for its three readers (spawn to first x_pst seen: 3-6 s idle,
+8-23 s beside two busy loops on 2 cores)."""
 
 
 def start_loop(graph, bag: Path, model: str, controller: dict | None = None):
@@ -46,7 +48,7 @@ def start_loop(graph, bag: Path, model: str, controller: dict | None = None):
                                   "start_timeout": START_TIMEOUT})
     graph.wait_started(lambda: probe.count(topics.JOINT_STATES) > 0,
                        {"plant": plant, "controller": ctl, "evaluator": ev},
-                       "no joint_states at the probe", [topics.X_PST, topics.JOINT_STATES], timeout=START_TIMEOUT + 15.0)
+                       "no joint_states at the probe", [topics.X_PST, topics.JOINT_STATES], timeout=START_TIMEOUT + 20.0)
     return probe, ev, ctl, plant
 
 

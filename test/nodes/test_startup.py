@@ -242,3 +242,17 @@ def test_replay_waiting_for_the_plant_starts_after_its_first_step(graph, duty_cs
     t_sl, _ = probe.series(topics.DUTY["sl"])
     assert t_x.size > 0 and t_sl[0] > t_x[0], (t_x[:1], t_sl[:1])
     assert replay.start_missing() == [] and replay.exit_status == 0
+
+
+def test_a_failed_start_reports_the_graph_and_each_output(graph):
+    """EpcGraph.wait_started, as start_loop uses it: a plant that gives up (2 readers wanted, the
+    probe alone there) fails the wait at once, with the readers seen and the plant's own error line."""
+    probe = graph.probe(record=[topics.X_PST])
+    plant = graph.spawn("plant", {"model": "M1", "wait_for_subscribers": 2, "start_timeout": 3.0})
+    with pytest.raises(AssertionError) as failed:
+        graph.wait_started(lambda: probe.count(topics.X_PST) > 0, {"plant": plant}, "no x_pst", [topics.X_PST],
+                           timeout=60)
+    text = str(failed.value)
+    assert text.startswith("no x_pst: plant exited\n"), text
+    assert "readers of /epc/x_pst: /epc_probe" in text and "--- plant (exit 3):" in text, text
+    assert "start condition not met within start_timeout=3 s: piston position: 1 of 2 readers matched" in text, text
