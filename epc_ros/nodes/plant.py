@@ -283,14 +283,15 @@ class PlantNode(StoppableNode):
 
     def _position_readers(self) -> int:
         """Nodes reading the piston position (epc/x_pst or epc/joint_states), each counted once,
-        0 while a reader the graph shows has not matched its publisher yet (data would not flow)."""
+        less the readers the graph shows that have not matched yet (data would not reach them;
+        one that never matches, e.g. with an incompatible QoS, is never counted)."""
         nodes: set[tuple[str, str]] = set()
+        unmatched = 0
         for pub in (self.pub_x_pst, self.pub_joints):
             seen = self.get_subscriptions_info_by_topic(pub.topic_name)
-            if pub.get_subscription_count() < len(seen):
-                return 0
+            unmatched += max(0, len(seen) - pub.get_subscription_count())
             nodes.update((info.node_namespace, info.node_name) for info in seen)
-        return len(nodes)
+        return max(0, len(nodes) - unmatched)
 
     def _node_time(self) -> float:
         """Following /clock: simulated time [s] = node clock since the first tick (<= t_end)."""
