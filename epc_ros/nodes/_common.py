@@ -50,9 +50,14 @@ from ..timing.realtime import MAX_PRIORITY, make_realtime
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 """QoS of every EPC topic: reliable, keep the last 1000 (no loss at 1 kHz for a 1 s stall)."""
 
-LATEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
-"""QoS of a real-time input (controller measurements, set-point): only the latest value
-counts, a node that fell behind never works through a backlog of stale samples."""
+LATEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.BEST_EFFORT)
+"""QoS of a real-time input (the plant's duty cycles, the controller's measurements and
+set-point): only the latest value counts, a node that fell behind never works through a
+backlog of stale samples, and a lost sample is replaced by the next one. Best effort, since
+a reliable reader delivers in order: behind one lost sample it holds every later one until
+the writer's next heartbeat repairs the gap (Fast DDS: every 3 s), and the benchmark saw
+controllers act on a set-point 1-3 s stale that way. The writers stay reliable (recorders,
+lockstep partners)."""
 
 MESSAGES: dict[str, type] = {topics.FLOAT64: Float64, topics.FLOAT64_MULTI_ARRAY: Float64MultiArray,
                               topics.JOINT_STATE: JointState, topics.FLUID_PRESSURE: FluidPressure}

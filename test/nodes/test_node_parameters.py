@@ -83,21 +83,24 @@ def test_valid_changes_at_run_time_are_applied(graph):
     assert res.successful and ctrl.params.lambda_c == lam and ctrl.controller is not old
 
 
-def test_qos_override_lets_a_best_effort_sensor_match(graph):
+def test_qos_override_decides_whether_a_best_effort_sensor_matches(graph):
     """A best-effort sensor (rclpy's sensor-data QoS) on p_ch / x_pst (Float64: a controller with
-    ``measurements:=float64``): a controller started with
-    ``qos_overrides.<topic>.subscription.reliability:=best_effort`` matches and controls on its
-    samples; one with the defaults (reliable) never matches it."""
-    override = {f"qos_overrides./sensor{t}.subscription.reliability": "best_effort" for t in (topics.P_CH, topics.X_PST)}
-    tuned = graph.add(ControllerNode, namespace="/sensor", measurements="float64", **override)
+    ``measurements:=float64``): a real-time controller with the defaults (best-effort inputs)
+    matches and controls on its samples; one started with
+    ``qos_overrides.<topic>.subscription.reliability:=reliable`` reports a reliable subscription
+    and never matches it (a reliable reader does not match a best-effort writer)."""
+    override = {f"qos_overrides./strict{t}.subscription.reliability": "reliable" for t in (topics.P_CH, topics.X_PST)}
+    strict = graph.add(ControllerNode, namespace="/strict", measurements="float64", **override)
     plain = graph.add(ControllerNode, measurements="float64")
     sensor = graph.add(lambda **kw: Node("sensor", **kw))
     pubs = {ns: [sensor.create_publisher(Float64, f"{ns}{t}", qos_profile_sensor_data) for t in (topics.P_CH, topics.X_PST)]
-            for ns in ("/sensor", "")}
-    (info,) = sensor.get_subscriptions_info_by_topic("/sensor" + topics.P_CH)
+            for ns in ("/strict", "")}
+    (info,) = sensor.get_subscriptions_info_by_topic("/strict" + topics.P_CH)
+    assert info.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+    (info,) = sensor.get_subscriptions_info_by_topic(topics.P_CH)
     assert info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
-    assert graph.wait_matched(pubs["/sensor"])
-    assert [p.get_subscription_count() for p in pubs[""]] == [0, 0]  # reliable reader, best-effort writer
+    assert graph.wait_matched(pubs[""])
+    assert [p.get_subscription_count() for p in pubs["/strict"]] == [0, 0]  # reliable reader, best-effort writer
 
     def sample_and_check() -> bool:
         """One sensor sample into both namespaces (best effort: repeated until one gets through)."""
@@ -105,11 +108,31 @@ def test_qos_override_lets_a_best_effort_sensor_match(graph):
             p_ch.publish(Float64(data=3.0e5))
             x_pst.publish(Float64(data=0.004))
         time.sleep(0.01)
-        return tuned.n_steps > 0
+        return plain.n_steps > 0
     assert graph.wait_for(sample_and_check, timeout=20)
     for _ in range(50):
         sample_and_check()
-    assert tuned.n_steps >= 10 and plain.n_steps == 0
+    assert plain.n_steps >= 10 and strict.n_steps == 0
+
+
+def test_real_time_inputs_are_best_effort_and_lockstep_inputs_reliable(graph):
+    """The newest value is what a real-time input needs; a reliable reader would hold every later
+    sample behind a lost one until the writer's next heartbeat (docs/nodes.md, "Topics and QoS")."""
+    graph.add(PlantNode, model="M1", wait_for_subscribers=1)
+    graph.add(ControllerNode)
+    graph.add(ControllerNode, namespace="/ls", lockstep=True)
+    probe = graph.probe(record=())
+
+    def reliability(topic: str) -> dict[str, ReliabilityPolicy]:
+        return {i.node_name: i.qos_profile.reliability for i in probe.get_subscriptions_info_by_topic(topic)}
+    wanted = {topics.DUTY["sl"]: "epc_plant", topics.X_REF: "epc_controller",
+              topics.JOINT_STATES: "epc_controller", topics.CHAMBER_PRESSURE: "epc_controller"}
+    assert graph.wait_for(lambda: all(node in reliability(t) for t, node in wanted.items()), timeout=20)
+    for topic, node in wanted.items():
+        assert reliability(topic)[node] == ReliabilityPolicy.BEST_EFFORT, topic
+    assert graph.wait_for(lambda: "epc_controller" in reliability("/ls" + topics.X_PST), timeout=20)
+    assert reliability("/ls" + topics.X_PST)["epc_controller"] == ReliabilityPolicy.RELIABLE
+    assert reliability("/ls" + topics.X_REF)["epc_controller"] == ReliabilityPolicy.RELIABLE
 
 
 def test_docs_list_every_parameter_with_its_range():
