@@ -93,7 +93,8 @@ print((n[0] - n0) / (time.monotonic() - w0), 100 * (time.process_time() - c0) / 
 
 
 def log_figures(text: str) -> dict[str, float]:
-    """Figures from the plant's and the controller's shutdown log lines."""
+    """Figures from the plant's and the controller's shutdown log lines (lateness [ms], update cost [us],
+    sample and step counts)."""
     out: dict[str, float] = {}
     m = re.search(r"step timing: \d+ steps, lateness p50 ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms, "
                   r"(\d+) overruns, (\d+) dropped", text)
@@ -103,6 +104,12 @@ def log_figures(text: str) -> dict[str, float]:
     m = re.search(r"update cost p50 ([\d.]+) ms, p99 ([\d.]+) ms", text)
     if m:
         out.update(cost_p50=1e3 * float(m[1]), cost_p99=1e3 * float(m[2]))
+    m = re.search(r"(\d+) samples answered, (\d+) superseded", text)
+    if m:
+        out.update(answered=float(m[1]), superseded=float(m[2]))
+    m = re.search(r"published (\d+) steps", text)
+    if m:
+        out.update(published=float(m[1]))
     return out
 
 
