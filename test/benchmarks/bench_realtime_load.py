@@ -72,6 +72,8 @@ NODES = ("plant", "controller", "evaluator")
 WORSE = 1.3
 """Runs worse than this many times their offline loop are listed with bag and seed."""
 HOLD_BAND = 0.3e-3  # [m]
+SILENT = 150.0
+"""A controller that sent no duty message for this long [ms] (it republishes every 100 ms) was silent."""
 
 
 @dataclass(frozen=True)
@@ -385,10 +387,21 @@ def score_run(raw: dict[str, Any]) -> dict[str, Any]:
     t_off, x_off = offline(Cell.parse(raw["cell"]).model, run.sent, run.window[1], delay)
     rms_rt, rms_off = window_rms(run.t, run.x, run.sent, run.window), window_rms(t_off, x_off, run.sent, run.window)
     rx = c["joint"][:, 1]
-    return {"rms_rt": rms_rt, "rms_off": rms_off, "ratio": rms_rt / rms_off, "delay_ms": 1e3 * delay,
+    return {**silences(c, window_ns), "rms_rt": rms_rt, "rms_off": rms_off, "ratio": rms_rt / rms_off,
+            "delay_ms": 1e3 * delay,
             "delay_p99_ms": 1e3 * float(np.percentile(delays, 99)), "delay_max_ms": 1e3 * float(delays.max()),
             "samples_per_s": np.count_nonzero((rx >= window_ns[0]) & (rx <= window_ns[1])) / span,
             "recorded": int(run.t.size), "send_late_p99_ms": 1e3 * float(c["send_late_p99"])}
+
+
+def silences(client: dict[str, np.ndarray], window_ns: tuple[int, int]) -> dict[str, float]:
+    """Longest gaps [ms] in the profile window between duty messages and between joint states the
+    client received: the controller republishes all four duty cycles every 0.1 s, so a duty gap
+    beyond SILENT means it published nothing (stalled or starved) while the plant went on."""
+    def gap(t: np.ndarray) -> float:
+        t = np.sort(t[(t >= window_ns[0]) & (t <= window_ns[1])])
+        return 1e-6 * float(np.diff(t).max()) if t.size > 1 else math.nan
+    return {"duty_gap_ms": gap(client["duty_rx"]), "joint_gap_ms": gap(client["joint"][:, 1])}
 
 
 def hold_errors(t: np.ndarray, x: np.ndarray, holds: np.ndarray, offset: float) -> np.ndarray:
@@ -429,8 +442,8 @@ def print_cells(runs: list[dict[str, Any]], cells: list[Cell]) -> dict[str, dict
     """The per-cell table; per-cell summary figures for the targets."""
     print("\n| cell | runs | ratio p50 / p90 / worst | RMS rt / off p50 [mm] | samples/s min / p50 | delay p50 / max "
           "[ms] | plant late p99 p50 / max [ms] | ctl update p99 p50 / max [us] | superseded p50 / max | "
-          "CPU plant / ctl p50 [%] |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "CPU plant / ctl p50 [%] | ctl silent runs (duty gap > 150 ms) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     summary = {}
     for cell in cells:
         rs = [r for r in runs if r["cell"] == cell.key and "ratio" in r]
@@ -451,7 +464,7 @@ def print_cells(runs: list[dict[str, Any]], cells: list[Cell]) -> dict[str, dict
               f"{pct(col('late_p99'), 50):.3f} / {pct(col('late_p99'), 100):.3f} | "
               f"{pct(col('cost_p99'), 50):.0f} / {pct(col('cost_p99'), 100):.0f} | "
               f"{pct(col('superseded'), 50):.0f} / {pct(col('superseded'), 100):.0f} | "
-              f"{s['cpu_plant']:.1f} / {s['cpu_ctl']:.1f} |")
+              f"{s['cpu_plant']:.1f} / {s['cpu_ctl']:.1f} | {sum(g > SILENT for g in col('duty_gap_ms'))} |")
     return summary
 
 
@@ -495,7 +508,8 @@ def report(record: dict[str, Any], cells: list[Cell]) -> None:
         print_targets(summary, record["meta"].get("baseline", []))
     for r in runs:
         if r.get("ratio", 0.0) > WORSE:
-            print(f"  worse than {WORSE}x offline: {r['cell']} seed {r['seed']} ratio {r['ratio']:.3f}, bag {r['dir']}/bag")
+            print(f"  worse than {WORSE}x offline: {r['cell']} seed {r['seed']} ratio {r['ratio']:.3f}, bag {r['dir']}/bag; "
+                  f"longest duty gap {r['duty_gap_ms']:.0f} ms, joint-state gap {r['joint_gap_ms']:.0f} ms at the client")
     for r in record["runs"]:
         if r.get("kind") == "holds" and "beyond_rt" in r:
             print_holds(r)
