@@ -439,11 +439,12 @@ def verdict(ok: bool) -> str:
 
 
 def print_cells(runs: list[dict[str, Any]], cells: list[Cell]) -> dict[str, dict[str, float]]:
-    """The per-cell table; per-cell summary figures for the targets."""
+    """The per-cell table (load average: the machine's 1-min figure at each run's end, this loop's
+    processes and busy loops included); per-cell summary figures for the targets."""
     print("\n| cell | runs | ratio p50 / p90 / worst | RMS rt / off p50 [mm] | samples/s min / p50 | delay p50 / max "
           "[ms] | plant late p99 p50 / max [ms] | ctl update p99 p50 / max [us] | superseded p50 / max | "
-          "CPU plant / ctl p50 [%] | ctl silent runs (duty gap > 150 ms) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "CPU plant / ctl p50 [%] | ctl silent runs (duty gap > 150 ms) | load average p50 / max |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     summary = {}
     for cell in cells:
         rs = [r for r in runs if r["cell"] == cell.key and "ratio" in r]
@@ -464,7 +465,8 @@ def print_cells(runs: list[dict[str, Any]], cells: list[Cell]) -> dict[str, dict
               f"{pct(col('late_p99'), 50):.3f} / {pct(col('late_p99'), 100):.3f} | "
               f"{pct(col('cost_p99'), 50):.0f} / {pct(col('cost_p99'), 100):.0f} | "
               f"{pct(col('superseded'), 50):.0f} / {pct(col('superseded'), 100):.0f} | "
-              f"{s['cpu_plant']:.1f} / {s['cpu_ctl']:.1f} | {sum(g > SILENT for g in col('duty_gap_ms'))} |")
+              f"{s['cpu_plant']:.1f} / {s['cpu_ctl']:.1f} | {sum(g > SILENT for g in col('duty_gap_ms'))} | "
+              f"{pct(col('load_avg'), 50):.1f} / {max(col('load_avg')):.1f} |")
     return summary
 
 
