@@ -50,9 +50,14 @@ from ..timing.realtime import MAX_PRIORITY, make_realtime
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 """QoS of every EPC topic: reliable, keep the last 1000 (no loss at 1 kHz for a 1 s stall)."""
 
-LATEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
-"""QoS of a real-time input (controller measurements, set-point): only the latest value
-counts, a node that fell behind never works through a backlog of stale samples."""
+LATEST = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.BEST_EFFORT)
+"""QoS of a real-time input (the plant's duty cycles, the controller's measurements and
+set-point): only the latest value counts, a node that fell behind never works through a
+backlog of stale samples, and a lost sample is replaced by the next one. Best effort, since
+a reliable reader delivers in order: behind one lost sample it holds every later one until
+the writer's next heartbeat repairs the gap (Fast DDS: every 3 s), and the benchmark saw
+controllers act on a set-point 1-3 s stale that way. The writers stay reliable (recorders,
+lockstep partners)."""
 
 MESSAGES: dict[str, type] = {topics.FLOAT64: Float64, topics.FLOAT64_MULTI_ARRAY: Float64MultiArray,
                               topics.JOINT_STATE: JointState, topics.FLUID_PRESSURE: FluidPressure}
@@ -218,6 +223,7 @@ class StoppableNode(Node):
     (:meth:`apply_config`); creates EPC topics with namespace-relative names and QoS overrides."""
 
     done: bool = False
+    exit_status: int = 0  # what run() returns once this node is done (e.g. 3: start timeout)
     local_delivery: Any = None
     """The in-process delivery of a composed process (:class:`epc_ros.nodes.intra.LocalDelivery`), if any."""
 
@@ -488,9 +494,10 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
     """Spin a node (or several in one process, one executor, as a component container
     would) until SIGINT/SIGTERM or a node's ``done``; then drain queued messages for
     ``drain_s`` [s] of quiet, call each ``finish()`` and shut down. Returns the exit status:
-    0, or 2 for bad input at start-up and for a node whose fully qualified name another node
-    on the graph already has (:data:`UNIQUE_NAME_WINDOW`). ``compose``: called with the built
-    nodes before they spin (``epc_loop``'s in-process delivery).
+    0, 2 for bad input at start-up and for a node whose fully qualified name another node
+    on the graph already has (:data:`UNIQUE_NAME_WINDOW`), else a node's ``exit_status``
+    (3: its start condition was not met within ``start_timeout``). ``compose``: called with
+    the built nodes before they spin (``epc_loop``'s in-process delivery).
 
     rclpy's own signal handlers are off: a signal only sets a flag, so the nodes' context
     stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
@@ -557,4 +564,4 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
         rclpy.try_shutdown()
         for s, h in old.items():
             signal.signal(s, h)
-    return status
+    return status or max(node.exit_status for node in nodes)
