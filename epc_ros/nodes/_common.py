@@ -224,6 +224,8 @@ class StoppableNode(Node):
 
     done: bool = False
     exit_status: int = 0  # what run() returns once this node is done (e.g. 3: start timeout)
+    local_delivery: Any = None
+    """The in-process delivery of a composed process (:class:`epc_ros.nodes.intra.LocalDelivery`), if any."""
 
     def declare_config(self, cls: type[C], defaults: C | None = None) -> C:
         """Declare a parameter per field of ``cls`` (defaults from ``defaults`` or ``cls()``);
@@ -309,6 +311,26 @@ class StoppableNode(Node):
         with _untyped_overrides(self, topic, "subscription"):
             return self.create_subscription(msgtype, topics.local(topic), callback, QoSProfile(**_qos_kw(qos)),
                                             qos_overriding_options=OVERRIDABLE, raw=raw)
+
+    def create_publisher(self, *args: Any, **kwargs: Any) -> Any:
+        """rclpy's; in a composed process also a publisher of its in-process delivery."""
+        pub = super().create_publisher(*args, **kwargs)
+        if self.local_delivery is not None:
+            self.local_delivery.add_publisher(pub)
+        return pub
+
+    def create_subscription(self, *args: Any, **kwargs: Any) -> Any:
+        """rclpy's; in a composed process also a subscription of its in-process delivery."""
+        sub = super().create_subscription(*args, **kwargs)
+        if self.local_delivery is not None:
+            self.local_delivery.add_subscription(sub)
+        return sub
+
+    def destroy_subscription(self, subscription: Subscription) -> bool:
+        """rclpy's; in a composed process its in-process delivery stops first."""
+        if self.local_delivery is not None:
+            self.local_delivery.remove_subscription(subscription)
+        return super().destroy_subscription(subscription)
 
     def finish(self) -> None:
         """Called once after spinning ends, with the context still valid (override)."""
@@ -467,13 +489,15 @@ def _make_realtime(nodes: Sequence[StoppableNode]) -> None:
 
 
 def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
-        args: Sequence[str] | None = None, *, drain_s: float = 0.2, prog: str | None = None) -> int:
+        args: Sequence[str] | None = None, *, drain_s: float = 0.2, prog: str | None = None,
+        compose: Callable[[list[StoppableNode]], object] | None = None) -> int:
     """Spin a node (or several in one process, one executor, as a component container
     would) until SIGINT/SIGTERM or a node's ``done``; then drain queued messages for
     ``drain_s`` [s] of quiet, call each ``finish()`` and shut down. Returns the exit status:
     0, 2 for bad input at start-up and for a node whose fully qualified name another node
     on the graph already has (:data:`UNIQUE_NAME_WINDOW`), else a node's ``exit_status``
-    (3: its start condition was not met within ``start_timeout``).
+    (3: its start condition was not met within ``start_timeout``). ``compose``: called with
+    the built nodes before they spin (``epc_loop``'s in-process delivery).
 
     rclpy's own signal handlers are off: a signal only sets a flag, so the nodes' context
     stays valid for the drain and for ``finish`` (e.g. the evaluator publishing /epc/deviation).
@@ -485,6 +509,8 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
         return built
     nodes = built
     started_at = time.monotonic()  # the nodes are on the graph (a slow build does not eat the window)
+    if compose is not None:
+        compose(nodes)
     stop = {"signal": 0}
 
     def on_signal(signum: int, _frame: object) -> None:
