@@ -16,6 +16,11 @@ Clock modes (parameter ``clock_mode``; the timing itself lives in :mod:`epc_ros.
   ``lockstep_inputs`` has answered step k (:class:`~epc_ros.timing.lockstep.LockstepGate`)
   or ``lockstep_timeout`` wall seconds have passed.
 
+Every step is published stamped with its time t_k (``/epc/chamber_pressure``,
+``/epc/joint_states``: ``epoch + k dt``, the epoch being the node clock at the start on the wall
+clock, ``SIM_EPOCH_NS`` in sim mode), then as the contract's Float64 topics. On the wall clock
+the process runs SCHED_FIFO ``thread_priority`` where permitted (:mod:`epc_ros.timing.realtime`).
+
 Bad duty cycles (NaN, infinite, outside [0, 1]) are rejected: the last valid value of
 that valve is held (initially 0), a warning is logged at most once per second, the
 message still counts as the answer in lockstep. At shutdown the step timing (lateness
