@@ -164,6 +164,7 @@ def client_main(config: Path) -> None:
     import rclpy
     from rclpy.experimental import EventsExecutor
     from rclpy.node import Node
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import FluidPressure, JointState
     from std_msgs.msg import Float64
 
@@ -184,10 +185,13 @@ def client_main(config: Path) -> None:
     def on_joint(msg: JointState) -> None:
         joint.append((msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, time.time_ns()))
 
-    node.create_subscription(JointState, topics.JOINT_STATES, on_joint, QOS)
-    node.create_subscription(FluidPressure, topics.CHAMBER_PRESSURE, lambda m: pressure.append(time.time_ns()), QOS)
+    # best effort, as rviz or Foxglove read a sensor: a reliable reader would hold every sample
+    # behind a lost one until the writer's next heartbeat (3 s) and report a stall of its own
+    seen = QoSProfile(depth=QOS.depth, history=QOS.history, reliability=ReliabilityPolicy.BEST_EFFORT)
+    node.create_subscription(JointState, topics.JOINT_STATES, on_joint, seen)
+    node.create_subscription(FluidPressure, topics.CHAMBER_PRESSURE, lambda m: pressure.append(time.time_ns()), seen)
     for v in VALVES:
-        node.create_subscription(Float64, topics.DUTY[v], lambda m: duty.append(time.time_ns()), QOS)
+        node.create_subscription(Float64, topics.DUTY[v], lambda m: duty.append(time.time_ns()), seen)
     executor = EventsExecutor()
     executor.add_node(node)
     status = make_realtime(int(cfg["priority"]))
