@@ -285,10 +285,14 @@ class StoppableNode(Node):
     def _validate_parameters(self, params: Sequence[Parameter]) -> SetParametersResult:
         for cls, values in self._updates(params).items():
             try:
-                build(cls, values, self._configs[cls])
-            except (ParameterError, ValueError, TypeError) as exc:
-                return SetParametersResult(successful=False, reason=str(exc))
+                self.check_config(build(cls, values, self._configs[cls]))
+            except (ParameterError, ValueError, TypeError, ArithmeticError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc) or type(exc).__name__)
         return SetParametersResult(successful=True)
+
+    def check_config(self, config: Any) -> None:
+        """Refuse (raise ParameterError) a config whose fields each pass their ranges but that as a
+        whole gives nothing that works (override; called before a change is accepted)."""
 
     def _apply_parameters(self, params: Sequence[Parameter]) -> None:
         for cls, values in self._updates(params).items():

@@ -48,7 +48,7 @@ from std_msgs.msg import Float64
 from .. import topics
 from ..control import ControllerParams, PositionController
 from ..io.cdr import fluid_pressure, joint_position
-from ..models.parameters import VALVES
+from ..models.parameters import VALVES, ParameterError
 from ..timing.deadlines import LatenessLog
 from ..timing.lockstep import StepPairing
 from ..timing.samples import StampPairing
@@ -134,6 +134,20 @@ class ControllerNode(StoppableNode):
     def realtime_request(self) -> RealtimeConfig | None:
         """Real-time scheduling on the wall clock (not in lockstep)."""
         return None if self.lockstep else self.realtime
+
+    def check_config(self, config: object) -> None:
+        """ControllerParams whose law cannot be built, or whose first update at rest is not a duty
+        cycle vector in [0, 1] (each field in range, the set not: ``omega_ref`` 1e103 overflows)."""
+        if not isinstance(config, ControllerParams):
+            return
+        try:
+            trial = PositionController(config)
+            trial.reset(0.0, 1e5, 0.0)
+            duty = trial.update(1e-3, 1e5, 0.0, 0.0)
+        except (ValueError, ArithmeticError) as exc:
+            raise ParameterError(f"these controller parameters give no working law: {exc}") from None
+        if not all(math.isfinite(d) and 0.0 <= d <= 1.0 for d in duty):
+            raise ParameterError(f"these controller parameters give duty cycles {list(duty)} at rest")
 
     def apply_config(self, config: object, changed: set[str]) -> None:
         """Validated ControllerParams: a new controller (state reset at the next sample)."""

@@ -110,12 +110,14 @@ def test_hostile_values_at_run_time_are_refused_or_applied_consistently(graph, n
         return getattr(config, name)
 
     defaults = {f.name: default_of(f) for c in config_classes for f in dataclasses.fields(c)}
+    # half the draws among the parameters settable while running, so that some changes are applied
+    writable = sorted(f.name for c in config_classes for f in dataclasses.fields(c) if not f.metadata.get("read_only"))
     outcomes = {True: 0, False: 0}
 
     @st.composite
     def assignment(draw):
         """A parameter and a hostile value, or one near its default (so that some are applied)."""
-        name = draw(st.sampled_from(sorted(defaults)))
+        name = draw(st.one_of(st.sampled_from(sorted(defaults)), st.sampled_from(writable)))
         d = defaults[name]
         near = (st.floats(0.5, 2.0).map(lambda k: d * k) if isinstance(d, float) and not isinstance(d, bool)
                 else st.just(d))

@@ -152,3 +152,15 @@ def test_docs_list_every_parameter_with_its_range():
             for choice in f.metadata.get("choices") or ():
                 if "/" not in choice:  # topic lists are summarised
                     assert any(f"`{choice}`" in row for row in mine), (f.name, choice)
+
+
+def test_a_set_of_values_that_gives_no_working_law_is_refused_and_the_controller_lives(graph):
+    """Each value within its range, the set not (CI: ``a_ref`` 1.0 after a huge ``omega_ref`` made the
+    rebuild overflow in the post-set callback, and the parameter service died): refused with the
+    reason, nothing changed, the node answers the next change."""
+    ctl = graph.add(ControllerNode)
+    (res,) = graph.set_parameters("epc_controller", omega_ref=1e103)
+    assert not res.successful and "no working law" in res.reason, res.reason
+    assert ctl.params.omega_ref == 120.0 and ctl.get_parameter("omega_ref").value == 120.0
+    (res,) = graph.set_parameters("epc_controller", a_ref=1.0)
+    assert res.successful and ctl.params.a_ref == 1.0 and ctl.controller.params.a_ref == 1.0
