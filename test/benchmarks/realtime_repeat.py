@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-FIGURES = re.compile(r"^(M\d .*(?:hold|ramps).*)$", re.MULTILINE)
+FIGURES = re.compile(r"^[.FE]*(M\d .*(?:hold|ramps).*)$", re.MULTILINE)  # after pytest's progress dots
 
 
 def busy_loops(n: int) -> list[subprocess.Popen]:
