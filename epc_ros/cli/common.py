@@ -27,7 +27,7 @@ from tqdm import tqdm
 
 from ..control.profiles import ProfileError
 from ..evaluation.indices import DeviationError
-from ..io.atomic import check_interrupted, remembered_interrupts
+from ..io.atomic import check_interrupted, deferred_signals, remembered_interrupts
 from ..io.bags import BagError
 from ..io.table import TableError
 from ..models.parameters import ParameterError
@@ -169,11 +169,17 @@ def progress_bar(total: float, desc: str, unit: str) -> Iterator[Callable[[float
     """A tqdm bar on stderr to ``total``; yields ``update(done)`` (absolute, not increment)."""
     tty = sys.stderr.isatty()
     delay = PROGRESS_DELAY_TTY if tty else PROGRESS_DELAY_LOG
-    with tqdm(total=total, desc=desc, unit=unit, delay=delay, mininterval=0.2 if tty else delay,
-              file=sys.stderr, leave=not tty, dynamic_ncols=tty,
-              bar_format=None if tty else "{desc}: {n:.4g}/{total:.4g} {unit} ({elapsed})") as bar:
-        def update(done: float) -> None:
-            check_interrupted()  # also where a swallowed Ctrl-C stops a long run
-            bar.update(done - bar.n)
+    with deferred_signals():  # a bar cut in __init__ or close() prints noise from __del__
+        bar = tqdm(total=total, desc=desc, unit=unit, delay=delay, mininterval=0.2 if tty else delay,
+                   file=sys.stderr, leave=not tty, dynamic_ncols=tty,
+                   bar_format=None if tty else "{desc}: {n:.4g}/{total:.4g} {unit} ({elapsed})")
 
+    def update(done: float) -> None:
+        check_interrupted()  # also where a swallowed Ctrl-C stops a long run
+        bar.update(done - bar.n)
+
+    try:
         yield update
+    finally:
+        with deferred_signals():
+            bar.close()

@@ -128,10 +128,12 @@ def remembered_interrupts() -> Iterator[None]:
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
-def _create_temporary(out: Path, created: list[str], path: str | Path) -> int:
-    """A new hidden temporary file beside ``out`` (its name appended to ``created``, its
-    descriptor returned). Ctrl-C, SIGTERM and SIGHUP arriving meanwhile are deferred until
-    the name is recorded, then delivered: none can leave an unrecorded file."""
+@contextmanager
+def deferred_signals() -> Iterator[None]:
+    """While inside (main thread): Ctrl-C, SIGTERM and SIGHUP are held, then delivered on
+    leaving. For steps that must not be cut in half: a temporary file whose name is not yet
+    recorded, an object half constructed (a tqdm bar cut in ``__init__`` prints an ignored
+    exception from its ``__del__``)."""
     pending: list[int] = []
     previous: dict[signal.Signals, Any] = {}
     if threading.current_thread() is threading.main_thread():
@@ -139,16 +141,25 @@ def _create_temporary(out: Path, created: list[str], path: str | Path) -> int:
             if signal.getsignal(sig) is not None:
                 previous[sig] = signal.signal(sig, lambda signum, frame: pending.append(signum))
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
-        created.append(tmp)
-        return fd
-    except OSError as exc:  # name the target, not the temporary
-        raise OSError(exc.errno, exc.strerror, str(path)) from None
+        yield
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
         for signum in pending:
             os.kill(os.getpid(), signum)
+
+
+def _create_temporary(out: Path, created: list[str], path: str | Path) -> int:
+    """A new hidden temporary file beside ``out`` (its name appended to ``created``, its
+    descriptor returned). Signals arriving meanwhile are deferred until the name is
+    recorded: none can leave an unrecorded file."""
+    with deferred_signals():
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
+            created.append(tmp)
+            return fd
+        except OSError as exc:  # name the target, not the temporary
+            raise OSError(exc.errno, exc.strerror, str(path)) from None
 
 
 @contextmanager

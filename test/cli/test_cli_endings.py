@@ -4,6 +4,7 @@ exit 141), a full disk (one error line, exit 2), SIGTERM, SIGHUP or Ctrl-C while
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import subprocess
@@ -118,3 +119,26 @@ def test_long_run_shows_progress_on_stderr(cli, tmp_path, monkeypatch):
                                         "--out", str(tmp_path / "o.csv")], allowed=(0,))
     assert "epc-sim M2: " in res.err and " s (" in res.err
     assert "epc-sim writing: " in res.err and "rows" in res.err
+
+
+def test_ctrl_c_inside_the_progress_bars_constructor_is_one_clean_line(cli, tmp_path, monkeypatch):
+    """Ctrl-C that lands while tqdm builds the bar (CI: a half-built bar's ``__del__``
+    printed an ignored AttributeError): the run still ends ``interrupted``, exit 130,
+    nothing unraisable, no file."""
+    unraisable: list = []
+    monkeypatch.setattr(sys, "unraisablehook", unraisable.append)
+
+    class CutBar(common.tqdm):
+        def __setattr__(self, name, value):
+            super().__setattr__(name, value)
+            if name == "disable" and not hasattr(self, "pos"):  # CI's spot: close() needs pos
+                os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(common, "tqdm", CutBar)
+    out = tmp_path / "o.csv"
+    res = cli.call("epc-sim", lambda argv: common.guarded("epc-sim", sim.run, argv),
+                   ["--model", "M2", "--duty", str(DUTY), "--t-end", "1", "--out", str(out)],
+                   allowed=(common.EXIT_INTERRUPTED,))
+    gc.collect()
+    assert unraisable == [] and res.err.strip().splitlines()[-1] == "epc-sim: interrupted"
+    assert list(tmp_path.iterdir()) == []
