@@ -27,7 +27,7 @@ epc_controller:
     lockstep: false           # count step times, n-th x_ref for step n (lockstep closed loop)
     rate_hz: 1000.0           # the plant's step rate [Hz]
     republish_period: 0.1     # real time: all four duty cycles again after this long [s]
-    # every ControllerParams field (docs/controller.md), e.g. lambda_c: 70.0
+    # every ControllerParams field (docs/nodes.md, epc_controller), e.g. lambda_c: 70.0
     # t_preview: 0.1          # set-point preview [s]: subscribes epc/x_ref_preview (replay preview: 0.1)
 
 epc_evaluator:
