@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from epc_ros import topics
 from epc_ros.evaluation import deviation_of
 from epc_ros.io.bags import trace_from_bag, write_trace_bag
 from epc_ros.models import make_model
+from epc_ros.nodes.replay import load_recording
 from epc_ros.simulation import reference_clutch_cycle, simulate
 
 T_END = 1.0
@@ -53,12 +55,24 @@ def test_clocked_replay_of_bag_reproduces_outputs(graph, tmp_path, reference_bag
     ev = graph.spawn("evaluator", {"bag": str(bag), "reference_bag": str(reference_bag),
                                    "use_sim_time": True, "stamp_outputs": "receipt"})
     graph.spawn("plant", {"model": "M1", "use_sim_time": True})
-    probe = graph.probe(record=[topics.X_PST])
+    probe = graph.probe(record=[topics.X_PST, topics.JOINT_STATES])
     assert graph.wait_for(lambda: graph.count_subscribers(topics.DUTY["sl"]) >= 2, timeout=30)
     replay = graph.spawn("replay", {"file": str(reference_bag), "publish_clock": True, "rate": RATE,
                                     "wait_for_subscribers": 2})  # plant, evaluator
     assert replay.wait(timeout=60) == 0  # exits at the end of the bag
     assert probe.count(topics.X_PST) > 500  # the plant stepped on the replay's clock
+    # its samples are stamped on that clock: the recording's time base, t_k = stamp - t0
+    _, t0_ns = load_recording(reference_bag, (topics.X_PST,), 1e-3)
+    stamps, x_stamped = probe.stamped(topics.JOINT_STATES)
+    assert stamps.size > 500 and np.all(np.diff(stamps) > 0)
+    t_k = (stamps - t0_ns) * 1e-9
+    assert t_k[0] >= 0.0 and t_k[-1] <= T_END + 1e-9
+    ref = trace_from_bag(reference_bag)
+    x_at_stamp = np.interp(t_k, ref.t, ref.x_pst)
+    err = np.sqrt(np.mean((x_stamped - x_at_stamp) ** 2)) / np.sqrt(np.mean(x_at_stamp ** 2))
+    assert err < CHI_CLOCKED, err  # a stamp off by the replay's lag would be far worse (next line)
+    assert err < 0.5 * np.sqrt(np.mean((x_stamped - np.interp(t_k + 0.05, ref.t, ref.x_pst)) ** 2)) \
+        / np.sqrt(np.mean(x_at_stamp ** 2))
     graph.wait_for(lambda: False, timeout=0.3)
     assert graph.stop(ev) == 0
     dev = deviation_of(trace_from_bag(reference_bag), trace_from_bag(bag))
