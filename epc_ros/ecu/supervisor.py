@@ -29,7 +29,7 @@ Reactions:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 from ..models.parameters import ParameterError, check_value, spec
@@ -104,11 +104,8 @@ class EcuSupervisor:
     """Monitors, trouble codes and reactions; see the module docstring."""
 
     def __init__(self, params: EcuParams | None = None, *, timeouts: bool = True) -> None:
-        self.params = p = params or EcuParams()
-        step = -(-128 // p.recovery_setpoints)
-        specs = [CodeSpec(c.number, c.name, c.meaning, Debounce(step, step)) if c.name in
-                 (SETPOINT_TIMEOUT, MEASUREMENT_TIMEOUT) else c for c in CODES]
-        self.memory = EventMemory(specs)
+        self.memory = EventMemory(CODES)
+        self.reconfigure(params or EcuParams())
         self.timeouts = timeouts
         """False: the timeout monitors are off (lockstep: set-points and samples come per step)."""
         self.last_setpoint: float | None = None
@@ -117,6 +114,14 @@ class EcuSupervisor:
         self._fallback: tuple[float, float] | None = None  # (time, set-point) at the timeout
         self.needs_reset = False
         """True once an overriding reaction ended: the law should restart from the measurement."""
+
+    def reconfigure(self, params: EcuParams) -> None:
+        """New limits and reactions; the codes keep their states."""
+        self.params = params
+        step = -(-128 // params.recovery_setpoints)
+        for name in (SETPOINT_TIMEOUT, MEASUREMENT_TIMEOUT):
+            code = self.memory.codes[name]
+            code.spec = replace(code.spec, debounce=Debounce(step, step))
 
     # -- inputs
     def setpoint(self, now: float, x_ref: float) -> None:
@@ -157,8 +162,9 @@ class EcuSupervisor:
         t = self.params.setpoint_timeout
         if not self.timeouts or t <= 0.0 or self.last_setpoint is None or now - self.last_setpoint <= t:
             return
-        if not self.memory.active(SETPOINT_TIMEOUT):
+        if not self.memory.active(SETPOINT_TIMEOUT):  # (again, after a clear)
             self.memory.report(SETPOINT_TIMEOUT, now, Report.FAILED)
+        if self._fallback is None:
             start = self._x_ref if self._x_ref is not None else x_pst
             self._fallback = (now, 0.0 if start is None else start)
 

@@ -82,7 +82,7 @@ run (exit 2); a node older than this keeps running and the newcomer refuses (dis
 _MAX = sys.float_info.max
 _TINY = math.ulp(0.0)  # smallest positive double: a closed range from it is "> 0"
 _CHECK_BOUNDS: dict[str, tuple[float, float]] = {
-    "pos": (_TINY, _MAX), "nonneg": (0.0, _MAX), "any": (-_MAX, _MAX), "order": (0, 2),
+    "pos": (_TINY, _MAX), "nonneg": (0.0, _MAX), "any": (-_MAX, _MAX), "order": (0, 2), "count": (1, 128),
 }
 """Closed ranges equal to the sign ``check`` constraints of control.params fields (finite)."""
 _CHECK_CHOICES: dict[str, tuple[str, ...]] = {"shape": POLE_SHAPES}

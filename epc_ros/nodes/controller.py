@@ -41,12 +41,14 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
+from rclpy.clock import Clock, ClockType
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Float64
 
 from .. import topics
 from ..control import ControllerParams, PositionController
+from ..ecu import EcuParams, EcuSupervisor
 from ..io.cdr import fluid_pressure, joint_position
 from ..models.parameters import VALVES, ParameterError
 from ..timing.deadlines import LatenessLog
@@ -64,8 +66,11 @@ from ._common import (
     validate_settings,
 )
 from .diagnostics import attach_controller
+from .dtc import DtcPublisher
 
 MEASUREMENTS = ("stamped", "float64")
+CHECK_PERIOD = 0.005
+"""[s] the ECU's timeout check between samples (steady clock)."""
 
 
 @dataclass(frozen=True)
@@ -94,6 +99,7 @@ class ControllerNode(StoppableNode):
         self.realtime = self.declare_config(RealtimeConfig)
         self.params = self.declare_config(ControllerParams)
         self.controller = PositionController(self.params)
+        self.ecu = EcuSupervisor(self.declare_config(EcuParams), timeouts=not cfg.lockstep)
         warm = PositionController(self.params)  # first calls load compiled code: not on the first sample
         warm.reset(0.0, 1e5, 0.0)
         for k in (1, 2):
@@ -103,7 +109,6 @@ class ControllerNode(StoppableNode):
         self.republish_period = cfg.republish_period
         self._started = False
         self._p_ch: float | None = None
-        self._x_ref: float | None = None
         self._x_ahead = math.nan  # the latest set-point preview [m]
         self._preview_sub: Any = None
         names = ("p_ch", "x_pst", "x_ref") + (("x_ref_preview",) if self.params.t_preview > 0.0 else ())
@@ -130,6 +135,9 @@ class ControllerNode(StoppableNode):
         self._qos = qos
         self._subscribe_preview(at_start=True)
         self.diagnostics = attach_controller(self)
+        self.dtc = DtcPublisher(self, self.ecu.memory)
+        if not self.lockstep:  # the timeouts also when no sample comes to check them on
+            self.create_timer(CHECK_PERIOD, self._check_ecu, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def realtime_request(self) -> RealtimeConfig | None:
         """Real-time scheduling on the wall clock (not in lockstep)."""
@@ -150,7 +158,10 @@ class ControllerNode(StoppableNode):
             raise ParameterError(f"these controller parameters give duty cycles {list(duty)} at rest")
 
     def apply_config(self, config: object, changed: set[str]) -> None:
-        """Validated ControllerParams: a new controller (state reset at the next sample)."""
+        """Validated ControllerParams: a new controller (state reset at the next sample);
+        EcuParams: the new limits and reactions, the codes' states kept."""
+        if isinstance(config, EcuParams):
+            self.ecu.reconfigure(config)
         if isinstance(config, ControllerParams):
             self.params = config
             self.controller = PositionController(config)
@@ -187,7 +198,7 @@ class ControllerNode(StoppableNode):
         if self.lockstep:
             self._answer_lockstep("x_ref", msg.data)
         elif self._finite(msg.data):
-            self._x_ref = float(msg.data)
+            self.ecu.setpoint(time.monotonic(), float(msg.data))
 
     def _on_p_ch(self, msg: Float64) -> None:
         if self.lockstep:
@@ -227,7 +238,7 @@ class ControllerNode(StoppableNode):
         """Answer every counted step whose p_ch, x_pst and set-point have all arrived."""
         for t, (p_ch, x_pst, x_ref, *ahead) in self.pairing.push(name, float(value)):
             if self._finite(x_ref):
-                self._x_ref = x_ref
+                self.ecu.setpoint(t, x_ref)
             if ahead and self._finite(ahead[0]):
                 self._x_ahead = ahead[0]
             if self._finite(p_ch):
@@ -238,17 +249,36 @@ class ControllerNode(StoppableNode):
                 self._publish((0.0, 0.0, 0.0, 0.0))  # an answer is owed even without data
 
     def _control(self, t: float, p_ch: float, x_pst: float) -> None:
-        start = time.perf_counter()
-        if not self._started:
-            self.controller.reset(t, p_ch, x_pst)
-            self._started = True
-        x_ref = x_pst if self._x_ref is None else self._x_ref
-        if self.params.t_preview > 0.0:
-            duty = self.controller.update(t, p_ch, x_pst, x_ref, self._x_ahead)
+        """One sample at ``t`` [s]: the ECU's monitors, then the law (or the reaction that overrides it)."""
+        ecu = self.ecu
+        now = t if self.lockstep else time.monotonic()
+        ecu.sample(now, p_ch, x_pst)
+        if ecu.take_reset():
+            self._started = False
+        override = ecu.override()
+        if override is not None:
+            self._publish(override)
         else:
-            duty = self.controller.update(t, p_ch, x_pst, x_ref)
-        self.cost.add(time.perf_counter() - start)
-        self._publish(duty)
+            start = time.perf_counter()
+            if not self._started:
+                self.controller.reset(t, p_ch, x_pst)
+                self._started = True
+            x_ref = ecu.x_ref(now, x_pst)
+            if self.params.t_preview > 0.0:
+                duty = self.controller.update(t, p_ch, x_pst, x_ref, self._x_ahead)
+            else:
+                duty = self.controller.update(t, p_ch, x_pst, x_ref)
+            self.cost.add(time.perf_counter() - start)
+            self._publish(duty)
+        self.dtc.update()
+
+    def _check_ecu(self) -> None:
+        """Timer: the timeouts; a reaction that overrides the law goes out at once."""
+        self.ecu.check(time.monotonic())
+        override = self.ecu.override()
+        if override is not None and tuple(self._sent) != override:
+            self._publish(override)
+        self.dtc.update()
 
     def _publish(self, duty) -> None:
         """Lockstep: all four (the answer); real time: the changed ones, all four now and then."""

@@ -26,6 +26,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from ..ecu import dtc_text
 from ..timing.deadlines import Lateness
 from ._common import StoppableNode
 
@@ -235,7 +236,7 @@ class ControllerSample:
     updates: control updates (samples answered); cost: update wall cost [s] over the
     updates since the previous sample (``Lateness`` of the cost log); rejected: non-finite
     measurements or set-points ignored; measured_at: wall time [s, monotonic] of the latest
-    plant sample (None: none yet).
+    plant sample (None: none yet); active_dtcs: the testFailed trouble codes (``U0101-87``, ...).
     """
 
     wall: float
@@ -243,6 +244,7 @@ class ControllerSample:
     cost: Lateness
     rejected: int
     measured_at: float | None
+    active_dtcs: tuple[str, ...] = ()
 
 
 def controller_status(prev: ControllerSample, cur: ControllerSample, *, period: float,
@@ -262,6 +264,8 @@ def controller_status(prev: ControllerSample, cur: ControllerSample, *, period: 
                      f"{period * 1e3:g} ms period")
     if rejected:
         lv.add(WARN, f"{rejected} non-finite measurements or set-points ignored")
+    if cur.active_dtcs:
+        lv.add(ERROR, f"active trouble codes: {' '.join(cur.active_dtcs)}")
     values = (
         ("rate achieved [Hz]", f"{n / span:.1f}"),
         ("updates total", str(cur.updates)),
@@ -271,6 +275,7 @@ def controller_status(prev: ControllerSample, cur: ControllerSample, *, period: 
         ("measurement age [ms]", _ms(age)),
         ("rejected inputs", str(rejected)),
         ("rejected inputs total", str(cur.rejected)),
+        ("active trouble codes (DM1)", " ".join(cur.active_dtcs) or "none"),
     )
     return Status(lv.level, lv.message("controlling"), values)
 
@@ -339,7 +344,7 @@ def controller_sample(ctrl: Any, prev: ControllerSample | None) -> ControllerSam
     """Snapshot of a :class:`~epc_ros.nodes.controller.ControllerNode`'s counters."""
     since = prev.cost.steps if prev is not None else 0
     return ControllerSample(time.monotonic(), ctrl.n_steps, ctrl.cost.figures(since), ctrl.n_rejected,
-                            ctrl.measured_at)
+                            ctrl.measured_at, tuple(dtc_text(c.spec.number) for c in ctrl.ecu.memory.active_codes()))
 
 
 def attach_controller(ctrl: Any) -> DiagnosticsPublisher:

@@ -116,7 +116,11 @@ class ReplayConfig:
                                    "(wait_for_subscribers) and the plant (wait_for_plant); then one error line naming "
                                    "what is missing and exit status 3", unit="s", lo=0.1, hi=86400.0)
     t_end: float = setting(0.0, "stop at this recording time (0: its end)", unit="s", lo=0.0, hi=1e9)
-    skip_repeats: bool = setting(True, "timed mode: leave out a message repeating its topic's previous value")
+    skip_repeats: bool = setting(True, "timed mode: leave out a message repeating its topic's previous value "
+                                 "(x_ref and its preview: only within setpoint_period)")
+    setpoint_period: float = setting(0.01, "timed mode: x_ref (and its preview) again after this long when unchanged, "
+                                     "as a transmission controller keeps sending it (the controller's set-point "
+                                     "timeout watches the stream; 0: changes only)", unit="s", lo=0.0, hi=3600.0)
     exit_at_end: bool = setting(True, "stop the node after the last message")
     preview: float = setting(0.0, "with each x_ref(t) also publish epc/x_ref_preview = x_ref(t + preview)"
                              " (0: not)", unit="s", lo=0.0, hi=T_PREVIEW_MAX)
@@ -147,16 +151,14 @@ class ReplayNode(StoppableNode):
         self.t_end = cfg.t_end or max(float(s.t[-1]) for s in self.series.values())
         self.pubs = {t: self.epc_publisher(Float64, played[t]) for t in self.series}
         self.n_published = dict.fromkeys(self.series, 0)
-        skip = cfg.skip_repeats
         self._events = sorted(
-            (float(s.t[i]), topic, float(s.values[i]))
-            for topic, s in self.series.items() for i in range(s.t.size)
-            if s.t[i] <= self.t_end + 1e-12 and not (skip and i > 0 and s.values[i] == s.values[i - 1]))
+            (t, topic, value) for topic, s in self.series.items()
+            for t, value in self._kept(topic, s.t, s.values))
         self.preview = cfg.preview if topics.X_REF in self.series else 0.0
         if self.preview > 0.0:
             self.pubs[topics.X_REF_PREVIEW] = self.epc_publisher(Float64, topics.local(topics.X_REF_PREVIEW))
             self.n_published[topics.X_REF_PREVIEW] = 0
-            self._events = sorted(self._events + self._preview_events(skip))
+            self._events = sorted(self._events + self._preview_events())
         self._next = 0
         self._k = 0
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -176,21 +178,30 @@ class ReplayNode(StoppableNode):
             f"{path}: {len(self._events)} messages on {', '.join(self.series)} over {self.t_end:g} s"
             f"{' (lockstep)' if self.lockstep else f' at rate {self.rate:g}'}")
 
-    def _preview_events(self, skip: bool) -> list[tuple[float, str, float]]:
-        """Timed mode: ``(t, X_REF_PREVIEW, x_ref(t + preview))`` at every x_ref sample time t (a value
-        repeating the previous one left out with ``skip``)."""
-        s = self.series[topics.X_REF]
-        out: list[tuple[float, str, float]] = []
-        last = None
-        for t in s.t:
-            if t > self.t_end + 1e-12:
+    def _kept(self, topic: str, t: np.ndarray, values: np.ndarray) -> list[tuple[float, float]]:
+        """Timed mode: the (t, value) of ``topic`` played up to t_end; with ``skip_repeats`` a value
+        repeating the previous one is left out, for a set-point only within ``setpoint_period``."""
+        cfg = self.config
+        keepalive = cfg.setpoint_period if topic in (topics.X_REF, topics.X_REF_PREVIEW) else 0.0
+        out: list[tuple[float, float]] = []
+        last_t = -np.inf
+        for i in range(t.size):
+            ti, value = float(t[i]), float(values[i])
+            if ti > self.t_end + 1e-12:
                 break
-            value = s.at(float(t) + self.preview)
-            value = float(s.values[-1] if value is None else value)
-            if not (skip and value == last):
-                out.append((float(t), topics.X_REF_PREVIEW, value))
-            last = value
+            repeat = i > 0 and value == values[i - 1]
+            if not (cfg.skip_repeats and repeat and (keepalive <= 0.0 or ti - last_t < keepalive - 1e-9)):
+                out.append((ti, value))
+                last_t = ti
         return out
+
+    def _preview_events(self) -> list[tuple[float, str, float]]:
+        """Timed mode: ``(t, X_REF_PREVIEW, x_ref(t + preview))`` at the x_ref sample times, kept as
+        :meth:`_kept` keeps them."""
+        s = self.series[topics.X_REF]
+        ahead = [s.at(float(t) + self.preview) for t in s.t]
+        values = np.array([float(s.values[-1] if v is None else v) for v in ahead])
+        return [(t, topics.X_REF_PREVIEW, v) for t, v in self._kept(topics.X_REF_PREVIEW, s.t, values)]
 
     def _publish(self, topic: str, value: float) -> None:
         self.pubs[topic].publish(Float64(data=value))

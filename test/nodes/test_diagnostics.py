@@ -34,6 +34,7 @@ PLANT_KEYS = {
 CONTROLLER_KEYS = {
     "rate achieved [Hz]", "updates total", "update cost p50 [ms]", "update cost p99 [ms]",
     "update cost max [ms]", "measurement age [ms]", "rejected inputs", "rejected inputs total",
+    "active trouble codes (DM1)",
 }
 
 
@@ -123,6 +124,9 @@ def test_controller_levels():
         prev, ControllerSample(11.0, 1000, costly, 0, 10.999), period=1e-3).message
     assert "3 non-finite" in controller_status(prev, ControllerSample(11.0, 1000, cost, 3, 10.999),
                                                period=1e-3).message
+    dtc = controller_status(prev, ControllerSample(11.0, 1000, cost, 0, 10.999, ("U0101-87",)), period=1e-3)
+    assert dtc.level == ERROR and "active trouble codes: U0101-87" in dtc.message
+    assert dtc.value("active trouble codes (DM1)") == "U0101-87" and ok.value("active trouble codes (DM1)") == "none"
 
 
 # ---------------------------------------------------------------------- on the graph

@@ -17,6 +17,7 @@ from std_msgs.msg import Float64
 
 from epc_ros import topics
 from epc_ros.control import ControllerParams
+from epc_ros.ecu import EcuParams
 from epc_ros.models.parameters import Disturbances
 from epc_ros.nodes._common import RealtimeConfig, bounds, default_of, interval
 from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
@@ -140,8 +141,8 @@ def test_docs_list_every_parameter_with_its_range():
     with the range (or choices) the descriptor carries."""
     text = (Path(__file__).resolve().parents[2] / "docs" / "nodes.md").read_text()
     rows = [line for line in text.splitlines() if line.startswith("| `")]
-    for cls in (PlantConfig, RealtimeConfig, Disturbances, ControllerNodeConfig, ControllerParams, EvaluatorConfig,
-                ReplayConfig):
+    for cls in (PlantConfig, RealtimeConfig, Disturbances, ControllerNodeConfig, ControllerParams, EcuParams,
+                EvaluatorConfig, ReplayConfig):
         for f in dataclasses.fields(cls):
             mine = [row for row in rows if row.startswith(f"| `{f.name}` |")]
             assert mine, f"{cls.__name__}.{f.name} missing from docs/nodes.md"
