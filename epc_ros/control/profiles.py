@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..io.table import TableError, read_table
+from ..io.table import TableError, read_table, write_table
 
 
 class ProfileError(ValueError):
@@ -51,12 +50,8 @@ class XRefProfile:
         return float(out) if np.ndim(out) == 0 else out
 
     def to_csv(self, path: str | Path) -> None:
-        """Write the knots as ``t,x_ref``."""
-        with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(("t", "x_ref"))
-            for t, x in zip(self.t, self.x_ref):
-                w.writerow([repr(float(t)), repr(float(x))])
+        """Write the knots as ``t,x_ref`` (atomically)."""
+        write_table(path, ("t", "x_ref"), np.column_stack([self.t, self.x_ref]))
 
     @classmethod
     def from_csv(cls, path: str | Path) -> XRefProfile:

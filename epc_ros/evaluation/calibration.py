@@ -31,6 +31,7 @@ import numpy as np
 import yaml
 from scipy.optimize import least_squares
 
+from ..io.atomic import atomic_text
 from ..models import MODELS
 from ..models.deadtime import SYMBOLS as DEAD_TIMES
 from ..models.parameters import TD_MAX, VALVE_SIZE, VALVES, Parameters
@@ -374,7 +375,8 @@ def save_cross_validation(path: str | Path, results: Sequence[CrossValidation],
     """Write the summaries of ``results`` and which label is in each model's parameter
     file (``best``: model -> label) as YAML, for the report."""
     doc = {"best": dict(best), "variants": [r.summary() for r in results]}
-    Path(path).write_text(yaml.safe_dump(doc, sort_keys=False))
+    with atomic_text(path) as fh:
+        fh.write(yaml.safe_dump(doc, sort_keys=False))
 
 
 def load_cross_validation(path: str | Path) -> dict[str, Any]:

@@ -1,4 +1,4 @@
-"""Bounded, validated reading of text inputs: numeric CSV tables and small text files.
+"""Numeric CSV tables (read bounded and validated, written atomically) and small text files.
 
 Every input file goes through :func:`read_text` first: it reads at most ``max_bytes``
 (so ``/dev/zero`` or a huge file ends in an error, not in memory exhaustion), refuses
@@ -6,7 +6,8 @@ binary data (NUL bytes: gzip, PNG, ELF, UTF-16/32) and anything that is not UTF-
 UTF-8 byte-order mark is allowed). :func:`read_table` then parses a CSV whose columns
 are numbers: header required, strict quoting, every row as long as the header, every parsed field a
 finite number. Errors are :class:`TableError` with the path and, where there is one,
-the line and column.
+the line and column. :func:`write_table` writes a table that :func:`read_table` reads back
+exactly.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+
+from .atomic import atomic_text
 
 MAX_TEXT_BYTES = 16 * 2**20
 """Default size limit of an input file [bytes] (16 MiB: ~500 000 schedule rows)."""
@@ -110,3 +113,13 @@ def read_table(
     if len(rows) < min_rows:
         raise TableError(f"{path}: {len(rows)} data row(s), at least {min_rows} needed")
     return header, np.array(rows, dtype=float).reshape(len(rows), len(cols))
+
+
+def write_table(path: str | Path, header: Sequence[str], rows: np.ndarray) -> None:
+    """Write ``header`` and the rows of ``rows`` as a CSV file (values as ``repr(float)``,
+    the shortest text that reads back exactly; CRLF line ends), atomically."""
+    with atomic_text(path) as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        for row in rows:
+            w.writerow([repr(float(v)) for v in row])

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..io.table import TableError, read_table
+from ..io.table import TableError, read_table, write_table
 from ..models.parameters import VALVES
 
 COLUMNS: tuple[str, ...] = ("t",) + VALVES
@@ -75,12 +74,8 @@ class DutySchedule:
         return [(a, b, self.at(a)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
 
     def to_csv(self, path: str | Path) -> None:
-        """Write the schedule as ``t,sl,bl,se,be``."""
-        with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(COLUMNS)
-            for t, row in zip(self.t, self.duty):
-                w.writerow([repr(float(t))] + [repr(float(v)) for v in row])
+        """Write the schedule as ``t,sl,bl,se,be`` (atomically)."""
+        write_table(path, COLUMNS, np.column_stack([self.t, self.duty]))
 
     @classmethod
     def from_rows(cls, rows: Sequence[Sequence[float]]) -> DutySchedule:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..io.atomic import atomic_bytes
 from .run import SweepResult
 from .scenario import OK
 
@@ -36,5 +37,9 @@ def plot_sweep(result: SweepResult, columns: tuple[str, ...], path: str | Path, 
     note = f"({n_bad} scenarios failed or missing)" if n_bad else ""
     axes[0, 0].set_title((title + "  " if title else "") + note, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    path = Path(path)
+    if not path.suffix:  # as matplotlib names a path without one
+        path = path.with_suffix(".png")
+    with atomic_bytes(path) as fh:  # complete or absent
+        fig.savefig(fh, format=path.suffix[1:].lower(), dpi=90)
     plt.close(fig)
