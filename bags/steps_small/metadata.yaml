@@ -1,88 +1,80 @@
 rosbag2_bagfile_information:
-  compression_format: ''
-  compression_mode: ''
-  custom_data:
-    T_amb: '293.0'
-    T_sup: '293.0'
-    U_sup: '24.0'
-    case: steps_small
-    manoeuvre: steps_small
-    model: M0
-    p_amb: '100000.0'
-    p_sup: '950000.0'
-    state_names: 
-      i_sl,v_sl,x_sl,i_bl,v_bl,x_bl,i_se,v_se,x_se,i_be,v_be,x_be,m_ch,p_ch,v_pst,x_pst
-  duration:
-    nanoseconds: 2500000000
-  files:
-  - duration:
-      nanoseconds: 2500000000
-    message_count: 17507
-    path: steps_small.mcap
-    starting_time:
-      nanoseconds_since_epoch: 1767225600000000000
-  message_count: 17507
+  version: 9
+  storage_identifier: mcap
   relative_file_paths:
   - steps_small.mcap
-  ros_distro: rosbags
+  duration:
+    nanoseconds: 2500000000
   starting_time:
     nanoseconds_since_epoch: 1767225600000000000
-  storage_identifier: mcap
+  message_count: 17507
   topics_with_message_count:
-  - message_count: 2501
-    topic_metadata:
+  - topic_metadata:
       name: /epc/duty/sl
-      offered_qos_profiles: []
-      serialization_format: cdr
       type: std_msgs/msg/Float64
-      type_description_hash: 
-        RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 2501
-    topic_metadata:
+      serialization_format: cdr
+      offered_qos_profiles: []
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 2501
+  - topic_metadata:
       name: /epc/duty/bl
-      offered_qos_profiles: []
-      serialization_format: cdr
       type: std_msgs/msg/Float64
-      type_description_hash: 
-        RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 2501
-    topic_metadata:
+      serialization_format: cdr
+      offered_qos_profiles: []
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 2501
+  - topic_metadata:
       name: /epc/duty/se
-      offered_qos_profiles: []
-      serialization_format: cdr
       type: std_msgs/msg/Float64
-      type_description_hash: 
-        RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 2501
-    topic_metadata:
+      serialization_format: cdr
+      offered_qos_profiles: []
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 2501
+  - topic_metadata:
       name: /epc/duty/be
-      offered_qos_profiles: []
-      serialization_format: cdr
       type: std_msgs/msg/Float64
-      type_description_hash: 
-        RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 2501
-    topic_metadata:
+      serialization_format: cdr
+      offered_qos_profiles: []
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 2501
+  - topic_metadata:
       name: /epc/p_ch
-      offered_qos_profiles: []
-      serialization_format: cdr
       type: std_msgs/msg/Float64
-      type_description_hash: 
-        RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 2501
-    topic_metadata:
+      serialization_format: cdr
+      offered_qos_profiles: []
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 2501
+  - topic_metadata:
       name: /epc/x_pst
-      offered_qos_profiles: []
-      serialization_format: cdr
       type: std_msgs/msg/Float64
-      type_description_hash: 
-        RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 2501
-    topic_metadata:
-      name: /epc/state
-      offered_qos_profiles: []
       serialization_format: cdr
+      offered_qos_profiles: []
+      type_description_hash: RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
+    message_count: 2501
+  - topic_metadata:
+      name: /epc/state
       type: std_msgs/msg/Float64MultiArray
-      type_description_hash: 
-        RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
-  version: 9
+      serialization_format: cdr
+      offered_qos_profiles: []
+      type_description_hash: RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
+    message_count: 2501
+  compression_format: ''
+  compression_mode: ''
+  files:
+  - path: steps_small.mcap
+    starting_time:
+      nanoseconds_since_epoch: 1767225600000000000
+    duration:
+      nanoseconds: 2500000000
+    message_count: 17507
+  custom_data:
+    model: M0
+    U_sup: '24.0'
+    p_sup: '950000.0'
+    T_sup: '293.0'
+    p_amb: '100000.0'
+    T_amb: '293.0'
+    state_names: i_sl,v_sl,x_sl,i_bl,v_bl,x_bl,i_se,v_se,x_se,i_be,v_be,x_be,m_ch,p_ch,v_pst,x_pst
+    manoeuvre: steps_small
+    case: steps_small
+  ros_distro: epc_ros

@@ -3,7 +3,8 @@
 Each case of :data:`epc_ros.simulation.REFERENCE_CASES` becomes ``OUT/<case>/`` (rosbag2
 MCAP, duty cycles, p_ch, x_pst and the full state at 1 kHz; custom_data: the conditions,
 ``manoeuvre`` and ``case``). ``--check`` regenerates into a temporary directory and
-compares the decoded messages and custom_data with the bags in OUT instead (exit 1 on a
+compares the decoded messages and custom_data with the bags in OUT instead, and that each
+carries the MCAP CRCs (chunks, data section, summary) its writer puts on (exit 1 on a
 difference).
 """
 
@@ -13,7 +14,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..io.bags import diff_bags, write_trace_bag
+from ..io.bags import check_bag, diff_bags, write_trace_bag
 from ..simulation import REFERENCE_CASES, ReferenceCase, reference_case
 from ..simulation.simulate import simulate_named
 from .common import OneLineParser, UsageError, guarded
@@ -60,6 +61,8 @@ def _run(argv: list[str] | None) -> int:
     with tempfile.TemporaryDirectory(prefix="epc-make-bags-") as tmp:
         for case in cases:
             diffs = diff_bags(args.out / case.name, make_bag(case, Path(tmp)))
+            if "data" not in check_bag(args.out / case.name).checked.split(", "):
+                diffs.append("no MCAP CRCs (regenerate it with epc-make-bags)")
             bad += bool(diffs)
             print(f"{case.name}: " + ("; ".join(diffs) if diffs else "reproduced"))
     return 1 if bad else 0

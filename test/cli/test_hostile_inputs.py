@@ -177,6 +177,20 @@ def test_eval_bit_flipped_bag_no_traceback(cli, tmp_path, traces, seed):
     cli.call("epc-eval", eval_cli.run, ["--reference", str(ref_csv), "--candidate", str(work)])
 
 
+@pytest.mark.parametrize("where", ["declarations", "chunk", "summary"])
+def test_eval_refuses_a_bit_flipped_reference_bag(cli, tmp_path, bags_dir, where):
+    """A committed reference bag with one bit flipped in its schema records, in a chunk or in
+    its summary: epc-eval refuses it, exit 2, one line naming the CRC that failed."""
+    src = bags_dir / "steps_big"
+    work = shutil.copytree(src, tmp_path / src.name)
+    mcap = work / f"{src.name}.mcap"
+    data = bytearray(mcap.read_bytes())
+    data[{"declarations": 40, "chunk": len(data) // 2, "summary": len(data) - 500}[where]] ^= 0x10
+    mcap.write_bytes(bytes(data))
+    res = cli.call("epc-eval", eval_cli.run, ["--reference", str(work), "--candidate", str(src)], allowed=(2,))
+    assert str(mcap) in res.err and "CRC mismatch" in res.err
+
+
 def _alias_bomb() -> str:
     """A YAML mapping ``defs:`` whose alias ``*h`` stands for 9^8 (43 million) leaves."""
     lines = ["a: &a [x, x, x, x, x, x, x, x, x]"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import shutil
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,16 @@ from rosbags.highlevel import AnyReader
 from epc_ros import topics
 from epc_ros.cli.make_bags import make_bag
 from epc_ros.evaluation import deviation_of
-from epc_ros.io.bags import BAG_EPOCH_NS, BagError, BagWriter, diff_bags, read_bag, trace_from_bag, write_trace_bag
+from epc_ros.io.bags import (
+    BAG_EPOCH_NS,
+    BagError,
+    BagWriter,
+    check_bag,
+    diff_bags,
+    read_bag,
+    trace_from_bag,
+    write_trace_bag,
+)
 from epc_ros.simulation import REFERENCE_CASES, DutySchedule
 from epc_ros.simulation.simulate import simulate_named
 
@@ -228,6 +238,63 @@ def _contents(bag) -> tuple:
     """A bag's decoded contents, comparable with ==."""
     return ({t: v.tobytes() for t, v in bag.times.items()}, {t: v.tobytes() for t, v in bag.values.items()},
             bag.labels, bag.custom_data)
+
+
+def _data_end(data: bytes) -> int:
+    """Offset of an MCAP file's DataEnd record (just before the summary the footer points to)."""
+    summary_start = struct.unpack_from("<Q", data, len(data) - 8 - 20)[0]
+    return summary_start - 13
+
+
+def test_committed_bags_carry_their_crcs(bags_dir):
+    """Every committed reference bag carries the MCAP CRCs the project's writer puts on: each
+    chunk's (of its uncompressed records), the data section's and the summary's."""
+    for case in REFERENCE_CASES:
+        assert check_bag(bags_dir / case.name).checked == "summary, data", case.name
+        data = next((bags_dir / case.name).glob("*.mcap")).read_bytes()
+        chunks = [m.start() for m in re.finditer(rb"\x06", data[:_data_end(data)])]
+        crcs = [struct.unpack_from("<QQQI", data, pos + 9)[3] for pos in chunks
+                if data[pos + 9 + 28:pos + 9 + 36] == b"\x04\x00\x00\x00zstd"]
+        assert crcs and all(crcs), case.name
+
+
+def test_a_bit_flipped_in_a_committed_bag_is_refused(tmp_path, bags_dir):
+    """One bit flipped at 4125 places of a committed bag's MCAP file (its header and
+    declarations, both chunks and their message indexes, the rosbag2 metadata record, DataEnd,
+    the summary, the footer and the closing magic: every byte of the first 400 and from 64
+    before DataEnd to the end, and one in 331 between) is refused every time, BagError naming the bag: every
+    byte is under a CRC or, outside one (DataEnd, the footer's CRC field, the magic), checked
+    for what it must be. One in metadata.yaml (no CRC of its own, checked against the MCAP's
+    copy) is refused or changes nothing read."""
+    src = bags_dir / "reference_clutch_cycle"
+    bag = shutil.copytree(src, tmp_path / src.name)
+    want = _contents(read_bag(bag))
+    mcap, meta = bag / f"{src.name}.mcap", bag / "metadata.yaml"
+    data = mcap.read_bytes()
+    positions = sorted({*range(400), *range(_data_end(data) - 64, len(data)), *range(0, len(data), 331)})
+    assert len(positions) > 3500
+    with open(mcap, "r+b", buffering=0) as fh:
+        for pos in positions:
+            fh.seek(pos)
+            fh.write(bytes([data[pos] ^ 1 << (pos * 3) % 8]))
+            with pytest.raises(BagError, match=re.escape(str(bag))):
+                read_bag(bag)
+            fh.seek(pos)
+            fh.write(data[pos:pos + 1])
+    assert mcap.read_bytes() == data
+    text = meta.read_bytes()
+    refused = 0
+    for i, pos in enumerate(range(0, len(text), 97)):
+        meta.write_bytes(text[:pos] + bytes([text[pos] ^ 1 << i % 8]) + text[pos + 1:])
+        try:
+            got = _contents(read_bag(bag))
+        except BagError as exc:
+            assert str(bag) in str(exc)
+            refused += 1
+        else:
+            assert got == want, f"metadata.yaml byte {pos} flipped: accepted with changed contents"
+    meta.write_bytes(text)
+    assert refused > 0 and _contents(read_bag(bag)) == want
 
 
 @pytest.mark.parametrize("compress", [True, False])
