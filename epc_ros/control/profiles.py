@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.table import TableError, read_table, write_table
+from ..timebase import first_not_increasing
 
 
 class ProfileError(ValueError):
@@ -33,7 +34,7 @@ class XRefProfile:
             raise ProfileError("a profile needs one x_ref per time")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
             raise ProfileError("t, x_ref: values must be finite numbers")
-        if np.any(np.diff(t) <= 0.0):
+        if first_not_increasing(t) is not None:
             raise ProfileError("t: times must increase strictly")
         t.setflags(write=False)
         x.setflags(write=False)

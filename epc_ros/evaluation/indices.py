@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..timebase import first_not_increasing, held_index
 from ..trace import Trace
 
 FULL_COVERAGE = 0.999
@@ -64,7 +65,7 @@ def chi(t_ref: np.ndarray, y_ref: np.ndarray, t: np.ndarray, y: np.ndarray) -> f
 def _overlap(t_ref: np.ndarray, t: np.ndarray) -> np.ndarray:
     if t_ref.size < 2 or t.size < 2:
         raise DeviationError("a trace needs at least two samples")
-    if np.any(np.diff(t_ref) <= 0) or np.any(np.diff(t) <= 0):
+    if first_not_increasing(t_ref) is not None or first_not_increasing(t) is not None:
         raise DeviationError("sample times must increase strictly")
     eps = 1e-9 * max(1.0, abs(t_ref[-1]))
     mask = (t_ref >= t[0] - eps) & (t_ref <= t[-1] + eps)
@@ -165,7 +166,7 @@ def tracking(t_ref: np.ndarray, x_ref: np.ndarray, t: np.ndarray, x_pst: np.ndar
     t, x_pst = np.asarray(t, float), np.asarray(x_pst, float)
     if t_ref.size == 0 or t.size == 0:
         raise DeviationError("tracking needs x_ref and x_pst samples")
-    k = np.searchsorted(t_ref, t, side="right") - 1
+    k = held_index(t_ref, t)
     mask = k >= 0  # before the first set-point there is nothing to track
     if duration is not None:
         mask &= t <= t_ref[0] + duration

@@ -27,6 +27,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from .. import topics
+from ..timebase import hold
 from ..trace import Trace
 from .mcap_storage import IncompleteError, NotMcapError, StorageError, StorageSummary, StorageWriter, check, salvage
 
@@ -649,9 +650,7 @@ def trace_from_bag(path: str | Path, *, align: str = "duty") -> Trace:
     duty = np.zeros((base.size, 4))
     for j, topic in enumerate(topics.DUTY.values()):
         if topic in bag.times:
-            k = np.searchsorted(bag.times[topic], base, side="right") - 1
-            vals = bag.values[topic]
-            duty[:, j] = np.where(k >= 0, vals[np.clip(k, 0, None)], 0.0)
+            duty[:, j] = hold(bag.times[topic], bag.values[topic], base)
     names: tuple[str, ...] = ()
     states = np.zeros((base.size, 0))
     if topics.STATE in bag.times:

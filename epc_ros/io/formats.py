@@ -12,6 +12,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..timebase import first_not_increasing
 from ..trace import Trace
 from .bags import BagError, trace_from_bag
 from .table import TableError
@@ -46,9 +47,9 @@ def check_trace(trace: Trace, source: str | Path) -> Trace:
             k = int(np.argmax(bad))
             value = float(getattr(trace, name)[k])
             raise TableError(f"{source}: {name} is {value!r} at sample {k + 1}: not a finite number")
-    if np.any(np.diff(trace.t) <= 0):
-        k = int(np.argmax(np.diff(trace.t) <= 0)) + 1
-        raise TableError(f"{source}: t must increase strictly (sample {k + 1}: t={float(trace.t[k])!r})")
+    late = first_not_increasing(trace.t)
+    if late is not None:
+        raise TableError(f"{source}: t must increase strictly (sample {late + 1}: t={float(trace.t[late])!r})")
     return trace
 
 

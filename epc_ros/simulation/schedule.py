@@ -10,6 +10,7 @@ import numpy as np
 
 from ..io.table import TableError, read_table, write_table
 from ..models.parameters import VALVES
+from ..timebase import first_not_increasing, held_index, hold
 
 COLUMNS: tuple[str, ...] = ("t",) + VALVES
 
@@ -35,8 +36,8 @@ class DutySchedule:
             raise ScheduleError("a schedule needs one time per row of four duty cycles")
         if not np.all(np.isfinite(t)):
             raise ScheduleError("t: times must be finite numbers")
-        if np.any(np.diff(t) <= 0.0):
-            k = int(np.argmax(np.diff(t) <= 0.0)) + 1
+        k = first_not_increasing(t)
+        if k is not None:
             raise ScheduleError(f"t: times must increase strictly (row {k + 1}: t={float(t[k])!r})")
         if t[0] < 0.0:
             raise ScheduleError(f"t: times must be >= 0, got {float(t[0])!r}")
@@ -58,15 +59,12 @@ class DutySchedule:
 
     def at(self, t: float) -> np.ndarray:
         """Duty cycles in force at time ``t``."""
-        k = int(np.searchsorted(self.t, t, side="right")) - 1
+        k = int(held_index(self.t, t))
         return np.zeros(4) if k < 0 else self.duty[k]
 
     def sample(self, t: np.ndarray) -> np.ndarray:
         """Duty cycles in force at each of the times ``t``, shape (len(t), 4)."""
-        k = np.searchsorted(self.t, np.asarray(t), side="right") - 1
-        out = self.duty[np.clip(k, 0, None)].copy()
-        out[k < 0] = 0.0
-        return out
+        return hold(self.t, self.duty, np.asarray(t))
 
     def segments(self, t_end: float) -> list[tuple[float, float, np.ndarray]]:
         """(t_start, t_stop, duty) pieces covering [0, t_end]."""
