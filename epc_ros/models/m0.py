@@ -45,7 +45,7 @@ from ._jit import copy_into, fill, kernel
 from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, clutch_load, friction_bound
 from .orifice import signed_flow
-from .parameters import VALVES, Disturbances, ParameterError, Parameters
+from .parameters import DISTURBANCES, VALVES, Disturbances, ParameterError, Parameters
 
 I_M_CH, I_P_CH, I_V_PST, I_X_PST = 12, 13, 14, 15
 PWM, DEMAG, OFF = 0, 1, 2
@@ -60,7 +60,7 @@ STRUCTURE = Structure(
     balance_volumes=tuple(f"{q}_{v}" for v in VALVES for q in ("coil", "armature"))
     + ("chamber", "piston"),
     control_inputs=tuple(f"m_d_{v}" for v in VALVES),
-    disturbances=("U_sup", "p_sup", "T_sup", "p_amb", "T_amb"),
+    disturbances=DISTURBANCES,
     parameters=(
         "kappa", "mu0", "R", "r_DS", "U_BR",
         "d_small", "d_big", "d_arm_small", "d_arm_big", "s_small", "s_big",

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
 import yaml
 
 from ..io.atomic import atomic_text
@@ -29,6 +30,12 @@ VALVES: tuple[str, ...] = ("sl", "bl", "se", "be")
 """Valve names: small/big load (supply -> chamber), small/big exhaust (chamber -> ambient)."""
 
 VALVE_SIZE: dict[str, str] = {"sl": "small", "bl": "big", "se": "small", "be": "big"}
+
+
+def valid_duty(value: Any) -> Any:
+    """True where ``value`` (a number or an array) is a duty cycle a model may see: a
+    finite number in [0, 1]."""
+    return np.isfinite(value) & (value >= 0.0) & (value <= 1.0)
 
 
 class ParameterError(ValueError):
@@ -76,6 +83,10 @@ class Disturbances:
             raise ParameterError(
                 f"p_sup={self.p_sup!r} [Pa] must be above p_amb={self.p_amb!r} [Pa] (both absolute)"
             )
+
+
+DISTURBANCES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Disturbances))
+"""Disturbance symbols (EPC_MODEL.md), in the order of d."""
 
 
 @dataclass(frozen=True)

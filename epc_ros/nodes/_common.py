@@ -67,9 +67,6 @@ OVERRIDABLE = QoSOverridingOptions.with_default_policies()
 """Every publisher and subscription takes rclpy's QoS override parameters (history, depth,
 reliability): ``-p qos_overrides./epc/x_pst.subscription.reliability:=best_effort``."""
 
-DISTURBANCES: tuple[str, ...] = ("U_sup", "p_sup", "T_sup", "p_amb", "T_amb")
-"""Disturbance symbols that are plant parameters (EPC_MODEL.md)."""
-
 MAX_RATE_HZ = 10_000.0
 """Highest step rate [Hz]: beyond it the per-step overhead of a Python node exceeds the period."""
 

@@ -59,11 +59,11 @@ from std_msgs.msg import Float64MultiArray
 from .. import topics
 from ..evaluation import DeviationError, deviation_of, tracking
 from ..io.bags import FLUSH_PERIOD, BagError, BagWriter, read_bag, trace_from_bag
+from ..io.conditions import condition_text as _fmt
 from ..io.formats import load_trace
-from ..models.parameters import ParameterError, Parameters, load_parameter_file, symbols
+from ..models.parameters import DISTURBANCES, ParameterError, Parameters, load_parameter_file, symbols
 from ..timing.stamps import INPUT_STAMPS, InputStamps, Stamped, StepStamper
 from ._common import (
-    DISTURBANCES,
     MESSAGES,
     QOS,
     StoppableNode,
@@ -81,10 +81,6 @@ RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, *OUTPUTS)
 TOPIC_NAMES: tuple[str, ...] = (*(topics.local(t) for t in topics.TYPES), *topics.TYPES)
 """What ``topics`` may list: relative (in the node's namespace) or absolute EPC topic names."""
 PLANT_PARAMETERS: tuple[str, ...] = ("model", *DISTURBANCES, "model_params_file")
-
-
-def _fmt(value: object) -> str:
-    return repr(float(value)) if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
 
 
 _CLOCK_CDR = {0: struct.Struct(">iI"), 1: struct.Struct("<iI")}

@@ -51,7 +51,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 from .. import topics
 from ..io.bags import BAG_EPOCH_NS
 from ..models import MODELS, Model, make_model
-from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, split_overrides
+from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, split_overrides, valid_duty
 from ..simulation import SolverError, Stepper
 from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
@@ -75,11 +75,6 @@ SIM_EPOCH_NS = BAG_EPOCH_NS
 
 CLOCK_MODES = ("node", "sim")
 LOCKSTEP_TOPICS: dict[str, str] = {**topics.DUTY, "x_ref": topics.X_REF}
-
-
-def valid_duty(value: float) -> bool:
-    """A duty cycle the model may see: a finite number in [0, 1]."""
-    return math.isfinite(value) and 0.0 <= value <= 1.0
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.table import TableError, read_table, write_table
-from ..models.parameters import VALVES
+from ..models.parameters import VALVES, valid_duty
 from ..timebase import first_not_increasing, held_index, hold
 
 COLUMNS: tuple[str, ...] = ("t",) + VALVES
@@ -41,7 +41,7 @@ class DutySchedule:
             raise ScheduleError(f"t: times must increase strictly (row {k + 1}: t={float(t[k])!r})")
         if t[0] < 0.0:
             raise ScheduleError(f"t: times must be >= 0, got {float(t[0])!r}")
-        bad = ~(np.isfinite(duty) & (duty >= 0.0) & (duty <= 1.0))
+        bad = ~valid_duty(duty)
         if bad.any():
             k, j = map(int, np.argwhere(bad)[0])
             raise ScheduleError(

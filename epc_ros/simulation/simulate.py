@@ -9,35 +9,20 @@ from typing import Any
 
 import numpy as np
 
+from ..io.conditions import encode_conditions, overrides_from_conditions
 from ..models import make_model
 from ..models.base import Model
-from ..models.parameters import Disturbances, ParameterError, Parameters, non_default, split_overrides, symbols
+from ..models.parameters import DISTURBANCES, non_default, split_overrides
 from ..trace import Trace
 from .schedule import DutySchedule
 from .solver import Stepper
 
 
 def conditions_of(model: Model) -> dict[str, str]:
-    """The conditions a run of ``model`` was made under, as bag ``custom_data`` strings."""
-    out = {"model": model.name}
-    for name in ("U_sup", "p_sup", "T_sup", "p_amb", "T_amb"):
-        out[name] = repr(float(getattr(model.d, name)))
-    out.update({k: repr(v) for k, v in non_default(model.p).items()})
-    return out
-
-
-def overrides_from_conditions(conditions: Mapping[str, str]) -> dict[str, float]:
-    """The disturbance and parameter values in ``conditions`` (inverse of
-    :func:`conditions_of`); other keys (model, manoeuvre, state_names ...) are skipped."""
-    known = set(symbols(Parameters)) | set(symbols(Disturbances))
-    out: dict[str, float] = {}
-    for k, v in conditions.items():
-        if k in known:
-            try:
-                out[k] = float(v)
-            except (TypeError, ValueError):
-                raise ParameterError(f"{k}: expected a number in the recorded conditions, got {v!r}") from None
-    return out
+    """The conditions a run of ``model`` was made under, as bag ``custom_data`` strings:
+    its name, the disturbances and the parameters that differ from the defaults."""
+    d = {name: getattr(model.d, name) for name in DISTURBANCES}
+    return encode_conditions({"model": model.name, **d, **non_default(model.p)})
 
 
 MAX_T_END = 3600.0

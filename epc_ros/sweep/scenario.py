@@ -18,11 +18,11 @@ import numpy as np
 
 from ..control import ControllerParams, PositionController, XRefProfile, figures, run_closed_loop
 from ..evaluation import deviation_of
+from ..io.conditions import overrides_from_conditions
 from ..models import make_model
 from ..models._jit import FINGERPRINT
 from ..models.parameters import split_overrides
 from ..simulation import DutySchedule, Stepper, Trace, simulate
-from ..simulation.simulate import overrides_from_conditions
 
 OUTPUT_COLUMNS = ("p_ch_max", "x_pst_max", "p_ch_end", "x_pst_end")
 """Always in a row: max and final p_ch [Pa, absolute] and x_pst [m] on the output grid."""

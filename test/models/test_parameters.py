@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from epc_ros.models import make_model
@@ -16,6 +17,7 @@ from epc_ros.models.parameters import (
     replace,
     save_parameter_file,
     split_overrides,
+    valid_duty,
 )
 
 
@@ -76,3 +78,11 @@ def test_nonpositive_reluctance_at_stroke_limit_refused():
     """M0 refuses a magnetic circuit whose reluctance would vanish inside the stroke."""
     with pytest.raises(ParameterError, match="Rel"):
         make_model("M0", replace(Parameters(), {"Rel": 1e6}))
+
+
+def test_valid_duty_is_a_finite_number_in_the_unit_interval():
+    """valid_duty: 0, 1 and between; not NaN, inf or outside [0, 1]; for numbers and arrays alike."""
+    values = [0.0, 1.0, 0.5, -0.0, -1e-300, 1.0000000000000002, math.nan, math.inf, -math.inf]
+    want = [True, True, True, True, False, False, False, False, False]
+    assert [bool(valid_duty(v)) for v in values] == want
+    assert valid_duty(np.array(values)).tolist() == want
