@@ -25,6 +25,6 @@ def hold(t_knots: np.ndarray, values: np.ndarray, t: np.ndarray, before: float =
     """Zero-order hold: ``values[k]`` of the knot in force at each time ``t`` (rows, for
     2-D ``values``), ``before`` ahead of the first knot."""
     k = held_index(t_knots, t)
-    out = values[np.clip(k, 0, None)]
+    out = np.asarray(np.take(values, np.clip(k, 0, None), axis=0))  # a new array, also for one time
     out[k < 0] = before
     return out
