@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..io.table import TableError, read_table
+from ..io.table import TableError, read_table, write_table
+from ..timebase import first_not_increasing
 
 
 class ProfileError(ValueError):
@@ -34,7 +34,7 @@ class XRefProfile:
             raise ProfileError("a profile needs one x_ref per time")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
             raise ProfileError("t, x_ref: values must be finite numbers")
-        if np.any(np.diff(t) <= 0.0):
+        if first_not_increasing(t) is not None:
             raise ProfileError("t: times must increase strictly")
         t.setflags(write=False)
         x.setflags(write=False)
@@ -51,12 +51,8 @@ class XRefProfile:
         return float(out) if np.ndim(out) == 0 else out
 
     def to_csv(self, path: str | Path) -> None:
-        """Write the knots as ``t,x_ref``."""
-        with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(("t", "x_ref"))
-            for t, x in zip(self.t, self.x_ref):
-                w.writerow([repr(float(t)), repr(float(x))])
+        """Write the knots as ``t,x_ref`` (atomically)."""
+        write_table(path, ("t", "x_ref"), np.column_stack([self.t, self.x_ref]))
 
     @classmethod
     def from_csv(cls, path: str | Path) -> XRefProfile:

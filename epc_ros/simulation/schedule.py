@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..io.table import TableError, read_table
-from ..models.parameters import VALVES
+from ..io.table import TableError, read_table, write_table
+from ..models.parameters import VALVES, valid_duty
+from ..timebase import first_not_increasing, held_index, hold
 
 COLUMNS: tuple[str, ...] = ("t",) + VALVES
 
@@ -36,12 +36,12 @@ class DutySchedule:
             raise ScheduleError("a schedule needs one time per row of four duty cycles")
         if not np.all(np.isfinite(t)):
             raise ScheduleError("t: times must be finite numbers")
-        if np.any(np.diff(t) <= 0.0):
-            k = int(np.argmax(np.diff(t) <= 0.0)) + 1
+        k = first_not_increasing(t)
+        if k is not None:
             raise ScheduleError(f"t: times must increase strictly (row {k + 1}: t={float(t[k])!r})")
         if t[0] < 0.0:
             raise ScheduleError(f"t: times must be >= 0, got {float(t[0])!r}")
-        bad = ~(np.isfinite(duty) & (duty >= 0.0) & (duty <= 1.0))
+        bad = ~valid_duty(duty)
         if bad.any():
             k, j = map(int, np.argwhere(bad)[0])
             raise ScheduleError(
@@ -59,15 +59,12 @@ class DutySchedule:
 
     def at(self, t: float) -> np.ndarray:
         """Duty cycles in force at time ``t``."""
-        k = int(np.searchsorted(self.t, t, side="right")) - 1
+        k = int(held_index(self.t, t))
         return np.zeros(4) if k < 0 else self.duty[k]
 
     def sample(self, t: np.ndarray) -> np.ndarray:
         """Duty cycles in force at each of the times ``t``, shape (len(t), 4)."""
-        k = np.searchsorted(self.t, np.asarray(t), side="right") - 1
-        out = self.duty[np.clip(k, 0, None)].copy()
-        out[k < 0] = 0.0
-        return out
+        return hold(self.t, self.duty, np.asarray(t))
 
     def segments(self, t_end: float) -> list[tuple[float, float, np.ndarray]]:
         """(t_start, t_stop, duty) pieces covering [0, t_end]."""
@@ -75,12 +72,8 @@ class DutySchedule:
         return [(a, b, self.at(a)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
 
     def to_csv(self, path: str | Path) -> None:
-        """Write the schedule as ``t,sl,bl,se,be``."""
-        with open(path, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(COLUMNS)
-            for t, row in zip(self.t, self.duty):
-                w.writerow([repr(float(t))] + [repr(float(v)) for v in row])
+        """Write the schedule as ``t,sl,bl,se,be`` (atomically)."""
+        write_table(path, COLUMNS, np.column_stack([self.t, self.duty]))
 
     @classmethod
     def from_rows(cls, rows: Sequence[Sequence[float]]) -> DutySchedule:
