@@ -45,6 +45,7 @@ from ._jit import copy_into, fill, kernel
 from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, clutch_load, friction_bound
 from .orifice import signed_flow
+from .faults import NOMINAL, ModelFaults
 from .parameters import VALVES, Disturbances, ParameterError, Parameters
 
 I_M_CH, I_P_CH, I_V_PST, I_X_PST = 12, 13, 14, 15
@@ -86,9 +87,10 @@ STRUCTURE = Structure(
 P_FD = 34  # 6 scales of the chamber block's difference quotients
 FD_SCALE = (1e-6, 1e3, 1e-3, 1e-6, 1e-10, 1e-10)
 P_VALVE = 40
-V_C, V_N2, V_R_COIL, V_S, V_X_0, V_M, V_D, V_X_LIM2 = range(8)  # c = mu0 A_arm [Vs m/A]
-N_PV = 8
-N_P = P_VALVE + 4 * N_PV
+V_C, V_N2, V_R_COIL, V_S, V_X_0, V_M, V_D, V_X_LIM2, V_AF, V_AMIN = range(10)  # c = mu0 A_arm [Vs m/A]
+N_PV = 10  # V_AF, V_AMIN: the valve's area factor and floor (models.faults; 1 and 0 nominal)
+P_LEAK = P_VALVE + 4 * N_PV  # effective leak area chamber -> ambient [m^2] (0 nominal)
+N_P = P_LEAK + 1
 N_MODE = 10
 KIND_HYBRID = 0
 """Kernel family of M0 in the compiled solver (see epc_ros.simulation.kernels)."""
@@ -124,8 +126,11 @@ def _valve_constants(p: Parameters) -> tuple[_Valve, ...]:
     )
 
 
-def pack(p: Parameters, d: Disturbances, valves: tuple[_Valve, ...]) -> np.ndarray:
-    """The constants array P of M0."""
+def pack(p: Parameters, d: Disturbances, valves: tuple[_Valve, ...],
+         faults: ModelFaults | None = None) -> np.ndarray:
+    """The constants array P of M0, with the physical ``faults`` in effect (None: nominal)."""
+    f = faults or NOMINAL
+    floors = f.floors(tuple(math.pi * vd.d ** 2 / 4.0 for vd in valves))
     P = np.empty(N_P)
     P[:G_A3 + 1] = [
         d.U_sup, d.p_sup, d.T_sup, d.p_amb, d.T_amb, p.kappa, p.R, p.r_DS, p.U_BR, p.Rel,
@@ -136,7 +141,10 @@ def pack(p: Parameters, d: Disturbances, valves: tuple[_Valve, ...]) -> np.ndarr
     P[P_FD:P_FD + 6] = FD_SCALE
     for j, vd in enumerate(valves):
         P[P_VALVE + j * N_PV:P_VALVE + (j + 1) * N_PV] = [
-            vd.c, vd.N2, vd.R_coil, vd.s, vd.x_0, vd.m, vd.d, vd.x_lim2]
+            vd.c, vd.N2, vd.R_coil, vd.s, vd.x_0, vd.m, vd.d, vd.x_lim2, f.area_factor[j], floors[j]]
+    P[P_LEAK] = f.A_leak
+    if f.p_sup is not None:
+        P[G_P_SUP] = f.p_sup
     P.setflags(write=False)
     return P
 
@@ -297,9 +305,21 @@ def area_slope(xa: float, d: float, x_lim1: float) -> float:
 
 
 @kernel
+def valve_area(xa: float, P, b: int) -> tuple[float, float]:
+    """(flow area [m^2], d area / d x [m]) of the valve with constants at P[b:]: eq. 25 times
+    its area factor, at least its floor (models.faults; the identity when nominal)."""
+    d, x_lim1, f = P[b + V_D], P[G_X_LIM1], P[b + V_AF]
+    a = area(xa, d, x_lim1) * f
+    if a < P[b + V_AMIN]:
+        return P[b + V_AMIN], 0.0
+    return a, area_slope(xa, d, x_lim1) * f
+
+
+@kernel
 def chamber(m_ch: float, p_ch: float, v: float, xp: float, A_l: float, A_e: float, fr: int,
             pst: int, P) -> tuple[float, float, float, float]:
-    """(dm_ch, dp_ch, dv_pst, dx_pst) for geometric flow areas A_l, A_e [m^2]."""
+    """(dm_ch, dp_ch, dv_pst, dx_pst) for geometric flow areas A_l, A_e [m^2], with the
+    leak (effective area P[P_LEAK], chamber -> ambient like the exhaust) when there is one."""
     kappa, R, T_amb = P[G_KAPPA], P[G_R], P[G_T_AMB]
     V = chamber_volume(xp, P[G_V_D], P[G_A_PST])
     T_ch = p_ch * V / (m_ch * R)
@@ -308,8 +328,13 @@ def chamber(m_ch: float, p_ch: float, v: float, xp: float, A_l: float, A_e: floa
     T_l = P[G_T_SUP] if mdot_l >= 0.0 else T_ch
     T_e = T_ch if mdot_e >= 0.0 else T_amb
     dm = mdot_l - mdot_e
+    H_out = T_e * mdot_e  # enthalpy leaving / (kappa R)
+    if P[P_LEAK] > 0.0:
+        mdot_k = signed_flow(P[P_LEAK], p_ch, T_ch, P[G_P_AMB], T_amb, kappa, R)
+        dm -= mdot_k
+        H_out += (T_ch if mdot_k >= 0.0 else T_amb) * mdot_k
     dp = (
-        kappa * R * (T_l * mdot_l - T_e * mdot_e)
+        kappa * R * (T_l * mdot_l - H_out)
         - (kappa - 1.0) * P[G_K_HT] * P[G_A_HT] * (T_ch - T_amb)
         - kappa * p_ch * P[G_A_PST] * v
     ) / V
@@ -324,7 +349,7 @@ def _areas(x, P) -> tuple[float, float]:
     A_l = 0.0
     A_e = 0.0
     for j in range(4):
-        a = area(x[3 * j + 2], P[P_VALVE + j * N_PV + V_D], P[G_X_LIM1])
+        a, _ = valve_area(x[3 * j + 2], P, P_VALVE + j * N_PV)
         if j < 2:
             A_l += a
         else:
@@ -393,7 +418,7 @@ def m0_jac(x, u, q, P, J) -> None:
         for col in range(4):
             J[12 + row, 12 + col] = Jc[row, col]
     for j in range(4):
-        dA = area_slope(x[3 * j + 2], P[P_VALVE + j * N_PV + V_D], P[G_X_LIM1])
+        _, dA = valve_area(x[3 * j + 2], P, P_VALVE + j * N_PV)
         if dA:
             for row in range(4):
                 J[12 + row, 3 * j + 2] = Jc[row, 4 if j < 2 else 5] * dA
@@ -415,10 +440,16 @@ def _q(mode) -> np.ndarray:
 
 @dataclass(frozen=True)
 class M0:
-    """The detailed hybrid model; see the module docstring for states and modes."""
+    """The detailed hybrid model; see the module docstring for states and modes.
+
+    ``faults``: the physical faults in effect (:mod:`epc_ros.models.faults`; None nominal).
+    Their extra valve delays make ``dead_times``, which the stepper applies to the duty
+    commands as for M1/M2 (None without them).
+    """
 
     p: Parameters = field(default_factory=Parameters)
     d: Disturbances = field(default_factory=Disturbances)
+    faults: ModelFaults | None = None
     name: str = "M0"
     state_names: tuple[str, ...] = STATE_NAMES
     structure: Structure = STRUCTURE
@@ -437,7 +468,8 @@ class M0:
                 )
         valves = _valve_constants(p)
         object.__setattr__(self, "_valves", valves)
-        object.__setattr__(self, "P", pack(p, self.d, valves))
+        object.__setattr__(self, "P", pack(p, self.d, valves, self.faults))
+        object.__setattr__(self, "dead_times", None if self.faults is None else self.faults.add_delays(None))
         atol = np.array([1e-4, 1e-3, 1e-7] * 4 + [1e-9, 10.0, 1e-5, 1e-7])
         object.__setattr__(self, "atol", atol)
         object.__setattr__(
@@ -445,7 +477,7 @@ class M0:
         )
 
     def with_disturbances(self, d: Disturbances) -> M0:
-        return M0(self.p, d)
+        return M0(self.p, d, faults=self.faults)
 
     # ------------------------------------------------------------------ state
     def initial_state(self) -> np.ndarray:

@@ -31,6 +31,7 @@ from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .deadtime import SYMBOLS as DEAD_TIME_SYMBOLS
 from .deadtime import dead_times
+from .faults import NOMINAL, ModelFaults
 from .orifice import pi_crit, signed_flow, signed_flow_derivs
 from .parameters import VALVES, Disturbances, Parameters
 from .valve_coil import COIL_SYMBOLS, coils
@@ -54,14 +55,20 @@ STRUCTURE = Structure(
 # Layout of the constants array P of M1 and M2.
 (P_A_SL, P_A_BL, P_A_SE, P_A_BE, P_P_SUP, P_P_AMB, P_T_AMB, P_KAPPA, P_R, P_V_D, P_A_PST,
  P_M_PST, P_K_PST, P_MU_PST, P_U_FR, P_FRICTION, P_A0, P_A1, P_A2, P_A3, P_S_HSP,
- P_X_HSP0, P_N_POL) = range(23)
-N_P = 23
+ P_X_HSP0, P_N_POL, P_FLOOR_SL, P_FLOOR_BL, P_FLOOR_SE, P_FLOOR_BE, P_A_LEAK) = range(28)
+N_P = 28
+# P_FLOOR_*: each valve's area floor, P_A_LEAK the leak's effective area (models.faults; 0 nominal)
 
 
-def pack(p: Parameters, d: Disturbances, friction: bool) -> np.ndarray:
-    """The constants array P of M1 (``friction=True``) or M2 (``False``)."""
+def pack(p: Parameters, d: Disturbances, friction: bool, faults: ModelFaults | None = None) -> np.ndarray:
+    """The constants array P of M1 (``friction=True``) or M2 (``False``), with the physical
+    ``faults`` in effect (None: nominal)."""
+    f = faults or NOMINAL
+    full = tuple(p.A_eff(v) for v in VALVES)
     P = np.empty(N_P)
-    P[P_A_SL:P_A_BE + 1] = [p.A_eff(v) for v in VALVES]
+    P[P_A_SL:P_A_BE + 1] = [a * k for a, k in zip(full, f.area_factor)]
+    P[P_FLOOR_SL:P_FLOOR_BE + 1] = f.floors(full)
+    P[P_A_LEAK] = f.A_leak
     P[P_P_SUP], P[P_P_AMB], P[P_T_AMB] = d.p_sup, d.p_amb, d.T_amb
     P[P_KAPPA], P[P_R], P[P_V_D], P[P_A_PST] = p.kappa, p.R, p.V_d, p.A_pst
     P[P_M_PST], P[P_K_PST], P[P_MU_PST], P[P_U_FR] = p.m_pst, p.k_pst, p.mu_pst, p.u_fr
@@ -69,6 +76,8 @@ def pack(p: Parameters, d: Disturbances, friction: bool) -> np.ndarray:
     P[P_A0], P[P_A1], P[P_A2], P[P_A3] = p.a0, p.a1, p.a2, p.a3
     P[P_S_HSP], P[P_X_HSP0] = p.s_hsp, p.x_hsp0
     P[P_N_POL] = p.n_pol
+    if f.p_sup is not None:
+        P[P_P_SUP] = f.p_sup
     P.setflags(write=False)
     return P
 
@@ -103,10 +112,27 @@ def friction_force(p_ch: float, v_pst: float, p_amb: float, mu_pst: float, A_pst
 
 
 @kernel
+def _areas(u, P) -> tuple[float, float]:
+    """(A_l, A_e) [m^2] of the model's valves under duty cycles u: each ``m_d A_eff`` (area
+    factor included), at least its floor (models.faults; as :func:`lumped_areas` nominally)."""
+    a0 = max(u[0] * P[P_A_SL], P[P_FLOOR_SL])
+    a1 = max(u[1] * P[P_A_BL], P[P_FLOOR_BL])
+    a2 = max(u[2] * P[P_A_SE], P[P_FLOOR_SE])
+    a3 = max(u[3] * P[P_A_BE], P[P_FLOOR_BE])
+    return a0 + a1, a2 + a3
+
+
+@kernel
 def _sigma(u, p_ch: float, P) -> float:
-    ml, me = flows(u[0], u[1], u[2], u[3], p_ch, P[P_A_SL], P[P_A_BL], P[P_A_SE], P[P_A_BE],
-                   P[P_P_SUP], P[P_P_AMB], P[P_T_AMB], P[P_KAPPA], P[P_R])
-    return ml - me
+    """Net mass flow into the chamber [kg/s]: load minus exhaust minus the leak (if any)."""
+    A_l, A_e = _areas(u, P)
+    T_amb, kappa, R = P[P_T_AMB], P[P_KAPPA], P[P_R]
+    ml = signed_flow(A_l, P[P_P_SUP], T_amb, p_ch, T_amb, kappa, R)
+    me = signed_flow(A_e, p_ch, T_amb, P[P_P_AMB], T_amb, kappa, R)
+    sigma = ml - me
+    if P[P_A_LEAK] > 0.0:
+        sigma -= signed_flow(P[P_A_LEAK], p_ch, T_amb, P[P_P_AMB], T_amb, kappa, R)
+    return sigma
 
 
 @kernel
@@ -137,11 +163,14 @@ def m1_rhs(x, u, P, out) -> None:
 def m1_jac(x, u, P, J) -> None:
     """Analytic Jacobian d rhs / d [p_ch, v_pst, x_pst] into ``J``."""
     p_ch, v, xp = x[0], x[1], x[2]
-    A_l, A_e = lumped_areas(u[0], u[1], u[2], u[3], P[P_A_SL], P[P_A_BL], P[P_A_SE], P[P_A_BE])
+    A_l, A_e = _areas(u, P)
     p_sup, p_amb, T_amb, kappa, R = P[P_P_SUP], P[P_P_AMB], P[P_T_AMB], P[P_KAPPA], P[P_R]
     A_pst, m_pst = P[P_A_PST], P[P_M_PST]
     ml, _, dml = signed_flow_derivs(A_l, p_sup, T_amb, p_ch, T_amb, kappa, R)
     me, dme, _ = signed_flow_derivs(A_e, p_ch, T_amb, p_amb, T_amb, kappa, R)
+    if P[P_A_LEAK] > 0.0:  # the leak is a second exhaust
+        mk, dmk, _ = signed_flow_derivs(P[P_A_LEAK], p_ch, T_amb, p_amb, T_amb, kappa, R)
+        me, dme = me + mk, dme + dmk
     V = chamber_volume(xp, P[P_V_D], A_pst)
     RT = R * T_amb
     n = P[P_N_POL]
@@ -195,6 +224,8 @@ class M1:
 
     ``dead_times``: (td_on, td_off) per valve [s] that the stepper applies to the duty
     commands (:mod:`epc_ros.models.deadtime`), or None when all are 0 (the paper's M1).
+    ``faults``: the physical faults in effect (:mod:`epc_ros.models.faults`; None nominal),
+    their extra valve delays added to the dead-times.
     ``valve_coils``: the four valves' coils when ``p.valve_coils`` is 1
     (:mod:`epc_ros.models.valve_coil`; the dead-times are then the armatures' travel
     times), else None (ideal valves, A1).
@@ -202,6 +233,7 @@ class M1:
 
     p: Parameters = field(default_factory=Parameters)
     d: Disturbances = field(default_factory=Disturbances)
+    faults: ModelFaults | None = None
     name: str = "M1"
     state_names: tuple[str, ...] = STATE_NAMES
     structure: Structure = STRUCTURE
@@ -213,8 +245,10 @@ class M1:
     output_index: ClassVar[tuple[int, int]] = (0, 2)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "P", pack(self.p, self.d, self.friction))
+        object.__setattr__(self, "P", pack(self.p, self.d, self.friction, self.faults))
         td = dead_times(self.p)
+        if self.faults is not None:
+            td = self.faults.add_delays(td)
         object.__setattr__(self, "dead_times", td)
         coil = coils(self.p, self.d) if self.p.valve_coils else None
         object.__setattr__(self, "valve_coils", coil)
@@ -232,7 +266,7 @@ class M1:
         object.__setattr__(self, "structure", st)
 
     def with_disturbances(self, d: Disturbances) -> M1:
-        return type(self)(self.p, d)
+        return type(self)(self.p, d, faults=self.faults)
 
     def initial_state(self) -> np.ndarray:
         """Engaged and exhausted: p_ch = p_amb, at rest at x_pst = 0."""

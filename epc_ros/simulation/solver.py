@@ -125,6 +125,7 @@ class Stepper:
             raise ValueError(f"x0 has {x.size} values, {model.name} has {len(model.state_names)} states")
         self._s = SolverState.new(x, len(model.guard_tol), float(t0), h_init, rtol, h_max)
         self._delay: CommandDelay | None = None
+        self._u_cmd = np.zeros(4)  # the duty commands of the last call
         self.model = model
 
     # ----------------------------------------------------------------- state
@@ -152,8 +153,10 @@ class Stepper:
         on, off = td if td is not None else ((0.0,) * 4, (0.0,) * 4)
         delay = self._delay
         if coil is None:
-            if type(delay) is not CommandDelay:
+            if type(delay) is not CommandDelay:  # (a swap mid-run: the valves are where commanded)
                 delay = CommandDelay(on, off)
+                delay.commanded = [float(v) for v in self._u_cmd]
+                delay.effective = self._u_cmd.copy()
         elif not isinstance(delay, ValveCoils):
             delay = ValveCoils(coil, on, off)
         else:
@@ -231,6 +234,7 @@ class Stepper:
         if grid.size and (out.shape != (grid.size, s.x.size) or not 0 <= k <= grid.size):
             raise ValueError(f"out must have shape ({grid.size}, {s.x.size}) and 0 <= k <= {grid.size}")
         budget = _NO_BUDGET if max_steps is None else int(max_steps)
+        self._u_cmd = u
         delay = self._delay
         if delay is None:
             return self._run(float(t_end), u, grid, k, out, budget, max_steps)
@@ -263,6 +267,7 @@ class Stepper:
         u = as_vector(u, 4, "u")  # the four duty cycles
         t0 = self.t
         t_limit = float(t_limit)
+        self._u_cmd = u
         if self._delay is not None:
             self._delay.command(t0, u)
             self._delay.advance(t0)
