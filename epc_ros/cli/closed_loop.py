@@ -24,6 +24,7 @@ from ..control.closed_loop import (
     settling_time,
 )
 from ..control.profiles import ProfileError, step_5mm
+from ..faults.scenario import load_scenario
 from ..io.atomic import atomic_text
 from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
@@ -65,6 +66,9 @@ def _parser() -> OneLineParser:
                          " (default 0: lockstep)")
     ap.add_argument("--jitter", type=float, default=0.0, metavar="SECONDS",
                     help="uniform [0, jitter] receipt latency of each sample and of each duty's action [s], < dt")
+    ap.add_argument("--faults", type=Path, default=None, metavar="F.yaml",
+                    help="fault scenario on the plant (docs/faults.md), in both runs; the profile run's"
+                         " fault events are printed, --out gets p_meas,x_meas (what the controller saw)")
     ap.add_argument("--no-step", action="store_true", help="skip the 5 mm step run")
     ap.add_argument("--out", type=Path, default=None, help="CSV of the profile run")
     ap.add_argument("--plot", type=Path, default=None, help="PNG of x_ref vs x_pst")
@@ -99,12 +103,14 @@ def _controller_overrides(items: list[str]) -> ControllerParams:
 
 
 def write_result_csv(res: ClosedLoopResult, path: Path) -> None:
-    """Columns t,x_set,x_r,p_ch,x_pst,v_pst,v_hat,F_d_hat,sigma_v,sl,bl,se,be (SI)."""
+    """Columns t,x_set,x_r,p_ch,x_pst,v_pst,v_hat,F_d_hat,sigma_v,sl,bl,se,be (SI), then
+    p_meas,x_meas for a run with faults."""
     cols = ("t", "x_set", "x_r", "p_ch", "x_pst", "v_pst", "v_hat", "F_d_hat", "sigma_v")
-    data = np.column_stack([getattr(res, c) for c in cols] + [res.duty])
+    meas = () if res.p_meas is None else ("p_meas", "x_meas")
+    data = np.column_stack([getattr(res, c) for c in cols] + [res.duty] + [getattr(res, c) for c in meas])
     with atomic_text(path) as fh:
         w = csv.writer(fh)
-        w.writerow(cols + ("sl", "bl", "se", "be"))
+        w.writerow(cols + ("sl", "bl", "se", "be") + meas)
         w.writerows(data.tolist())
 
 
@@ -133,7 +139,8 @@ def _check_flags(args: argparse.Namespace) -> None:
 def _run(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
     _check_flags(args)
-    timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter}
+    timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter,
+              "faults": None if args.faults is None else load_scenario(args.faults)}
     p, d = split_overrides(parse_assignments(args.set))
     cp = _controller_overrides(args.ctl + ([] if args.preview is None else [f"t_preview={args.preview!r}"]))
     profile = load_profile(args.profile)
@@ -155,6 +162,9 @@ def _run(argv: list[str] | None) -> int:
           f" (causal bound {causal * 1e3:.3f} mm: full valves from each move's first sample;"
           f" rate-limited bound {bound * 1e3:.3f} mm)")
     print(f"  valve switchings    {fig.switches:8d}")
+    for event in res.events:
+        if event.state != "armed":
+            print(f"  {event.describe()}")
     if not args.no_step:
         step = step_5mm()
         res_s = run_closed_loop(make_model(args.model, p, d), PositionController(cp), step, step.t_end,

@@ -27,6 +27,7 @@ from tqdm import tqdm
 
 from ..control.profiles import ProfileError
 from ..evaluation.indices import DeviationError
+from ..faults.scenario import FaultError
 from ..io.atomic import check_interrupted, deferred_signals, remembered_interrupts
 from ..io.bags import BagError
 from ..io.table import TableError
@@ -44,7 +45,7 @@ class UsageError(ValueError):
 
 INPUT_ERRORS: tuple[type[Exception], ...] = (
     UsageError, ParameterError, ScheduleError, ProfileError, TableError, BagError, DeviationError,
-    SolverError,
+    SolverError, FaultError,
 )
 """Errors that mean "this input cannot be used" (each with a message naming the problem)."""
 

@@ -13,6 +13,8 @@ import sys
 from contextlib import ExitStack
 from pathlib import Path
 
+from ..faults.run import simulate_faulted
+from ..faults.scenario import load_scenario
 from ..io.atomic import atomic_text
 from ..io.trace_csv import write_trace_csv
 from ..models import MODELS, make_model
@@ -38,6 +40,10 @@ def _parser() -> OneLineParser:
                     help="override a disturbance or parameter by its EPC_MODEL.md symbol (physical ranges:"
                          " docs/input_validation.md)")
     ap.add_argument("--out", type=Path, default=None, help="output CSV (default: stdout)")
+    ap.add_argument("--faults", type=Path, default=None, metavar="F.yaml",
+                    help="fault scenario (docs/faults.md): the plant is stepped every --dt-out, p_ch and x_pst"
+                         " are the published values (nan: dropped), p_ch_true and x_pst_true follow; the"
+                         " fault events go to stderr")
     return ap
 
 
@@ -57,15 +63,26 @@ def _run(argv: list[str] | None) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     model = make_model(args.model, p, d)
+    scenario = load_scenario(args.faults) if args.faults is not None else None
     with ExitStack() as stack:
         # the output's temporary file is created before the run: an unwritable --out fails now
         out = sys.stdout
         if args.out is not None:
             out = stack.enter_context(atomic_text(common.output_file("--out", args.out)))
+        columns = None
         with progress_bar(t_end, f"{PROG} {args.model}", "s") as update:
-            trace = simulate(model, schedule, t_end, dt_out=args.dt_out, progress=update)
+            if scenario is None:
+                trace = simulate(model, schedule, t_end, dt_out=args.dt_out, progress=update)
+            else:
+                run = simulate_faulted(model, schedule, scenario, t_end, dt_out=args.dt_out, progress=update)
+                trace, columns = run.trace, {"p_ch_true": run.p_ch_true, "x_pst_true": run.x_pst_true}
+        if scenario is not None:
+            for event in run.events:
+                if event.state == "armed":
+                    continue  # every fault is armed at t = 0
+                print(f"{PROG}: {event.describe()}", file=sys.stderr)
         with progress_bar(trace.t.size, f"{PROG} writing", "rows") as update:
-            write_trace_csv(trace, out, update)
+            write_trace_csv(trace, out, update, columns)
     return 0
 
 

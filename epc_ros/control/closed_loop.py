@@ -11,6 +11,9 @@ from typing import SupportsFloat
 
 import numpy as np
 
+from ..faults.engine import FaultEvent
+from ..faults.plant import FaultedPlant
+from ..faults.scenario import Scenario
 from ..models.base import Model
 from ..models.clutch import chamber_volume
 from ..models.m2 import load_pressure
@@ -28,7 +31,9 @@ class ClosedLoopResult:
     x_pst [m]: plant outputs at t_k (true, before noise); v_pst [m/s] true; v_hat [m/s], F_d_hat
     [N]: estimates; sigma_v [kg/s]: clipped demand; duty (n, 4): duty cycles computed from
     sample k. ``t_seen``: the controller's time stamp of sample k; ``t_apply``: when its duty
-    cycles took effect at the plant (both equal t without delay and jitter).
+    cycles took effect at the plant (both equal t without delay and jitter). With a fault
+    scenario: ``p_meas``, ``x_meas`` what the controller was given (the published values, a
+    dropped sample holding the last one, before ``noise_p``/``noise_x``) and the fault ``events``.
     """
 
     t: np.ndarray
@@ -46,6 +51,9 @@ class ClosedLoopResult:
     info: dict[str, float] = field(default_factory=dict)
     t_seen: np.ndarray | None = None
     t_apply: np.ndarray | None = None
+    p_meas: np.ndarray | None = None
+    x_meas: np.ndarray | None = None
+    events: tuple[FaultEvent, ...] = ()
 
 
 def _v_index(model: Model) -> int:
@@ -95,6 +103,7 @@ def run_closed_loop(
     jitter: float = 0.0,
     seed: int = 0,
     reset_controller: bool = True,
+    faults: Scenario | None = None,
 ) -> ClosedLoopResult:
     """Close the loop over [0, t_end] as the real-time loop does: sample, update, apply later.
 
@@ -116,11 +125,20 @@ def run_closed_loop(
     ``noise_x`` [m]: standard deviations of white measurement noise. ``reset_controller=False``
     keeps a controller that the caller has already reset (tests). Raises ParameterError for
     a non-finite or negative time, ``dt <= 0`` or ``jitter >= dt``.
+
+    ``faults``: a fault scenario (:mod:`epc_ros.faults`) on the plant, stepped every ``dt``:
+    at each t_k the triggers are evaluated on the true state, then the sample is published
+    through the sensor stage (a dropped one: the controller keeps the last), and the plant is
+    integrated on with the physical faults then in effect (as the plant node in lockstep).
     """
     _check_timing(t_end, dt, delay, jitter)
     rng = np.random.default_rng(seed)
-    stepper = Stepper(model, x0)
-    n = int(np.floor(t_end / dt + 1e-9)) + 1
+    plant = None if faults is None else FaultedPlant(model, faults, dt, x0)
+    stepper = Stepper(model, x0) if plant is None else plant.stepper
+    inputs = (lambda u: u) if plant is None else plant.inputs
+    meas = np.empty((0 if plant is None else n_samples(t_end, dt), 2))
+    events: list[FaultEvent] = []
+    n = n_samples(t_end, dt)
     ts, seen, apply = loop_times(n, dt, delay, jitter, rng)
     out = {k: np.empty(n) for k in ("x_set", "x_r", "p_ch", "x_pst", "v_pst", "v_hat", "F_d_hat", "sigma_v")}
     duty = np.empty((n, 4))
@@ -132,13 +150,20 @@ def run_closed_loop(
     for k in range(n):
         while pending and apply[pending[0]] <= ts[k]:
             j = pending.popleft()
-            _advance(stepper, apply[j], u_now)
+            _advance(stepper, apply[j], inputs(u_now))
             u_now = duty[j]
         if k:
-            _advance(stepper, ts[k], u_now)
+            _advance(stepper, ts[k], inputs(u_now))
         p_ch, x_pst = model.outputs(stepper.x)
-        pm = p_ch + (noise_p * rng.standard_normal() if noise_p else 0.0)
-        xm = x_pst + (noise_x * rng.standard_normal() if noise_x else 0.0)
+        pm, xm = p_ch, x_pst
+        if plant is not None:
+            events += plant.begin_step(float(ts[k]))
+            p_pub, x_pub = plant.publish()
+            held = meas[k - 1] if k else (p_ch, x_pst)  # a dropped sample: the last one stays
+            meas[k] = (held[0] if p_pub is None else p_pub, held[1] if x_pub is None else x_pub)
+            pm, xm = float(meas[k, 0]), float(meas[k, 1])
+        pm += noise_p * rng.standard_normal() if noise_p else 0.0
+        xm += noise_x * rng.standard_normal() if noise_x else 0.0
         x_set = float(x_ref_profile(seen[k]))
         if k == 0 and reset_controller:
             controller.reset(seen[0], pm, xm)
@@ -152,9 +177,15 @@ def run_closed_loop(
         out["x_set"][k], out["x_r"][k] = x_set, s.x_r[0]
         out["p_ch"][k], out["x_pst"][k], out["v_pst"][k] = p_ch, x_pst, stepper.x[iv]
         out["v_hat"][k], out["F_d_hat"][k], out["sigma_v"][k] = s.v_hat, s.F_d_hat, s.sigma_v
+    extra = {} if plant is None else {"p_meas": meas[:, 0], "x_meas": meas[:, 1], "events": tuple(events)}
     return ClosedLoopResult(t=ts, duty=duty, model=model.name, wall_time=time.perf_counter() - start,
                             info={"delay": float(delay), "jitter": float(jitter)},
-                            t_seen=seen, t_apply=apply, **out)
+                            t_seen=seen, t_apply=apply, **out, **extra)
+
+
+def n_samples(t_end: float, dt: float) -> int:
+    """Number of samples ``t_k = k dt`` in [0, t_end]."""
+    return int(np.floor(t_end / dt + 1e-9)) + 1
 
 
 def _advance(stepper: Stepper, t: float, u: np.ndarray) -> None:

@@ -172,6 +172,13 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+_UniqueKeyLoader.add_implicit_resolver(  # YAML 1.2 floats: 7.0e5 and 1e-7 are numbers, not text
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
 def _where(source: str, k: int, fault_id: Any = None) -> str:
     head = f"{source}: " if source else ""
     name = f" (id {fault_id!r})" if isinstance(fault_id, str) else ""

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TextIO
 
@@ -20,13 +20,16 @@ MAX_TRACE_CSV_BYTES = 512 * 2**20
 ROWS_PER_WRITE = 10_000
 
 
-def write_trace_csv(trace: Trace, fh: TextIO, progress: Callable[[int], None] | None = None) -> None:
-    """Write ``trace`` to the open text file ``fh`` (10 significant digits); ``progress``
-    is called with the number of rows written after each block."""
+def write_trace_csv(trace: Trace, fh: TextIO, progress: Callable[[int], None] | None = None,
+                    columns: Mapping[str, np.ndarray] | None = None) -> None:
+    """Write ``trace`` to the open text file ``fh`` (10 significant digits), then the extra
+    ``columns`` (name -> one value per row); ``progress`` is called with the number of rows
+    written after each block."""
     extra = [n for n in trace.state_names if n not in ("p_ch", "x_pst")]
     idx = [trace.state_names.index(n) for n in extra]
-    fh.write(",".join(["t", "p_ch", "x_pst", *extra, *DUTY_COLUMNS]) + "\n")
-    table = np.column_stack([trace.t, trace.p_ch, trace.x_pst, trace.states[:, idx], trace.duty])
+    more = dict(columns or {})
+    fh.write(",".join(["t", "p_ch", "x_pst", *extra, *DUTY_COLUMNS, *more]) + "\n")
+    table = np.column_stack([trace.t, trace.p_ch, trace.x_pst, trace.states[:, idx], trace.duty, *more.values()])
     for start in range(0, table.shape[0], ROWS_PER_WRITE):
         block = table[start:start + ROWS_PER_WRITE]
         np.savetxt(fh, block, fmt="%.10g", delimiter=",")
