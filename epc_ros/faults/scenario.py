@@ -232,6 +232,8 @@ def _parse_trigger(where: str, value: Any) -> Trigger:
         raise FaultError(f"{where}: trigger: expected one of {{at: SECONDS}}, {{when: 'x_pst > 8 mm'}},"
                          f" {{on: command}}, got {reprlib.repr(value)}")
     (key, arg), = value.items()
+    if key is True:
+        key = "on"  # YAML 1.1 reads the key on as true
     if key == "at":
         if isinstance(arg, (int, float)) and not isinstance(arg, bool) and arg < 0:
             raise FaultError(f"{where}: trigger.at={arg!r} s is in the past (before t = 0)")
