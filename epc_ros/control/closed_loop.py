@@ -177,10 +177,11 @@ def run_closed_loop(
         out["x_set"][k], out["x_r"][k] = x_set, s.x_r[0]
         out["p_ch"][k], out["x_pst"][k], out["v_pst"][k] = p_ch, x_pst, stepper.x[iv]
         out["v_hat"][k], out["F_d_hat"][k], out["sigma_v"][k] = s.v_hat, s.F_d_hat, s.sigma_v
-    extra = {} if plant is None else {"p_meas": meas[:, 0], "x_meas": meas[:, 1], "events": tuple(events)}
+    faulted = plant is not None
     return ClosedLoopResult(t=ts, duty=duty, model=model.name, wall_time=time.perf_counter() - start,
                             info={"delay": float(delay), "jitter": float(jitter)},
-                            t_seen=seen, t_apply=apply, **out, **extra)
+                            t_seen=seen, t_apply=apply, p_meas=meas[:, 0] if faulted else None,
+                            x_meas=meas[:, 1] if faulted else None, events=tuple(events), **out)
 
 
 def n_samples(t_end: float, dt: float) -> int:

@@ -8,7 +8,6 @@ publishes the sample, then integrates to t_(k+1) (split at schedule rows in betw
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import time
 from collections.abc import Callable
@@ -94,7 +93,3 @@ def simulate_faulted(
     )
     return FaultRun(trace, states[:, io[0]].copy(), states[:, io[1]].copy(), tuple(events))
 
-
-def true_trace(run: FaultRun) -> Trace:
-    """The run's trace with the true outputs in place of the published ones."""
-    return dataclasses.replace(run.trace, p_ch=run.p_ch_true, x_pst=run.x_pst_true)

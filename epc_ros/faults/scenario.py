@@ -304,7 +304,8 @@ def _parse_sensors(source: str, value: Any) -> dict[str, SensorModel]:
     for signal, spec in value.items():
         where = f"{head}sensors.{signal}"
         if signal not in SENSORS:
-            raise FaultError(f"{head}sensors: unknown signal {reprlib.repr(signal)} (expected one of {', '.join(SENSORS)})")
+            raise FaultError(f"{head}sensors: unknown signal {reprlib.repr(signal)}"
+                             f" (expected one of {', '.join(SENSORS)})")
         if not isinstance(spec, dict) or set(spec) - {"resolution", "noise"}:
             raise FaultError(f"{where}: expected a mapping with resolution and/or noise, got {reprlib.repr(spec)}")
         unit, span = SIGNAL_UNIT[signal], SIGNAL_SPAN[signal]
@@ -343,7 +344,7 @@ def load_scenario(path: str | Path) -> Scenario:
     except TableError as exc:
         raise FaultError(str(exc)) from None
     try:
-        doc = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader)
+        doc = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         raise FaultError(f"{path}: not YAML ({' '.join(str(exc).split())})") from None
     return parse_scenario(doc, str(path))

@@ -44,8 +44,8 @@ import numpy as np
 from ._jit import copy_into, fill, kernel
 from .base import Mode, Structure, as_vector
 from .clutch import chamber_volume, clutch_load, friction_bound
-from .orifice import signed_flow
 from .faults import NOMINAL, ModelFaults
+from .orifice import signed_flow
 from .parameters import VALVES, Disturbances, ParameterError, Parameters
 
 I_M_CH, I_P_CH, I_V_PST, I_X_PST = 12, 13, 14, 15

@@ -9,7 +9,6 @@ import pytest
 from conftest import held, scenario
 
 from epc_ros.control.closed_loop import hold_state
-from epc_ros.faults.run import true_trace
 from epc_ros.models import VALVES, make_model
 from epc_ros.models.clutch import chamber_volume
 from epc_ros.models.faults import ModelFaults
