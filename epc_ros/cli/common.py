@@ -14,7 +14,6 @@ Never a traceback. Python warnings become one line ``PROG: warning: ...`` each.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import warnings
@@ -31,7 +30,7 @@ from ..faults.scenario import FaultError
 from ..io.atomic import check_interrupted, deferred_signals, remembered_interrupts
 from ..io.bags import BagError
 from ..io.table import TableError
-from ..models.parameters import ParameterError
+from ..models.parameters import ParameterError, outside
 from ..simulation import ScheduleError, SolverError
 
 EXIT_USAGE = 2
@@ -78,10 +77,9 @@ def fail(prog: str, message: object) -> int:
 def seconds(flag: str, value: float, *, low: float, high: float, low_open: bool = True) -> float:
     """``value`` if it is a finite number of seconds in (low, high] (``[low, high]`` with
     ``low_open=False``); raises UsageError naming ``flag`` and the range."""
-    inside = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
-    if not inside:
-        lb = "(" if low_open else "["
-        raise UsageError(f"{flag}={value!r} s is outside {lb}{low:g}, {high:g}] s")
+    interval = outside(value, low, high, low_open=low_open)
+    if interval is not None:
+        raise UsageError(f"{flag}={value!r} s is outside {interval} s")
     return value
 
 

@@ -58,16 +58,17 @@ def simulate_faulted(
     t_end: float | None = None,
     *,
     dt_out: float = 1e-3,
-    rtol: float = 1e-4,
-    h_max: float = 5e-3,
     x0: np.ndarray | None = None,
     progress: Callable[[float], None] | None = None,
+    **stepper_options: float,
 ) -> FaultRun:
-    """Simulate ``model`` under ``schedule`` with ``scenario``, stepped every ``dt_out`` [s]."""
+    """Simulate ``model`` under ``schedule`` with ``scenario``, stepped every ``dt_out`` [s];
+    ``progress`` as for :func:`~epc_ros.simulation.simulate`, ``stepper_options`` (rtol,
+    h_max) go to the Stepper."""
     t_end = schedule.t_end if t_end is None else float(t_end)
     n = check_horizon(t_end, dt_out)
     t = np.arange(n) * dt_out
-    plant = FaultedPlant(model, scenario, dt_out, x0, rtol=rtol, h_max=h_max)
+    plant = FaultedPlant(model, scenario, dt_out, x0, **stepper_options)
     states = np.empty((n, len(model.state_names)))
     published = np.full((n, 2), np.nan)
     events: list[FaultEvent] = []

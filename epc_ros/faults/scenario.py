@@ -19,6 +19,7 @@ from typing import Any
 import yaml
 
 from ..io.table import TableError, read_text
+from ..models.parameters import outside
 from .kinds import KINDS, SENSORS, SIGNAL_SPAN, SIGNAL_UNIT, Kind
 
 SCENARIO_FILE_BYTES = 2**20
@@ -189,12 +190,10 @@ def _number(where: str, name: str, value: Any, unit: str, lo: float, hi: float, 
     """``value`` as a float inside [lo, hi] (``(lo, hi]`` with open_lo); FaultError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise FaultError(f"{where}: {name}: expected a number [{unit}], got {reprlib.repr(value)}")
-    v = float(value)
-    inside = math.isfinite(v) and (v > lo if open_lo else v >= lo) and v <= hi
-    if not inside:
-        lb = "(" if open_lo else "["
-        raise FaultError(f"{where}: {name}={value!r} [{unit}] is outside {lb}{lo:g}, {hi:g}] {unit}")
-    return v
+    interval = outside(float(value), lo, hi, low_open=open_lo)
+    if interval is not None:
+        raise FaultError(f"{where}: {name}={value!r} [{unit}] is outside {interval} {unit}")
+    return float(value)
 
 
 def _seed(where: str, value: Any) -> int:

@@ -211,6 +211,13 @@ def check_value(name: str, value: Any, unit: str, check: str, verdict: str = "ph
         raise ParameterError(f"{name}={value!r} [{unit}] is {verdict}: {reason}")
 
 
+def outside(value: float, lo: float, hi: float, *, low_open: bool = False) -> str | None:
+    """None if ``value`` is finite and inside [lo, hi] (``(lo, hi]`` with ``low_open``), else
+    that interval as text for a message, e.g. ``"(0, 1]"``."""
+    inside = math.isfinite(value) and (value > lo if low_open else value >= lo) and value <= hi
+    return None if inside else f"{'(' if low_open else '['}{lo:g}, {hi:g}]"
+
+
 def _validate(obj: Any) -> None:
     for f in dataclasses.fields(obj):
         value = getattr(obj, f.name)

@@ -13,13 +13,13 @@ from epc_ros.models import make_model
 from epc_ros.simulation import DutySchedule
 
 
-def scenario(*faults: dict, **top) -> Scenario:
+def make_scenario(*faults: dict, **top) -> Scenario:
     """A scenario of ``faults`` (entries as in a file; trigger default: at 0)."""
     entries = [{"trigger": {"at": 0.0}, **f} for f in faults]
     return parse_scenario({"faults": entries, **top}, "test.yaml")
 
 
-def held(model: str, duty: Sequence[float], sc: Scenario, t_end: float, *, x0: np.ndarray | None = None,
+def run_held(model: str, duty: Sequence[float], sc: Scenario, t_end: float, *, x0: np.ndarray | None = None,
          dt: float = 1e-3, t_on: float = 0.0) -> FaultRun:
     """``model`` with ``duty`` held from ``t_on`` (closed before) under ``sc``, stepped every ``dt``."""
     rows = [(0.0, 0, 0, 0, 0)] if t_on > 0 else []
@@ -31,3 +31,15 @@ def held(model: str, duty: Sequence[float], sc: Scenario, t_end: float, *, x0: n
 def model_name(request) -> str:
     """Each of the three models."""
     return request.param
+
+
+@pytest.fixture
+def scenario():
+    """:func:`make_scenario`: a scenario from entries as in a file (trigger default: at 0)."""
+    return make_scenario
+
+
+@pytest.fixture
+def held():
+    """:func:`run_held`: a model with one duty vector held, under a scenario."""
+    return run_held

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import scenario
 
 from epc_ros.cli import closed_loop as closed_loop_cli
 from epc_ros.cli import sim
@@ -27,7 +26,7 @@ def _csv(path: Path) -> tuple[list[str], np.ndarray]:
     return lines[0].split(","), np.genfromtxt(lines[1:], delimiter=",")
 
 
-def test_empty_scenario_steps_like_the_dense_simulation(model_name):
+def test_empty_scenario_steps_like_the_dense_simulation(model_name, scenario):
     """Without faults the grid-stepped run follows simulate() to the solver's tolerance."""
     sched = reference_clutch_cycle()
     ref = simulate(make_model(model_name), sched, 1.0)
@@ -84,7 +83,7 @@ def test_bad_scenario_one_line_exit_2_no_output(tmp_path, capsys, text, expected
     assert not out.exists()
 
 
-def test_closed_loop_with_an_empty_scenario_is_the_nominal_loop_bit_for_bit():
+def test_closed_loop_with_an_empty_scenario_is_the_nominal_loop_bit_for_bit(scenario):
     """The fault stage without faults changes nothing in the offline loop."""
     prof = step_5mm()
     a = run_closed_loop(make_model("M1"), PositionController(), prof, 1.0)
@@ -94,7 +93,7 @@ def test_closed_loop_with_an_empty_scenario_is_the_nominal_loop_bit_for_bit():
     assert np.array_equal(b.x_meas, b.x_pst)
 
 
-def test_closed_loop_controller_sees_the_stuck_sensor():
+def test_closed_loop_controller_sees_the_stuck_sensor(scenario):
     """A position sensor stuck at 0.5 s: the controller gets the frozen value, the piston moves on."""
     sc = scenario({"id": "s", "kind": "stuck", "target": "x_pst", "trigger": {"at": 0.5}})
     res = run_closed_loop(make_model("M1"), PositionController(), step_5mm(), 1.0, faults=sc)
@@ -104,7 +103,7 @@ def test_closed_loop_controller_sees_the_stuck_sensor():
     assert [(e.id, e.state, e.t_step) for e in res.events if e.state != "armed"] == [("s", "active", 0.5)]
 
 
-def test_closed_loop_dropout_holds_the_last_sample():
+def test_closed_loop_dropout_holds_the_last_sample(scenario):
     """A dropout of x_pst: the controller keeps the last published sample."""
     sc = scenario({"id": "d", "kind": "dropout", "target": "x_pst", "trigger": {"at": 0.45}, "duration": 0.02})
     res = run_closed_loop(make_model("M1"), PositionController(), step_5mm(), 0.6, faults=sc)
@@ -112,7 +111,7 @@ def test_closed_loop_dropout_holds_the_last_sample():
     assert res.x_meas[470] == res.x_pst[470]
 
 
-def test_closed_loop_physical_fault_changes_the_run():
+def test_closed_loop_physical_fault_changes_the_run(scenario):
     """A stuck-closed bl during the 5 mm step slows the stroke: a worse tracking error."""
     prof = step_5mm()
     nominal = run_closed_loop(make_model("M1"), PositionController(), prof, 1.0)
@@ -135,7 +134,7 @@ def test_epc_closed_loop_prints_the_events(tmp_path, capsys):
     assert header[-2:] == ["p_meas", "x_meas"]
 
 
-def test_schedule_rows_between_grid_points_are_kept():
+def test_schedule_rows_between_grid_points_are_kept(scenario):
     """A duty row between two steps still switches there (the step is split)."""
     sched = DutySchedule.from_rows([(0.0, 0, 0, 0, 0), (0.0105, 1, 1, 0, 0), (0.05, 1, 1, 0, 0)])
     run = simulate_faulted(make_model("M1"), sched, scenario(), 0.05, dt_out=1e-3)

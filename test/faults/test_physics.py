@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-from conftest import held, scenario
 
 from epc_ros.control.closed_loop import hold_state
 from epc_ros.models import VALVES, make_model
@@ -37,7 +36,7 @@ def _temperature(run, name: str) -> np.ndarray:
 
 
 @pytest.mark.parametrize("valve", ["sl", "bl"])
-def test_stuck_closed_supply_valve_passes_nothing(model_name, valve):
+def test_stuck_closed_supply_valve_passes_nothing(model_name, valve, scenario, held):
     """A load valve stuck closed and commanded fully open moves no air: the chamber mass stays
     exactly where it was and the piston at rest; the nominal valve fills the chamber."""
     duty = [1.0 if v == valve else 0.0 for v in VALVES]
@@ -50,7 +49,7 @@ def test_stuck_closed_supply_valve_passes_nothing(model_name, valve):
 
 
 @pytest.mark.parametrize("valve", ["se", "be"])
-def test_stuck_closed_exhaust_valve_holds_the_pressure(model_name, valve):
+def test_stuck_closed_exhaust_valve_holds_the_pressure(model_name, valve, scenario, held):
     """An exhaust valve stuck closed and commanded open lets no air out of a charged chamber."""
     duty = [1.0 if v == valve else 0.0 for v in VALVES]
     x0 = hold_state(make_model(model_name), 0.010)
@@ -90,7 +89,7 @@ def test_stuck_open_valve_flows_at_its_full_area_uncommanded(model_name, valve):
 
 
 @pytest.mark.parametrize("factor", [0.0, 0.25, 0.5])
-def test_area_factor_scales_a_choked_flow(model_name, factor):
+def test_area_factor_scales_a_choked_flow(model_name, factor, scenario, held):
     """A clogged valve (area factor f) passes f times the nominal flow while the flow is
     choked (linear in the area): the first step's mass gain of a full bl opening."""
     duty = [0.0, 1.0, 0.0, 0.0]
@@ -108,7 +107,7 @@ def test_area_factor_scales_a_choked_flow(model_name, factor):
         assert g_clog == pytest.approx(factor * g_nom, rel=2e-3, abs=1e-15)
 
 
-def test_leak_empties_the_chamber_at_the_orifice_rate(model_name):
+def test_leak_empties_the_chamber_at_the_orifice_rate(model_name, scenario, held):
     """With all valves closed, a leak of effective area A takes exactly the orifice's mass
     flow out of the chamber: m(0) - m(T) = int mdot_leak dt to 1e-6 (trapezoid on 0.1 ms),
     the first rate is the choked flow A p sqrt(kappa/(R T)) (2/(kappa+1))^((kappa+1)/(2(kappa-1))),
@@ -131,7 +130,7 @@ def test_leak_empties_the_chamber_at_the_orifice_rate(model_name):
     assert np.all(_mass(nominal, model_name) == _mass(nominal, model_name)[0])
 
 
-def test_supply_lost_stops_the_fill(model_name):
+def test_supply_lost_stops_the_fill(model_name, scenario, held):
     """Both load valves open: the supply lost at 0.1 s stops the fill at once (p_ch never
     rises again, the chamber vents back through the open load valves toward p_amb)."""
     sc = scenario({"id": "lost", "kind": "supply_lost", "target": "supply", "trigger": {"at": 0.1}})
@@ -145,14 +144,14 @@ def test_supply_lost_stops_the_fill(model_name):
     assert nominal.p_ch_true[-1] > p[k]
 
 
-def test_supply_step_sets_the_pressure_the_chamber_reaches(model_name):
+def test_supply_step_sets_the_pressure_the_chamber_reaches(model_name, scenario, held):
     """A supply step to 6 bar: with the load valves held open the chamber ends at 6 bar (not 9.5)."""
     sc = scenario({"id": "p6", "kind": "supply_pressure", "target": "supply", "p_sup": 6e5})
     run = held(model_name, [1, 1, 0, 0], sc, 2.0)
     assert run.p_ch_true[-1] == pytest.approx(6e5, rel=5e-3)
 
 
-def test_supply_ramp_is_a_staircase_on_the_step_grid():
+def test_supply_ramp_is_a_staircase_on_the_step_grid(scenario):
     """A ramp from 9.5 to 5.5 bar over 0.4 s from 0.1 s: at each step the model's supply is
     the ramp's value at that step, then holds the target."""
     from epc_ros.faults import FaultedPlant
@@ -171,7 +170,7 @@ def test_supply_ramp_is_a_staircase_on_the_step_grid():
     assert seen[500] == seen[699] == pytest.approx(5.5e5)
 
 
-def test_coil_open_m0_has_no_current_and_the_valve_closes():
+def test_coil_open_m0_has_no_current_and_the_valve_closes(scenario, held):
     """M0: an open coil of sl (from 0.1 s, commanded 1 throughout) carries no current and its
     armature falls back on the seat; the chamber then fills no more."""
     sc = scenario({"id": "c", "kind": "coil_open", "target": "sl", "trigger": {"at": 0.1}})
@@ -185,7 +184,7 @@ def test_coil_open_m0_has_no_current_and_the_valve_closes():
 
 
 @pytest.mark.parametrize("name", ["M1", "M2"])
-def test_coil_open_m1_m2_closes_the_valve(name):
+def test_coil_open_m1_m2_closes_the_valve(name, scenario, held):
     """M1/M2: an open coil's valve is commanded shut: no flow from its step on."""
     sc = scenario({"id": "c", "kind": "coil_open", "target": "sl", "trigger": {"at": 0.1}})
     run = held(name, [1, 0, 0, 0], sc, 0.2)
@@ -194,7 +193,7 @@ def test_coil_open_m1_m2_closes_the_valve(name):
     assert np.all(np.abs(m[101:] - m[101]) <= 1e-8 * m[100])  # p V constant: only the piston moves
 
 
-def test_slow_armature_delays_the_opening(model_name):
+def test_slow_armature_delays_the_opening(model_name, scenario, held):
     """An extra opening delay of 5 ms shifts the first pressure rise by 5 ms (to a step)."""
     sc = scenario({"id": "s", "kind": "slow_armature", "target": "bl", "extra_on": 0.005})
     slow = held(model_name, [0, 1, 0, 0], sc, 0.05, t_on=0.01, dt=1e-4)
@@ -205,7 +204,7 @@ def test_slow_armature_delays_the_opening(model_name):
     assert first_rise(slow) - first_rise(nominal) == pytest.approx(0.005, abs=1.5e-4)
 
 
-def test_slow_armature_delays_the_closing_m1():
+def test_slow_armature_delays_the_closing_m1(scenario):
     """M1: an extra closing delay of 10 ms keeps bl flowing 10 ms past its command's end."""
     sc = scenario({"id": "s", "kind": "slow_armature", "target": "bl", "extra_off": 0.010})
     from epc_ros.faults.run import simulate_faulted
@@ -217,7 +216,7 @@ def test_slow_armature_delays_the_closing_m1():
     assert abs(m[45] - m[32]) < 1e-3 * (m[30] - m[20])
 
 
-def test_a_time_triggered_fault_takes_effect_at_exactly_its_step(model_name):
+def test_a_time_triggered_fault_takes_effect_at_exactly_its_step(model_name, scenario, held):
     """Up to its step (0.1 s) the faulted run equals the run without faults bit for bit;
     the integration from that step on is the faulted one."""
     sc = scenario({"id": "s", "kind": "stuck_closed", "target": "sl", "trigger": {"at": 0.1}})
@@ -231,7 +230,7 @@ def test_a_time_triggered_fault_takes_effect_at_exactly_its_step(model_name):
     assert np.array_equal(again.trace.states, run.trace.states)
 
 
-def test_a_level_trigger_fires_at_the_first_step_past_the_level():
+def test_a_level_trigger_fires_at_the_first_step_past_the_level(scenario, held):
     """``x_pst > 8 mm`` fires at the first step whose true x_pst exceeds 8 mm."""
     sc = scenario({"id": "k", "kind": "leak", "target": "chamber", "area": 1e-6,
                    "trigger": {"when": "x_pst > 8 mm"}})
@@ -242,7 +241,7 @@ def test_a_level_trigger_fires_at_the_first_step_past_the_level():
     assert run.x_pst_true[k - 1] <= 0.008 < run.x_pst_true[k]
 
 
-def test_duration_clears_the_fault_and_the_model_is_nominal_again():
+def test_duration_clears_the_fault_and_the_model_is_nominal_again(scenario, held):
     """A stuck-closed sl for 50 ms from 0.05 s: cleared at 0.1 s, the valve then fills again."""
     sc = scenario({"id": "s", "kind": "stuck_closed", "target": "sl", "trigger": {"at": 0.05}, "duration": 0.05})
     run = held("M1", [1, 0, 0, 0], sc, 0.2)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import held, scenario
 
 from epc_ros.faults import FaultEngine
 from epc_ros.faults.sensors import SensorChannel
@@ -27,13 +26,13 @@ def _ramp(n: int = N) -> np.ndarray:
     return np.linspace(0.0, 0.02, n)
 
 
-def test_the_default_sensor_is_ideal_bit_for_bit():
+def test_the_default_sensor_is_ideal_bit_for_bit(scenario):
     """No sensors section and no fault: every published value is the true one, exactly."""
     values = _ramp() * np.pi
     assert _published(scenario(), values) == values.tolist()
 
 
-def test_stuck_sensor_is_constant_while_the_plant_moves():
+def test_stuck_sensor_is_constant_while_the_plant_moves(scenario, held):
     """x_pst stuck from 0.1 s on a filling M1: the published value stays at its onset value
     while the true stroke moves by millimetres."""
     run = held("M1", [1, 1, 0, 0], scenario({"id": "s", "kind": "stuck", "target": "x_pst",
@@ -45,7 +44,7 @@ def test_stuck_sensor_is_constant_while_the_plant_moves():
 
 
 @pytest.mark.parametrize("signal,std", [("x_pst", 1e-4), ("p_ch", 2e3)])
-def test_noise_std_within_5_percent_and_reproducible_by_seed(signal, std):
+def test_noise_std_within_5_percent_and_reproducible_by_seed(signal, std, scenario):
     """10 k samples of a noise fault: sample std within 5 % of ``std``, mean within 4 sigma /
     sqrt(N) of 0; the same seed gives the same samples, another seed others."""
     values = _ramp() if signal == "x_pst" else np.linspace(1e5, 6e5, N)
@@ -58,7 +57,7 @@ def test_noise_std_within_5_percent_and_reproducible_by_seed(signal, std):
     assert not np.array_equal(np.array(_published(other, values, signal)) - values, err)
 
 
-def test_noise_without_seed_follows_the_scenario_seed():
+def test_noise_without_seed_follows_the_scenario_seed(scenario):
     """A noise fault without its own seed draws from the scenario seed and its id."""
     f = {"id": "n", "kind": "noise", "target": "x_pst", "std": 1e-4}
     a = _published(scenario(f, seed=1), _ramp(100))
@@ -66,7 +65,7 @@ def test_noise_without_seed_follows_the_scenario_seed():
     assert a != _published(scenario(f, seed=2), _ramp(100))
 
 
-def test_nominal_sensor_noise_and_resolution():
+def test_nominal_sensor_noise_and_resolution(scenario):
     """A nominal sensor of resolution r and noise s: values on the r grid, error std near
     sqrt(s^2 + r^2/12)."""
     r, s = 1e-5, 2e-5
@@ -78,7 +77,7 @@ def test_nominal_sensor_noise_and_resolution():
 
 
 @pytest.mark.parametrize("resolution", [1e-5, 3.7e-4, 2.5e-3])
-def test_quantisation_never_exceeds_half_a_step(resolution):
+def test_quantisation_never_exceeds_half_a_step(resolution, scenario):
     """Quantised x_pst: |published - true| <= r/2 (to rounding) and on the r grid."""
     values = _ramp() + np.random.default_rng(0).uniform(-1e-3, 1e-3, N)
     sc = scenario({"id": "q", "kind": "quantisation", "target": "x_pst", "resolution": resolution})
@@ -88,7 +87,7 @@ def test_quantisation_never_exceeds_half_a_step(resolution):
     assert np.allclose(pub / resolution, np.round(pub / resolution), rtol=0, atol=1e-9)
 
 
-def test_bias_and_gain_are_exact():
+def test_bias_and_gain_are_exact(scenario):
     """gain 1.5 then bias +200 Pa on p_ch: published = 1.5 y + 200."""
     values = np.linspace(1e5, 6e5, 50)
     sc = scenario({"id": "g", "kind": "gain", "target": "p_ch", "gain": 1.5},
@@ -96,7 +95,7 @@ def test_bias_and_gain_are_exact():
     assert _published(sc, values, "p_ch") == [1.5 * v + 200.0 for v in values]
 
 
-def test_spike_lasts_one_step_by_default_and_its_duration_otherwise():
+def test_spike_lasts_one_step_by_default_and_its_duration_otherwise(scenario):
     """A spike at 0.01 s: one step of +amplitude; with duration 3 ms, three steps."""
     values = np.zeros(30)
     one = _published(scenario({"id": "s", "kind": "spike", "target": "x_pst", "amplitude": 0.004,
@@ -108,7 +107,7 @@ def test_spike_lasts_one_step_by_default_and_its_duration_otherwise():
     assert [k for k, v in enumerate(three) if v != 0.0] == [10, 11, 12]
 
 
-def test_dropout_publishes_nothing_for_its_duration():
+def test_dropout_publishes_nothing_for_its_duration(scenario):
     """A dropout of p_ch for 5 ms from 0.01 s: no message at steps 10-14, the true value around."""
     values = np.linspace(1e5, 2e5, 30)
     pub = _published(scenario({"id": "d", "kind": "dropout", "target": "p_ch", "trigger": {"at": 0.01},
@@ -117,7 +116,7 @@ def test_dropout_publishes_nothing_for_its_duration():
     assert pub[15] == values[15] and pub[9] == values[9]
 
 
-def test_extra_delay_publishes_the_value_of_n_steps_ago():
+def test_extra_delay_publishes_the_value_of_n_steps_ago(scenario):
     """A 5 ms delay on a 1 ms grid from 0.02 s: published[k] = true[k - 5]."""
     values = _ramp(60)
     pub = _published(scenario({"id": "d", "kind": "delay", "target": "x_pst", "delay": 0.005,
@@ -126,7 +125,7 @@ def test_extra_delay_publishes_the_value_of_n_steps_ago():
     assert pub[20:] == values[15:55].tolist()
 
 
-def test_sensor_faults_on_one_signal_leave_the_other_alone():
+def test_sensor_faults_on_one_signal_leave_the_other_alone(scenario):
     """A stuck x_pst does not touch p_ch."""
     sc = scenario({"id": "s", "kind": "stuck", "target": "x_pst"})
     values = np.linspace(1e5, 2e5, 10)
