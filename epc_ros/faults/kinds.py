@@ -26,14 +26,15 @@ MODELS_ALL: tuple[str, ...] = ("M0", "M1", "M2")
 
 @dataclass(frozen=True)
 class Param:
-    """A fault parameter: unit ('signal' = the target signal's), closed range [lo, hi]
-    (SPAN: +- the signal's span), default (None: required), doc."""
+    """A fault parameter: unit ('signal' = the target signal's), range [lo, hi] (SPAN: +- the
+    signal's span; ``(lo, hi]`` with ``low_open``), default (None: required), doc."""
 
     unit: str
     lo: float
     hi: float
     default: float | None
     doc: str
+    low_open: bool = False
 
     def bounds(self, target: str) -> tuple[float, float]:
         """[lo, hi] in SI for ``target``."""
@@ -83,7 +84,7 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
     _sensor("gain", "published value times `gain`", gain=Param("-", 0.0, 10.0, None, "gain")),
     _sensor("noise", "white Gaussian noise of std `std` (seeded)", std=Param("signal", 0.0, SPAN, None, "std")),
     _sensor("quantisation", "rounded to a multiple of `resolution`",
-            resolution=Param("signal", 0.0, SPAN, None, "step (> 0)")),
+            resolution=Param("signal", 0.0, SPAN, None, "step", low_open=True)),
     _sensor("stuck", "frozen at the value published at its onset"),
     _sensor("dropout", "no message"),
     _sensor("spike", "+ `amplitude` for the fault's duration (default one step)",

@@ -282,8 +282,7 @@ def _parse_fault(source: str, entry: Any, seen: dict[str, int], k: int) -> Fault
             params[name] = spec.default
             continue
         lo, hi = spec.bounds(target)
-        params[name] = _number(where, name, entry[name], spec.unit_of(target), lo, hi,
-                               open_lo=name == "resolution")
+        params[name] = _number(where, name, entry[name], spec.unit_of(target), lo, hi, open_lo=spec.low_open)
     if kind.name == "slow_armature" and not (params["extra_on"] or params["extra_off"]):
         raise FaultError(f"{where}: extra_on, extra_off: at least one must be > 0 s")
     duration = entry.get("duration")

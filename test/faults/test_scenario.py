@@ -5,8 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import yaml
 
 from epc_ros.faults import KINDS, FaultError, load_scenario, parse_scenario
+from epc_ros.faults.scenario import _UniqueKeyLoader
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "launch_scripts/faults").glob("*.yaml"))
@@ -151,3 +153,21 @@ def test_run_time_checks():
         sc.check_not_past(0.6)
     with pytest.raises(FaultError, match="unknown fault id 'f2' \\(known: f1\\)"):
         sc.fault("f2")
+
+
+def _yaml_blocks(path: Path) -> list[str]:
+    text = path.read_text()
+    return [b.split("```", 1)[0] for b in text.split("```yaml\n")[1:]]
+
+
+def test_the_docs_examples_parse_and_cover_every_kind():
+    """docs/faults.md: its YAML blocks are valid scenarios, the examples hold every kind, and
+    the kinds table names each kind with its parameters."""
+    doc = ROOT / "docs/faults.md"
+    blocks = [parse_scenario(yaml.load(b, Loader=_UniqueKeyLoader), "docs") for b in _yaml_blocks(doc)]
+    assert {f.kind for sc in blocks for f in sc.faults} == set(KINDS)
+    table = doc.read_text()
+    for kind in KINDS.values():
+        (row,) = [line for line in table.splitlines()
+                  if line.startswith(f"| `{kind.name}` | {' '.join(kind.targets)} |")]
+        assert all(f"`{name}`" in row for name in kind.params), row
