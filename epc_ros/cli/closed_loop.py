@@ -30,7 +30,7 @@ from ..models import MODELS, ParameterError, make_model
 from ..models.parameters import parse_assignments, split_overrides
 from ..plotting import plot_closed_loop
 from ..simulation.simulate import check_horizon
-from .common import OneLineParser, UsageError, guarded, output_file, seconds
+from .common import OneLineParser, UsageError, fault_commands, guarded, output_file, seconds
 
 PROG = "epc-closed-loop"
 
@@ -69,6 +69,9 @@ def _parser() -> OneLineParser:
     ap.add_argument("--faults", type=Path, default=None, metavar="F.yaml",
                     help="fault scenario on the plant (docs/faults.md), in both runs; the profile run's"
                          " fault events are printed, --out gets p_meas,x_meas (what the controller saw)")
+    ap.add_argument("--command", action="append", default=[], metavar="ID=on@T",
+                    help="with --faults: activate (on) or clear (off) fault ID at the first sample at or after T [s]"
+                         " (repeatable)")
     ap.add_argument("--no-step", action="store_true", help="skip the 5 mm step run")
     ap.add_argument("--out", type=Path, default=None, help="CSV of the profile run")
     ap.add_argument("--plot", type=Path, default=None, help="PNG of x_ref vs x_pst")
@@ -139,8 +142,9 @@ def _check_flags(args: argparse.Namespace) -> None:
 def _run(argv: list[str] | None) -> int:
     args = _parser().parse_args(argv)
     _check_flags(args)
+    scenario = None if args.faults is None else load_scenario(args.faults)
     timing = {"noise_p": args.noise_p, "noise_x": args.noise_x, "delay": args.delay, "jitter": args.jitter,
-              "faults": None if args.faults is None else load_scenario(args.faults)}
+              "faults": scenario, "fault_commands": fault_commands(scenario, args.command)}
     p, d = split_overrides(parse_assignments(args.set))
     cp = _controller_overrides(args.ctl + ([] if args.preview is None else [f"t_preview={args.preview!r}"]))
     profile = load_profile(args.profile)

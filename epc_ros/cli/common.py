@@ -26,7 +26,7 @@ from tqdm import tqdm
 
 from ..control.profiles import ProfileError
 from ..evaluation.indices import DeviationError
-from ..faults.scenario import FaultError
+from ..faults.scenario import Command, FaultError, Scenario, parse_command
 from ..io.atomic import check_interrupted, deferred_signals, remembered_interrupts
 from ..io.bags import BagError
 from ..io.table import TableError
@@ -81,6 +81,13 @@ def seconds(flag: str, value: float, *, low: float, high: float, low_open: bool 
     if interval is not None:
         raise UsageError(f"{flag}={value!r} s is outside {interval} s")
     return value
+
+
+def fault_commands(scenario: Scenario | None, items: list[str]) -> list[Command]:
+    """The ``--command ID=on@T`` items for ``scenario``; UsageError without a scenario."""
+    if items and scenario is None:
+        raise UsageError("--command needs --faults (the scenario that defines the fault ids)")
+    return [parse_command(item, scenario) for item in items] if scenario is not None else []
 
 
 def output_file(flag: str, path: Path) -> Path:

@@ -22,7 +22,7 @@ from ..models.parameters import parse_assignments, split_overrides
 from ..simulation import DutySchedule, simulate
 from ..simulation.simulate import MAX_SAMPLES, MAX_T_END, MIN_DT_OUT, check_horizon
 from . import common
-from .common import OneLineParser, UsageError, progress_bar
+from .common import OneLineParser, UsageError, fault_commands, progress_bar
 
 PROG = "epc-sim"
 
@@ -44,6 +44,9 @@ def _parser() -> OneLineParser:
                     help="fault scenario (docs/faults.md): the plant is stepped every --dt-out, p_ch and x_pst"
                          " are the published values (nan: dropped), p_ch_true and x_pst_true follow; the"
                          " fault events go to stderr")
+    ap.add_argument("--command", action="append", default=[], metavar="ID=on@T",
+                    help="with --faults: activate (on) or clear (off) fault ID at the first step at or after T [s]"
+                         " (offline stand-in for the plant's faults.<id>.active; repeatable)")
     return ap
 
 
@@ -64,6 +67,7 @@ def _run(argv: list[str] | None) -> int:
         raise UsageError(str(exc)) from None
     model = make_model(args.model, p, d)
     scenario = load_scenario(args.faults) if args.faults is not None else None
+    commands = fault_commands(scenario, args.command)
     with ExitStack() as stack:
         # the output's temporary file is created before the run: an unwritable --out fails now
         out = sys.stdout
@@ -74,7 +78,8 @@ def _run(argv: list[str] | None) -> int:
             if scenario is None:
                 trace = simulate(model, schedule, t_end, dt_out=args.dt_out, progress=update)
             else:
-                run = simulate_faulted(model, schedule, scenario, t_end, dt_out=args.dt_out, progress=update)
+                run = simulate_faulted(model, schedule, scenario, t_end, dt_out=args.dt_out, commands=commands,
+                                       progress=update)
                 trace, columns = run.trace, {"p_ch_true": run.p_ch_true, "x_pst_true": run.x_pst_true}
         if scenario is not None:
             for event in run.events:

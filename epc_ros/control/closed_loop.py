@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import SupportsFloat
 
@@ -13,7 +13,7 @@ import numpy as np
 
 from ..faults.engine import FaultEvent
 from ..faults.plant import FaultedPlant
-from ..faults.scenario import Scenario
+from ..faults.scenario import Command, Scenario
 from ..models.base import Model
 from ..models.clutch import chamber_volume
 from ..models.m2 import load_pressure
@@ -104,6 +104,7 @@ def run_closed_loop(
     seed: int = 0,
     reset_controller: bool = True,
     faults: Scenario | None = None,
+    fault_commands: Sequence[Command] = (),
 ) -> ClosedLoopResult:
     """Close the loop over [0, t_end] as the real-time loop does: sample, update, apply later.
 
@@ -129,11 +130,12 @@ def run_closed_loop(
     ``faults``: a fault scenario (:mod:`epc_ros.faults`) on the plant, stepped every ``dt``:
     at each t_k the triggers are evaluated on the true state, then the sample is published
     through the sensor stage (a dropped one: the controller keeps the last), and the plant is
-    integrated on with the physical faults then in effect (as the plant node in lockstep).
+    integrated on with the physical faults then in effect (as the plant node in lockstep);
+    ``fault_commands`` are delivered at the first sample at or after their times.
     """
     _check_timing(t_end, dt, delay, jitter)
     rng = np.random.default_rng(seed)
-    plant = None if faults is None else FaultedPlant(model, faults, dt, x0)
+    plant = None if faults is None else FaultedPlant(model, faults, dt, x0, fault_commands)
     stepper = Stepper(model, x0) if plant is None else plant.stepper
     inputs = (lambda u: u) if plant is None else plant.inputs
     meas = np.empty((0 if plant is None else n_samples(t_end, dt), 2))

@@ -13,14 +13,16 @@ The offline tools use it per step as the plant node does (docs/faults.md):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from ..models.base import Model
 from ..models.faults import NOMINAL, ModelFaults
 from ..models.parameters import VALVES
 from ..simulation.solver import Stepper
-from .engine import FaultEngine, FaultEvent
-from .scenario import Scenario
+from .engine import T_EPS, FaultEngine, FaultEvent
+from .scenario import Command, Scenario
 
 
 def with_faults(model: Model, faults: ModelFaults) -> Model:
@@ -29,12 +31,17 @@ def with_faults(model: Model, faults: ModelFaults) -> Model:
 
 
 class FaultedPlant:
-    """``model`` under ``scenario``, stepped every ``dt`` [s]; ``stepper_options`` go to the Stepper."""
+    """``model`` under ``scenario``, stepped every ``dt`` [s]; ``stepper_options`` go to the Stepper.
+
+    ``commands``: scheduled commands (offline stand-ins for the node's ``faults.<id>.active``),
+    each delivered at the first step at or after its time.
+    """
 
     def __init__(self, model: Model, scenario: Scenario, dt: float, x0: np.ndarray | None = None,
-                 **stepper_options: float) -> None:
+                 commands: Sequence[Command] = (), **stepper_options: float) -> None:
         self.base = model
         self.engine = FaultEngine(scenario, dt)
+        self._commands = sorted(commands, key=lambda c: c.t)
         self.stepper = Stepper(model, x0, **stepper_options)
         self.model_faults: ModelFaults = NOMINAL
         self._coil_open = (False, False, False, False)
@@ -73,6 +80,9 @@ class FaultedPlant:
     def begin_step(self, t: float | None = None) -> list[FaultEvent]:
         """The fault changes due at step time ``t`` (default: the stepper's time) and their events."""
         t = self.stepper.t if t is None else float(t)
+        while self._commands and self._commands[0].t <= t + T_EPS:
+            c = self._commands.pop(0)
+            self.engine.command(c.id, c.active, c.t)
         events = self.engine.begin_step(t, self.signals())
         d = self.base.d
         mf = self.engine.model_faults(t, d.p_sup, d.p_amb)

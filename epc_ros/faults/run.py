@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +21,7 @@ from ..simulation.simulate import check_horizon, conditions_of
 from ..trace import Trace
 from .engine import T_EPS, FaultEvent
 from .plant import FaultedPlant
-from .scenario import Scenario
+from .scenario import Command, Scenario
 
 PROGRESS_STEPS = 1000
 """Steps between two progress reports."""
@@ -59,16 +59,17 @@ def simulate_faulted(
     *,
     dt_out: float = 1e-3,
     x0: np.ndarray | None = None,
+    commands: Sequence[Command] = (),
     progress: Callable[[float], None] | None = None,
     **stepper_options: float,
 ) -> FaultRun:
-    """Simulate ``model`` under ``schedule`` with ``scenario``, stepped every ``dt_out`` [s];
-    ``progress`` as for :func:`~epc_ros.simulation.simulate`, ``stepper_options`` (rtol,
-    h_max) go to the Stepper."""
+    """Simulate ``model`` under ``schedule`` with ``scenario`` (and scheduled ``commands``),
+    stepped every ``dt_out`` [s]; ``progress`` as for :func:`~epc_ros.simulation.simulate`,
+    ``stepper_options`` (rtol, h_max) go to the Stepper."""
     t_end = schedule.t_end if t_end is None else float(t_end)
     n = check_horizon(t_end, dt_out)
     t = np.arange(n) * dt_out
-    plant = FaultedPlant(model, scenario, dt_out, x0, **stepper_options)
+    plant = FaultedPlant(model, scenario, dt_out, x0, commands, **stepper_options)
     states = np.empty((n, len(model.state_names)))
     published = np.full((n, 2), np.nan)
     events: list[FaultEvent] = []

@@ -158,6 +158,35 @@ class Scenario:
         return yaml.safe_dump(self.as_dict(), sort_keys=False)
 
 
+@dataclass(frozen=True)
+class Command:
+    """A scheduled command: fault ``id`` activated (``active``) or cleared at time ``t`` [s]."""
+
+    t: float
+    id: str
+    active: bool
+
+
+_COMMAND = re.compile(r"^\s*([A-Za-z][A-Za-z0-9_]*)\s*=\s*(on|off)\s*@\s*(\S+)\s*$")
+
+
+def parse_command(text: str, scenario: Scenario, flag: str = "--command") -> Command:
+    """``ID=on@T`` or ``ID=off@T`` (T [s]) for a fault of ``scenario``; FaultError naming ``flag``."""
+    m = _COMMAND.match(text)
+    if m is None:
+        raise FaultError(f"{flag}: expected ID=on@SECONDS or ID=off@SECONDS, got {text!r}")
+    fid, state, when = m.groups()
+    scenario.fault(fid)
+    try:
+        t = float(when)
+    except ValueError:
+        raise FaultError(f"{flag} {text}: {when!r} is not a number of seconds") from None
+    interval = outside(t, 0.0, MAX_TIME)
+    if interval is not None:
+        raise FaultError(f"{flag} {text}: t={t!r} s is outside {interval} s")
+    return Command(t, fid, state == "on")
+
+
 # ---------------------------------------------------------------------- parsing
 class _UniqueKeyLoader(yaml.SafeLoader):
     """SafeLoader refusing a key given twice in one mapping (YAML would keep the last)."""

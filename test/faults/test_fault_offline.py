@@ -140,3 +140,49 @@ def test_schedule_rows_between_grid_points_are_kept(scenario):
     run = simulate_faulted(make_model("M1"), sched, scenario(), 0.05, dt_out=1e-3)
     ref = simulate(make_model("M1"), sched, 0.05)
     np.testing.assert_allclose(run.p_ch_true, ref.p_ch, rtol=1e-3)
+
+
+def test_scheduled_commands_arm_and_clear_on_their_steps(tmp_path, capsys):
+    """--command p_gone=on@0.4 and =off@0.5 on sensors.yaml's command-triggered dropout:
+    p_ch is nan on exactly the steps 0.400 to 0.499."""
+    out = tmp_path / "o.csv"
+    assert sim.run(["--model", "M2", "--duty", str(DUTY), "--t-end", "0.6", "--faults", str(FAULTS / "sensors.yaml"),
+                    "--command", "p_gone=on@0.4", "--command", "p_gone = off @ 0.5", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "fault p_gone (dropout p_ch) active at step t=0.400000 s (commanded 0.400000 s)" in err
+    _, data = _csv(out)
+    k_nan = np.flatnonzero(np.isnan(data[:, 1]))
+    assert k_nan.tolist() == list(range(400, 500))
+
+
+def test_a_command_between_steps_acts_at_the_next_step(scenario):
+    """A command at 0.1234 s on a 1 ms grid takes effect at the step 0.124 s; clearing a
+    time-triggered fault early works the same way."""
+    from epc_ros.faults import FaultedPlant
+    from epc_ros.faults.scenario import Command
+    sc = scenario({"id": "c", "kind": "stuck", "target": "x_pst", "trigger": {"on": "command"}},
+                  {"id": "t", "kind": "gain", "target": "p_ch", "gain": 2.0, "trigger": {"at": 0.05}})
+    plant = FaultedPlant(make_model("M1"), sc, 1e-3, commands=[Command(0.1234, "c", True), Command(0.2, "t", False)])
+    events = []
+    for k in range(300):
+        if k:
+            plant.advance_to(k * 1e-3, [1, 1, 0, 0])
+        events += [(e.id, e.state, round(e.t_step, 9), e.t_command) for e in plant.begin_step(k * 1e-3)
+                   if e.state != "armed"]
+    assert events == [("t", "active", 0.05, 0.05), ("c", "active", 0.124, 0.1234), ("t", "cleared", 0.2, 0.2)]
+
+
+@pytest.mark.parametrize("argv,expected", [
+    (["--command", "p_gone=on@0.4"], "--command needs --faults"),
+    (["--faults", str(FAULTS / "sensors.yaml"), "--command", "nope=on@0.4"], "unknown fault id 'nope'"),
+    (["--faults", str(FAULTS / "sensors.yaml"), "--command", "p_gone=maybe@0.4"], "expected ID=on@SECONDS"),
+    (["--faults", str(FAULTS / "sensors.yaml"), "--command", "p_gone=on@soon"], "'soon' is not a number"),
+    (["--faults", str(FAULTS / "sensors.yaml"), "--command", "p_gone=on@-1"], "t=-1.0 s is outside [0, 3600] s"),
+])
+def test_bad_commands_one_line_exit_2(tmp_path, capsys, argv, expected):
+    """A bad --command: one stderr line, exit 2, no output file."""
+    out = tmp_path / "o.csv"
+    assert sim.run(["--model", "M1", "--duty", str(DUTY), *argv, "--out", str(out)]) == 2
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("epc-sim: error: ") and expected in lines[0]
+    assert not out.exists()
