@@ -5,7 +5,8 @@ or trace CSV files as written by ``epc-sim`` (t = 0 is their start). The indices
 reference's span from t = 0; if the candidate covers only part of it, they cover that
 part and a one-line warning on stderr says how much (the exit status stays 0).
 ``--plot PNG`` also draws candidate against reference (epc_ros.plotting.plot_run) and
-prints the PNG's path on stderr.
+prints the PNG's path on stderr. A bag recorded with a fault scenario (custom_data
+``faults``) gets its faults listed after the indices, one line each (not with ``--json``).
 Errors (missing path, not a bag, a corrupt bag, missing topics, a CSV that is not a trace
 of at least two samples, NaN or inf in t, p_ch or x_pst, no overlap): one line on
 stderr, exit status 2.
@@ -18,6 +19,7 @@ import sys
 from pathlib import Path
 
 from ..evaluation import FULL_COVERAGE, deviation_of
+from ..faults.run import recorded_scenario
 from ..io.bags import setpoint_from_bag
 from ..io.formats import load_trace, resolve
 from ..trace import Trace
@@ -52,6 +54,10 @@ def _run(argv: list[str] | None) -> int:
     else:
         print(f"chi_p = {dev.chi_p:.4f}  chi_x = {dev.chi_x:.4f}  chi = {dev.chi:.4f}"
               f"  ({100 * dev.chi:.2f} %, over {dev.t_start:.3f}-{dev.t_end:.3f} s)")
+        for role, path, trace in (("reference", args.reference, ref), ("candidate", args.candidate, cand)):
+            scenario = recorded_scenario(trace.conditions, str(path))
+            for fault in scenario.faults if scenario is not None else ():
+                print(f"{role} fault {fault.describe()}")
     if args.plot is not None:
         print(f"{PROG}: plot {plot_comparison(args.reference, args.candidate, ref, cand, args.plot)}",
               file=sys.stderr)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +21,7 @@ from ..simulation.simulate import check_horizon, conditions_of
 from ..trace import Trace
 from .engine import T_EPS, FaultEvent
 from .plant import FaultedPlant
-from .scenario import Command, Scenario
+from .scenario import Command, FaultError, Scenario, parse_scenario
 
 PROGRESS_STEPS = 1000
 """Steps between two progress reports."""
@@ -38,9 +38,26 @@ class FaultRun:
     events: tuple[FaultEvent, ...]
 
 
+FAULTS_KEY = "faults"
+"""The bag custom_data / trace conditions key holding a run's scenario."""
+
+
 def scenario_condition(scenario: Scenario) -> str:
     """The scenario as one line of JSON (bag custom_data ``faults``)."""
     return json.dumps(scenario.as_dict(), separators=(",", ":"))
+
+
+def recorded_scenario(conditions: Mapping[str, str], source: str = "") -> Scenario | None:
+    """The scenario a run recorded in its conditions (inverse of :func:`scenario_condition`),
+    None if it had none; FaultError if the entry is not a valid scenario."""
+    text = conditions.get(FAULTS_KEY)
+    if text is None:
+        return None
+    try:
+        doc = json.loads(text)
+    except ValueError:
+        raise FaultError(f"{source}: custom_data faults: not JSON") from None
+    return parse_scenario(doc, f"{source}: custom_data faults" if source else "custom_data faults")
 
 
 def _pieces(schedule: DutySchedule, a: float, b: float) -> list[tuple[float, np.ndarray]]:
@@ -90,7 +107,7 @@ def simulate_faulted(
     trace = Trace(
         t=t, p_ch=published[:, 0], x_pst=published[:, 1], duty=schedule.sample(t), states=states,
         state_names=tuple(model.state_names), model=model.name,
-        conditions={**conditions_of(model), "faults": scenario_condition(scenario)}, wall_time=wall,
+        conditions={**conditions_of(model), FAULTS_KEY: scenario_condition(scenario)}, wall_time=wall,
         solver_stats={"steps": st.n_steps, "rejected": st.n_rejected, "events": st.n_events},
     )
     return FaultRun(trace, states[:, io[0]].copy(), states[:, io[1]].copy(), tuple(events))

@@ -186,3 +186,20 @@ def test_bad_commands_one_line_exit_2(tmp_path, capsys, argv, expected):
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 1 and lines[0].startswith("epc-sim: error: ") and expected in lines[0]
     assert not out.exists()
+
+
+def test_a_faulted_bag_says_which_faults_it_had(tmp_path, capsys):
+    """A faulted run written as a bag carries its scenario in custom_data; epc-eval lists it."""
+    from epc_ros.cli import eval as eval_cli
+    from epc_ros.faults import load_scenario
+    from epc_ros.faults.run import recorded_scenario
+    from epc_ros.io.bags import read_custom_data, write_trace_bag
+    sc = load_scenario(FAULTS / "supply_valve_stuck.yaml")
+    run = simulate_faulted(make_model("M1"), reference_clutch_cycle(), sc, 0.5)
+    bag = write_trace_bag(tmp_path / "faulted", run.trace)
+    again = recorded_scenario(read_custom_data(bag))
+    assert again is not None and again.faults == sc.faults
+    nominal = write_trace_bag(tmp_path / "nominal", simulate(make_model("M1"), reference_clutch_cycle(), 0.5))
+    assert eval_cli.run(["--reference", str(nominal), "--candidate", str(bag)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1:] == ["candidate fault bl_stuck: stuck_closed bl at 0.1 s for 0.1 s"]
