@@ -60,6 +60,7 @@ class FaultEngine:
             raise FaultError(f"dt={dt!r} s: the plant step must be > 0")
         self.scenario = scenario
         self.dt = float(dt)
+        self._by_id = {f.id: f for f in scenario.faults}
         self.state = {f.id: ARMED for f in scenario.faults}
         self.t_on: dict[str, float] = {}
         self._order: list[str] = []  # ids in effect, in the order they took effect
@@ -88,7 +89,7 @@ class FaultEngine:
                 new.append(self._set(f, CLEARED, self.t_on[f.id] + self._duration(f), t))
         commands, self._commands = self._commands, []
         for fid, active, t_cmd in commands:
-            f = self.scenario.fault(fid)
+            f = self._by_id[fid]
             if active and self.state[fid] != ACTIVE:
                 new.append(self._set(f, ACTIVE, t_cmd, t))
             elif not active and self.state[fid] != CLEARED:
@@ -130,7 +131,7 @@ class FaultEngine:
     @property
     def active(self) -> list[Fault]:
         """The faults in effect, in the order they took effect."""
-        return [self.scenario.fault(fid) for fid in self._order]
+        return [self._by_id[fid] for fid in self._order]
 
     def model_faults(self, t: float, p_sup: float, p_amb: float) -> ModelFaults:
         """The physical faults in effect at step ``t`` [s] for the nominal supply ``p_sup``

@@ -249,3 +249,15 @@ def test_duration_clears_the_fault_and_the_model_is_nominal_again(scenario, held
     assert states == [("armed", 0.0), ("active", 0.05), ("cleared", pytest.approx(0.1))]
     m = _mass(run, "M1")
     assert m[100] == pytest.approx(m[51], rel=1e-8) and m[150] > 1.1 * m[100]
+
+
+def test_a_slow_armature_switched_in_mid_run_keeps_an_open_valve_open(model_name, scenario, held):
+    """bl held open; its slow-armature fault arrives at 50 ms: the valve stays open (no edge
+    is invented), the chamber fills on without a pause."""
+    sc = scenario({"id": "s", "kind": "slow_armature", "target": "bl", "extra_on": 0.005, "extra_off": 0.005,
+                   "trigger": {"at": 0.05}})
+    run = held(model_name, [0, 1, 0, 0], sc, 0.1)
+    nominal = held(model_name, [0, 1, 0, 0], scenario(), 0.1)
+    np.testing.assert_allclose(run.p_ch_true, nominal.p_ch_true, rtol=1e-6)
+    if model_name == "M0":  # its coil current too: an invented off-edge would demagnetise it
+        np.testing.assert_allclose(run.trace.state("i_bl"), nominal.trace.state("i_bl"), rtol=1e-6)
