@@ -17,10 +17,15 @@ import pytest
 
 from epc_ros.models import M0, M1, M2, m0, m1, make_model, orifice
 from epc_ros.models.clutch import clutch_load, clutch_load_slope, merged_load, merged_load_slope
+from epc_ros.models.faults import ModelFaults
 from epc_ros.models.parameters import Parameters, replace
 from epc_ros.simulation import rosenbrock as rb
 
 N = 300
+
+FAULTS = ModelFaults(area_factor=(0.5, 1.0, 0.3, 1.0), stuck_open=(False, False, False, True),
+                     A_leak=2e-7, p_sup=6e5)
+"""Physical faults on every faulted term: scaled and floored areas, a leak, another supply."""
 
 
 def _m0_states(model: M0, rng: np.random.Generator, n: int):
@@ -52,9 +57,10 @@ def _same(compiled, *args, out_shape=None, dtype=float):
     return oa
 
 
-def test_m0_kernels_equal_their_python_source():
+@pytest.mark.parametrize("faults", [None, FAULTS], ids=["nominal", "faulted"])
+def test_m0_kernels_equal_their_python_source(faults):
     """mode, rhs, jac, guards and reset of M0: compiled == py_func, over all modes."""
-    model = M0()
+    model = M0(faults=faults)
     rng = np.random.default_rng(7)
     modes = set()
     for x, u in _m0_states(model, rng, N):
@@ -65,10 +71,11 @@ def test_m0_kernels_equal_their_python_source():
     assert len(modes) > 50
 
 
+@pytest.mark.parametrize("faults", [None, FAULTS], ids=["nominal", "faulted"])
 @pytest.mark.parametrize("cls", [M1, M2])
-def test_m1_m2_kernels_equal_their_python_source(cls):
+def test_m1_m2_kernels_equal_their_python_source(cls, faults):
     """rhs, jac, the valve flows and friction of M1/M2: compiled == py_func."""
-    model = cls()
+    model = cls(faults=faults)
     rng = np.random.default_rng(3)
     for _ in range(N):
         x = np.array([rng.uniform(0.5e5, 1e6), rng.uniform(-0.3, 0.3), rng.uniform(-0.001, 0.03)])
@@ -98,12 +105,15 @@ def test_shared_functions_equal_their_python_source():
         _same(merged_load_slope, x, 1.2e6, -9.75e7, 3.15e9, 1e4)
 
 
-def test_m0_jacobian_matches_differences_of_the_rhs():
+@pytest.mark.parametrize("faults", [None, FAULTS], ids=["nominal", "faulted"])
+@pytest.mark.parametrize("x_sl", [4e-4, 2e-4])
+def test_m0_jacobian_matches_differences_of_the_rhs(x_sl, faults):
     """The frozen-mode Jacobian (analytic valves, differenced chamber) against central
-    differences of the compiled rhs, at states inside one mode."""
-    model = M0()
+    differences of the compiled rhs, at states inside one mode (sl fully open, or on its
+    area ramp)."""
+    model = M0(faults=faults)
     x = model.initial_state()
-    x[0], x[1], x[2] = 1.2, 0.05, 4e-4  # sl open and moving, free
+    x[0], x[1], x[2] = 1.2, 0.05, x_sl  # sl open and moving, free
     x[13], x[15], x[14] = 4e5, 0.01, 0.02
     x[12] = x[13] * (model.p.V_d + x[15] * model.p.A_pst) / (model.p.R * 293.0)
     u = np.array([1.0, 0.0, 0.0, 0.0])
@@ -117,12 +127,14 @@ def test_m0_jacobian_matches_differences_of_the_rhs():
         np.testing.assert_allclose(J[:, j], col, rtol=2e-3, atol=1e-6 * np.max(np.abs(col)) + 1e-9)
 
 
+@pytest.mark.parametrize("faults", [None, FAULTS], ids=["nominal", "faulted"])
 @pytest.mark.parametrize("n_pol", [1.0, 1.4])
 @pytest.mark.parametrize("name", ["M1", "M2"])
-def test_m1_m2_jacobian_matches_differences_of_the_rhs(name, n_pol):
+def test_m1_m2_jacobian_matches_differences_of_the_rhs(name, n_pol, faults):
     """M1/M2's analytic Jacobian against central differences of the rhs, isothermal and
-    polytropic, with valves open on both sides and the piston moving (friction sigmoid steep)."""
-    model = make_model(name, replace(Parameters(), {"n_pol": n_pol, "u_fr": 1e4}))
+    polytropic, with valves open on both sides and the piston moving (friction sigmoid steep),
+    with and without faults (leak, scaled and floored areas)."""
+    model = make_model(name, replace(Parameters(), {"n_pol": n_pol, "u_fr": 1e4}), faults=faults)
     u = np.array([0.7, 0.3, 0.2, 0.5])
     for x in (np.array([4e5, 0.02, 0.01]), np.array([2.5e5, -0.05, 0.004]), np.array([6e5, 1e-4, 0.016])):
         J = model.jac(x, u)
