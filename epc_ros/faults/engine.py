@@ -21,6 +21,7 @@ commanded (trigger time, command time) and the step time it took effect.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -64,7 +65,7 @@ class FaultEngine:
         self.state = {f.id: ARMED for f in scenario.faults}
         self.t_on: dict[str, float] = {}
         self._order: list[str] = []  # ids in effect, in the order they took effect
-        self._commands: list[tuple[str, bool, float]] = []
+        self._commands: deque[tuple[str, bool, float]] = deque()  # (appended from any thread)
         self._started = False
         self.events: list[FaultEvent] = []
         self.channels = {s: SensorChannel(s, scenario, dt) for s in ("p_ch", "x_pst")}
@@ -72,7 +73,8 @@ class FaultEngine:
     # ------------------------------------------------------------------ commands
     def command(self, fault_id: str, active: bool, t: float) -> None:
         """Activate (``active``) or clear fault ``fault_id`` at the next step; commanded at
-        ``t`` [s]. FaultError for an unknown id."""
+        ``t`` [s]. FaultError for an unknown id. Safe to call from another thread than the
+        one stepping (a parameter callback)."""
         self.scenario.fault(fault_id)
         self._commands.append((fault_id, bool(active), float(t)))
 
@@ -87,8 +89,8 @@ class FaultEngine:
         for f in self.scenario.faults:
             if self.state[f.id] == ACTIVE and self._due_to_clear(f, t):
                 new.append(self._set(f, CLEARED, self.t_on[f.id] + self._duration(f), t))
-        commands, self._commands = self._commands, []
-        for fid, active, t_cmd in commands:
+        while self._commands:
+            fid, active, t_cmd = self._commands.popleft()
             f = self._by_id[fid]
             if active and self.state[fid] != ACTIVE:
                 new.append(self._set(f, ACTIVE, t_cmd, t))
