@@ -14,7 +14,6 @@ Never a traceback. Python warnings become one line ``PROG: warning: ...`` each.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import warnings
@@ -27,10 +26,11 @@ from tqdm import tqdm
 
 from ..control.profiles import ProfileError
 from ..evaluation.indices import DeviationError
+from ..faults.scenario import Command, FaultError, Scenario, parse_command
 from ..io.atomic import check_interrupted, deferred_signals, remembered_interrupts
 from ..io.bags import BagError
 from ..io.table import TableError
-from ..models.parameters import ParameterError
+from ..models.parameters import ParameterError, outside
 from ..simulation import ScheduleError, SolverError
 
 EXIT_USAGE = 2
@@ -44,7 +44,7 @@ class UsageError(ValueError):
 
 INPUT_ERRORS: tuple[type[Exception], ...] = (
     UsageError, ParameterError, ScheduleError, ProfileError, TableError, BagError, DeviationError,
-    SolverError,
+    SolverError, FaultError,
 )
 """Errors that mean "this input cannot be used" (each with a message naming the problem)."""
 
@@ -77,11 +77,17 @@ def fail(prog: str, message: object) -> int:
 def seconds(flag: str, value: float, *, low: float, high: float, low_open: bool = True) -> float:
     """``value`` if it is a finite number of seconds in (low, high] (``[low, high]`` with
     ``low_open=False``); raises UsageError naming ``flag`` and the range."""
-    inside = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
-    if not inside:
-        lb = "(" if low_open else "["
-        raise UsageError(f"{flag}={value!r} s is outside {lb}{low:g}, {high:g}] s")
+    interval = outside(value, low, high, low_open=low_open)
+    if interval is not None:
+        raise UsageError(f"{flag}={value!r} s is outside {interval} s")
     return value
+
+
+def fault_commands(scenario: Scenario | None, items: list[str]) -> list[Command]:
+    """The ``--command ID=on@T`` items for ``scenario``; UsageError without a scenario."""
+    if items and scenario is None:
+        raise UsageError("--command needs --faults (the scenario that defines the fault ids)")
+    return [parse_command(item, scenario) for item in items] if scenario is not None else []
 
 
 def output_file(flag: str, path: Path) -> Path:
