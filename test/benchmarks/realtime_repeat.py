@@ -4,7 +4,8 @@
 Runs ``pytest test/nodes/test_realtime.py`` ``--runs`` times in a row (default 20), each with
 ``--busy`` processes ``python3 -c 'while True: pass'`` (default 1) on the normal scheduler
 beside it, started before and killed after each run. Prints one line per run (passed,
-failed, the figures the tests print: hold offsets, ramp RMS against offline) and at the end
+failed, the figures the tests print: hold offsets, ramp RMS against offline; the failed tests
+with their reason) and at the end
 the number of runs in which every test passed.
 
     python test/benchmarks/realtime_repeat.py [--runs 20] [--busy 1] [-k EXPR]
@@ -30,7 +31,7 @@ def busy_loops(n: int) -> list[subprocess.Popen]:
 
 
 def one_run(busy: int, select: str | None) -> tuple[bool, str, list[str]]:
-    """(all passed, pytest's summary line, the tests' printed figures) of one run."""
+    """(all passed, pytest's summary line, the tests' printed figures and pytest's FAILED lines) of one run."""
     loops = busy_loops(busy)
     try:
         cmd = [sys.executable, "-m", "pytest", "-q", "-s", "-p", "no:cacheprovider", "test/nodes/test_realtime.py"]
@@ -42,7 +43,9 @@ def one_run(busy: int, select: str | None) -> tuple[bool, str, list[str]]:
             p.kill()
             p.wait()
     summary = next((line for line in reversed(out.splitlines()) if " passed" in line or " failed" in line), "?")
-    return "failed" not in summary and "error" not in summary and "passed" in summary, summary, FIGURES.findall(out)
+    failed = [line[:300] for line in out.splitlines() if line.startswith(("FAILED ", "ERROR "))]
+    return ("failed" not in summary and "error" not in summary and "passed" in summary, summary,
+            FIGURES.findall(out) + failed)
 
 
 def main() -> None:
