@@ -74,8 +74,8 @@ class EcuParams:
     safe_position: float = spec(0.0, "m", "any", "where timeout_reaction safe_position moves the piston (0: engaged)")
     safe_speed: float = spec(0.01, "m/s", "pos", "set-point speed towards safe_position")
     recovery_setpoints: int = spec(4, "-", "count", "fresh set-points (or samples) after a timeout before it passes")
-    measurement_timeout: float = spec(0.05, "s", "nonneg",
-                                      "no plant sample this long raises P0805-31 and closes the valves (0: not monitored)")
+    measurement_timeout: float = spec(0.05, "s", "nonneg", "no plant sample this long raises P0805-31 and "
+                                      "closes the valves (0: not monitored)")
     x_plausible_min: float = spec(-0.006, "m", "any", "lowest plausible x_pst (the lower stop -5 mm, less 1 mm)")
     x_plausible_max: float = spec(0.031, "m", "any", "highest plausible x_pst (the upper stop 30 mm, plus 1 mm)")
     p_plausible_min: float = spec(1e4, "Pa", "nonneg", "lowest plausible absolute p_ch")

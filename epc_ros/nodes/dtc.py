@@ -31,7 +31,7 @@ OK, WARN, ERROR = b"\x00", b"\x01", b"\x02"
 def code_status(code: TroubleCode, hardware_id: str) -> DiagnosticStatus:
     """One code as a DiagnosticStatus."""
     level = ERROR if code.active else WARN if code.status & Status.CONFIRMED_DTC else OK
-    bits = [b.name.lower() for b in Status if code.status & b]
+    bits = [str(b.name).lower() for b in Status if code.status & b]
     values = [("status", f"0x{int(code.status):02X}"), ("bits", " ".join(bits)), ("fdc", str(code.fdc)),
               ("occurrences", str(code.occurrences)),
               ("first_failed", "" if code.first_failed is None else f"{code.first_failed:.6f}"),
