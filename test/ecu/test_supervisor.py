@@ -5,7 +5,14 @@ from __future__ import annotations
 import pytest
 
 from epc_ros.ecu import EcuParams, EcuSupervisor
-from epc_ros.ecu.supervisor import CLOSED, EXHAUST, MEASUREMENT_TIMEOUT, POSITION_RANGE, PRESSURE_RANGE, SETPOINT_TIMEOUT
+from epc_ros.ecu.supervisor import (
+    CLOSED,
+    EXHAUST,
+    MEASUREMENT_TIMEOUT,
+    POSITION_RANGE,
+    PRESSURE_RANGE,
+    SETPOINT_TIMEOUT,
+)
 from epc_ros.models.parameters import ParameterError
 
 P, X = 3e5, 0.008
