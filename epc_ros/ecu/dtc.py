@@ -90,13 +90,16 @@ class TroubleCode:
     last_failed: float | None = None
     last_change: float | None = field(default=None)
 
-    @property
-    def active(self) -> bool:
-        """testFailed: the monitor's last qualified result was failed."""
-        return bool(self.status & Status.TEST_FAILED)
+    active: bool = False
+    """testFailed: the monitor's last qualified result was failed (the status bit, kept as a
+    bool: the monitors ask on every sample)."""
 
     def report(self, t: float, result: Report) -> bool:
         """Apply one report at time ``t`` [s]; True if the status byte changed."""
+        if self.fdc == FDC_MIN and result is not Report.PREFAILED and result is not Report.FAILED:
+            return False  # qualified passed already: nothing changes (the per-sample path)
+        if self.fdc == FDC_MAX and (result is Report.PREFAILED or result is Report.FAILED):
+            return False
         d = self.spec.debounce
         if result is Report.PREFAILED:
             self.fdc = min(FDC_MAX, (0 if d.jump and self.fdc < 0 else self.fdc) + d.step_failed)
@@ -126,6 +129,7 @@ class TroubleCode:
         else:
             status &= ~(Status.TEST_FAILED | Status.WARNING_INDICATOR_REQUESTED)
         self.status = status
+        self.active = failed
         if status != before:
             self.last_change = t
             return True
@@ -133,7 +137,7 @@ class TroubleCode:
 
     def clear(self) -> None:
         """ClearDiagnosticInformation: status 0x50, counter and history reset."""
-        self.status, self.fdc, self.occurrences = CLEARED, 0, 0
+        self.status, self.fdc, self.occurrences, self.active = CLEARED, 0, 0, False
         self.first_failed = self.last_failed = self.last_change = None
 
 
