@@ -23,6 +23,7 @@ JOINT_STATES = "/epc/joint_states"  # sensor_msgs/msg/JointState: joint PISTON_J
 CHAMBER_PRESSURE = "/epc/chamber_pressure"  # sensor_msgs/msg/FluidPressure: p_ch [Pa abs], stamp t_k
 PISTON_JOINT = "piston"
 """The joint name of the piston in ``/epc/joint_states``."""
+FAULT_EVENTS = "/epc/fault_events"  # diagnostic_msgs/msg/DiagnosticStatus: the plant's fault changes
 DTC = "/epc/dtc"  # diagnostic_msgs/msg/DiagnosticArray: the controller's trouble codes and status bits
 CLOCK = "/clock"  # rosgraph_msgs/msg/Clock, global
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/msg/DiagnosticArray, global

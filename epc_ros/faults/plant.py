@@ -73,9 +73,10 @@ class FaultedPlant:
                 out[j] = 0.0
         return out
 
-    def advance_to(self, t: float, u) -> np.ndarray:
-        """Integrate to ``t`` [s] with duty cycles ``u`` held; the state there."""
-        return self.stepper.advance_to(t, self.inputs(u))
+    def advance_to(self, t: float, u, **options: int) -> np.ndarray:
+        """Integrate to ``t`` [s] with duty cycles ``u`` held (``options``: the Stepper's, e.g.
+        ``max_steps``); the state there."""
+        return self.stepper.advance_to(t, self.inputs(u), **options)
 
     def begin_step(self, t: float | None = None) -> list[FaultEvent]:
         """The fault changes due at step time ``t`` (default: the stepper's time) and their events."""

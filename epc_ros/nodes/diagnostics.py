@@ -146,7 +146,8 @@ class PlantSample:
     most solver steps in one step period since the previous sample; rejected_duty: duty
     cycles rejected (NaN, inf, outside [0, 1]); failures/holding/reason: :class:`SolverHealth`;
     timing: the deadline loop's lateness over the steps since the previous sample (None
-    when the plant does not step on deadlines); state: "waiting", "stepping" or "stopped".
+    when the plant does not step on deadlines); state: "waiting", "stepping" or "stopped";
+    faults: the fault ids in effect (None: the plant has no fault scenario).
     """
 
     wall: float
@@ -159,6 +160,7 @@ class PlantSample:
     reason: str
     timing: Lateness | None = None
     state: str = "stepping"
+    faults: tuple[str, ...] | None = None
 
 
 def plant_status(prev: PlantSample, cur: PlantSample, *, expected_rate: float | None, budget: int,
@@ -194,6 +196,8 @@ def plant_status(prev: PlantSample, cur: PlantSample, *, expected_rate: float | 
         ("rate expected [Hz]", f"{expected_rate:g}" if expected_rate else "n/a"),
         ("steps published", str(cur.published)),
     ]
+    if cur.faults is not None:
+        values.append(("faults active", " ".join(cur.faults) or "none"))
     timing = cur.timing
     if timing is not None:
         prev_timing = prev.timing or Lateness(0, math.nan, math.nan, math.nan, 0, 0)
@@ -328,7 +332,8 @@ def plant_sample(plant: Any, prev: PlantSample | None) -> PlantSample:
     health = plant.health
     return PlantSample(time.monotonic(), plant.n_steps, plant.stepper.n_steps, health.take_max(),
                        plant.n_bad_duty, health.failures, health.holding, health.reason,
-                       loop.log.figures(since) if loop is not None else None, plant.state)
+                       loop.log.figures(since) if loop is not None else None, plant.state,
+                       plant.faults.active_ids() if plant.faults is not None else None)
 
 
 def attach_plant(plant: Any) -> DiagnosticsPublisher:

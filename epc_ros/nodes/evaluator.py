@@ -27,7 +27,10 @@ the node clock unless ``use_sim_time``; under ``use_sim_time`` the node clock wh
 
 The plant's conditions (``model``, disturbances, overrides from its
 ``model_params_file``) are queried from its parameter services and kept up to date from
-``/parameter_events``; they go into the bag's ``custom_data``. On SIGINT/SIGTERM (or after
+``/parameter_events``; they go into the bag's ``custom_data``, the scenario of its
+``faults_file`` as ``faults`` (:func:`~epc_ros.faults.run.scenario_condition`). The events on
+``/epc/fault_events`` are not recorded in the bag: they go, as received, to the report
+(``fault_events``). On SIGINT/SIGTERM (or after
 ``duration``) the queues are drained, the bag is finalised, and, with ``reference_bag``,
 the deviation indices are published on ``/epc/deviation`` and written with the message
 counts to the JSON report beside the bag (``<bag>.json``).
@@ -46,6 +49,7 @@ from operator import itemgetter
 from pathlib import Path
 from typing import Any, cast
 
+from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.parameter import Parameter, parameter_value_to_python
@@ -58,6 +62,8 @@ from std_msgs.msg import Float64MultiArray
 
 from .. import topics
 from ..evaluation import DeviationError, deviation_of, tracking
+from ..faults import FaultError, load_scenario
+from ..faults.run import FAULTS_KEY, scenario_condition
 from ..io.bags import FLUSH_PERIOD, BagError, BagWriter, read_bag, trace_from_bag
 from ..io.conditions import condition_text as _fmt
 from ..io.formats import load_trace
@@ -73,6 +79,7 @@ from ._common import (
     setting,
     validate_settings,
 )
+from .faults import QOS as FAULT_QOS
 
 OUTPUTS: tuple[str, ...] = (topics.STATE, topics.P_CH, topics.X_PST, topics.JOINT_STATES, topics.CHAMBER_PRESSURE)
 RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, *OUTPUTS)
@@ -80,7 +87,7 @@ RECORDED: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF, *OUTPUTS)
 """The plant's per-step outputs, stamped alike."""
 TOPIC_NAMES: tuple[str, ...] = (*(topics.local(t) for t in topics.TYPES), *topics.TYPES)
 """What ``topics`` may list: relative (in the node's namespace) or absolute EPC topic names."""
-PLANT_PARAMETERS: tuple[str, ...] = ("model", *DISTURBANCES, "model_params_file")
+PLANT_PARAMETERS: tuple[str, ...] = ("model", *DISTURBANCES, "model_params_file", "faults_file")
 
 
 _CLOCK_CDR = {0: struct.Struct(">iI"), 1: struct.Struct("<iI")}
@@ -174,6 +181,9 @@ class EvaluatorNode(StoppableNode):
         self._params = AsyncParameterClient(self, self.plant)
         self._query: Future | None = None
         self.create_subscription(ParameterEvent, "/parameter_events", self._on_parameter_event, 100)
+        self.fault_events: list[dict[str, str]] = []  # /epc/fault_events as received: their values
+        self.epc_subscription(DiagnosticStatus, topics.FAULT_EVENTS,
+                              lambda m: self.fault_events.append({kv.key: kv.value for kv in m.values}), FAULT_QOS)
         self._query_timer = self.create_timer(0.1, self._query_plant)
         self.get_logger().info(f"recording {', '.join(self.counts)} to {self.path}")
         self._taking.start()
@@ -298,6 +308,12 @@ class EvaluatorNode(StoppableNode):
         self._set_conditions({k: v for k, v in changed.items() if k in PLANT_PARAMETERS})
 
     def _set_conditions(self, values: dict[str, object]) -> None:
+        faults_file = values.pop("faults_file", None)
+        if faults_file:
+            try:
+                self.conditions[FAULTS_KEY] = scenario_condition(load_scenario(str(faults_file)))
+            except FaultError as exc:
+                self.get_logger().warning(f"conditions: {exc}")
         path = values.pop("model_params_file", None)
         if path:
             p_names = set(symbols(Parameters))
@@ -331,7 +347,8 @@ class EvaluatorNode(StoppableNode):
         writer.close()
         self.writer = None
         report: dict[str, object] = {"bag": str(self.path), "messages": self.counts,
-                                     "conditions": self.conditions, "reference_bag": self.reference or None}
+                                     "conditions": self.conditions, "reference_bag": self.reference or None,
+                                     "fault_events": self.fault_events}
         if self.reference:
             try:
                 dev = deviation_of(load_trace(self.reference), trace_from_bag(self.path))

@@ -32,6 +32,14 @@ not integrate (publishing it on the grid as usual), logs once per fault, and int
 from that state at the next step; the first step that integrates ends the fault. Health
 (timing, rejected duty cycles, solver) goes to ``/diagnostics`` at 1 Hz
 (:mod:`epc_ros.nodes.diagnostics`).
+
+Faults (``faults_file``, docs/faults.md): the stepper is a
+:class:`~epc_ros.faults.FaultedPlant`; each step applies the fault changes due at t_k, then
+publishes through the sensor stage (a dropped sample: no ``/epc/p_ch`` and
+``/epc/chamber_pressure``, or no ``/epc/x_pst`` and ``/epc/joint_states``, that step;
+``/epc/state`` and the joint velocity stay true), then integrates on with the physical
+faults in effect. ``faults.<id>.active`` and ``/epc/fault_events``: :mod:`epc_ros.nodes.faults`.
+Without ``faults_file`` none of this runs: the outputs are bit-identical to a plant without it.
 """
 
 from __future__ import annotations
@@ -49,6 +57,7 @@ from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
+from ..faults import FaultedPlant, load_scenario
 from ..io.bags import BAG_EPOCH_NS
 from ..models import MODELS, Model, make_model
 from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, split_overrides, valid_duty
@@ -69,6 +78,7 @@ from ._common import (
 )
 from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_publishers, node_names, readers_seen
 from .diagnostics import SolverHealth, attach_plant
+from .faults import FaultInjection, check_overrides
 
 SIM_EPOCH_NS = BAG_EPOCH_NS
 """``/clock`` at t = 0 in ``sim`` mode (2026-01-01T00:00:00Z, as the generated bags)."""
@@ -106,6 +116,8 @@ class PlantConfig:
     t_end: float = setting(0.0, "stop stepping at this simulated time (0: never)", unit="s", lo=0.0, hi=1e9)
     max_solver_steps: int = setting(1000, "solver steps allowed per step period; beyond, the step fails and the "
                                     "state is held", unit="steps", lo=1, hi=10_000_000)
+    faults_file: str = setting("", "fault scenario YAML (docs/faults.md; empty: no faults); its faults get the "
+                               "parameters faults.<id>.active")
 
     def __post_init__(self) -> None:
         validate_settings(self)
@@ -138,7 +150,9 @@ class PlantNode(StoppableNode):
         p, d_file = split_overrides(overrides)
         d = self.declare_config(Disturbances, d_file)
         model = make_model(cfg.model, p, d)
-        self.stepper = Stepper(model)
+        scenario = load_scenario(cfg.faults_file) if cfg.faults_file else None  # FaultError: exit 2
+        self.faulted = None if scenario is None else FaultedPlant(model, scenario, 1.0 / self.rate_hz)
+        self.stepper = Stepper(model) if self.faulted is None else self.faulted.stepper
         Stepper(model).advance_to(self._warm_up_dt, np.full(4, 0.5))  # load the compiled kernels now, not at step 1
         self.conditions = conditions_of(model)
         self._pending_model: Model | None = None  # a disturbance change for the stepping thread
@@ -180,10 +194,13 @@ class PlantNode(StoppableNode):
         self._start_wait = StartWait(self, cfg.start_timeout)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
         self._step_timer: Timer | None = None
+        self.faults = None if self.faulted is None else FaultInjection(self, self.faulted, self.sim_time)
+        check_overrides(self, scenario)
         self.diagnostics = attach_plant(self)
         self.get_logger().info(
             f"{cfg.model} at {self.rate_hz:g} Hz, clock_mode={self.clock_mode}"
-            f"{' lockstep' if self.lockstep else ''}, conditions {self.conditions}")
+            f"{' lockstep' if self.lockstep else ''}, conditions {self.conditions}"
+            f"{f', faults {cfg.faults_file} ({len(scenario.faults)})' if scenario else ''}")
 
     def realtime_request(self) -> RealtimeConfig | None:
         """Real-time scheduling when a thread of ours paces the steps (not lockstep, not /clock)."""
@@ -197,13 +214,28 @@ class PlantNode(StoppableNode):
             self.config = config
             return
         assert isinstance(config, Disturbances)
-        model = self.stepper.model.with_disturbances(config)
+        base = self.stepper.model if self.faulted is None else self.faulted.base
+        model = base.with_disturbances(config)
         if self.loop is not None and self.loop.running:
             self._pending_model = model
         else:
-            self.stepper.model = model
+            self._set_model(model)
         self.conditions = conditions_of(model)
         self.get_logger().info(f"disturbances now {({k: getattr(config, k) for k in sorted(changed)})}")
+
+    def _set_model(self, model: Model) -> None:
+        """A new nominal model for the stepper (with faults: those in effect stay)."""
+        if self.faulted is None:
+            self.stepper.model = model
+        else:
+            self.faulted.set_model(model)
+
+    def sim_time(self) -> float:
+        """The plant's simulated time now [s]: on the wall-clock grid the time of this wall
+        instant, else (lockstep, following /clock, not started) the last step's."""
+        if self.loop is not None:
+            return (time.monotonic() - self.loop.grid.wall0) * self.loop.grid.rtf
+        return self.stepper.t
 
     # ------------------------------------------------------------ inputs
     def _on_duty(self, j: int, value: float) -> None:
@@ -319,7 +351,8 @@ class PlantNode(StoppableNode):
             self._stop_stepping()
             return False
         if self._pending_model is not None:
-            self.stepper.model, self._pending_model = self._pending_model, None
+            self._set_model(self._pending_model)
+            self._pending_model = None
         if k > 0:
             self._advance(t_k)  # u: latched at the previous grid point
         self._k = k
@@ -354,8 +387,9 @@ class PlantNode(StoppableNode):
         on a solver failure hold the last valid state up to ``t`` (logged once per fault)."""
         t0, n0 = self.stepper.t, self.stepper.n_steps
         periods = max(1, math.ceil((t - t0) * self.rate_hz - 1e-6))
+        stepper = self.stepper if self.faulted is None else self.faulted  # the latter: through the input stage
         try:
-            self.stepper.advance_to(t, self.u, max_steps=self.max_solver_steps * periods)
+            stepper.advance_to(t, self.u, max_steps=self.max_solver_steps * periods)
         except SolverError as exc:
             self.stepper.hold_to(t)
             if self.health.fail(str(exc)):
@@ -387,22 +421,32 @@ class PlantNode(StoppableNode):
     def _publish(self, stamp_ns: int) -> None:
         """Publish step ``stamp_ns`` [ns]: the stamped p_ch and joint state first (what the
         controller waits for), then the Float64 p_ch and x_pst, /clock (sim mode) and the state
-        (the recorder pairs the unstamped ones by count)."""
+        (the recorder pairs the unstamped ones by count). With faults: the changes due at this
+        step first, then the published values (None: that signal's topics skip this step)."""
         x = self.stepper.x
-        p_ch, x_pst = self.stepper.model.outputs(x)
+        if self.faults is None:
+            p_ch, x_pst = self.stepper.model.outputs(x)
+        else:
+            self.faults.begin_step(self.stepper.t)
+            p_ch, x_pst = self.faulted.publish()  # type: ignore[union-attr]
+            x = self.stepper.x  # an M0 coil opened at this step has no current
         sec, nanosec = divmod(stamp_ns, 10**9)
         m = self._msg_pressure
-        m.header.stamp.sec, m.header.stamp.nanosec = sec, nanosec
-        m.fluid_pressure = float(p_ch)
-        self.pub_pressure.publish(m)
         j = self._msg_joints
-        j.header.stamp.sec, j.header.stamp.nanosec = sec, nanosec
-        j.position[0], j.velocity[0] = x_pst, x[self._i_v]
-        self.pub_joints.publish(j)
-        self._msg_p_ch.data = float(p_ch)
-        self.pub_p_ch.publish(self._msg_p_ch)
-        self._msg_x_pst.data = float(x_pst)
-        self.pub_x_pst.publish(self._msg_x_pst)
+        if p_ch is not None:
+            m.header.stamp.sec, m.header.stamp.nanosec = sec, nanosec
+            m.fluid_pressure = float(p_ch)
+            self.pub_pressure.publish(m)
+        if x_pst is not None:
+            j.header.stamp.sec, j.header.stamp.nanosec = sec, nanosec
+            j.position[0], j.velocity[0] = x_pst, x[self._i_v]
+            self.pub_joints.publish(j)
+        if p_ch is not None:
+            self._msg_p_ch.data = float(p_ch)
+            self.pub_p_ch.publish(self._msg_p_ch)
+        if x_pst is not None:
+            self._msg_x_pst.data = float(x_pst)
+            self.pub_x_pst.publish(self._msg_x_pst)
         if self.pub_clock is not None:
             self._msg_clock.clock.sec, self._msg_clock.clock.nanosec = sec, nanosec
             self.pub_clock.publish(self._msg_clock)
