@@ -78,12 +78,12 @@ class FaultInjection:
         self._mirroring = threading.local()
         self.latency: list[float] = []
         self.n_events = 0
-        node.add_post_set_parameters_callback(self._on_set)
         for f in scenario.faults:
             d = ParameterDescriptor(description=f"fault {f.id} ({f.kind} {f.target}) in effect; set: at the next "
                                     "plant step")
             if node.declare_parameter(parameter_name(f.id), False, d).value:  # a start-up override
                 self._command(f.id, True)
+        node.add_post_set_parameters_callback(self._on_set)  # after declaring: a declaration is no command
         self._timer = node.create_timer(MIRROR_PERIOD, self._mirror_states,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
 

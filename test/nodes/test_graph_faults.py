@@ -1,0 +1,169 @@
+"""Fault scenarios on the graph (issue 22): the plant's ``faults_file``, ``faults.<id>.active``,
+``/epc/fault_events``, the evaluator's bag metadata and report.
+
+Command-to-effect (wall clock): the wall time of the start of the plant step that applied a
+``faults.<id>.active`` set minus the wall time of the parameter callback; the promise is the
+next plant step (1 ms at 1 kHz).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus
+
+from epc_ros import topics
+from epc_ros.faults import Scenario, load_scenario
+from epc_ros.faults.run import FAULTS_KEY, recorded_scenario, simulate_faulted
+from epc_ros.io.bags import read_bag
+from epc_ros.models import make_model
+from epc_ros.nodes.evaluator import EvaluatorNode
+from epc_ros.nodes.faults import QOS as EVENTS_QOS
+from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.replay import ReplayNode
+from epc_ros.simulation import reference_clutch_cycle
+
+LOCKSTEP_SCENARIO = """\
+faults:
+  - {id: sl_closed, kind: stuck_closed, target: sl, trigger: {at: 0.2}}
+  - {id: x_bias, kind: bias, target: x_pst, bias: 1.0e-3, trigger: {at: 0.3}, duration: 0.1}
+"""
+COMMAND_SCENARIO = """\
+faults:
+  - {id: x_bias, kind: bias, target: x_pst, bias: 0.01, trigger: {on: command}}
+"""
+N_COMMANDS = 20
+
+
+class Events:
+    """/epc/fault_events as received: the values of each DiagnosticStatus (and its level, name)."""
+
+    def __init__(self, graph) -> None:
+        self._lock = threading.Lock()
+        self.items: list[dict[str, str]] = []
+        node = graph.probe(name="fault_events_probe", record=())
+        node.create_subscription(DiagnosticStatus, topics.local(topics.FAULT_EVENTS), self._on, EVENTS_QOS)
+
+    def _on(self, msg: DiagnosticStatus) -> None:
+        with self._lock:
+            self.items.append({"name": msg.name, "level": msg.level[0], "message": msg.message,
+                               **{kv.key: kv.value for kv in msg.values}})
+
+    def all(self) -> list[dict[str, str]]:
+        with self._lock:
+            return list(self.items)
+
+
+def scenario_file(tmp_path: Path, text: str) -> str:
+    path = tmp_path / "faults.yaml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_lockstep_with_faults_equals_offline_and_the_bag_names_them(graph, tmp_path, duty_csv):
+    """Lockstep plant with a scenario == simulate_faulted of the same file (the offline plant of
+    epc-sim/epc-closed-loop --faults); the events carry the step they took effect; the
+    evaluator's bag says which faults it had (epc-eval prints them), its report has the events."""
+    t_end, n = 0.7, 701
+    faults = scenario_file(tmp_path, LOCKSTEP_SCENARIO)
+    probe = graph.probe()
+    events = Events(graph)
+    bag = tmp_path / "run"
+    evaluator = graph.add(EvaluatorNode, bag=str(bag), use_sim_time=True)
+    plant = graph.add(PlantNode, model="M0", clock_mode="sim", lockstep=True, t_end=t_end, faults_file=faults,
+                      wait_for_subscribers=3, start_delay=1.0)  # probe, evaluator, replay
+    graph.add(ReplayNode, file=str(duty_csv), lockstep=True)
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) >= n, timeout=90), probe.count(topics.X_PST)
+    assert graph.wait_for(lambda: evaluator.counts[topics.X_PST] == n, timeout=10), evaluator.counts
+    _, p_ch, x_pst = probe.outputs(rate_hz=1000.0)
+    run = simulate_faulted(make_model("M0"), reference_clutch_cycle(), load_scenario(faults), t_end, dt_out=1e-3)
+    assert p_ch.size == run.trace.t.size == n
+    np.testing.assert_array_equal(np.column_stack([p_ch, x_pst]), np.column_stack([run.trace.p_ch, run.trace.x_pst]))
+    # the faults matter: a closed supply valve from 0.2 s, the published x_pst biased 0.3-0.4 s
+    nominal = simulate_faulted(make_model("M0"), reference_clutch_cycle(), Scenario(), t_end, dt_out=1e-3)
+    np.testing.assert_array_equal(p_ch[:201], nominal.trace.p_ch[:201])
+    assert np.max(np.abs(p_ch[201:] - nominal.trace.p_ch[201:])) > 1e4
+    np.testing.assert_allclose(x_pst[300:400] - run.x_pst_true[300:400], 1e-3, rtol=1e-9)
+    np.testing.assert_array_equal(probe.array(topics.STATE)[:, 0], run.trace.states[:, 0])  # /epc/state is true
+    # events: those of the offline run, in order, with their commanded and step times
+    assert graph.wait_for(lambda: len(events.all()) == len(run.events), timeout=5), events.all()
+    got = [(e["id"], e["state"], float(e["t_command"]), float(e["t_step"])) for e in events.all()]
+    assert got == [(e.id, e.state, e.t_command, e.t_step) for e in run.events]
+    assert ("sl_closed", "active", 0.2, 0.2) in got and ("x_bias", "cleared", 0.4, 0.4) in got
+    first = events.all()[2]
+    assert first["name"] == "epc_plant/fault/sl_closed" and first["level"] == 1 and first["kind"] == "stuck_closed"
+    assert plant.faults.active_ids() == ("sl_closed",)
+    # triggers are mirrored into the parameters
+    assert graph.wait_for(lambda: plant.get_parameter("faults.sl_closed.active").value, timeout=2)
+    assert not plant.get_parameter("faults.x_bias.active").value
+    evaluator.finish()
+    recorded = read_bag(bag)
+    assert recorded_scenario(recorded.custom_data).as_dict() == load_scenario(faults).as_dict()
+    report = json.loads(Path(f"{bag}.json").read_text())
+    assert report["conditions"][FAULTS_KEY] == recorded.custom_data[FAULTS_KEY]
+    assert [(e["id"], e["state"]) for e in report["fault_events"]] == [(e.id, e.state) for e in run.events]
+    res = subprocess.run([sys.executable, "-m", "epc_ros.cli.eval", "--reference", str(bag), "--candidate", str(bag)],
+                         env=graph.env, capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert "fault sl_closed: stuck_closed sl at 0.2 s" in res.stdout and "fault x_bias: bias x_pst" in res.stdout
+
+
+def test_fault_parameter_takes_effect_at_the_next_wall_clock_step(graph, tmp_path):
+    """On the wall clock each set of faults.x_bias.active is in effect at the next step: the
+    event says the step (t_step), the published x_pst is biased from exactly that step's stamp
+    on (cleared: from that step on unbiased), and the set-to-step wall time is printed."""
+    faults = scenario_file(tmp_path, COMMAND_SCENARIO)
+    probe = graph.probe(record=(topics.JOINT_STATES,))
+    events = Events(graph)
+    plant = graph.add(PlantNode, model="M1", faults_file=faults, wait_for_subscribers=1)
+    assert graph.wait_for(lambda: probe.count(topics.JOINT_STATES) > 100, timeout=20)
+    for i in range(N_COMMANDS):
+        on = i % 2 == 0
+        (res,) = graph.set_parameters("epc_plant", **{"faults.x_bias.active": on})
+        assert res.successful, res.reason
+        assert graph.wait_for(lambda: len(events.all()) == 2 + i, timeout=5), events.all()
+        e = events.all()[-1]
+        assert e["state"] == ("active" if on else "cleared")
+        t_command, t_step = float(e["t_command"]), float(e["t_step"])
+        assert t_step > 0.0 and abs(t_step - t_command) < 0.05, e  # stamped on the plant's own clock
+        stamp = plant._epoch_ns + round(t_step * 1000) * 1_000_000
+        assert graph.wait_for(lambda: probe.stamped(topics.JOINT_STATES)[0][-1] > stamp, timeout=5)
+        stamps, x = probe.stamped(topics.JOINT_STATES)
+        j = int(np.searchsorted(stamps, stamp))
+        assert stamps[j] == stamp
+        jump = x[j] - x[j - 1]  # the piston rests: the step is the bias alone
+        assert abs(jump - (0.01 if on else -0.01)) < 1e-6, (i, jump)
+        graph.wait_for(lambda: False, timeout=0.05)
+    lat = np.array(plant.faults.latency) * 1e3
+    assert lat.size == N_COMMANDS
+    print(f"\ncommand-to-effect over {lat.size} sets [ms]: p50 {np.percentile(lat, 50):.3f} "
+          f"p99 {np.percentile(lat, 99):.3f} max {lat.max():.3f}")
+    assert np.percentile(lat, 50) < 1.5  # the next 1 ms step, with the stepping thread's wake-up
+    assert lat.max() < 20.0  # on a shared machine a step may start late, never a step is skipped
+
+
+def test_bad_faults_file_and_unknown_fault_parameters_are_refused(graph, tmp_path):
+    """A bad faults_file: one line naming entry and field, exit 2; an unknown faults.<id>.active:
+    exit 2 at start-up, refused at run time."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("faults:\n  - {id: leak, kind: leak, target: chamber, area: 1, trigger: {at: 0.1}}\n")
+    good = scenario_file(tmp_path, COMMAND_SCENARIO)
+    for args, named in ((["-p", f"faults_file:={bad}"], "faults[0] (id 'leak'): area=1"),
+                        (["-p", f"faults_file:={tmp_path / 'none.yaml'}"], "none.yaml"),
+                        (["-p", f"faults_file:={good}", "-p", "faults.x.active:=true"], "faults.x.active"),
+                        (["-p", "faults.x_bias.active:=true"], "faults.x_bias.active")):
+        res = subprocess.run([sys.executable, "-m", "epc_ros.nodes.plant", "--ros-args", *args], env=graph.env,
+                             capture_output=True, text=True, timeout=60)
+        lines = res.stderr.strip().splitlines()
+        assert res.returncode == 2 and len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
+        assert named in lines[0], lines[0]
+    graph.add(PlantNode, model="M1", faults_file=good, wait_for_subscribers=1)  # waits: never steps
+    (res,) = graph.set_parameters("epc_plant", **{"faults.x.active": True})
+    assert not res.successful
+    (res,) = graph.set_parameters("epc_plant", **{"faults.x_bias.active": "yes"})
+    assert not res.successful and "expected bool" in res.reason
