@@ -81,8 +81,8 @@ class FaultInjection:
         for f in scenario.faults:
             d = ParameterDescriptor(description=f"fault {f.id} ({f.kind} {f.target}) in effect; set: at the next "
                                     "plant step")
-            if node.declare_parameter(parameter_name(f.id), False, d).value:  # a start-up override
-                self._command(f.id, True)
+            if node.declare_parameter(parameter_name(f.id), False, d).value:  # a start-up override: at step 0
+                plant.engine.command(f.id, True, 0.0)
         node.add_post_set_parameters_callback(self._on_set)  # after declaring: a declaration is no command
         self._timer = node.create_timer(MIRROR_PERIOD, self._mirror_states,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))

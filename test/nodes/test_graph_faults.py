@@ -147,9 +147,10 @@ def test_fault_parameter_takes_effect_at_the_next_wall_clock_step(graph, tmp_pat
     assert lat.max() < 20.0  # on a shared machine a step may start late, never a step is skipped
 
 
-def test_bad_faults_file_and_unknown_fault_parameters_are_refused(graph, tmp_path):
+def test_bad_faults_file_and_unknown_fault_parameters_are_refused(graph, tmp_path, diagnostics):
     """A bad faults_file: one line naming entry and field, exit 2; an unknown faults.<id>.active:
-    exit 2 at start-up, refused at run time."""
+    exit 2 at start-up, refused at run time; a known one set true at start-up is in effect from
+    step 0, and /diagnostics says so."""
     bad = tmp_path / "bad.yaml"
     bad.write_text("faults:\n  - {id: leak, kind: leak, target: chamber, area: 1, trigger: {at: 0.1}}\n")
     good = scenario_file(tmp_path, COMMAND_SCENARIO)
@@ -162,8 +163,16 @@ def test_bad_faults_file_and_unknown_fault_parameters_are_refused(graph, tmp_pat
         lines = res.stderr.strip().splitlines()
         assert res.returncode == 2 and len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
         assert named in lines[0], lines[0]
-    graph.add(PlantNode, model="M1", faults_file=good, wait_for_subscribers=1)  # waits: never steps
+    events = Events(graph)
+    plant = graph.add(PlantNode, model="M1", faults_file=good, **{"faults.x_bias.active": True})
     (res,) = graph.set_parameters("epc_plant", **{"faults.x.active": True})
     assert not res.successful
     (res,) = graph.set_parameters("epc_plant", **{"faults.x_bias.active": "yes"})
     assert not res.successful and "expected bool" in res.reason
+    # a start-up override true of a known fault: in effect from step 0
+    assert graph.wait_for(lambda: len(events.all()) == 2, timeout=10), events.all()
+    assert [(e["state"], e["t_command"], e["t_step"]) for e in events.all()] == [
+        ("armed", "0.000000000", "0.000000000"), ("active", "0.000000000", "0.000000000")]
+    assert plant.faults.active_ids() == ("x_bias",) and plant.faults.latency == []
+    assert graph.wait_for(lambda: any(diagnostics.values(s).get("faults active") == "x_bias"
+                                      for _, s in diagnostics.of("/epc_plant: plant")), timeout=10)
