@@ -423,13 +423,15 @@ class PlantNode(StoppableNode):
         controller waits for), then the Float64 p_ch and x_pst, /clock (sim mode) and the state
         (the recorder pairs the unstamped ones by count). With faults: the changes due at this
         step first, then the published values (None: that signal's topics skip this step)."""
-        x = self.stepper.x
+        p_ch: float | None
+        x_pst: float | None
         if self.faults is None:
+            x = self.stepper.x
             p_ch, x_pst = self.stepper.model.outputs(x)
         else:
             self.faults.begin_step(self.stepper.t)
-            p_ch, x_pst = self.faulted.publish()  # type: ignore[union-attr]
-            x = self.stepper.x  # an M0 coil opened at this step has no current
+            x = self.stepper.x  # after the changes: an M0 coil opened at this step has no current
+            p_ch, x_pst = self.faults.plant.publish()
         sec, nanosec = divmod(stamp_ns, 10**9)
         m = self._msg_pressure
         j = self._msg_joints

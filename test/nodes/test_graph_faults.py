@@ -126,13 +126,13 @@ def test_fault_parameter_takes_effect_at_the_next_wall_clock_step(graph, tmp_pat
         on = i % 2 == 0
         (res,) = graph.set_parameters("epc_plant", **{"faults.x_bias.active": on})
         assert res.successful, res.reason
-        assert graph.wait_for(lambda: len(events.all()) == 2 + i, timeout=5), events.all()
+        assert graph.wait_for(lambda i=i: len(events.all()) == 2 + i, timeout=5), events.all()
         e = events.all()[-1]
         assert e["state"] == ("active" if on else "cleared")
         t_command, t_step = float(e["t_command"]), float(e["t_step"])
         assert t_step > 0.0 and abs(t_step - t_command) < 0.05, e  # stamped on the plant's own clock
         stamp = plant._epoch_ns + round(t_step * 1000) * 1_000_000
-        assert graph.wait_for(lambda: probe.stamped(topics.JOINT_STATES)[0][-1] > stamp, timeout=5)
+        assert graph.wait_for(lambda stamp=stamp: probe.stamped(topics.JOINT_STATES)[0][-1] > stamp, timeout=5)
         stamps, x = probe.stamped(topics.JOINT_STATES)
         j = int(np.searchsorted(stamps, stamp))
         assert stamps[j] == stamp
