@@ -176,3 +176,21 @@ def test_bad_faults_file_and_unknown_fault_parameters_are_refused(graph, tmp_pat
     assert plant.faults.active_ids() == ("x_bias",) and plant.faults.latency == []
     assert graph.wait_for(lambda: any(diagnostics.values(s).get("faults active") == "x_bias"
                                       for _, s in diagnostics.of("/epc_plant: plant")), timeout=10)
+
+
+def test_a_disturbance_change_keeps_the_faults_in_effect(graph, tmp_path):
+    """p_sup set while a supply valve is stuck closed: the new model still has the valve closed
+    (sl fully commanded, the chamber stays at ambient)."""
+    faults = scenario_file(tmp_path, "faults:\n  - {id: sl_closed, kind: stuck_closed, target: sl, trigger: {at: 0.0}}\n")
+    probe = graph.probe(record=(topics.P_CH,))
+    plant = graph.add(PlantNode, model="M1", faults_file=faults)
+    assert graph.wait_for(lambda: plant.faults.active_ids() == ("sl_closed",), timeout=20)
+    assert graph.wait_matched(list(probe.duty_pubs.values()))
+    probe.publish_duty(1.0, 0.0, 0.0, 0.0)
+    (res,) = graph.set_parameters("epc_plant", p_sup=8.0e5)
+    assert res.successful, res.reason
+    assert graph.wait_for(lambda: plant.stepper.model.d.p_sup == 8.0e5, timeout=5)
+    assert plant.stepper.model.faults.area_factor[0] == 0.0 and plant.faulted.base.d.p_sup == 8.0e5
+    n = probe.count(topics.P_CH)
+    assert graph.wait_for(lambda: probe.count(topics.P_CH) > n + 200, timeout=10)
+    assert plant.u[0] == 1.0 and np.max(probe.array(topics.P_CH)) < 1.0e5 + 1.0  # nothing passed sl
