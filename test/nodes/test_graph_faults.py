@@ -143,8 +143,11 @@ def test_fault_parameter_takes_effect_at_the_next_wall_clock_step(graph, tmp_pat
     assert lat.size == N_COMMANDS
     print(f"\ncommand-to-effect over {lat.size} sets [ms]: p50 {np.percentile(lat, 50):.3f} "
           f"p99 {np.percentile(lat, 99):.3f} max {lat.max():.3f}")
+    late_max = plant.timing().late_max * 1e3  # the stepping loop's own worst lateness [ms]
+    print(f"step lateness max {late_max:.3f} ms")
     assert np.percentile(lat, 50) < 1.5  # the next 1 ms step, with the stepping thread's wake-up
-    assert lat.max() < 20.0  # on a shared machine a step may start late, never a step is skipped
+    # on a shared machine a step may start late, but the set waits for no later step than the next
+    assert lat.max() < 1.0 + late_max + 1.0
 
 
 def test_bad_faults_file_and_unknown_fault_parameters_are_refused(graph, tmp_path, diagnostics):
