@@ -151,7 +151,7 @@ class PlantNode(StoppableNode):
         d = self.declare_config(Disturbances, d_file)
         model = make_model(cfg.model, p, d)
         scenario = load_scenario(cfg.faults_file) if cfg.faults_file else None  # FaultError: exit 2
-        self.faulted = None if scenario is None else FaultedPlant(model, scenario, 1.0 / self.rate_hz)
+        self.faulted = None if scenario is None else FaultedPlant(model, scenario, 1.0 / self.rate_hz)  # its engine
         self.stepper = Stepper(model) if self.faulted is None else self.faulted.stepper
         Stepper(model).advance_to(self._warm_up_dt, np.full(4, 0.5))  # load the compiled kernels now, not at step 1
         self.conditions = conditions_of(model)
@@ -194,6 +194,7 @@ class PlantNode(StoppableNode):
         self._start_wait = StartWait(self, cfg.start_timeout)
         self._start_timer = self.create_timer(0.01, self._try_start, clock=self._steady)
         self._step_timer: Timer | None = None
+        # the fault parameters and events on the graph (None without faults_file)
         self.faults = None if self.faulted is None else FaultInjection(self, self.faulted, self.sim_time)
         check_overrides(self, scenario)
         self.diagnostics = attach_plant(self)
