@@ -51,5 +51,6 @@ setup(
         "console_scripts": [f"epc-{n}={t}" for n, t in NODES.items()]
         + [f"{n}={t}" for n, t in NODES.items()]
         + [f"{n}={t}" for n, t in TOOLS.items()],
+        "pytest11": ["epc_ros = epc_ros.pytest_plugin"],  # the epc_graph fixture in users' suites
     },
 )

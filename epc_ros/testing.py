@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.context import Context
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -153,6 +154,38 @@ class Probe(Node):
         """Publish a position set-point [m] once."""
         self.x_ref_pub.publish(Float64(data=float(x_ref)))
         self.sent[topics.X_REF] += 1
+
+
+class Recorder:
+    """Items received on one topic, thread-safe: ``items`` (a snapshot), ``last``, ``wait_for``."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._items: list[Any] = []
+
+    def extend(self, items: list[Any]) -> None:
+        with self._lock:
+            self._items.extend(items)
+
+    @property
+    def items(self) -> list[Any]:
+        with self._lock:
+            return list(self._items)
+
+    @property
+    def last(self) -> Any:
+        """The newest item (None before the first)."""
+        with self._lock:
+            return self._items[-1] if self._items else None
+
+    def wait_for(self, predicate: Callable[[list[Any]], bool], timeout: float = 10.0) -> bool:
+        """Whether ``predicate(items)`` became true within ``timeout`` [s]."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if predicate(self.items):
+                return True
+            time.sleep(0.01)
+        return predicate(self.items)
 
 
 class EpcGraph:
@@ -301,6 +334,46 @@ class EpcGraph:
         response = self._parameter_call(node_name, "describe_parameters", list(names), timeout)
         return {d.name: d for d in response.descriptors}
 
+    def set_fault(self, fault_id: str, active: bool, plant: str = "epc_plant", timeout: float = 10.0) -> None:
+        """Arm (``active``) or clear fault ``fault_id`` of the plant's ``faults_file`` through its
+        parameter ``faults.<id>.active``: in effect at the plant's next step. Raises ValueError
+        with the plant's reason when it refuses (e.g. no such fault)."""
+        result = self.set_parameters(plant, timeout, **{f"faults.{fault_id}.active": bool(active)})[0]
+        if not result.successful:
+            raise ValueError(f"{plant}: faults.{fault_id}.active refused: {result.reason}")
+
+    def fault_events(self, namespace: str = "") -> Recorder:
+        """A recorder of ``/epc/fault_events``: each event as a dict (``id``, ``kind``, ``target``,
+        ``state``, ``t_command``, ``t_step`` [s, floats], the fault's parameters as text)."""
+        from .nodes.faults import QOS as FAULT_QOS
+
+        def event(msg: Any) -> dict[str, Any]:
+            values: dict[str, Any] = {kv.key: kv.value for kv in msg.values}
+            for key in ("t_command", "t_step"):
+                values[key] = float(values[key])
+            return values
+
+        return self._recorder("fault_events", topics.FAULT_EVENTS, DiagnosticStatus, FAULT_QOS, lambda m: [event(m)],
+                              namespace)
+
+    def trouble_codes(self, namespace: str = "") -> Recorder:
+        """A recorder of ``/epc/dtc`` (the controller's trouble codes): each list as a dict
+        code -> {``level`` (0 OK, 1 stored, 2 failing), ``status`` (int), ``values`` (dict)}."""
+        from .nodes.dtc import QOS as DTC_QOS
+
+        def codes(msg: Any) -> list[dict[str, Any]]:
+            return [{s.name: {"level": s.level[0], "status": int({kv.key: kv.value for kv in s.values}["status"], 16),
+                              "values": {kv.key: kv.value for kv in s.values}} for s in msg.status}]
+
+        return self._recorder("dtc", topics.DTC, DiagnosticArray, DTC_QOS, codes, namespace)
+
+    def _recorder(self, name: str, topic: str, msgtype: type, qos: Any, convert: Callable[[Any], list],
+                  namespace: str) -> Recorder:
+        recorder = Recorder()
+        node = self.probe(name=f"epc_{name}_probe_{len(self.nodes)}", record=(), namespace=namespace)
+        node.create_subscription(msgtype, topics.local(topic), lambda m: recorder.extend(convert(m)), qos)
+        return recorder
+
     def close(self) -> None:
         """Stop subprocesses, destroy in-process nodes, shut the context down."""
         for proc in self.processes:
@@ -323,6 +396,7 @@ class EpcGraph:
 
 
 def epc_graph() -> Iterator[EpcGraph]:
-    """Pytest fixture body: ``epc_graph = pytest.fixture(epc_ros.testing.epc_graph)``."""
+    """Pytest fixture body; installed, the package registers it as the ``epc_graph`` fixture
+    (:mod:`epc_ros.pytest_plugin`)."""
     with EpcGraph() as graph:
         yield graph
