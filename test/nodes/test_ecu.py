@@ -85,6 +85,14 @@ class Sender:
         return float(out.split()[-1])
 
 
+def clear(graph, client) -> str:
+    """Call ``~/clear_dtc``; its message (asserted successful)."""
+    future = client.call_async(Trigger.Request())
+    assert graph.wait_for(future.done, timeout=10)
+    assert future.result().success
+    return future.result().message
+
+
 @pytest.mark.parametrize("reaction", ["exhaust", "hold"])
 def test_set_point_timeout_is_detected_in_time_and_reacted_to(graph, reaction):
     codes = Codes(graph)
@@ -93,6 +101,11 @@ def test_set_point_timeout_is_detected_in_time_and_reacted_to(graph, reaction):
     assert graph.wait_for(lambda: "U0101-87" in codes.last() and codes.node.count(topics.X_PST) > 0, timeout=60)
     assert codes.level("U0101-87") == 0, codes.items  # no set-point yet: nothing to time out
     stream = Sender(graph, 0.008)
+    client = codes.node.create_client(Trigger, "/epc_controller/clear_dtc")
+    assert client.wait_for_service(timeout_sec=10)
+    time.sleep(0.5)  # DDS matches the new sender's writer first: the first set-points may come in bursts
+    clear(graph, client)
+    assert graph.wait_for(lambda: codes.last()["U0101-87"][1]["occurrences"] == "0", timeout=5)
     time.sleep(1.5)
     assert codes.level("U0101-87") == 0, codes.last()  # a live 100 Hz stream: no false alarm
     n_before = len(codes.node.array(topics.DUTY["se"]))
@@ -121,13 +134,8 @@ def test_set_point_timeout_is_detected_in_time_and_reacted_to(graph, reaction):
         assert np.all(np.abs(x - 0.004) < 0.5e-3), x  # the law tracks the new set-point again
     finally:
         stream.stop()
-    # cleared through the service: back to 0x50, OK
-    client = codes.node.create_client(Trigger, "/epc_controller/clear_dtc")
-    assert client.wait_for_service(timeout_sec=10)
-    future = client.call_async(Trigger.Request())
-    assert graph.wait_for(future.done, timeout=10)
-    assert future.result().success and future.result().message.startswith("cleared ")  # U0101-87, and any
-    # other code a stalled machine confirmed (P0805-31 when samples stopped for measurement_timeout)
+    # cleared through the service: U0101-87, and any other code a stalled machine confirmed
+    assert clear(graph, client).startswith("cleared ")
     # the stream stopped again: after a clear the monitor tests anew and fails again
     assert graph.wait_for(lambda: codes.last().get("U0101-87", (0, {}))[1].get("occurrences") == "1"
                           and codes.level("U0101-87") == 2, timeout=5)
@@ -140,9 +148,7 @@ def test_clear_on_a_healthy_ecu_leaves_every_code_untested(graph):
     assert graph.wait_for(lambda: len(codes.last()) == 4, timeout=60)
     client = codes.node.create_client(Trigger, "/epc_controller/clear_dtc")
     assert client.wait_for_service(timeout_sec=10)
-    future = client.call_async(Trigger.Request())
-    assert graph.wait_for(future.done, timeout=10)
-    assert future.result().message == "cleared 0 confirmed trouble codes"
+    assert clear(graph, client) == "cleared 0 confirmed trouble codes"
     n = len(codes.items)
     assert graph.wait_for(lambda: len(codes.items) > n, timeout=5)
     got = codes.last()
