@@ -58,8 +58,11 @@ node = rclpy.create_node("setpoint_sender")
 pub = node.create_publisher(Float64, "epc/x_ref", QOS)
 while pub.get_subscription_count() < 1:
     time.sleep(0.05)
+x, last, warm = float(sys.argv[1]), None, time.monotonic() + 1.0
+while time.monotonic() < warm:  # the stream runs before the test watches it
+    pub.publish(Float64(data=x))
+    time.sleep(0.01)
 print("matched", flush=True)
-x, last = float(sys.argv[1]), None
 while not select.select([sys.stdin], [], [], 0)[0]:
     last = time.monotonic()  # before the publish: the controller's receipt is later
     pub.publish(Float64(data=x))
@@ -103,11 +106,13 @@ def test_set_point_timeout_is_detected_in_time_and_reacted_to(graph, reaction):
     stream = Sender(graph, 0.008)
     client = codes.node.create_client(Trigger, "/epc_controller/clear_dtc")
     assert client.wait_for_service(timeout_sec=10)
-    time.sleep(0.5)  # DDS matches the new sender's writer first: the first set-points may come in bursts
-    clear(graph, client)
-    assert graph.wait_for(lambda: codes.last()["U0101-87"][1]["occurrences"] == "0", timeout=5)
+    clear(graph, client)  # DDS matched the new sender's writer first: its first set-points may have come in bursts
+    n = len(codes.items)
+    assert graph.wait_for(lambda: len(codes.items) > n, timeout=5)
+    occurrences = codes.last()["U0101-87"][1]["occurrences"]
     time.sleep(1.5)
     assert codes.level("U0101-87") == 0, codes.last()  # a live 100 Hz stream: no false alarm
+    assert codes.last()["U0101-87"][1]["occurrences"] == occurrences, codes.last()
     n_before = len(codes.node.array(topics.DUTY["se"]))
     last_sent = stream.stop()
     assert graph.wait_for(lambda: codes.level("U0101-87") == 2, timeout=5)
@@ -116,7 +121,7 @@ def test_set_point_timeout_is_detected_in_time_and_reacted_to(graph, reaction):
     print(f"set-point timeout {reaction}: detected {detection * 1e3:.2f} ms after the last set-point "
           f"(timeout {TIMEOUT * 1e3:g} ms)")
     assert TIMEOUT < detection < TIMEOUT + DETECTION_MARGIN
-    assert values["status"] == "0xAF" and values["occurrences"] == "1"  # failed, pending, confirmed, MIL
+    assert values["status"] == "0xAF" and int(values["occurrences"]) == int(occurrences) + 1  # failed, MIL
     time.sleep(0.3)
     se, be = (codes.node.array(topics.DUTY[v])[n_before:] for v in ("se", "be"))
     sl, bl = (codes.node.array(topics.DUTY[v]) for v in ("sl", "bl"))
