@@ -16,6 +16,15 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 ROOT = Path(__file__).resolve().parents[1]
 BAGS = ROOT / "bags"
+GRAPH_TESTS = (ROOT / "test" / "nodes", ROOT / "test" / "plugin")
+"""Where every test starts ROS 2 processes: marked ``slow``."""
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark the graph tests ``slow`` (and every ``realtime`` test too)."""
+    for item in items:
+        if item.get_closest_marker("realtime") or any(d in item.path.parents for d in GRAPH_TESTS):
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(scope="session")

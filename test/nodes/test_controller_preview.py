@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from std_msgs.msg import Float64
 
 from epc_ros import topics
@@ -87,6 +88,7 @@ def test_timed_replay_publishes_the_set_point_ahead(graph, tmp_path):
     assert np.all(ahead[-k:] == x_ref[-1])
 
 
+@pytest.mark.realtime
 def test_real_time_controller_takes_the_newest_preview(graph):
     """A real-time controller with t_preview > 0 subscribes epc/x_ref_preview, passes the newest one to
     its plan and answers samples; one started without preview subscribes only once t_preview is set > 0

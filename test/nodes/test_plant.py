@@ -71,6 +71,7 @@ def test_lockstep_outputs_match_offline_simulation(graph, duty_csv, model, t_end
     np.testing.assert_array_equal(p_stamped, p_ch)
 
 
+@pytest.mark.realtime
 def test_wall_clock_plant_keeps_simulated_time(graph):
     """On the wall clock the plant steps the grid k dt on absolute deadlines: no drift
     accumulates, a step is never staler than max_catch_up periods, whatever the load."""
@@ -98,6 +99,7 @@ def test_wall_clock_plant_keeps_simulated_time(graph):
     assert np.all(received_ns + 2e6 >= stamps - plant._epoch_ns)  # received after its deadline (2 ms: clock drift)
 
 
+@pytest.mark.realtime
 def test_wall_clock_plant_runs_the_coil_law_of_the_calibrated_m1(graph):
     """The committed calibrated M1 (valve_coils = 1) on the wall clock: a held sl duty of 0.25,
     below the small valve's pull-in (0.30), passes no air; 0.5 opens the valve and fills."""

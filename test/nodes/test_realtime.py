@@ -20,6 +20,8 @@ from epc_ros.evaluation import tracking
 from epc_ros.io.bags import read_bag
 from epc_ros.models import make_model
 
+pytestmark = pytest.mark.realtime
+
 X_SET = 8e-3  # [m]
 
 

@@ -27,6 +27,7 @@ def policies(pid: int) -> set[tuple[str, int]]:
     return {policy_of(pid, int(t)) for t in os.listdir(f"/proc/{pid}/task")}
 
 
+@pytest.mark.realtime
 def test_wall_clock_plant_and_controller_run_fifo_without_busy_waiting(graph):
     probe = graph.probe(record=[topics.JOINT_STATES])
     ctl = graph.spawn("controller")
@@ -64,6 +65,7 @@ def test_priority_zero_and_lockstep_keep_the_normal_scheduler(graph):
     assert "real time: normal scheduler, CPUs" in plant.stdout.read()
 
 
+@pytest.mark.realtime
 def test_without_the_permission_the_plant_says_so_once_and_steps(graph):
     setpriv = shutil.which("setpriv")
     assert setpriv is not None, "util-linux's setpriv drops the permission"

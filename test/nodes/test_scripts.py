@@ -20,7 +20,7 @@ SCRIPT = ROOT / "launch_scripts" / "closed_loop.sh"
 PROFILE = ROOT / "launch_scripts" / "manoeuvres" / "clutch_ramps.csv"
 
 
-@pytest.mark.parametrize("wall", [False, True])
+@pytest.mark.parametrize("wall", [False, pytest.param(True, marks=pytest.mark.realtime)])
 def test_closed_loop_script_records_and_reports(tmp_path, wall, png_size):
     """closed_loop.sh (lockstep, and -w real time) records every plant step and reports tracking;
     lockstep with a reference (the main job's way) also draws the PNG and prints its path."""
