@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Benchmark (not a pytest test): false alarms of the ECU's monitors on the wall clock (issue 23).
+
+The M0 plant (1 kHz, wall clock) and the controller run as processes with their defaults, the
+set-point comes from the replay in its own process (a seeded random clutch profile of
+``--minutes``, ramps 2-100 mm/s, steps and holds in 0-16 mm, re-sent every 10 ms when
+unchanged, as a transmission controller's 100 Hz stream), and ``--busy`` busy loops run beside
+them. The trouble-code list ``/epc/dtc`` is recorded throughout. Printed: every code that was
+ever failing (level 2) or counted an occurrence after the start-up clear, with its first and
+last failure, and the verdict (target: none). Watched from the clear to 1 s before the profile ends
+(the end of the stream is a set-point timeout by design).
+
+The codes are cleared once (``~/clear_dtc``) when the stream has run for 2 s: before that, DDS is
+still matching the replay's writer to the controller, and what it delivers then is no
+measurement of the ECU (docs/ecu.md).
+
+    python test/benchmarks/bench_false_alarms.py [--minutes 10] [--busy 1] [--model M0] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from bench_realtime_load import BUSY, random_profile
+from std_srvs.srv import Trigger
+
+from epc_ros import topics
+from epc_ros.testing import EpcGraph
+
+SETTLE_S = 2.0
+END_MARGIN_S = 1.0
+
+
+def clear(graph: EpcGraph, client) -> None:
+    """Clear the controller's codes and wait for the answer."""
+    future = client.call_async(Trigger.Request())
+    assert graph.wait_for(future.done, timeout=10), "no answer from ~/clear_dtc"
+    assert future.result().success, future.result().message
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--minutes", type=float, default=10.0)
+    ap.add_argument("--busy", type=int, default=1, help="busy loops beside the loop")
+    ap.add_argument("--model", default="M0", choices=("M0", "M1", "M2"))
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    duration = 60.0 * args.minutes
+    profile = random_profile(args.seed, duration)
+    busy = [subprocess.Popen(BUSY) for _ in range(args.busy)]
+    try:
+        with tempfile.TemporaryDirectory() as tmp, EpcGraph() as g:
+            csv = Path(tmp) / "x_ref.csv"
+            profile.to_csv(csv)
+            codes = g.trouble_codes()
+            probe = g.probe(record=[topics.X_PST])
+            g.spawn("controller", {})
+            g.spawn("plant", {"model": args.model, "wait_for_subscribers": 2})
+            replay = g.spawn("replay", {"file": str(csv), "wait_for_plant": True})
+            assert g.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=90), "the plant never started"
+            client = probe.create_client(Trigger, "/epc_controller/clear_dtc")
+            assert client.wait_for_service(timeout_sec=10), "no ~/clear_dtc service"
+            time.sleep(SETTLE_S)
+            clear(g, client)
+            n_clear, n_start = len(codes.items), probe.count(topics.X_PST)
+            t0 = time.monotonic()
+            watch = duration - SETTLE_S - END_MARGIN_S  # the stream's end is no false alarm: stop before it
+            while replay.poll() is None and time.monotonic() - t0 < watch:
+                time.sleep(0.2)
+            after = codes.items[n_clear:]
+            elapsed = time.monotonic() - t0
+            n_steps = probe.count(topics.X_PST) - n_start
+            assert replay.poll() is None, "the replay ended before the profile did"
+    finally:
+        for p in busy:
+            p.kill()
+            p.wait()
+    raised: dict[str, list[float]] = {}
+    for listing in after:
+        for name, code in listing.items():
+            occurrences = int(code["values"].get("occurrences", "0"))
+            if code["level"] == 2 or occurrences > 0:
+                raised.setdefault(name, []).append(float(code["values"].get("last_failed") or "nan"))
+    print(f"false alarms: {args.model} plant + controller on the wall clock, {elapsed / 60:.1f} min of a "
+          f"random profile (seed {args.seed}), {args.busy} busy loop(s) beside, {n_steps} samples seen "
+          f"({n_steps / max(elapsed, 1e-9):.0f}/s), {len(after)} code lists after the clear, load average "
+          f"{os.getloadavg()[0]:.1f}")
+    for name, times in sorted(raised.items()):
+        print(f"  {name}: raised, last failure at {max(times):.3f} s (monotonic)")
+    print(f"  codes raised: {len(raised)} (target 0) {'ok' if not raised else 'MISSED'}")
+    sys.exit(0 if not raised else 1)
+
+
+if __name__ == "__main__":
+    main()
