@@ -26,10 +26,32 @@ class CdrError(ValueError):
     """Bytes that are not the expected message."""
 
 
-def _order(raw: bytes) -> str:
-    if len(raw) < 16 or raw[0] != 0 or raw[1] not in _ORDER:
+def _order(raw: bytes, size: int = 16) -> str:
+    if len(raw) < size or raw[0] != 0 or raw[1] not in _ORDER:
         raise CdrError("not a CDR message")
     return _ORDER[raw[1]]
+
+
+def stamp_ns(raw: bytes) -> int:
+    """The leading builtin_interfaces/Time [ns] of a serialised message: a rosgraph_msgs/Clock's
+    ``clock``, a stamped message's ``header.stamp``."""
+    sec, nanosec = _STAMP[_order(raw, 12)].unpack_from(raw, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+def multi_array_label(raw: bytes) -> str:
+    """The label of the first dimension of a serialised std_msgs/Float64MultiArray ('' if none)."""
+    o = _order(raw, 8)
+    try:
+        (count,) = _U32[o].unpack_from(raw, 4)
+        if count == 0:
+            return ""
+        (n,) = _U32[o].unpack_from(raw, 8)
+        if n == 0 or len(raw) < 12 + n:
+            raise CdrError("a truncated Float64MultiArray")
+        return raw[12:11 + n].decode()
+    except (struct.error, UnicodeDecodeError):
+        raise CdrError("a truncated Float64MultiArray") from None
 
 
 def _after_header(raw: bytes, o: str) -> tuple[int, int]:

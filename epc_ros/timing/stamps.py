@@ -11,11 +11,20 @@ topics). Every output of step k gets the **stamp of step k**:
 - ``clock=False``: the receipt time of the first message of step k, made strictly
   increasing (1 ns after the previous step's stamp where the receipt clock stood still).
 
+With a clock, the plant's own stamps count first: an output that carries one (``key``: the
+``header.stamp`` of ``/epc/joint_states`` and ``/epc/chamber_pressure``, the step's time, the
+same as its ``/clock``) gets it, and an unstamped output with a stamped ``twin`` (``/epc/x_pst``
+and ``/epc/joint_states``, ``/epc/p_ch`` and ``/epc/chamber_pressure``: the plant publishes or
+drops both of a pair in the same step) gets the stamp of its twin's n-th message for its n-th.
+So a sensor dropout (no message that step) shifts nothing. Without a clock the outputs are
+paired by count (a dropout shifts the rest of that topic a step early).
+
 Inputs (duty cycles, set-point) are stamped by ``inputs``: ``"step"``, the stamp of the
 latest step with an output received at the input's arrival (before any: step 0's clock
 stamp, or the receipt time), as the plant applies an input received after step k from t_k
 on; ``"count"``, the stamp of step n for the n-th message on the topic (lockstep answers);
-``"receipt"``, its receipt time. Counting means that a lost message shifts the rest of its
+``"receipt"``, its receipt time. ``events`` topics (the plant's fault events) take the latest
+step's stamp under ``"count"`` too. Counting means that a lost message shifts the rest of its
 topic one step later, a duplicated one a step earlier.
 
 Messages come out in arrival order, each as soon as its stamp is known: one whose step's
@@ -30,7 +39,7 @@ older step (a topic that lost messages and fell behind for good) gets the newest
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from typing import Generic, Literal, TypeVar
 
 P = TypeVar("P")
@@ -54,7 +63,8 @@ class StepStamper(Generic[P]):
     """
 
     def __init__(self, outputs: Iterable[str], *, clock: bool, inputs: InputStamps = "step",
-                 max_lag: int = MAX_LAG) -> None:
+                 max_lag: int = MAX_LAG, twins: Mapping[str, str] | None = None,
+                 events: Iterable[str] = ()) -> None:
         if inputs not in INPUT_STAMPS:
             raise ValueError(f"inputs={inputs!r}: expected one of {', '.join(INPUT_STAMPS)}")
         if max_lag < 1:
@@ -65,23 +75,40 @@ class StepStamper(Generic[P]):
         self.max_lag = int(max_lag)
         self.uses_receipt = not self.uses_clock or inputs == "receipt"
         """Whether ``receipt_ns`` is read (stamps from receipt times)."""
+        self.twins = dict(twins or {})
+        """Unstamped output -> the stamped output of the same steps (module docstring)."""
+        self.events = frozenset(events)
+        self._keys: dict[str, dict[int, int]] = {t: {} for t in self.twins.values()}  # stamped: n -> its stamp
         self._count: dict[str, int] = {}  # messages so far per output (and count-stamped input) topic
         self._stamps: dict[int, int] = {}  # step -> stamp [ns], the last max_lag steps
         self._newest = -1  # latest step with a stamp
         self._latest_output = -1  # latest step with an output received
         self._n_clock = 0  # clock stamps received
         self._last_ns = -1  # latest step stamp (receipt mode: strictly increasing)
-        self._pending: deque[tuple[str, int, int | None, P]] = deque()  # topic, step, stamp, payload
+        self._pending: deque[tuple[str, int, int | None, P, dict[int, int]]] = deque()
+        # topic, step (or n-th of a twin), stamp, payload, where the stamp comes from (step or twin stamps)
 
     # ------------------------------------------------------------ feeding
-    def message(self, topic: str, payload: P, receipt_ns: int) -> list[Stamped]:
-        """One message received on ``topic`` (at ``receipt_ns`` [ns], node clock)."""
+    def message(self, topic: str, payload: P, receipt_ns: int, key: int | None = None) -> list[Stamped]:
+        """One message received on ``topic`` (at ``receipt_ns`` [ns], node clock); ``key``: the
+        stamp [ns] the plant gave it (stamped outputs), used with a clock."""
         if topic in self.outputs:
             k = self._count.get(topic, 0)
             self._count[topic] = k + 1
             if k > self._latest_output:
                 self._latest_output = k
-        elif self.inputs == "step":
+            if self.uses_clock:
+                if key is not None:
+                    keys = self._keys.get(topic)
+                    if keys is not None:
+                        keys[k] = int(key)
+                        keys.pop(k - self.max_lag, None)
+                    return self._emit(topic, int(key), payload)
+                twin = self.twins.get(topic)
+                if twin is not None and self._count.get(twin):  # a twin that has sent: its stamps count
+                    keys = self._keys[twin]
+                    return self._emit(topic, keys.get(k), payload, k, keys)
+        elif self.inputs == "step" or topic in self.events:
             k = self._latest_output
             if k < 0:  # before the first step: step 0's clock stamp, or the receipt time
                 if not self.uses_clock:
@@ -111,15 +138,17 @@ class StepStamper(Generic[P]):
         out: list[Stamped] = []
         pending = self._pending
         while pending:
-            topic, k, stamp, payload = pending[0]
+            topic, k, stamp, payload, source = pending[0]
             if stamp is None:
-                stamp = self._stamps.get(k)
-                if stamp is None and k < self._newest - self.max_lag:
-                    stamp = self._last_ns  # fallen out of the window while waiting
+                stamp = source.get(k)
+                if stamp is None and source is not self._stamps and k <= self._newest - self.max_lag:
+                    stamp = self._stamps.get(k, self._last_ns)  # the twin fell behind for good: by count
+                if stamp is None and k < self._newest - self.max_lag:  # fallen out of the window while waiting
+                    stamp = self._last_ns
+                if stamp is None and force_ns is not None:
+                    stamp = self._stamps.get(k, int(force_ns)) if source is not self._stamps else int(force_ns)
                 if stamp is None:
-                    if force_ns is None:
-                        break
-                    stamp = int(force_ns)
+                    break
             pending.popleft()
             out.append((topic, stamp, payload))
         return out
@@ -167,8 +196,9 @@ class StepStamper(Generic[P]):
         for j in range(max(old, 0), k - self.max_lag):
             stamps.pop(j, None)
 
-    def _emit(self, topic: str, stamp: int | None, payload: P, k: int = -1) -> list[Stamped]:
+    def _emit(self, topic: str, stamp: int | None, payload: P, k: int = -1,
+              source: dict[int, int] | None = None) -> list[Stamped]:
         if stamp is not None and not self._pending:
             return [(topic, stamp, payload)]
-        self._pending.append((topic, k, stamp, payload))
+        self._pending.append((topic, k, stamp, payload, self._stamps if source is None else source))
         return self.flush()

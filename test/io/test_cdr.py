@@ -7,9 +7,11 @@ import random
 
 import pytest
 from rclpy.serialization import serialize_message
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from epc_ros.io.cdr import CdrError, fluid_pressure, joint_position
+from epc_ros.io.cdr import CdrError, fluid_pressure, joint_position, multi_array_label, stamp_ns
 
 
 def stamped(msg, rng: random.Random):
@@ -31,6 +33,7 @@ def test_fields_equal_rclpys_for_random_messages(seed):
     msg, stamp = stamped(JointState(name=names, position=values, velocity=values[:rng.randint(0, len(names))]), rng)
     raw = serialize_message(msg)
     assert joint_position(raw, "piston") == (stamp, values[at])
+    assert stamp_ns(raw) == stamp
     assert math.isnan(joint_position(raw, "crank")[1])  # no such joint
 
 
@@ -43,3 +46,19 @@ def test_a_joint_without_a_position_is_nan_and_garbage_is_refused():
     with pytest.raises(CdrError):
         fluid_pressure(b"\x07" * 32)
 
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_clock_stamp_and_array_label_equal_rclpys(seed):
+    """/clock's time and a Float64MultiArray's first label, as rclpy serialises them."""
+    rng = random.Random(seed)
+    clock = Clock()
+    clock.clock.sec, clock.clock.nanosec = rng.randint(0, 2**31 - 1), rng.randint(0, 999_999_999)
+    assert stamp_ns(serialize_message(clock)) == clock.clock.sec * 1_000_000_000 + clock.clock.nanosec
+    label = ",".join("x" * rng.randint(1, 5) for _ in range(rng.randint(0, 4)))
+    dims = [MultiArrayDimension(label=label, size=3, stride=3)] * rng.randint(0, 2)
+    msg = Float64MultiArray(data=[rng.random() for _ in range(3)])
+    msg.layout.dim = dims
+    assert multi_array_label(serialize_message(msg)) == (label if dims else "")
+    with pytest.raises(CdrError):
+        stamp_ns(b"\x00\x01\x00\x00\x01")

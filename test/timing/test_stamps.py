@@ -200,3 +200,67 @@ def test_bad_arguments():
         StepStamper(OUT, clock=True, inputs="latest")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="max_lag"):
         StepStamper(OUT, clock=True, max_lag=0)
+
+
+JS, CP = "joint_states", "chamber_pressure"  # stamped twins of x_pst and p_ch
+TWINS = {X: JS, P: CP}
+
+
+def test_dropout_keeps_every_sample_at_its_own_step_with_twins():
+    """An x_pst dropout at step 1 (no x_pst, no joint_states): joint_states keeps its header
+    stamps, x_pst its twin's, p_ch and state their clocks; nothing shifts."""
+    st = StepStamper((*OUT, JS, CP), clock=True, twins=TWINS)
+    out = []
+    for k in range(4):
+        out += st.clock(clock_of(k))
+        for t in ((CP, P, S) if k == 1 else (CP, JS, P, X, S)):
+            out += st.message(t, f"{t}{k}", 0, clock_of(k) if t in (JS, CP) else None)
+    assert [(s, v) for t, s, v in out if t == X] == [(clock_of(k), f"x_pst{k}") for k in (0, 2, 3)]
+    assert [(s, v) for t, s, v in out if t == JS] == [(clock_of(k), f"joint_states{k}") for k in (0, 2, 3)]
+    assert [s for t, s, _ in out if t == S] == [clock_of(k) for k in range(4)]
+    assert st.pending == 0
+
+
+def test_twin_stamp_waits_for_the_twin_and_holds_arrival_order():
+    """x_pst taken before its joint_states waits (with what came after it) for the twin's stamp."""
+    st = StepStamper((*OUT, JS), clock=True, twins={X: JS})
+    assert feed(st, [("clock", k) for k in range(3)]) == []
+    assert st.message(JS, "js0", 0, clock_of(0)) == [(JS, clock_of(0), "js0")]
+    assert st.message(X, "x0", 0) == [(X, clock_of(0), "x0")]
+    assert st.message(X, "x2", 0) == [] and st.message(SL, "a", 0) == []  # step 1 dropped: x2 is step 2's
+    assert st.message(JS, "js2", 0, clock_of(2)) == [(X, clock_of(2), "x2"), (SL, clock_of(1), "a"),
+                                                     (JS, clock_of(2), "js2")]
+
+
+def test_twin_that_never_sends_leaves_count_pairing():
+    """A recorded twin with no message yet (a publisher of the Float64 topics only): count pairing."""
+    st = StepStamper((*OUT, JS), clock=True, twins={X: JS})
+    assert feed(st, [("clock", 0), (X, "x0"), ("clock", 1), (X, "x1")]) == [(X, clock_of(0), "x0"),
+                                                                           (X, clock_of(1), "x1")]
+
+
+def test_twin_waits_at_most_max_lag_steps():
+    """A twin that stops sending: its partner falls back to the count stamp once max_lag behind."""
+    st = StepStamper((*OUT, JS), clock=True, twins={X: JS}, max_lag=2)
+    feed(st, [("clock", 0)])
+    st.message(JS, "js0", 0, clock_of(0))
+    assert st.message(X, "x0", 0) == [(X, clock_of(0), "x0")]
+    assert st.message(X, "x1", 0) == []
+    assert feed(st, [("clock", k) for k in range(1, 3)]) == []
+    assert st.clock(clock_of(3)) == [(X, clock_of(1), "x1")]
+    st.message(X, "x2", 0)
+    assert st.flush(force_ns=99) == [(X, clock_of(2), "x2")]  # forced: the count stamp where known
+
+
+def test_receipt_mode_ignores_keys():
+    """Without a clock the plant's stamps are not the recorder's time base: count pairing."""
+    st = StepStamper((*OUT, JS), clock=False, twins={X: JS})
+    assert st.message(JS, "js0", 100, key=clock_of(5)) == [(JS, 100, "js0")]
+    assert st.message(X, "x0", 120) == [(X, 100, "x0")]
+
+
+def test_events_take_the_latest_step_under_count_inputs():
+    """Fault events are no lockstep answers: the latest step's stamp, whatever ``inputs`` says."""
+    st = StepStamper(OUT, clock=True, inputs="count", events=("fault_events",))
+    out = feed(st, [("clock", 0), ("clock", 1), *step(0), *step(1), ("fault_events", "e"), (SL, "a0")])
+    assert ("fault_events", clock_of(1), "e") in out and (SL, clock_of(0), "a0") in out
