@@ -37,6 +37,11 @@ JOINT_STATE = "sensor_msgs/msg/JointState"
 FLUID_PRESSURE = "sensor_msgs/msg/FluidPressure"
 STAMPED: frozenset[str] = frozenset({JOINT_STATE, FLUID_PRESSURE})
 """Types with a ``header.stamp``: the plant's step time."""
+DIAGNOSTIC_STATUS = "diagnostic_msgs/msg/DiagnosticStatus"
+"""Type of ``/epc/fault_events`` (recorded by the evaluator as its own bag topic)."""
+TWINS: dict[str, str] = {X_PST: JOINT_STATES, P_CH: CHAMBER_PRESSURE}
+"""Each Float64 output and its stamped twin: the plant publishes (or a sensor dropout skips)
+both in the same step."""
 
 TYPES: dict[str, str] = {
     **dict.fromkeys(DUTY.values(), FLOAT64),

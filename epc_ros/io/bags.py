@@ -301,6 +301,9 @@ class Bag:
     stamps: dict[str, np.ndarray] = field(default_factory=dict)
     """``header.stamp`` [ns] of the stamped topics (``/epc/joint_states``: values x_pst, and
     ``/epc/chamber_pressure``: values p_ch), the plant's step times."""
+    events: dict[str, list[dict[str, str]]] = field(default_factory=dict)
+    """The ``values`` (key: value) of each DiagnosticStatus message (``/epc/fault_events``:
+    id, kind, target, state, t_command, t_step and the fault's parameters), instead of values."""
 
     def require(self, *names: str) -> None:
         missing = [n for n in names if n not in self.times or self.times[n].size == 0]
@@ -429,6 +432,7 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
     values: dict[str, list] = {}
     labels: dict[str, str] = {}
     stamps: dict[str, list[int]] = {}
+    events: dict[str, list[dict[str, str]]] = {}
     try:
         with Reader(path) as reader:
             conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
@@ -445,6 +449,8 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
                     stamps.setdefault(conn.topic, []).append(msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec)
                     value = msg.fluid_pressure if conn.msgtype == topics.FLUID_PRESSURE else msg.position[0]
                     values.setdefault(conn.topic, []).append(float(value))
+                elif conn.msgtype == topics.DIAGNOSTIC_STATUS:
+                    events.setdefault(conn.topic, []).append({kv.key: kv.value for kv in msg.values})
     except Exception as exc:  # rosbags raises several reader errors
         raise BagError(f"{path}: cannot read bag: {exc}") from None
     out_v: dict[str, np.ndarray] = {}
@@ -457,7 +463,13 @@ def read_bag(path: str | Path, only: Iterable[str] | None = None) -> Bag:
         labels=labels,
         custom_data=checked.custom_data,
         stamps={k: np.asarray(v, dtype=np.int64) for k, v in stamps.items()},
+        events=events,
     )
+
+
+def fault_events(path: str | Path) -> list[dict[str, str]]:
+    """The ``/epc/fault_events`` recorded in the bag at ``path``, in order (empty if none)."""
+    return read_bag(path, only=(topics.FAULT_EVENTS,)).events.get(topics.FAULT_EVENTS, [])
 
 
 @dataclass(frozen=True)
@@ -694,6 +706,10 @@ def diff_bags(a: str | Path, b: str | Path, *, rtol: float = 1e-9, atol: float =
         ta, tb = bag_a.times[topic], bag_b.times[topic]
         if ta.shape != tb.shape or not np.array_equal(ta, tb):
             diffs.append(f"{topic}: timestamps differ ({ta.size} vs {tb.size} messages)")
+            continue
+        if topic in bag_a.events or topic in bag_b.events:
+            if bag_a.events.get(topic) != bag_b.events.get(topic):
+                diffs.append(f"{topic}: values differ")
             continue
         va, vb = bag_a.values[topic], bag_b.values[topic]
         if va.shape != vb.shape or not np.allclose(va, vb, rtol=rtol, atol=atol):

@@ -7,13 +7,14 @@ UTF-8 byte-order mark is allowed). :func:`read_table` then parses a CSV whose co
 are numbers: header required, strict quoting, every row as long as the header, every parsed field a
 finite number. Errors are :class:`TableError` with the path and, where there is one,
 the line and column. :func:`write_table` writes a table that :func:`read_table` reads back
-exactly.
+exactly; :func:`write_json` a JSON document (a report), atomically too.
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -123,3 +124,10 @@ def write_table(path: str | Path, header: Sequence[str], rows: np.ndarray) -> No
         w.writerow(header)
         for row in rows:
             w.writerow([repr(float(v)) for v in row])
+
+
+def write_json(path: str | Path, doc: object) -> None:
+    """Write ``doc`` as indented JSON (one trailing newline), atomically."""
+    text = json.dumps(doc, indent=2) + "\n"
+    with atomic_text(path) as fh:
+        fh.write(text)

@@ -31,11 +31,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.qos_overriding_options import (
-    InvalidQosOverridesError,
-    QoSOverridingOptions,
-    _declare_qos_parameters,  # what create_subscription calls
-)
+from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 from rclpy.task import Future
@@ -46,6 +42,7 @@ from .. import topics
 from ..control.params import POLE_SHAPES
 from ..models.parameters import ParameterError
 from ..timing.realtime import MAX_PRIORITY, make_realtime
+from .rclpy_compat import copy_qos, declare_qos_overrides
 
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 """QoS of every EPC topic: reliable, keep the last 1000 (no loss at 1 kHz for a 1 s stall)."""
@@ -302,7 +299,7 @@ class StoppableNode(Node):
     def epc_publisher(self, msgtype: type, topic: str, qos: QoSProfile = QOS) -> Any:
         """A publisher of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable."""
         with _untyped_overrides(self, topic, "publisher"):
-            return self.create_publisher(msgtype, topics.local(topic), QoSProfile(**_qos_kw(qos)),
+            return self.create_publisher(msgtype, topics.local(topic), copy_qos(qos),
                                          qos_overriding_options=OVERRIDABLE)
 
     def epc_subscription(self, msgtype: type, topic: str, callback: Callable[[Any], None],
@@ -310,7 +307,7 @@ class StoppableNode(Node):
         """A subscription of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable;
         ``raw``: the callback gets the serialised bytes (:mod:`epc_ros.io.cdr` reads them)."""
         with _untyped_overrides(self, topic, "subscription"):
-            return self.create_subscription(msgtype, topics.local(topic), callback, QoSProfile(**_qos_kw(qos)),
+            return self.create_subscription(msgtype, topics.local(topic), callback, copy_qos(qos),
                                             qos_overriding_options=OVERRIDABLE, raw=raw)
 
     def create_publisher(self, *args: Any, **kwargs: Any) -> Any:
@@ -345,9 +342,9 @@ def overridable_qos(node: Node, topic: str, qos: QoSProfile) -> QoSProfile:
     """A copy of ``qos`` with the node's QoS override parameters for a subscription on EPC
     topic ``topic`` applied (declaring them, as ``create_subscription`` does): for raw
     subscriptions that bypass it (the evaluator's recorder)."""
-    profile = QoSProfile(**_qos_kw(qos))
+    profile = copy_qos(qos)
     with _untyped_overrides(node, topic, "subscription"):
-        _declare_qos_parameters(Subscription, node, node.resolve_topic_name(topics.local(topic)), profile, OVERRIDABLE)
+        declare_qos_overrides(node, node.resolve_topic_name(topics.local(topic)), profile, OVERRIDABLE)
     return profile
 
 
@@ -364,12 +361,6 @@ def _untyped_overrides(node: Node, topic: str, kind: str) -> Iterator[None]:
         if not untyped:
             raise
         raise InvalidQosOverridesError(f"{', '.join(untyped)}: no value (an empty list?)") from None
-
-
-def _qos_kw(qos: QoSProfile) -> dict[str, Any]:
-    """A copy's arguments (overrides modify the profile they are given)."""
-    return {"history": qos.history, "depth": qos.depth, "reliability": qos.reliability,
-            "durability": qos.durability}
 
 
 def multi_array(values: Iterable[float], label: str = "") -> Float64MultiArray:

@@ -42,7 +42,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from rclpy.clock import Clock, ClockType
-from rclpy.qos import QoSProfile
 from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Float64
 
@@ -60,13 +59,13 @@ from ._common import (
     QOS,
     RealtimeConfig,
     StoppableNode,
-    _qos_kw,
     run,
     setting,
     validate_settings,
 )
 from .diagnostics import attach_controller
 from .dtc import DtcPublisher
+from .rclpy_compat import copy_qos
 
 MEASUREMENTS = ("stamped", "float64")
 CHECK_PERIOD = 0.005
@@ -179,7 +178,7 @@ class ControllerNode(StoppableNode):
                                                       self._qos)
         else:
             self._preview_sub = self.create_subscription(
-                Float64, topics.local(topics.X_REF_PREVIEW), self._on_x_ref_preview, QoSProfile(**_qos_kw(self._qos)))
+                Float64, topics.local(topics.X_REF_PREVIEW), self._on_x_ref_preview, copy_qos(self._qos))
 
     def _on_x_ref_preview(self, msg: Float64) -> None:
         if self.lockstep and "x_ref_preview" in self.pairing.names:

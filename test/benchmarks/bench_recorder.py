@@ -66,7 +66,7 @@ def publisher(seconds: float, rate: float, clock: bool, out: str) -> None:
 
     from epc_ros import topics
     from epc_ros.nodes._common import QOS
-    from epc_ros.nodes.evaluator import RECORDED
+    from epc_ros.io.recorder import RECORDED
 
     rclpy.init()
     node = Node("bench_publisher")
@@ -98,7 +98,7 @@ def _publish(pubs: dict, clock_pub, seconds: float, rate: float, result: dict[st
     from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
     from epc_ros import topics
-    from epc_ros.nodes.evaluator import RECORDED
+    from epc_ros.io.recorder import RECORDED
 
     waited = [*pubs.values(), *([clock_pub] if clock_pub else [])]
     give_up = time.monotonic() + 30.0
@@ -160,7 +160,7 @@ def check_bag(bag: Path, n: int, clock: bool) -> tuple[list[str], int]:
 
     from epc_ros import topics
     from epc_ros.io.bags import read_bag
-    from epc_ros.nodes.evaluator import RECORDED
+    from epc_ros.io.recorder import RECORDED
 
     problems: list[str] = []
     off = 0

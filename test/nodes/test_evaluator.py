@@ -20,7 +20,8 @@ from epc_ros import topics
 from epc_ros.io.bags import read_bag, trace_from_bag, write_trace_bag
 from epc_ros.models import make_model
 from epc_ros.nodes._common import QOS
-from epc_ros.nodes.evaluator import OUTPUTS, EvaluatorNode
+from epc_ros.io.recorder import OUTPUTS
+from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.plant import PlantNode
 from epc_ros.nodes.replay import ReplayNode
 from epc_ros.simulation import reference_clutch_cycle, simulate
@@ -122,41 +123,3 @@ def test_evaluator_records_remapped_topics_bit_for_bit(graph, tmp_path):
     t_p, t_x = rec.times[topics.P_CH], rec.times[topics.X_REF]
     assert (np.diff(t_p) > 0).all() and np.isin(t_x, t_p).all()  # inputs: the stamp of a received step
     assert dict(mcap_counts(bag)) == {topics.P_CH: 50, topics.X_REF: 50}
-
-
-class _Taker:
-    """Stands in for a raw subscription: hands out (CDR, message info) items in order."""
-
-    def __init__(self, items: list[tuple[bytes, dict]]) -> None:
-        self.items = list(items)
-
-    def take_message(self, msgtype, raw):
-        return self.items.pop(0) if self.items else None
-
-    def destroy_when_not_in_use(self) -> None:
-        pass
-
-
-def test_evaluator_keeps_each_topics_order_when_reception_times_disagree(graph, tmp_path):
-    """A sample whose DDS reception time is later than its successor's (repaired by a
-    retransmission) stays in its topic's order; topics still interleave by reception time."""
-    from rclpy.serialization import serialize_message
-
-    bag = tmp_path / "order"
-    node = graph.add(EvaluatorNode, bag=str(bag), topics=[topics.P_CH, topics.X_PST])
-    node._stop_taking.set()  # the recorder thread stops; this test takes for it
-    node._taking.join()
-    t0 = 1_767_225_600 * 10**9
-    late = [0, 300, 200, 400, 500]  # sample 1 received after sample 2
-    def taker(sign: float, after: int) -> _Taker:
-        return _Taker([(serialize_message(Float64(data=sign * (1.0 + k))), {"received_timestamp": t0 + r + after})
-                       for k, r in enumerate(late)])
-
-    node._takers = [(topics.P_CH, taker(1.0, 0), Float64), (topics.X_PST, taker(-1.0, 10), Float64)]
-    node._take(None)
-    node.finish()
-    rec = read_bag(bag)
-    assert rec.values[topics.P_CH].tolist() == [1.0, 2.0, 3.0, 4.0, 5.0]
-    assert rec.values[topics.X_PST].tolist() == [-1.0, -2.0, -3.0, -4.0, -5.0]
-    assert np.array_equal(rec.times[topics.P_CH], rec.times[topics.X_PST])  # step k's outputs share a stamp
-    assert (np.diff(rec.times[topics.P_CH]) > 0).all()
