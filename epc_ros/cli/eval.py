@@ -6,7 +6,9 @@ reference's span from t = 0; if the candidate covers only part of it, they cover
 part and a one-line warning on stderr says how much (the exit status stays 0).
 ``--plot PNG`` also draws candidate against reference (epc_ros.plotting.plot_run) and
 prints the PNG's path on stderr. A bag recorded with a fault scenario (custom_data
-``faults``) gets its faults listed after the indices, one line each (not with ``--json``).
+``faults``) gets its faults listed after the indices, one line each, then the fault events it
+recorded (``/epc/fault_events``: id, state, step time and commanded time), one line each
+(neither with ``--json``).
 Errors (missing path, not a bag, a corrupt bag, missing topics, a CSV that is not a trace
 of at least two samples, NaN or inf in t, p_ch or x_pst, no overlap): one line on
 stderr, exit status 2.
@@ -20,7 +22,7 @@ from pathlib import Path
 
 from ..evaluation import FULL_COVERAGE, deviation_of
 from ..faults.run import recorded_scenario
-from ..io.bags import setpoint_from_bag
+from ..io.bags import fault_events, setpoint_from_bag
 from ..io.formats import load_trace, resolve
 from ..trace import Trace
 from . import common
@@ -58,6 +60,11 @@ def _run(argv: list[str] | None) -> int:
             scenario = recorded_scenario(trace.conditions, str(path))
             for fault in scenario.faults if scenario is not None else ():
                 print(f"{role} fault {fault.describe()}")
+        for role, path in (("reference", args.reference), ("candidate", args.candidate)):
+            kind, where = resolve(path)
+            for e in fault_events(where) if kind == "bag" else ():
+                print(f"{role} fault event {e.get('id')}: {e.get('state')} at {e.get('t_step')} s "
+                      f"(commanded {e.get('t_command')} s)")
     if args.plot is not None:
         print(f"{PROG}: plot {plot_comparison(args.reference, args.candidate, ref, cand, args.plot)}",
               file=sys.stderr)

@@ -93,3 +93,28 @@ def test_console_script_exit_status(tmp_path):
     proc = subprocess.run([exe, "--reference", str(tmp_path / "a"), "--candidate", str(tmp_path / "b")],
                           capture_output=True, text=True, env=env, timeout=60)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_fault_events_recorded_in_a_bag_are_printed(tmp_path, capsys):
+    """A bag with /epc/fault_events: after the indices one line per event, in order (not with --json)."""
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    from rclpy.serialization import serialize_message
+
+    bag = tmp_path / "events"
+    with BagWriter(bag) as w:
+        w.add_topic(topics.FAULT_EVENTS, topics.DIAGNOSTIC_STATUS)
+        for k in range(3):
+            w.write(topics.DUTY["sl"], k * 1_000_000, 0.5)
+            w.write(topics.P_CH, k * 1_000_000, 1e5 + k)
+            w.write(topics.X_PST, k * 1_000_000, 1e-3)
+        for state, t in (("active", "0.001000000"), ("cleared", "0.002000000")):
+            values = [KeyValue(key=k, value=v) for k, v in (("id", "x_drop"), ("state", state), ("t_command", t),
+                                                            ("t_step", t))]
+            w.write_raw(topics.FAULT_EVENTS, 2_000_000, serialize_message(DiagnosticStatus(values=values)))
+    assert run(["--reference", str(bag), "--candidate", str(bag)]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[1:] == [f"{role} fault event x_drop: {state} at {t} s (commanded {t} s)"
+                         for role in ("reference", "candidate")
+                         for state, t in (("active", "0.001000000"), ("cleared", "0.002000000"))]
+    assert run(["--reference", str(bag), "--candidate", str(bag), "--json"]) == 0
+    assert len(capsys.readouterr().out.strip().splitlines()) == 1
