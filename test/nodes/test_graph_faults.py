@@ -1,5 +1,6 @@
 """Fault scenarios on the graph (issue 22): the plant's ``faults_file``, ``faults.<id>.active``,
-``/epc/fault_events``, the evaluator's bag metadata and report.
+``/epc/fault_events``, the evaluator's bag (metadata, the events topic, samples at their steps
+through a sensor dropout) and report.
 
 Command-to-effect (wall clock): the wall time of the start of the plant step that applied a
 ``faults.<id>.active`` set minus the wall time of the parameter callback; the promise is the
@@ -20,7 +21,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from epc_ros import topics
 from epc_ros.faults import Scenario, load_scenario
 from epc_ros.faults.run import FAULTS_KEY, recorded_scenario, simulate_faulted
-from epc_ros.io.bags import read_bag
+from epc_ros.io.bags import fault_events, read_bag, trace_from_bag
 from epc_ros.models import make_model
 from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.faults import QOS as EVENTS_QOS
@@ -32,6 +33,10 @@ LOCKSTEP_SCENARIO = """\
 faults:
   - {id: sl_closed, kind: stuck_closed, target: sl, trigger: {at: 0.2}}
   - {id: x_bias, kind: bias, target: x_pst, bias: 1.0e-3, trigger: {at: 0.3}, duration: 0.1}
+"""
+DROPOUT_SCENARIO = """\
+faults:
+  - {id: x_drop, kind: dropout, target: x_pst, trigger: {at: 0.1}, duration: 0.02}
 """
 COMMAND_SCENARIO = """\
 faults:
@@ -68,7 +73,8 @@ def scenario_file(tmp_path: Path, text: str) -> str:
 def test_lockstep_with_faults_equals_offline_and_the_bag_names_them(graph, tmp_path, duty_csv):
     """Lockstep plant with a scenario == simulate_faulted of the same file (the offline plant of
     epc-sim/epc-closed-loop --faults); the events carry the step they took effect; the
-    evaluator's bag says which faults it had (epc-eval prints them), its report has the events."""
+    evaluator's bag says which faults it had and holds the events as a topic (epc-eval prints
+    both), its report has the events."""
     t_end, n = 0.7, 701
     faults = scenario_file(tmp_path, LOCKSTEP_SCENARIO)
     probe = graph.probe()
@@ -107,10 +113,51 @@ def test_lockstep_with_faults_equals_offline_and_the_bag_names_them(graph, tmp_p
     report = json.loads(Path(f"{bag}.json").read_text())
     assert report["conditions"][FAULTS_KEY] == recorded.custom_data[FAULTS_KEY]
     assert [(e["id"], e["state"]) for e in report["fault_events"]] == [(e.id, e.state) for e in run.events]
+    recorded_events = [(e["id"], e["state"], float(e["t_command"]), float(e["t_step"])) for e in fault_events(bag)]
+    assert recorded_events == got and report["messages"][topics.FAULT_EVENTS] == len(got)
+    # each event at the stamp of the step that published it (t_step; /clock = SIM_EPOCH + t)
+    t_events = (recorded.times[topics.FAULT_EVENTS] - recorded.times[topics.STATE][0]) * 1e-9
+    np.testing.assert_allclose(t_events, [e[3] for e in got], atol=1.5e-3)
     res = subprocess.run([sys.executable, "-m", "epc_ros.cli.eval", "--reference", str(bag), "--candidate", str(bag)],
                          env=graph.env, capture_output=True, text=True, timeout=60)
     assert res.returncode == 0, res.stderr
     assert "fault sl_closed: stuck_closed sl at 0.2 s" in res.stdout and "fault x_bias: bias x_pst" in res.stdout
+    assert "candidate fault event sl_closed: active at 0.200000000 s (commanded 0.200000000 s)" in res.stdout
+
+
+def test_a_sensor_dropout_leaves_every_recorded_sample_at_its_step(graph, tmp_path):
+    """An x_pst dropout 0.1-0.12 s (no /epc/x_pst, no /epc/joint_states): the evaluator's bag
+    has x_pst at its twin's header stamps, the gap where the steps were dropped, every x_pst
+    the true position of its own step (ideal sensor), and the trace pairs them so."""
+    faults = scenario_file(tmp_path, DROPOUT_SCENARIO)
+    probe = graph.probe(record=(topics.JOINT_STATES,))
+    bag = tmp_path / "dropout"
+    evaluator = graph.add(EvaluatorNode, bag=str(bag), use_sim_time=True)
+    plant = graph.add(PlantNode, model="M1", clock_mode="sim", real_time_factor=0.5, t_end=0.25, faults_file=faults,
+                      wait_for_subscribers=2, start_delay=1.5)  # probe, evaluator
+    assert graph.wait_matched(list(probe.duty_pubs.values()), 2)  # plant, evaluator
+    probe.publish_duty(1.0, 0.0, 0.0, 0.0)  # filling: the piston moves through the dropout
+    assert graph.wait_for(lambda: plant.loop is not None and not plant.loop.running, timeout=30), plant.n_steps
+    n = plant.n_steps
+    assert graph.wait_for(lambda: evaluator.counts[topics.STATE] == n, timeout=10), (evaluator.counts, n)
+    evaluator.finish()
+    rec = read_bag(bag)
+    t_step, t_x = rec.times[topics.STATE], rec.times[topics.X_PST]
+    assert np.array_equal(rec.times[topics.P_CH], t_step) and np.array_equal(t_x, rec.stamps[topics.JOINT_STATES])
+    assert np.array_equal(rec.times[topics.JOINT_STATES], t_x)
+    steps, x_steps = (np.round((t - plant._epoch_ns) * 1e-6).astype(int) for t in (t_step, t_x))  # [ms]
+    in_gap = (steps >= 100) & (steps < 120)  # of the steps published (a starved plant skips some)
+    assert in_gap.sum() > 10 and np.array_equal(np.setdiff1d(steps, x_steps), steps[in_gap])
+    i_x = rec.custom_data["state_names"].split(",").index("x_pst")
+    x_true = rec.values[topics.STATE][np.searchsorted(t_step, t_x), i_x]
+    np.testing.assert_array_equal(rec.values[topics.X_PST], x_true)
+    assert np.ptp(rec.values[topics.X_PST][x_steps >= 120][:20]) > 0  # it moves after the gap
+    trace = trace_from_bag(bag, align="start")
+    assert trace.t.size == n and trace.states.shape == (n, 3)
+    kept = np.isin(t_step, t_x)
+    np.testing.assert_array_equal(trace.x_pst[kept], trace.states[kept, i_x])
+    assert [(e["id"], e["state"]) for e in fault_events(bag)] == [
+        ("x_drop", "armed"), ("x_drop", "active"), ("x_drop", "cleared")]
 
 
 def test_fault_parameter_takes_effect_at_the_next_wall_clock_step(graph, tmp_path):
