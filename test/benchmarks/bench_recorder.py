@@ -65,8 +65,8 @@ def publisher(seconds: float, rate: float, clock: bool, out: str) -> None:
     from std_msgs.msg import Float64, Float64MultiArray
 
     from epc_ros import topics
-    from epc_ros.nodes._common import QOS
     from epc_ros.io.recorder import RECORDED
+    from epc_ros.nodes._common import QOS
 
     rclpy.init()
     node = Node("bench_publisher")
