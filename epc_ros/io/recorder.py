@@ -69,6 +69,7 @@ class Recorder:
         self.writer.write_metadata(durable=True)  # the topics, before the first message
         self.stamper: StepStamper[bytes] = StepStamper(OUTPUTS, clock=clock, inputs=inputs, twins=topics.TWINS,
                                                        events=(topics.FAULT_EVENTS,))
+        self._keyed = frozenset(topics.TWINS.values())  # their header.stamp is the plant's step time
         self.duration_ns = round(duration * 1e9)
         self.done = False
         """The stamps cover ``duration``."""
@@ -122,7 +123,7 @@ class Recorder:
                 if topic == topics.CLOCK:
                     out += stamper.clock(stamp_ns(data))
                     continue
-                key = stamp_ns(data) if topic in topics.TWINS.values() else None
+                key = stamp_ns(data) if topic in self._keyed else None
                 if topic == topics.STATE and self.state_label is None:  # the label, from the first message
                     self.state_label = multi_array_label(data)
                     if self.state_label:
