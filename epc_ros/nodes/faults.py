@@ -27,6 +27,7 @@ from .. import topics
 from ..faults import FaultedPlant, FaultError, FaultEvent, Scenario
 from ..faults.engine import ACTIVE, ARMED
 from ._common import StoppableNode
+from .rclpy_compat import parameter_overrides
 
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -54,7 +55,7 @@ def event_status(event: FaultEvent, scenario: Scenario, node_name: str) -> Diagn
 
 def check_overrides(node: StoppableNode, scenario: Scenario | None) -> None:
     """FaultError for a start-up override ``faults.<id>.active`` naming no fault of ``scenario``."""
-    for name in node._parameter_overrides:  # rclpy keeps unused overrides silently
+    for name in parameter_overrides(node):  # rclpy keeps unused overrides silently
         if name.startswith(PREFIX) and not node.has_parameter(name):
             known = ", ".join(parameter_name(f.id) for f in scenario.faults) if scenario else "none: no faults_file"
             raise FaultError(f"{name}: no such fault parameter (known: {known})")

@@ -39,6 +39,7 @@ from rclpy.subscription import Subscription
 from std_msgs.msg import Empty
 
 from ._common import StoppableNode
+from .rclpy_compat import takes_message_info
 
 PROFILE = Path(__file__).with_name("intra_process.xml")
 """Fast DDS profile: the process's endpoints never match each other."""
@@ -103,7 +104,7 @@ def receiver(sub: Subscription) -> tuple[Receiver, bool]:
     callback: Callable[..., None] = sub.callback
     if sub.raw:
         return callback, True
-    if sub._callback_type is Subscription.CallbackType.WithMessageInfo:
+    if takes_message_info(sub):
         def with_info(msg: Any) -> None:
             now = time.time_ns()
             callback(msg, {"source_timestamp": now, "received_timestamp": now,

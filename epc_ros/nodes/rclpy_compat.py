@@ -9,16 +9,22 @@
   parameters (``qos_overrides.<topic>.subscription.*``) that ``create_subscription`` declares,
   for such a raw subscription.
 - :func:`copy_qos`: a copy of a profile (rclpy's overrides modify the profile they are given).
+- :func:`parameter_overrides`: the node's start-up overrides (``-p name:=value``), including
+  those for no declared parameter, which rclpy keeps silently (a fault parameter named wrong).
+- :func:`takes_message_info`: whether a subscription's callback takes the message info too
+  (the in-process delivery must pass one).
 
 test/nodes/test_rclpy_compat.py holds each against the running distribution.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile
 from rclpy.qos_overriding_options import QoSOverridingOptions, _declare_qos_parameters
 from rclpy.subscription import Subscription
@@ -34,6 +40,16 @@ def declare_qos_overrides(node: Node, topic: str, qos: QoSProfile, options: QoSO
     """Declare ``node``'s QoS override parameters of a subscription on ``topic`` (resolved
     name) and apply them to ``qos`` (modified in place), as ``create_subscription`` does."""
     _declare_qos_parameters(Subscription, node, topic, qos, options)
+
+
+def parameter_overrides(node: Node) -> Mapping[str, Parameter]:
+    """``node``'s start-up parameter overrides by name, declared or not."""
+    return node._parameter_overrides
+
+
+def takes_message_info(sub: Subscription) -> bool:
+    """Whether ``sub``'s callback takes (message, message info)."""
+    return sub._callback_type is Subscription.CallbackType.WithMessageInfo
 
 
 class RawSubscription:

@@ -12,7 +12,13 @@ from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64
 
 from epc_ros.nodes._common import OVERRIDABLE, QOS
-from epc_ros.nodes.rclpy_compat import RawSubscription, copy_qos, declare_qos_overrides
+from epc_ros.nodes.rclpy_compat import (
+    RawSubscription,
+    copy_qos,
+    declare_qos_overrides,
+    parameter_overrides,
+    takes_message_info,
+)
 
 LATCHED = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -87,3 +93,18 @@ def test_copy_qos_is_an_equal_independent_profile():
     assert copy == LATCHED and copy is not LATCHED
     copy.depth = 1
     assert LATCHED.depth == 10
+
+
+def test_parameter_overrides_include_undeclared_names(graph):
+    """parameter_overrides: every -p override by name, also one no parameter was declared for."""
+    n = node(graph, "compat_overrides", parameter_overrides=[Parameter("faults.nope.active", value=True)])
+    assert not n.has_parameter("faults.nope.active")
+    assert parameter_overrides(n)["faults.nope.active"].value is True
+
+
+def test_takes_message_info_tells_the_callback_kinds(graph):
+    """takes_message_info: true for a (message, info) callback, false for a message-only one."""
+    n = node(graph, "compat_callbacks")
+    with_info = n.create_subscription(Float64, "/compat/a", lambda msg, info: None, QOS)
+    plain = n.create_subscription(Float64, "/compat/b", lambda msg: None, QOS)
+    assert takes_message_info(with_info) and not takes_message_info(plain)
