@@ -43,6 +43,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import ParameterEvent
@@ -58,7 +59,7 @@ from ..evaluation.recording import PLANT_PARAMETERS, plant_conditions, score_rec
 from ..io.bags import BagError
 from ..io.recorder import RECEPTION_CUT_NS, RECORDED, TAKE_PERIOD, Recorder
 from ..models.parameters import ParameterError
-from ..timing.stamps import INPUT_STAMPS
+from ..timing.stamps import INPUT_STAMPS, InputStamps
 from ._common import (
     MESSAGES,
     QOS,
@@ -122,7 +123,7 @@ class EvaluatorNode(StoppableNode):
         self._wall_clock = not use_sim_time  # node clock = system clock: receipt = reception timestamp
         self.add_post_set_parameters_callback(self._on_set_parameters)
         try:
-            self.recorder = Recorder(self.path, recorded, clock=clock, inputs=cfg.stamp_inputs,  # type: ignore[arg-type]
+            self.recorder = Recorder(self.path, recorded, clock=clock, inputs=cast(InputStamps, cfg.stamp_inputs),
                                      duration=cfg.duration, overwrite=cfg.overwrite)
         except OSError as exc:
             raise ParameterError(f"bag={str(self.path)!r}: {exc.strerror or exc}") from None

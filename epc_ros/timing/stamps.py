@@ -15,9 +15,11 @@ With a clock, the plant's own stamps count first: an output that carries one (``
 ``header.stamp`` of ``/epc/joint_states`` and ``/epc/chamber_pressure``, the step's time, the
 same as its ``/clock``) gets it, and an unstamped output with a stamped ``twin`` (``/epc/x_pst``
 and ``/epc/joint_states``, ``/epc/p_ch`` and ``/epc/chamber_pressure``: the plant publishes or
-drops both of a pair in the same step) gets the stamp of its twin's n-th message for its n-th.
-So a sensor dropout (no message that step) shifts nothing. Without a clock the outputs are
-paired by count (a dropout shifts the rest of that topic a step early).
+drops both of a pair in the same step) gets the stamp of its twin's n-th message for its n-th
+(waiting for it while the twin lags up to ``max_lag`` steps; by count when the twin has sent
+nothing or fell further behind). So a sensor dropout (no message that step) shifts nothing.
+Without a clock the outputs are paired by count (a dropout stamps the rest of that topic a
+step early).
 
 Inputs (duty cycles, set-point) are stamped by ``inputs``: ``"step"``, the stamp of the
 latest step with an output received at the input's arrival (before any: step 0's clock
