@@ -28,11 +28,10 @@ from typing import Any
 
 import numpy as np
 
+from ._kernels import g_top
+
 NILPOTENCY_TOL = 1e-10
 """``|N^n| <= NILPOTENCY_TOL |N|^n`` elementwise (rounding of N^n is ~n eps |N|^n)."""
-
-_SERIES_EPS = 1e-17
-
 
 class NotNilpotentError(ValueError):
     """``A + w I`` is not nilpotent: A has more than one distinct eigenvalue."""
@@ -73,27 +72,13 @@ class ZohLti:
         self._N = _sparse_rows(N)
         self._B = _sparse_rows(self.B)
         self._inv_fact = tuple(1.0 / math.factorial(k) for k in range(n + 1))
-        self._x_series = n + 4.0  # series below, complement above (there P(n, x) > 0.9)
         self._step = _compile_step(self._N, self._B, self.m, self._inv_fact)
         self._last_t, self._scalars = math.nan, (0.0, 1.0, 0.0)  # dt [s] of the last step, its (x, e^-x, g_n)
 
     # ----------------------------------------------------------------- scalars
     def _g_top(self, x: float) -> float:
         """``g_n(x) = e^{-x} sum_j x^j / (n+j)!`` [1]."""
-        n = self.n
-        if x <= self._x_series:
-            term = total = self._inv_fact[n]
-            j = n
-            while term > _SERIES_EPS * total:
-                j += 1
-                term *= x / j
-                total += term
-            return math.exp(-x) * total
-        partial, term = 1.0, 1.0
-        for j in range(1, n):
-            term *= x / j
-            partial += term
-        return (1.0 - math.exp(-x) * partial) / x**n
+        return g_top(x, self.n, self._inv_fact[self.n])
 
     def coefficients(self, dt: float) -> tuple[list[float], list[float]]:
         """``(a, b)``, k < n: ``a_k = e^{-w dt}/k!``, ``b_k = dt g_(k+1)(w dt)`` (``phi_k = dt^k b_k``)."""

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models.m2 import chamber_rate, piston_accel
+from ..models.m2 import M2Design
 from ..models.parameters import Disturbances, Parameters
 from .lti import ZohLti
 
@@ -43,6 +43,8 @@ class PistonObserver:
 
     def __init__(self, p: Parameters, d: Disturbances, omega: float, force_order: int = 2) -> None:
         self.p, self.d = p, d
+        self._m2 = M2Design(p, d)
+        self._m_pst = float(p.m_pst)
         kap = p.k_pst / p.m_pst
         n = 2 + int(force_order)
         self.gains = observer_gains(kap, omega, int(force_order))
@@ -66,7 +68,7 @@ class PistonObserver:
 
     def a_known(self, p_ch: float, x_pst: float) -> float:
         """Known part of the piston acceleration [m/s^2] at measured p_ch, x_pst (M2's at v_pst = 0)."""
-        return piston_accel(self.p, self.d, p_ch, 0.0, x_pst)
+        return self._m2.piston_accel(p_ch, 0.0, x_pst)
 
     def advance(self, p_ch: float, x_pst: float, dt: float) -> None:
         """Advance by ``dt`` [s] with the measurements held (zero-order hold)."""
@@ -83,12 +85,12 @@ class PistonObserver:
     @property
     def F_d(self) -> float:
         """Estimated lumped force [N]."""
-        return self.p.m_pst * self.q[2] if self._n > 2 else 0.0
+        return self._m_pst * self.q[2] if self._n > 2 else 0.0
 
     @property
     def dF_d(self) -> float:
         """Estimated rate of the lumped force [N/s] (0 below force_order 2)."""
-        return self.p.m_pst * self.q[3] if self._n > 3 else 0.0
+        return self._m_pst * self.q[3] if self._n > 3 else 0.0
 
 
 class PressureObserver:
@@ -102,6 +104,7 @@ class PressureObserver:
 
     def __init__(self, p: Parameters, d: Disturbances, omega: float) -> None:
         self.p, self.d = p, d
+        self._m2 = M2Design(p, d)
         w = float(omega)
         l1, l2 = 2.0 * w, w * w
         self._lti = ZohLti(np.array([[-l1, 1.0], [-l2, 0.0]]), np.array([[l1, 1.0], [l2, 0.0]]), omega=w)
@@ -112,7 +115,7 @@ class PressureObserver:
 
     def advance(self, p_ch: float, sigma_v: float, v_pst: float, x_pst: float, dt: float) -> None:
         """Advance by ``dt`` [s]: measured ``p_ch`` [Pa], applied ``sigma_v`` [kg/s], estimates."""
-        u = chamber_rate(self.p, self.d, self.q[0], v_pst, x_pst, sigma_v)
+        u = self._m2.chamber_rate(self.q[0], v_pst, x_pst, sigma_v)
         self.q = self._lti.step(self.q, (p_ch, u), dt)
 
     @property

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from collections import deque
 
-from ..models.m2 import chamber_rate, piston_accel
+from ..models.m2 import M2Design
 from ..models.parameters import Disturbances, Parameters
 
 H_MAX = 1e-3
@@ -33,6 +33,7 @@ class DelayPredictor:
 
     def __init__(self, p: Parameters, d: Disturbances, t_delay: float) -> None:
         self.p, self.d = p, d
+        self._m2 = M2Design(p, d)
         self.T = float(t_delay)
         self._hist: deque[tuple[float, float]] = deque([(-math.inf, 0.0)])
 
@@ -68,10 +69,10 @@ class DelayPredictor:
         self, t: float, p_ch: float, v_pst: float, x_pst: float, F_d: float, dF_d: float, delta_p: float
     ) -> tuple[float, float, float, float]:
         """``(p_ch, v_pst, x_pst, F_d)`` [Pa, m/s, m, N] at ``t + T`` from the estimates at ``t``."""
-        p, d = self.p, self.d
+        m2 = self._m2
 
         def rhs(pc: float, v: float, x: float, F: float, sigma: float) -> tuple[float, float]:
-            return chamber_rate(p, d, pc, v, x, sigma) + delta_p, piston_accel(p, d, pc, v, x, F)
+            return m2.chamber_rate(pc, v, x, sigma) + delta_p, m2.piston_accel(pc, v, x, F)
 
         pc, v, x, F = p_ch, v_pst, x_pst, F_d
         for dur, sigma in self._pieces(t - self.T, t):

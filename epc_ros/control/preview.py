@@ -32,7 +32,7 @@ import bisect
 import math
 from collections import deque
 
-from ..models.m2 import load_pressure, reachable_speed
+from ..models.m2 import M2Design
 from ..models.parameters import Disturbances, Parameters
 from .allocation import ValveFlows
 
@@ -49,17 +49,17 @@ class PreviewPlanner:
     def __init__(self, p: Parameters, d: Disturbances, t_preview: float, v_margin: float = 1.0,
                  v_up: float = math.inf, v_down: float = math.inf) -> None:
         self.T = float(t_preview)
-        flows = ValveFlows(p, d)
+        flows, m2 = ValveFlows(p, d), M2Design(p, d)
         lo_x, hi_x = p.x_pst_lim1, p.x_pst_lim2
         self._x0, self._dx = lo_x, (hi_x - lo_x) / (N_SPEED - 1)
         self._v_hi: list[float] = []
         self._v_lo: list[float] = []
         for k in range(N_SPEED):
             x = lo_x + k * self._dx
-            p_ch = load_pressure(p, d, x)
+            p_ch = m2.load_pressure(x)
             q = flows(p_ch)
-            up = reachable_speed(p, d, p_ch, x, q[0] + q[1])
-            down = reachable_speed(p, d, p_ch, x, q[2] + q[3])
+            up = m2.reachable_speed(p_ch, x, q[0] + q[1])
+            down = m2.reachable_speed(p_ch, x, q[2] + q[3])
             # a floor of 1 mm/s: a plan that never arrives is no plan (the shaper limits the speed anyway)
             self._v_hi.append(max(min(v_up, v_margin * up), 1e-3))
             self._v_lo.append(-max(min(v_down, v_margin * -down), 1e-3))
