@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from ..models.orifice import signed_flow
 from ..models.parameters import VALVES, Disturbances, Parameters
+from ._kernels import side_flows
 
 
 def full_flows(p: Parameters, d: Disturbances, p_ch: float) -> tuple[float, float, float, float]:
@@ -34,14 +34,19 @@ class ValveFlows:
         self.areas = tuple(p.A_eff(v) for v in VALVES)
         self._p_sup, self._p_amb, self._T = d.p_sup, d.p_amb, d.T_amb
         self._kappa, self._R = p.kappa, p.R
+        self._last: tuple[float, tuple[float, float, float, float]] = (math.nan, (0.0, 0.0, 0.0, 0.0))
 
     def __call__(self, p_ch: float) -> tuple[float, float, float, float]:
-        """Flows [kg/s] into the chamber of each valve fully open alone at ``p_ch`` (sl, bl, se, be)."""
-        T, kappa, R = self._T, self._kappa, self._R
-        load = signed_flow(1.0, self._p_sup, T, p_ch, T, kappa, R)
-        exhaust = -signed_flow(1.0, p_ch, T, self._p_amb, T, kappa, R)
+        """Flows [kg/s] into the chamber of each valve fully open alone at ``p_ch`` (sl, bl, se, be);
+        the last call's kept (the controller asks for the same p_ch more than once per sample)."""
+        last = self._last
+        if p_ch == last[0]:
+            return last[1]
+        load, exhaust = side_flows(p_ch, self._p_sup, self._p_amb, self._T, self._kappa, self._R)
         a = self.areas
-        return a[0] * load, a[1] * load, a[2] * exhaust, a[3] * exhaust
+        q = a[0] * load, a[1] * load, a[2] * exhaust, a[3] * exhaust
+        self._last = (p_ch, q)
+        return q
 
 
 def allocate(p: Parameters, d: Disturbances, sigma_v: float, p_ch: float, deadband: float = 0.0) -> np.ndarray:

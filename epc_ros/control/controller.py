@@ -197,8 +197,7 @@ class PositionController:
         p_ch = self.pobs.q[0] if self.pobs is not None else self._p_ch
         x_hat, v_hat = obs.q[0], obs.q[1]
         q = self._flows(p_ch)
-        up = m2.reachable_speed(p_ch, x_hat, q[0] + q[1])
-        down = m2.reachable_speed(p_ch, x_hat, q[2] + q[3])
+        up, down = m2.reachable_speeds(p_ch, x_hat, q[0] + q[1], q[2] + q[3])
         v_hi = min(cp.v_ref_up, cp.v_margin * max(up, 0.0))
         v_lo = -min(cp.v_ref_down, cp.v_margin * max(-down, 0.0))
         if self._saturated:

@@ -28,6 +28,7 @@ from collections import deque
 
 import numpy as np
 
+from ._kernels import track
 from .lti import ZohLti
 
 H_MAX = 5e-4
@@ -124,15 +125,5 @@ class ReferenceShaper:
         """The tracker's (w, w', w'') after ``dt`` [s], the set-point moving linearly from x_from to x_to."""
         v_ff = self.v_set if abs(self.v_set) <= self.v_step else 0.0
         v_ff = min(max(v_ff, v_lo), v_hi)
-        k, k_v, a_max, a_b, e_lin = self.k, 4.0 * self.k, self.a_ref, self.a_brake, self.e_lin
-        n = max(1, math.ceil(dt / H_MAX - 1e-9))
-        hstep = dt / n
-        w, w_v, w_a = self.w, self.w_v, self.w_a
-        for j in range(1, n + 1):
-            e = w - (x_from + (x_to - x_from) * j / n)
-            c = -k * e if abs(e) <= e_lin else -math.copysign(math.sqrt(2.0 * a_b * abs(e)), e)
-            v_star = min(max(v_ff + c, v_lo), v_hi)
-            w_a = min(max(k_v * (v_star - w_v), -a_max), a_max)
-            w_v += w_a * hstep
-            w += w_v * hstep - 0.5 * w_a * hstep * hstep  # exact for the step's constant w''
-        return w, w_v, w_a
+        return track(self.w, self.w_v, self.w_a, x_from, x_to, dt, v_ff, v_lo, v_hi, self.k, self.a_ref,
+                     self.a_brake, self.e_lin, H_MAX)

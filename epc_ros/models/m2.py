@@ -129,8 +129,17 @@ class M2Design:
         gives that for ``R T_amb sigma_v = v (p_ch A_pst + V dF_l1 / (n_pol A_pst))``. With the valves' full
         flow at p_ch this is the fastest stroke the actuator can keep up now (negative for an exhaust flow).
         """
+        return self.RT * sigma_v / self._stroke(p_ch, x_pst)
+
+    def reachable_speeds(self, p_ch: float, x_pst: float, sigma_up: float, sigma_down: float) -> tuple[float, float]:
+        """:meth:`reachable_speed` [m/s] of two flows ``sigma_up``, ``sigma_down`` [kg/s] at the same state."""
+        stroke = self._stroke(p_ch, x_pst)
+        return self.RT * sigma_up / stroke, self.RT * sigma_down / stroke
+
+    def _stroke(self, p_ch: float, x_pst: float) -> float:
+        """``p_ch A_pst + V dF_l1^+ / (n_pol A_pst)`` [N]: R T_amb sigma_v per piston speed (:meth:`reachable_speed`)."""
         V = self.V_d + x_pst * self.A_pst
-        return self.RT * sigma_v / (p_ch * self.A_pst + V * max(self.dF_l1(x_pst), 0.0) / (self.n_pol * self.A_pst))
+        return p_ch * self.A_pst + V * max(self.dF_l1(x_pst), 0.0) / (self.n_pol * self.A_pst)
 
 
 def chamber_rate(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float, sigma_v: float) -> float:
