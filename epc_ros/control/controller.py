@@ -217,16 +217,17 @@ class PositionController:
             p_ch, delta_p = self.pobs.q
         if self._plan is not None:
             self._early = self.rules.early_start(self._plan, self._flows(p_ch), p_ch, x_hat, v_hat)
+        r0, r1, r2 = ref.q
         if cp.e_hold > 0.0:
-            r = ref.q
             # the tracker has reached a set-point that holds still (and, with preview, no move starts early)
             arrived = abs(ref.w - self._x_set) < cp.e_hold and abs(ref.v_set) < cp.v_hold and not self._early
-            change = hold.switch(t, arrived, r[1], ref.w_rate, x_hat - r[0], x_hat, self._x_set, v_hat, F_d, p_ch)
-            if change == ENTERED:
-                ref.q = (self._x_set, 0.0, 0.0)  # hold around the set-point itself
-            elif change == LEFT:
-                ref.move_to(x_hat)
-        r0, r1, r2 = ref.q
+            change = hold.switch(t, arrived, r1, ref.w_rate, x_hat - r0, x_hat, self._x_set, v_hat, F_d, p_ch)
+            if change:
+                if change == ENTERED:
+                    ref.q = (self._x_set, 0.0, 0.0)  # hold around the set-point itself
+                elif change == LEFT:
+                    ref.move_to(x_hat)
+                r0, r1, r2 = ref.q
         r3 = ref.jerk()
         e = x_hat - r0
         # what the new command will meet: the state and reference t_delay ahead (Smith predictor)

@@ -13,16 +13,19 @@ incomplete gamma function). ``g_n`` comes from that positive series for small x 
 cancellation, unlike ``1 - e^{-x} sum_{j<m} x^j/j!``), from the complement for large x; the
 lower orders follow from ``g_m = e^{-x}/m! + x g_(m+1)``, again a sum of positive terms.
 
-A step is then a handful of scalars and a Horner scheme in ``t N`` on Python floats:
+A step is then a handful of scalars and a Horner scheme in ``t N`` on floats:
 ``q+ = sum_k (t N)^k (a_k q + b_k B w)``, ``a_k = e^{-x}/k!``, ``b_k = t g_(k+1)(x)``,
-generated once per system as straight-line code over the nonzeros of N and B (1-3 us per
-step, against 3-4 numpy calls per step otherwise). No matrix exponential, no linear solve,
-no cache: the cost is the same for every dt.
+generated once per system as straight-line code over the nonzeros of N and B (Python below
+four states, numba-compiled from four on: 0.5-1 us per step). No matrix exponential, no
+linear solve; the series ``g_n`` is compiled, and kept while dt repeats (on a grid).
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -32,6 +35,11 @@ from ._kernels import g_top
 
 NILPOTENCY_TOL = 1e-10
 """``|N^n| <= NILPOTENCY_TOL |N|^n`` elementwise (rounding of N^n is ~n eps |N|^n)."""
+
+COMPILE_MIN_STATES = 4
+"""Systems with this many states or more step in compiled code (the piston observer with its force
+ramp); smaller ones in Python, where numba's call costs what its code saves."""
+
 
 class NotNilpotentError(ValueError):
     """``A + w I`` is not nilpotent: A has more than one distinct eigenvalue."""
@@ -129,52 +137,124 @@ def _scaled(var: str, c: float) -> str:
     return var if c == 1.0 else f"{var} * {_num(c)}"
 
 
-def _dot(row: tuple[tuple[int, float], ...], var: str) -> str:
-    """Source of ``sum_j c_j var_j`` over a sparse row (``1.0 *`` left out); ``""`` if empty."""
-    terms = [_scaled(f"{var}{j}", c) for j, c in row]
-    return " + ".join(terms)
-
-
-def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callable:
-    """Straight-line Python for one step of :class:`ZohLti` (its sparse N and B unrolled).
+def _step_source(N_rows, B_rows, m: int, inv_fact: tuple[float, ...], literal: bool) -> tuple[str, tuple[float, ...]]:
+    """Straight-line source of one step of :class:`ZohLti` (its sparse N and B unrolled) and the
+    entries of N and B it reads from its argument ``c`` (``literal``: none, written into the source).
 
     ``q+ = sum_k (t N)^k (a_k q + b_k v)``, ``v = B w`` in Horner form, with ``a_k = ex / k!``
-    and ``b_k = t g_(k+1)`` from ``g_m = ex / m! + x g_(m+1)``, ``g`` = g_n on entry. Straight-line
-    code on floats is what makes the step cost about a microsecond per state.
+    and ``b_k = t g_(k+1)`` from ``g_m = ex / m! + x g_(m+1)``, ``g`` = g_n on entry. Entries
+    equal to 1 are left out (``1.0 *``), zeros skipped; the same operations in the same order
+    either way, so both forms give the same floats.
     """
     n = len(N_rows)
-    src = ["def step(q, w, t, x, ex, g):"]
+    consts: list[float] = []
+    names: list[str] = []
+
+    def entry(var: str, c: float, name: str) -> str:
+        if c == 1.0:
+            return var
+        if literal:
+            return f"{var} * {_num(c)}"
+        if name not in names:
+            names.append(name)
+            consts.append(float(c))
+        return f"{var} * {name}"
+
+    def dot(row, var: str, mat: str, i: int) -> str:
+        return " + ".join(entry(f"{var}{j}", c, f"{mat}{i}_{j}") for j, c in row)
+
+    src = ["def step(q, w, t, x, ex, g, c):" if not literal else "def step(q, w, t, x, ex, g):"]
     src.append(f"    {''.join(f'q{i}, ' for i in range(n))}= q")
     if m:
         src.append(f"    {''.join(f'w{j}, ' for j in range(m))}= w")
+    body = []
     has_v = []
     for i, row in enumerate(B_rows):
         if row:
-            src.append(f"    v{i} = {_dot(row, 'w')}")
+            body.append(f"    v{i} = {dot(row, 'w', 'B', i)}")
         has_v.append(bool(row))
 
     def combo(k: int, i: int) -> str:
         a = f"a{k} * q{i}"
         return f"{a} + b{k} * v{i}" if has_v[i] else a
 
-    src.append(f"    b{n - 1} = t * g")
+    body.append(f"    b{n - 1} = t * g")
     for k in range(n - 1, -1, -1):
-        src.append(f"    a{k} = {_scaled('ex', inv_fact[k])}")
+        body.append(f"    a{k} = {_scaled('ex', inv_fact[k])}")
         if k < n - 1:
-            src.append(f"    g = {_scaled('ex', inv_fact[k + 1])} + x * g")
-            src.append(f"    b{k} = t * g")
+            body.append(f"    g = {_scaled('ex', inv_fact[k + 1])} + x * g")
+            body.append(f"    b{k} = t * g")
     for i in range(n):
-        src.append(f"    z{i} = {combo(n - 1, i)}")
+        body.append(f"    z{i} = {combo(n - 1, i)}")
     for k in range(n - 2, -1, -1):
         rows = []
         for i, row in enumerate(N_rows):
-            dot = _dot(row, "z")
-            rows.append(f"t * ({dot}) + {combo(k, i)}" if dot else combo(k, i))
-        src.append(f"    {', '.join(f'z{i}' for i in range(n))}, = {', '.join(rows)},")
-    src.append(f"    return [{', '.join(f'z{i}' for i in range(n))}]")
-    text = "\n".join(src)
+            d = dot(row, "z", "N", i)
+            rows.append(f"t * ({d}) + {combo(k, i)}" if d else combo(k, i))
+        body.append(f"    {', '.join(f'z{i}' for i in range(n))}, = {', '.join(rows)},")
+    if names:
+        src.append(f"    {''.join(f'{name}, ' for name in names)}= c")
+    z = ", ".join(f"z{i}" for i in range(n))
+    body.append(f"    return [{z}]" if literal else f"    return ({z},)")
+    return "\n".join(src + body) + "\n", tuple(consts)
+
+
+def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callable:
+    """One step of :class:`ZohLti` as ``step(q, w, t, x, ex, g) -> list``: compiled with numba from
+    :data:`COMPILE_MIN_STATES` states on when it can be (:func:`_compiled`), else straight-line
+    Python (about a microsecond per state; a compiled call costs about as much as three states).
+
+    The compiled form is keyed by the sparsity pattern only (N and B's entries are its argument),
+    so every controller with the same structure shares one compiled function.
+    """
+    text, consts = _step_source(N_rows, B_rows, m, inv_fact, literal=False)
+    fn = _compiled(text) if len(N_rows) >= COMPILE_MIN_STATES else None
+    if fn is not None:
+        def step(q, w, t, x, ex, g, _fn=fn, _c=consts):
+            return list(_fn(tuple(q), tuple(w), t, x, ex, g, _c))
+        step.source = text  # for inspection
+        return step
+    text = _step_source(N_rows, B_rows, m, inv_fact, literal=True)[0]
     namespace: dict[str, Any] = {}
     exec(text, namespace)  # source generated from numbers only, see above
     step = namespace["step"]
     step.source = text  # for inspection
     return step
+
+
+_COMPILED: dict[str, Callable | None] = {}
+
+
+def _compiled(text: str) -> Callable | None:
+    """The numba-compiled ``step`` of ``text`` (the source of a pattern, constants as arguments),
+    written once as a file below the kernel cache (:func:`epc_ros.models._jit.cache_dir`) so that
+    numba caches it on disk; one per pattern and process. None if that cannot be done (no
+    writable cache: then the Python form runs, equal to the float)."""
+    if text in _COMPILED:
+        return _COMPILED[text]
+    fn = None
+    try:
+        import importlib.util
+
+        from numba import njit
+
+        from ..models._jit import cache_dir
+
+        digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+        folder = cache_dir() / "zoh"
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / f"zoh_{digest}.py"
+        if not path.exists() or path.read_text() != text:
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(text)
+            os.replace(tmp, path)  # atomic: a concurrent process sees the whole file or none
+        spec = importlib.util.spec_from_file_location(f"epc_ros_zoh_{digest}", path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module  # numba's disk cache finds the function's globals by module name
+        spec.loader.exec_module(module)
+        fn = njit(cache=True, error_model="numpy")(module.step)
+    except (OSError, ImportError):
+        fn = None
+    _COMPILED[text] = fn
+    return fn
