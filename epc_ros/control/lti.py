@@ -81,7 +81,7 @@ class ZohLti:
         self._B = _sparse_rows(self.B)
         self._inv_fact = tuple(1.0 / math.factorial(k) for k in range(n + 1))
         self._step = _compile_step(self._N, self._B, self.m, self._inv_fact)
-        self._last_t, self._scalars = math.nan, (0.0, 1.0, 0.0)  # dt [s] of the last step, its (x, e^-x, g_n)
+        self._last_t, self._scalars = math.nan, (0.0, 0.0, 1.0, 0.0)  # dt [s] of the last step, its (t, x, e^-x, g_n)
 
     # ----------------------------------------------------------------- scalars
     def _g_top(self, x: float) -> float:
@@ -121,11 +121,11 @@ class ZohLti:
 
         The scalars of the last dt are kept: on a grid (stamped samples, lockstep) every step
         after the first reuses them (the series costs about 5 us, the whole step 1-3 us)."""
-        t = float(dt)
-        if t != self._last_t:
+        if dt != self._last_t:
+            t = float(dt)
             x = self.omega * t
-            self._last_t, self._scalars = t, (x, math.exp(-x), self._g_top(x))
-        x, ex, g = self._scalars
+            self._last_t, self._scalars = t, (t, x, math.exp(-x), g_top(x, self.n, self._inv_fact[self.n]))
+        t, x, ex, g = self._scalars
         return self._step(q, w, t, x, ex, g)
 
 

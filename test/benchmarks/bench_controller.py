@@ -11,14 +11,26 @@ discretisations of the controller's LTI parts in the same run:
   each new dt, cached per dt rounded to 1 us (256 entries; jitter defeats the cache);
 - ``closed form``: the nilpotent closed form (``epc_ros.control.lti``), constant cost.
 
-Run: ``python test/benchmarks/bench_controller.py [--model M1] [--n 5000] [--jitter 5e-4]``.
+``--against REV`` also times the controller of a git revision (its ``epc_ros`` extracted to a
+temporary directory, run in a subprocess), interleaved with this tree's, twice each: a before /
+after comparison on the same machine load.
+
+Run: ``python test/benchmarks/bench_controller.py [--model M1] [--n 5000] [--jitter 5e-4] [--against REV]``.
 Other benchmarks: ``from bench_controller import update_cost``.
 """
 
 from __future__ import annotations
 
 import argparse
+import io
+import json
+import os
+import subprocess
+import sys
+import tarfile
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.linalg import expm
@@ -90,19 +102,56 @@ def update_cost(model: str = "M1", n: int = 5000, jitter: float = 5e-4, *, basel
             "max_us": float(us.max())}
 
 
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _extract(rev: str, into: Path) -> Path:
+    """``epc_ros`` of git revision ``rev`` below ``into``; returns ``into``."""
+    archive = subprocess.run(["git", "-C", str(REPO), "archive", rev, "epc_ros"], capture_output=True, check=False)
+    if archive.returncode:
+        raise SystemExit(f"bench_controller: --against {rev}: {archive.stderr.decode().strip()}")
+    with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
+        tar.extractall(into, filter="data")
+    return into
+
+
+def _cost_in(tree: Path | None, args: argparse.Namespace) -> dict:
+    """:func:`update_cost` of the closed form in a subprocess on the ``epc_ros`` below ``tree`` (None: this one)."""
+    env = dict(os.environ, PYTHONPATH=str(tree if tree is not None else REPO))
+    cmd = [sys.executable, __file__, "--json", "--model", args.model, "--n", str(args.n), "--jitter", str(args.jitter)]
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _row(name: str, c: dict) -> str:
+    return f"| {name} | {c['p50_us']:.1f} | {c['p99_us']:.1f} | {c['max_us']:.0f} |"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default="M1")
     ap.add_argument("--n", type=int, default=5000)
     ap.add_argument("--jitter", type=float, default=5e-4)
+    ap.add_argument("--against", metavar="REV", help="also time the controller of this git revision")
+    ap.add_argument("--json", action="store_true", help=argparse.SUPPRESS)  # one closed-form figure (subprocess)
     args = ap.parse_args()
+    if not 0.0 <= args.jitter < DT or args.n < 2:
+        raise SystemExit(f"bench_controller: need 0 <= --jitter < {DT:g} and --n >= 2")
+    if args.json:
+        print(json.dumps(update_cost(args.model, args.n, args.jitter)))
+        return
     print(f"PositionController.update on {args.model}, {args.n} samples, dt 1 ms, jitter "
           f"{args.jitter * 1e3:g} ms, delay {DELAY * 1e3:g} ms")
-    print("| discretisation | p50 [us] | p99 [us] | max [us] |")
+    print("| controller | p50 [us] | p99 [us] | max [us] |")
     print("|---|---|---|---|")
-    for name, baseline in (("expm, cached per 1 us (before)", True), ("closed form (now)", False)):
-        c = update_cost(args.model, args.n, args.jitter, baseline=baseline)
-        print(f"| {name} | {c['p50_us']:.1f} | {c['p99_us']:.1f} | {c['max_us']:.0f} |", flush=True)
+    for name, baseline in (("expm, cached per 1 us (before issue 8)", True), ("closed form (this tree)", False)):
+        print(_row(name, update_cost(args.model, args.n, args.jitter, baseline=baseline)), flush=True)
+    if args.against:
+        with tempfile.TemporaryDirectory() as tmp:
+            tree = _extract(args.against, Path(tmp))
+            for _ in range(2):  # interleaved: both see the same load
+                print(_row(f"{args.against} (subprocess)", _cost_in(tree, args)), flush=True)
+                print(_row("this tree (subprocess)", _cost_in(None, args)), flush=True)
 
 
 if __name__ == "__main__":
