@@ -20,7 +20,7 @@ seconds, i.e. the set-point over ``(t, t + T]`` at the sample resolution, and ma
   time shift);
 - the planned target and its speed **ahead** (:meth:`PreviewPlanner.ahead`): the controller
   starts a move early by the time its pressure needs to cross the friction band
-  (:meth:`epc_ros.control.controller.PositionController` ``_pre_start``).
+  (:meth:`epc_ros.control.overrides.OverrideRules.early_start`).
 
 A plain time shift of the reference (tracking ``x_ref(t + T)``) would make the piston lead on
 every ramp, also on the feasible ones: the plan does not.
