@@ -207,8 +207,9 @@ def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callab
     The compiled form is keyed by the sparsity pattern only (N and B's entries are its argument),
     so every controller with the same structure shares one compiled function.
     """
+    n = len(N_rows)
     text, consts = _step_source(N_rows, B_rows, m, inv_fact, literal=False)
-    fn = _compiled(text) if len(N_rows) >= COMPILE_MIN_STATES else None
+    fn = _compiled(text, (n, m, len(consts))) if n >= COMPILE_MIN_STATES else None
     if fn is not None:
         def step(q, w, t, x, ex, g, _fn=fn, _c=consts):
             return list(_fn(tuple(q), tuple(w), t, x, ex, g, _c))
@@ -225,11 +226,12 @@ def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callab
 _COMPILED: dict[str, Callable | None] = {}
 
 
-def _compiled(text: str) -> Callable | None:
-    """The numba-compiled ``step`` of ``text`` (the source of a pattern, constants as arguments),
-    written once as a file below the kernel cache (:func:`epc_ros.models._jit.cache_dir`) so that
-    numba caches it on disk; one per pattern and process. None if that cannot be done (no
-    writable cache: then the Python form runs, equal to the float)."""
+def _compiled(text: str, sizes: tuple[int, int, int]) -> Callable | None:
+    """The numba-compiled ``step`` of ``text`` (the source of a pattern, constants as arguments;
+    ``sizes``: its numbers of states, inputs and constants), written once as a file below the
+    kernel cache (:func:`epc_ros.models._jit.cache_dir`) so that numba caches it on disk; one per
+    pattern and process, compiled (or loaded) here. None if that cannot be done (no writable
+    cache, no compiler): then the Python form runs, equal to the float."""
     if text in _COMPILED:
         return _COMPILED[text]
     fn = None
@@ -254,7 +256,9 @@ def _compiled(text: str) -> Callable | None:
         sys.modules[spec.name] = module  # numba's disk cache finds the function's globals by module name
         spec.loader.exec_module(module)
         fn = njit(cache=True, error_model="numpy")(module.step)
-    except (OSError, ImportError):
+        n, m, k = sizes
+        fn((0.0,) * n, (0.0,) * m, 0.0, 0.0, 1.0, 0.0, (0.0,) * k)  # compiles or loads it now, not mid-loop
+    except Exception:  # noqa: BLE001 -- whatever stops the compiled form, the Python form is exact
         fn = None
     _COMPILED[text] = fn
     return fn

@@ -207,3 +207,25 @@ def test_compiled_kernels_equal_their_python_reference() -> None:
         targs = (*rng.normal(0, [1e-2, 0.1, 1.0]), 0.0, float(rng.uniform(0, 0.016)), float(rng.uniform(1e-4, 0.02)),
                  0.01, -0.2, 0.2, 40.0, 4.0, 3.2, 0.004, 5e-4)
         assert track(*targs) == track.py_func(*targs)
+
+
+@pytest.mark.parametrize("force_order", [0, 1, 2])
+def test_compiled_zoh_step_equals_the_python_form(force_order: int) -> None:
+    """The observer's step, compiled from four states on, gives the floats of the straight-line Python."""
+    from epc_ros.control.lti import COMPILE_MIN_STATES, _step_source
+    from epc_ros.control.observer import PistonObserver
+
+    lti = PistonObserver(P, D, 300.0, force_order)._lti
+    text = _step_source(lti._N, lti._B, lti.m, lti._inv_fact, literal=True)[0]
+    namespace: dict = {}
+    exec(text, namespace)
+    python = namespace["step"]
+    assert ("c)" in lti._step.source) == (lti.n >= COMPILE_MIN_STATES)  # compiled: the entries are arguments
+    rng = np.random.default_rng(force_order)
+    for _ in range(300):
+        q = list(rng.normal(0.0, [1e-2, 0.1, 10.0, 1e3][: lti.n]))
+        w = (float(rng.uniform(0.0, 0.016)), float(rng.normal(0.0, 10.0)))
+        dt = float(rng.uniform(0.0, 0.02))
+        got = lti.step(q, w, dt)
+        _, x, ex, g = lti._scalars
+        assert got == python(q, w, dt, x, ex, g)
