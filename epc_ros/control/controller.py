@@ -125,6 +125,7 @@ class PositionController:
         """
         if self._t is None:
             self.reset(t, p_ch, x_pst)
+        assert self._t is not None  # set by reset
         t = float(t)
         dt = t - self._t
         if dt <= 0.0 and self._duty is not None:
@@ -156,9 +157,11 @@ class PositionController:
     @property
     def last(self) -> ControllerState | None:
         """What the last update saw and decided (None before the first)."""
-        rec = self._record
-        if self._last is None and rec is not None:
-            self._last = ControllerState(rec[0], np.array(rec[1]), *rec[2:12], np.array(self._duty), *rec[12:])
+        if self._last is None and self._record is not None:
+            t, x_r, x_hat, v_hat, F_d, p_ch, delta_p, e_int, raw, sigma, applied, saturated, holding, p_star = (
+                self._record)
+            self._last = ControllerState(t, np.array(x_r), x_hat, v_hat, F_d, p_ch, delta_p, e_int, raw, sigma,
+                                         applied, saturated, np.array(self._duty), holding, p_star)
         return self._last
 
     def lti_parts(self) -> list:

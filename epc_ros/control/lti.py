@@ -210,15 +210,15 @@ def _compile_step(N_rows, B_rows, m: int, inv_fact: tuple[float, ...]) -> Callab
     n = len(N_rows)
     text, consts = _step_source(N_rows, B_rows, m, inv_fact, literal=False)
     fn = _compiled(text, (n, m, len(consts))) if n >= COMPILE_MIN_STATES else None
+    step: Any
     if fn is not None:
         def step(q, w, t, x, ex, g, _fn=fn, _c=consts):
             return list(_fn(tuple(q), tuple(w), t, x, ex, g, _c))
-        step.source = text  # for inspection
-        return step
-    text = _step_source(N_rows, B_rows, m, inv_fact, literal=True)[0]
-    namespace: dict[str, Any] = {}
-    exec(text, namespace)  # source generated from numbers only, see above
-    step = namespace["step"]
+    else:
+        text = _step_source(N_rows, B_rows, m, inv_fact, literal=True)[0]
+        namespace: dict[str, Any] = {}
+        exec(text, namespace)  # source generated from numbers only, see above
+        step = namespace["step"]
     step.source = text  # for inspection
     return step
 
@@ -258,7 +258,7 @@ def _compiled(text: str, sizes: tuple[int, int, int]) -> Callable | None:
         fn = njit(cache=True, error_model="numpy")(module.step)
         n, m, k = sizes
         fn((0.0,) * n, (0.0,) * m, 0.0, 0.0, 1.0, 0.0, (0.0,) * k)  # compiles or loads it now, not mid-loop
-    except Exception:  # noqa: BLE001 -- whatever stops the compiled form, the Python form is exact
+    except Exception:  # whatever stops the compiled form: the Python form is exact
         fn = None
     _COMPILED[text] = fn
     return fn

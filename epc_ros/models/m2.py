@@ -95,7 +95,7 @@ class M2Design:
         return self.n_pol * (self.RT * sigma_v - p_ch * self.A_pst * v_pst) / (self.V_d + x_pst * self.A_pst)
 
     def flow_for_rate(self, p_ch: float, v_pst: float, x_pst: float, dp_dt: float) -> float:
-        """sigma_v [kg/s] that gives M2's chamber the pressure rate ``dp_dt`` [Pa/s] (inverse of :meth:`chamber_rate`)."""
+        """sigma_v [kg/s] giving M2's chamber the pressure rate ``dp_dt`` [Pa/s] (inverse of :meth:`chamber_rate`)."""
         return (dp_dt * (self.V_d + x_pst * self.A_pst) / self.n_pol + p_ch * self.A_pst * v_pst) / self.RT
 
     def piston_accel(self, p_ch: float, v_pst: float, x_pst: float, F_d: float = 0.0) -> float:
@@ -137,7 +137,7 @@ class M2Design:
         return self.RT * sigma_up / stroke, self.RT * sigma_down / stroke
 
     def _stroke(self, p_ch: float, x_pst: float) -> float:
-        """``p_ch A_pst + V dF_l1^+ / (n_pol A_pst)`` [N]: R T_amb sigma_v per piston speed (:meth:`reachable_speed`)."""
+        """``p_ch A_pst + V dF_l1^+ / (n_pol A_pst)`` [N]: R T_amb sigma_v per speed (:meth:`reachable_speed`)."""
         V = self.V_d + x_pst * self.A_pst
         return p_ch * self.A_pst + V * max(self.dF_l1(x_pst), 0.0) / (self.n_pol * self.A_pst)
 
