@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -114,6 +115,36 @@ def step_5mm(t_step: float = 0.4, t_end: float = 1.0) -> XRefProfile:
     return from_knots(
         [(0.0, 0.003), (t_step, 0.003), (t_step + STEP, 0.008), (t_end, 0.008)], name="step_5mm"
     )
+
+
+def random_profile(seed: int, duration: float = 6.0) -> XRefProfile:
+    """Seeded clutch set-point [m] from rest at 0 over about ``duration`` [s]: holds (0.2-1 s),
+    steps (each then held) and ramps (2-100 mm/s log-uniform, at most 2 s; half of them held) to
+    targets uniform in 0-16 mm."""
+    rng = np.random.default_rng(seed)
+    t, x = 0.2, 0.0
+    knots = [(0.0, 0.0), (t, x)]
+    while t < duration:
+        kind = int(rng.integers(3))
+        if kind == 0:  # hold
+            t += rng.uniform(0.2, 1.0)
+        else:
+            target = x
+            while abs(target - x) < 0.5e-3:
+                target = rng.uniform(0.0, 16e-3)
+            if kind == 1:  # step
+                t += STEP
+            else:  # ramp
+                speed = math.exp(rng.uniform(math.log(2e-3), math.log(0.1)))
+                span = min(abs(target - x), 2.0 * speed)
+                target, t = x + math.copysign(span, target - x), t + span / speed
+            x = target
+            if kind == 1 or rng.uniform() < 0.5:  # a step is always held, a ramp may go on into the next move
+                knots.append((t, x))
+                t += rng.uniform(0.2, 1.0)
+        knots.append((t, x))
+    knots.append((t + 0.3, x))
+    return from_knots(knots, name=f"random_{seed}")
 
 
 PROFILES: dict[str, Callable[[], XRefProfile]] = {

@@ -57,7 +57,7 @@ import numpy as np
 from bench_realtime import bare_timer, cpu_seconds, log_figures
 
 from epc_ros import topics
-from epc_ros.control.profiles import STEP, XRefProfile, from_knots
+from epc_ros.control.profiles import STEP, XRefProfile, from_knots, random_profile
 
 ROOT = Path(__file__).resolve().parents[2]
 LOCK = Path("/tmp/epc_measure.lock")
@@ -99,36 +99,6 @@ class Cell:
 
 
 # ------------------------------------------------------------------ profiles
-def random_profile(seed: int, duration: float = 6.0) -> XRefProfile:
-    """Seeded clutch set-point [m] from rest at 0 over about ``duration`` [s]: holds (0.2-1 s),
-    steps (each then held) and ramps (2-100 mm/s log-uniform, at most 2 s; half of them held) to
-    targets uniform in 0-16 mm."""
-    rng = np.random.default_rng(seed)
-    t, x = 0.2, 0.0
-    knots = [(0.0, 0.0), (t, x)]
-    while t < duration:
-        kind = int(rng.integers(3))
-        if kind == 0:  # hold
-            t += rng.uniform(0.2, 1.0)
-        else:
-            target = x
-            while abs(target - x) < 0.5e-3:
-                target = rng.uniform(0.0, 16e-3)
-            if kind == 1:  # step
-                t += STEP
-            else:  # ramp
-                speed = math.exp(rng.uniform(math.log(2e-3), math.log(0.1)))
-                span = min(abs(target - x), 2.0 * speed)
-                target, t = x + math.copysign(span, target - x), t + span / speed
-            x = target
-            if kind == 1 or rng.uniform() < 0.5:  # a step is always held, a ramp may go on into the next move
-                knots.append((t, x))
-                t += rng.uniform(0.2, 1.0)
-        knots.append((t, x))
-    knots.append((t + 0.3, x))
-    return from_knots(knots, name=f"random_{seed}")
-
-
 def hold_sequence(seed: int, n: int = 60) -> tuple[XRefProfile, np.ndarray]:
     """``n`` set-points uniform in 0-16 mm, each stepped to and held 0.5-2 s: the profile [m]
     and the holds' rows (start [s], end [s], target [m])."""
