@@ -1,8 +1,10 @@
-"""The emulated actuator ECU's fault handling: trouble codes (:mod:`.dtc`) and the monitors
-and reactions around the position controller (:mod:`.supervisor`). Pure Python, no ROS."""
+"""The emulated actuator ECU's fault handling: trouble codes (:mod:`.dtc`), the monitors
+and reactions around the position controller (:mod:`.supervisor`), and the task that runs
+both with the law per sample (:mod:`.task`). Pure Python, no ROS."""
 
 from .dtc import CLEARED, CodeSpec, Debounce, EventMemory, Report, Status, TroubleCode
 from .supervisor import CODES, REACTIONS, EcuParams, EcuSupervisor, dtc_text
+from .task import EcuTask
 
-__all__ = ["CLEARED", "CODES", "REACTIONS", "CodeSpec", "Debounce", "EcuParams", "EcuSupervisor", "EventMemory",
-           "Report", "Status", "TroubleCode", "dtc_text"]
+__all__ = ["CLEARED", "CODES", "REACTIONS", "CodeSpec", "Debounce", "EcuParams", "EcuSupervisor", "EcuTask",
+           "EventMemory", "Report", "Status", "TroubleCode", "dtc_text"]

@@ -29,6 +29,7 @@ Reactions:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
@@ -186,6 +187,14 @@ class EcuSupervisor:
         if m.active(SETPOINT_TIMEOUT) and self.params.timeout_reaction == "exhaust":
             return EXHAUST
         return None
+
+    def update(self, now: float, duty: Sequence[float], status: Any) -> None:
+        """After each law update at ``now`` [s]: the law's ``duty`` cycles and its status
+        (``PositionController.last``), for monitors that watch the law. None here yet."""
+
+    def command(self, duty: Sequence[float]) -> Sequence[float]:
+        """The duty cycles that go out for the law's ``duty``: an override, or ``duty``."""
+        return self.override() or duty
 
     def take_reset(self) -> bool:
         """Whether the law should restart from the next measurement (read once)."""

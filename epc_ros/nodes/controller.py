@@ -48,7 +48,7 @@ from std_msgs.msg import Float64
 
 from .. import topics
 from ..control import ControllerParams, PositionController
-from ..ecu import EcuParams, EcuSupervisor
+from ..ecu import EcuParams, EcuSupervisor, EcuTask
 from ..io.cdr import fluid_pressure, joint_position
 from ..models.parameters import VALVES, ParameterError
 from ..timing.deadlines import LatenessLog
@@ -98,8 +98,8 @@ class ControllerNode(StoppableNode):
         cfg = self.declare_config(ControllerNodeConfig)
         self.realtime = self.declare_config(RealtimeConfig)
         self.params = self.declare_config(ControllerParams)
-        self.controller = PositionController(self.params)
-        self.ecu = EcuSupervisor(self.declare_config(EcuParams), timeouts=not cfg.lockstep)
+        self.task = EcuTask(PositionController(self.params),
+                            EcuSupervisor(self.declare_config(EcuParams), timeouts=not cfg.lockstep))
         warm = PositionController(self.params)  # first calls load compiled code: not on the first sample
         warm.reset(0.0, 1e5, 0.0)
         for k in (1, 2):
@@ -107,7 +107,6 @@ class ControllerNode(StoppableNode):
         self.lockstep = cfg.lockstep
         self.rate_hz = cfg.rate_hz
         self.republish_period = cfg.republish_period
-        self._started = False
         self._p_ch: float | None = None
         self._x_ahead = math.nan  # the latest set-point preview [m]
         self._preview_sub: Any = None
@@ -139,6 +138,16 @@ class ControllerNode(StoppableNode):
         if not self.lockstep:  # the timeouts also when no sample comes to check them on
             self.create_timer(CHECK_PERIOD, self._check_ecu, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
+    @property
+    def controller(self) -> PositionController:
+        """The position law (the ECU task's)."""
+        return self.task.controller
+
+    @property
+    def ecu(self) -> EcuSupervisor:
+        """The monitors, codes and reactions (the ECU task's)."""
+        return self.task.supervisor
+
     def realtime_request(self) -> RealtimeConfig | None:
         """Real-time scheduling on the wall clock (not in lockstep)."""
         return None if self.lockstep else self.realtime
@@ -164,8 +173,7 @@ class ControllerNode(StoppableNode):
             self.ecu.reconfigure(config)
         if isinstance(config, ControllerParams):
             self.params = config
-            self.controller = PositionController(config)
-            self._started = False
+            self.task.replace_controller(PositionController(config))
             self._subscribe_preview()
 
     def _subscribe_preview(self, at_start: bool = False) -> None:
@@ -198,7 +206,7 @@ class ControllerNode(StoppableNode):
         if self.lockstep:
             self._answer_lockstep("x_ref", msg.data)
         elif self._finite(msg.data):
-            self.ecu.setpoint(time.monotonic(), float(msg.data))
+            self.task.setpoint(time.monotonic(), float(msg.data))
 
     def _on_p_ch(self, msg: Float64) -> None:
         if self.lockstep:
@@ -238,7 +246,7 @@ class ControllerNode(StoppableNode):
         """Answer every counted step whose p_ch, x_pst and set-point have all arrived."""
         for t, (p_ch, x_pst, x_ref, *ahead) in self.pairing.push(name, float(value)):
             if self._finite(x_ref):
-                self.ecu.setpoint(t, x_ref)
+                self.task.setpoint(t, x_ref)
             if ahead and self._finite(ahead[0]):
                 self._x_ahead = ahead[0]
             if self._finite(p_ch):
@@ -249,33 +257,18 @@ class ControllerNode(StoppableNode):
                 self._publish((0.0, 0.0, 0.0, 0.0))  # an answer is owed even without data
 
     def _control(self, t: float, p_ch: float, x_pst: float) -> None:
-        """One sample at ``t`` [s]: the ECU's monitors, then the law (or the reaction that overrides it)."""
-        ecu = self.ecu
+        """One sample at ``t`` [s]: the ECU task (monitors, then the law or the reaction that overrides it)."""
         now = t if self.lockstep else time.monotonic()
-        ecu.sample(now, p_ch, x_pst)
-        if ecu.take_reset():
-            self._started = False
-        override = ecu.override()
-        if override is not None:
-            self._publish(override)
-        else:
-            start = time.perf_counter()
-            if not self._started:
-                self.controller.reset(t, p_ch, x_pst)
-                self._started = True
-            x_ref = ecu.x_ref(now, x_pst)
-            if self.params.t_preview > 0.0:
-                duty = self.controller.update(t, p_ch, x_pst, x_ref, self._x_ahead)
-            else:
-                duty = self.controller.update(t, p_ch, x_pst, x_ref)
+        start = time.perf_counter()
+        duty = self.task.step(now, t, p_ch, x_pst, self._x_ahead if self.params.t_preview > 0.0 else None)
+        if self.task.law_ran:
             self.cost.add(time.perf_counter() - start)
-            self._publish(duty)
+        self._publish(duty)
         self.dtc.update()
 
     def _check_ecu(self) -> None:
         """Timer: the timeouts; a reaction that overrides the law goes out at once."""
-        self.ecu.check(time.monotonic())
-        override = self.ecu.override()
+        override = self.task.check(time.monotonic())
         if override is not None and tuple(self._sent) != override:
             self._publish(override)
         self.dtc.update()

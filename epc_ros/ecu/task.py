@@ -1,0 +1,80 @@
+"""The ECU's task per plant sample: the supervisor's monitors, then the position law or the
+reaction that overrides it. Pure Python, no ROS: the controller node runs it on the graph,
+:func:`~epc_ros.control.closed_loop.run_closed_loop` (``ecu=``) offline, so both decide alike.
+
+Times: ``now`` [s] is the supervisor's clock (the node's monotonic clock in real time, the
+step time in lockstep and offline), ``t`` [s] the law's sample time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from .supervisor import EcuSupervisor
+
+if TYPE_CHECKING:
+    from ..control.controller import PositionController
+
+
+class EcuTask:
+    """``controller`` (a PositionController) under ``supervisor``; ``started``: the law has
+    been reset already (else it is reset from the first sample)."""
+
+    def __init__(self, controller: PositionController, supervisor: EcuSupervisor, *, started: bool = False) -> None:
+        self.controller = controller
+        self.supervisor = supervisor
+        self.started = started
+        self.received: float | None = None
+        """The last set-point received [m]."""
+        self.x_ref: float | None = None
+        """The set-point the law tracked at the last step [m] (a fallback after a timeout)."""
+        self.law_ran = False
+        """The last step ran the law (no override)."""
+        self.reacting = False
+        """The last output was the ECU's reaction, not the law's on the received set-point: an
+        override, a fallback set-point or duty cycles the supervisor changed."""
+
+    def replace_controller(self, controller: PositionController) -> None:
+        """A new law (new parameters): reset from the next sample."""
+        self.controller = controller
+        self.started = False
+
+    def setpoint(self, now: float, x_ref: float) -> None:
+        """A set-point ``x_ref`` [m] arrived at ``now``."""
+        self.supervisor.setpoint(now, x_ref)
+        self.received = x_ref
+
+    def step(self, now: float, t: float, p_ch: float, x_pst: float,
+             x_ahead: float | None = None) -> Sequence[float]:
+        """A plant sample (p_ch [Pa], x_pst [m]) at ``now``: the duty cycles (sl, bl, se, be) to
+        send. ``x_ahead``: the set-point preview [m] (None: the law takes none)."""
+        sup = self.supervisor
+        sup.sample(now, p_ch, x_pst)
+        if sup.take_reset():
+            self.started = False
+        override = sup.override()
+        if override is not None:
+            self.reacting, self.law_ran = True, False
+            return override
+        law = self.controller
+        if not self.started:
+            law.reset(t, p_ch, x_pst)
+            self.started = True
+        x_ref = self.x_ref = sup.x_ref(now, x_pst)
+        duty_law = law.update(t, p_ch, x_pst, x_ref) if x_ahead is None else law.update(t, p_ch, x_pst, x_ref, x_ahead)
+        sup.update(now, duty_law, law.last)
+        duty = sup.command(duty_law)
+        self.law_ran = True
+        self.reacting = ((duty is not duty_law and tuple(duty) != tuple(duty_law))
+                         or (self.received is not None and x_ref != self.received))
+        return duty
+
+    def check(self, now: float) -> tuple[float, float, float, float] | None:
+        """Between samples (a timer, or a sample that did not come): the timeouts at ``now``;
+        the override then in effect, or None."""
+        self.supervisor.check(now)
+        override = self.supervisor.override()
+        if override is not None:
+            self.reacting, self.law_ran = True, False
+        return override
