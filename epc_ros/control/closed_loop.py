@@ -11,6 +11,8 @@ from typing import SupportsFloat
 
 import numpy as np
 
+from ..ecu import EcuParams, EcuSupervisor, EcuTask
+from ..ecu.task import CodeChange, CodeLog
 from ..faults.engine import FaultEvent
 from ..faults.plant import FaultedPlant
 from ..faults.scenario import Command, Scenario
@@ -34,6 +36,9 @@ class ClosedLoopResult:
     cycles took effect at the plant (both equal t without delay and jitter). With a fault
     scenario: ``p_meas``, ``x_meas`` what the controller was given (the published values, a
     dropped sample holding the last one, before ``noise_p``/``noise_x``) and the fault ``events``.
+    With the ECU: ``x_set`` is the set-point the law tracked (the last received, or the
+    reaction's), ``codes`` the trouble codes' status changes, ``reacting`` per sample whether
+    the output was the ECU's reaction (:attr:`~epc_ros.ecu.EcuTask.reacting`).
     """
 
     t: np.ndarray
@@ -54,6 +59,8 @@ class ClosedLoopResult:
     p_meas: np.ndarray | None = None
     x_meas: np.ndarray | None = None
     events: tuple[FaultEvent, ...] = ()
+    codes: tuple[CodeChange, ...] = ()
+    reacting: np.ndarray | None = None
 
 
 def _v_index(model: Model) -> int:
@@ -105,6 +112,9 @@ def run_closed_loop(
     reset_controller: bool = True,
     faults: Scenario | None = None,
     fault_commands: Sequence[Command] = (),
+    ecu: EcuParams | None = None,
+    setpoint_period: float = 0.01,
+    setpoint_lost: Sequence[tuple[float, float]] = (),
 ) -> ClosedLoopResult:
     """Close the loop over [0, t_end] as the real-time loop does: sample, update, apply later.
 
@@ -132,8 +142,17 @@ def run_closed_loop(
     through the sensor stage (a dropped one: the controller keeps the last), and the plant is
     integrated on with the physical faults then in effect (as the plant node in lockstep);
     ``fault_commands`` are delivered at the first sample at or after their times.
+
+    ``ecu``: the controller runs as the ECU does (:class:`~epc_ros.ecu.EcuTask`: monitors,
+    trouble codes, reactions; the timeouts on the controller's time stamps s_k). The set-point
+    arrives as the replay sends it: at a sample whose ``x_ref(s_k)`` differs from the last one
+    sent, else every ``setpoint_period`` [s]; none while s_k lies in one of the ``setpoint_lost``
+    intervals [start, end) [s]. A dropped sample (a fault) is no update: the ECU checks its
+    timeouts and the valves keep the last duty cycles (or the override). Without codes and
+    reactions the result equals the loop without ``ecu`` bit for bit.
     """
     _check_timing(t_end, dt, delay, jitter)
+    _check_setpoints(setpoint_period, setpoint_lost)
     rng = np.random.default_rng(seed)
     plant = None if faults is None else FaultedPlant(model, faults, dt, x0, fault_commands)
     stepper = Stepper(model, x0) if plant is None else plant.stepper
@@ -148,6 +167,10 @@ def run_closed_loop(
     u_now = np.zeros(4)  # valves closed until the first command acts
     pending: deque[int] = deque()  # samples whose duty cycles have not acted yet
     t_preview = controller.params.t_preview  # the profile is known ahead: the controller gets x_ref(s_k + T)
+    task = None if ecu is None else EcuTask(controller, EcuSupervisor(ecu), started=not reset_controller)
+    codes = None if task is None else CodeLog(task.supervisor.memory)
+    reacting = np.zeros(n if task is not None else 0, dtype=bool)
+    sent_t, sent_x = -math.inf, math.nan  # the last set-point sent to the ECU
     start = time.perf_counter()
     for k in range(n):
         while pending and apply[pending[0]] <= ts[k]:
@@ -158,32 +181,60 @@ def run_closed_loop(
             _advance(stepper, ts[k], inputs(u_now))
         p_ch, x_pst = model.outputs(stepper.x)
         pm, xm = p_ch, x_pst
+        dropped = False
         if plant is not None:
             events += plant.begin_step(float(ts[k]))
             p_pub, x_pub = plant.publish()
             held = meas[k - 1] if k else (p_ch, x_pst)  # a dropped sample: the last one stays
             meas[k] = (held[0] if p_pub is None else p_pub, held[1] if x_pub is None else x_pub)
             pm, xm = float(meas[k, 0]), float(meas[k, 1])
+            dropped = p_pub is None or x_pub is None
         pm += noise_p * rng.standard_normal() if noise_p else 0.0
         xm += noise_x * rng.standard_normal() if noise_x else 0.0
-        x_set = float(x_ref_profile(seen[k]))
-        if k == 0 and reset_controller:
-            controller.reset(seen[0], pm, xm)
-        if t_preview > 0.0:
-            duty[k] = controller.update(seen[k], pm, xm, x_set, float(x_ref_profile(seen[k] + t_preview)))
+        s_k = float(seen[k])
+        x_set = float(x_ref_profile(s_k))
+        ahead = float(x_ref_profile(s_k + t_preview)) if t_preview > 0.0 else None
+        if task is None:
+            if k == 0 and reset_controller:
+                controller.reset(s_k, pm, xm)
+            duty[k] = controller.update(s_k, pm, xm, x_set) if ahead is None else \
+                controller.update(s_k, pm, xm, x_set, ahead)
         else:
-            duty[k] = controller.update(seen[k], pm, xm, x_set)
+            if (x_set != sent_x or s_k - sent_t >= setpoint_period - 1e-9) and \
+                    not any(a <= s_k < b for a, b in setpoint_lost):
+                task.setpoint(s_k, x_set)
+                sent_t, sent_x = s_k, x_set
+            if dropped:
+                override = task.check(s_k)
+                duty[k] = override if override is not None else duty[k - 1] if k else 0.0
+            else:
+                duty[k] = task.step(s_k, s_k, pm, xm, ahead)
+            reacting[k] = task.reacting
+            codes.poll(s_k)  # type: ignore[union-attr]
+            x_set = x_set if task.x_ref is None else task.x_ref
         pending.append(k)
         s = controller.last
-        assert s is not None  # set by update
-        out["x_set"][k], out["x_r"][k] = x_set, s.x_r[0]
+        out["x_set"][k], out["x_r"][k] = x_set, math.nan if s is None else s.x_r[0]
         out["p_ch"][k], out["x_pst"][k], out["v_pst"][k] = p_ch, x_pst, stepper.x[iv]
-        out["v_hat"][k], out["F_d_hat"][k], out["sigma_v"][k] = s.v_hat, s.F_d_hat, s.sigma_v
+        if s is None:  # the ECU overrode the law from the first sample on
+            out["v_hat"][k] = out["F_d_hat"][k] = out["sigma_v"][k] = math.nan
+        else:
+            out["v_hat"][k], out["F_d_hat"][k], out["sigma_v"][k] = s.v_hat, s.F_d_hat, s.sigma_v
     faulted = plant is not None
     return ClosedLoopResult(t=ts, duty=duty, model=model.name, wall_time=time.perf_counter() - start,
                             info={"delay": float(delay), "jitter": float(jitter)},
                             t_seen=seen, t_apply=apply, p_meas=meas[:, 0] if faulted else None,
-                            x_meas=meas[:, 1] if faulted else None, events=tuple(events), **out)
+                            x_meas=meas[:, 1] if faulted else None, events=tuple(events),
+                            codes=() if codes is None else tuple(codes.changes),
+                            reacting=reacting if task is not None else None, **out)
+
+
+def _check_setpoints(period: float, lost: Sequence[tuple[float, float]]) -> None:
+    if not (math.isfinite(period) and period > 0.0):
+        raise ParameterError(f"setpoint_period={period!r} [s]: must be > 0")
+    for a, b in lost:
+        if not (math.isfinite(a) and a < b):
+            raise ParameterError(f"setpoint_lost ({a!r}, {b!r}) [s]: need a finite start before the end")
 
 
 def n_samples(t_end: float, dt: float) -> int:

@@ -9,9 +9,11 @@ step time in lockstep and offline), ``t`` [s] the law's sample time.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .supervisor import EcuSupervisor
+from .dtc import EventMemory
+from .supervisor import EcuSupervisor, dtc_text
 
 if TYPE_CHECKING:
     from ..control.controller import PositionController
@@ -78,3 +80,33 @@ class EcuTask:
         if override is not None:
             self.reacting, self.law_ran = True, False
         return override
+
+
+@dataclass(frozen=True)
+class CodeChange:
+    """A trouble code's status byte changed: at ``t`` [s], ``code`` (``U0101-87``), ``status``
+    (the ISO 14229 byte)."""
+
+    t: float
+    code: str
+    status: int
+
+
+class CodeLog:
+    """The status changes of ``memory``'s codes, polled once per step (offline: the memory's
+    change flag is this log's alone)."""
+
+    def __init__(self, memory: EventMemory) -> None:
+        self.memory = memory
+        self._last = {name: int(c.status) for name, c in memory.codes.items()}
+        self.changes: list[CodeChange] = []
+
+    def poll(self, t: float) -> None:
+        """Record the changes since the last poll at ``t`` [s]."""
+        if not self.memory.take_changed():
+            return
+        for name, c in self.memory.codes.items():
+            status = int(c.status)
+            if status != self._last[name]:
+                self._last[name] = status
+                self.changes.append(CodeChange(t, dtc_text(c.spec.number), status))

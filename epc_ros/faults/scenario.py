@@ -364,14 +364,19 @@ def parse_scenario(doc: Any, source: str = "") -> Scenario:
     return Scenario(faults, sensors, seed, source)
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """The scenario in the YAML file ``path``; raises FaultError naming the file, entry and field."""
+def read_yaml(path: str | Path, max_bytes: int = SCENARIO_FILE_BYTES) -> Any:
+    """The YAML document in ``path`` (at most ``max_bytes``; a key twice refused, 7e5 a number);
+    raises FaultError naming the file."""
     try:
-        text = read_text(path, max_bytes=SCENARIO_FILE_BYTES)
+        text = read_text(path, max_bytes=max_bytes)
     except TableError as exc:
         raise FaultError(str(exc)) from None
     try:
-        doc = yaml.load(text, Loader=_UniqueKeyLoader)
+        return yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as exc:
         raise FaultError(f"{path}: not YAML ({' '.join(str(exc).split())})") from None
-    return parse_scenario(doc, str(path))
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """The scenario in the YAML file ``path``; raises FaultError naming the file, entry and field."""
+    return parse_scenario(read_yaml(path), str(path))

@@ -14,9 +14,9 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Protocol
 
 from ..io.atomic import atomic_text
-from .grid import Grid
 
 MANIFEST_SUFFIX = ".sweep.json"
 
@@ -48,10 +48,27 @@ def parse_cell(text: str) -> float | int | str:
         return text
 
 
-class ResultsFile:
-    """``path`` and its manifest for a sweep of ``grid`` with result ``columns``."""
+class Keys(Protocol):
+    """What identifies the rows of a results file: key ``columns`` and each row's key values
+    (a :class:`~.grid.Grid`; the fault campaign's scenario numbers)."""
 
-    def __init__(self, path: str | Path, grid: Grid, columns: Sequence[str], inputs: Mapping[str, str]) -> None:
+    @property
+    def columns(self) -> tuple[str, ...]: ...
+
+    @property
+    def rows(self) -> Sequence[tuple[float, ...]]: ...
+
+    def __len__(self) -> int: ...
+
+    def digest(self) -> str: ...
+
+
+class ResultsFile:
+    """``path`` and its manifest for a sweep of ``grid`` with result ``columns``, written by ``tool``."""
+
+    def __init__(self, path: str | Path, grid: Keys, columns: Sequence[str], inputs: Mapping[str, str],
+                 tool: str = "epc-sweep") -> None:
+        self.tool = tool
         self.path = Path(path)
         self.manifest = self.path.with_name(self.path.name + MANIFEST_SUFFIX)
         self.grid = grid
@@ -68,7 +85,7 @@ class ResultsFile:
             manifest = json.loads(self.manifest.read_text())
             old = manifest["inputs"]
         except (OSError, ValueError, KeyError, TypeError):
-            raise ResumeError(f"{self.path} exists but was not written by epc-sweep ({self.manifest.name}"
+            raise ResumeError(f"{self.path} exists but was not written by {self.tool} ({self.manifest.name}"
                               f" missing or unreadable); {hint}") from None
         differ = sorted(k for k in set(old) | set(self.inputs) if old.get(k) != self.inputs.get(k))
         if differ:
