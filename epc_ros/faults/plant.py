@@ -46,6 +46,8 @@ class FaultedPlant:
         self.model_faults: ModelFaults = NOMINAL
         self._coil_open = (False, False, False, False)
         self._names = list(model.state_names)
+        self._signal_index = [(n, self._names.index(n)) for n in ("x_pst", "p_ch", "v_pst")]
+        self._varying = False  # a supply ramp in effect: the model faults change without an event
 
     @property
     def t(self) -> float:
@@ -58,7 +60,7 @@ class FaultedPlant:
     def signals(self) -> dict[str, float]:
         """The true plant signals a level trigger watches: x_pst [m], p_ch [Pa], v_pst [m/s]."""
         x = self.stepper.x
-        return {n: float(x[self._names.index(n)]) for n in ("x_pst", "p_ch", "v_pst")}
+        return {n: float(x[i]) for n, i in self._signal_index}
 
     def set_model(self, model: Model) -> None:
         """A new nominal model (e.g. other disturbances); the faults in effect stay."""
@@ -85,6 +87,9 @@ class FaultedPlant:
             c = self._commands.pop(0)
             self.engine.command(c.id, c.active, c.t)
         events = self.engine.begin_step(t, self.signals())
+        if not events and not self._varying:
+            return events  # what is in effect has not changed
+        self._varying = any(f.kind == "supply_pressure" and f.params["ramp"] > 0.0 for f in self.engine.active)
         d = self.base.d
         mf = self.engine.model_faults(t, d.p_sup, d.p_amb)
         if mf != self.model_faults:
