@@ -23,6 +23,7 @@ TOOLS = {
     "epc-closed-loop": "epc_ros.cli.closed_loop:main",
     "epc-bag-recover": "epc_ros.cli.bag_recover:main",
     "epc-sweep": "epc_ros.cli.sweep:main",
+    "epc-faults": "epc_ros.cli.faults:main",
 }
 
 setup(

@@ -208,13 +208,15 @@ def _cases(where: str, k: int, entry: Any, duration: float) -> list[FaultCase]:
         raise CampaignError(f"{here}: target: missing (one of {', '.join(targets)}, or a list)")
     ats = [_number(here, "at", a, 0.0, duration, "s") for a in _values(here, "at", entry["at"])]
     durations = ([None] if entry.get("duration") is None else
-                 [_number(here, "duration", d, 1e-9, math.inf, "s") for d in _values(here, "duration", entry["duration"])])
+                 [_number(here, "duration", d, 1e-9, math.inf, "s")
+                  for d in _values(here, "duration", entry["duration"])])
     axes = [[(n, v) for v in _values(here, n, entry[n])] for n in params if n in entry]
     out = []
     for target, at, dur, ps in itertools.product(target_list, ats, durations, itertools.product(*axes)):
         if kind == SETPOINT_LOSS:
             if target != "setpoint":
-                raise CampaignError(f"{here}: target: {reprlib.repr(target)} is no target of {kind} (expected setpoint)")
+                raise CampaignError(f"{here}: target: {reprlib.repr(target)} is no target of {kind}"
+                                    " (expected setpoint)")
             out.append(FaultCase(kind, target, at, dur))
             continue
         doc = {"id": FAULT_ID, "kind": kind, "target": target, "trigger": {"at": at}, **dict(ps)}

@@ -8,12 +8,9 @@ Bad arguments or grid: one line on stderr, exit status 2, no output file.
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import signal
 import sys
 import time
-from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -24,21 +21,11 @@ from ..io.bags import BagError
 from ..models import MODELS, ParameterError
 from ..models.parameters import parse_assignments, split_overrides
 from ..simulation import DutySchedule, ScheduleError
-from ..sweep import (
-    EngineError,
-    GridError,
-    ResultsFile,
-    ResumeError,
-    SweepSpec,
-    load_grid,
-    local_client,
-    remote_client,
-    run_sweep,
-)
-from ..sweep.engine import cores
+from ..sweep import EngineError, GridError, ResultsFile, ResumeError, SweepSpec, load_grid, run_sweep
 from ..sweep.plot import plot_sweep
 from .closed_loop import load_profile
 from .common import OneLineParser, fail
+from .engine import add_engine_options, check_engine_options, engine_client, sigterm_as_interrupt, where
 from .eval import load_trace
 
 PROG = "epc-sweep"
@@ -63,43 +50,18 @@ def _parser() -> OneLineParser:
                     help="override a symbol in every scenario (grid columns may not repeat it)")
     ap.add_argument("--reference", type=Path, default=None,
                     help="bag or trace CSV: adds chi_p, chi_x, chi (as epc-eval)")
-    eng = ap.add_mutually_exclusive_group()
-    eng.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this existing Dask scheduler")
-    eng.add_argument("--workers", type=int, default=None,
-                     help=f"embedded cluster: worker processes (default {cores()})")
-    ap.add_argument("--batch-size", type=int, default=None,
-                    help="scenarios per task (default: about 6 tasks per worker)")
-    ap.add_argument("--dashboard", nargs="?", const="127.0.0.1:8787", default=None, metavar="HOST:PORT",
-                    help="embedded cluster: serve Dask's dashboard (default address 127.0.0.1:8787; needs bokeh)")
+    add_engine_options(ap)
     ap.add_argument("--plot", type=Path, default=None,
                     help="PNG of x_pst_max, p_ch_max (and chi) over the first grid column")
     ap.add_argument("--overwrite", action="store_true", help="recompute everything even if --out holds rows")
     return ap
 
 
-_TERMINATED: list[int] = []
-"""Set by SIGTERM, which is handled as Ctrl-C is (exit status 143 instead of 130)."""
-
-
-def _on_sigterm(signum: int, frame: Any) -> None:
-    _TERMINATED.append(signum)
-    raise KeyboardInterrupt
-
-
 def _check_args(args: Any) -> None:
     for opt, value in (("--dt-out", args.dt_out), ("--t-end", args.t_end)):
         if value is not None and not (math.isfinite(value) and value > 0):
             raise ParameterError(f"{opt} must be > 0, got {value}")
-    for opt, value in (("--workers", args.workers), ("--batch-size", args.batch_size)):
-        if value is not None and value < 1:
-            raise ParameterError(f"{opt} must be >= 1, got {value}")
-    if args.scheduler is not None and "://" not in args.scheduler:
-        raise ParameterError(f"--scheduler expects an address like tcp://HOST:PORT, got {args.scheduler!r}")
-    if args.dashboard is not None:
-        if args.scheduler is not None:
-            raise ParameterError("--dashboard is for the embedded cluster; an existing one serves its own")
-        if importlib.util.find_spec("bokeh") is None:
-            raise ParameterError("--dashboard needs the bokeh package (pip install 'bokeh>=3.1')")
+    check_engine_options(args)
     for opt, path in (("--out", args.out), ("--plot", args.plot)):
         if path is not None and not path.resolve().parent.is_dir():
             raise ParameterError(f"{opt}: no such directory: {path.parent}")
@@ -117,14 +79,6 @@ def _spec(args: Any, grid_columns: tuple[str, ...]) -> SweepSpec:
                          dt_out=args.dt_out, overrides=base, reference=reference)
     return SweepSpec(args.model, profile=load_profile(args.closed_loop), t_end=args.t_end,
                      overrides=base, reference=reference)
-
-
-def _client(args: Any, needed: bool) -> AbstractContextManager[Any]:
-    if not needed:  # every row is there already: no cluster
-        return nullcontext()
-    if args.scheduler is not None:
-        return remote_client(args.scheduler)
-    return local_client(args.workers, dashboard=args.dashboard)
 
 
 def run(argv: list[str] | None = None) -> int:
@@ -146,15 +100,11 @@ def _run(argv: list[str] | None) -> int:
     except (ParameterError, GridError, ScheduleError, ProfileError, DeviationError, BagError, ResumeError,
             OSError, ValueError) as exc:
         return fail(PROG, exc)
-    old = signal.signal(signal.SIGTERM, _on_sigterm)
-    where = "no cluster needed"
+    ran_on = "no cluster needed"
     try:
-        with _client(args, len(done) < len(grid)) as client:
+        with sigterm_as_interrupt() as term, engine_client(args, len(done) < len(grid)) as client:
             check_interrupted()  # a Ctrl-C swallowed while the cluster started
-            if client is not None:
-                workers = len(client.scheduler_info()["workers"])
-                cluster = args.scheduler or "the embedded local cluster"
-                where = f"{workers} worker{'' if workers == 1 else 's'} on {cluster}"
+            ran_on = where(args, client)
             if args.dashboard is not None and client is not None:
                 print(f"{PROG}: dashboard at {client.dashboard_link}", file=sys.stderr)
             t_up = time.perf_counter() - start
@@ -167,20 +117,18 @@ def _run(argv: list[str] | None) -> int:
         return fail(PROG, f"cannot write {args.out}: {exc.strerror or exc}")
     except KeyboardInterrupt:  # before the sweep started, or while the cluster shut down
         print(f"{PROG}: interrupted", file=sys.stderr)
-        return 143 if _TERMINATED else 130
-    finally:
-        signal.signal(signal.SIGTERM, old)
+        return term.status
     wall = time.perf_counter() - start
     rate = res.computed / wall if wall > 0 else float("nan")
     print(f"{PROG}: {len(grid)} scenarios ({res.computed} computed, {res.resumed} from an earlier run), "
           f"{res.failed} failed; wall {wall:.2f} s (start-up {t_up:.2f} s), {rate:.1f} scenarios/s "
-          f"({res.computed / res.wall_time if res.wall_time > 0 else 0.0:.1f}/s computing), {where}")
+          f"({res.computed / res.wall_time if res.wall_time > 0 else 0.0:.1f}/s computing), {ran_on}")
     if res.interrupted or res.lost:
         for lost in res.lost:
             print(f"{PROG}: not computed: {lost}", file=sys.stderr)
         print(f"{PROG}: {'interrupted' if res.interrupted else 'incomplete'}: {res.done} of {len(grid)} scenarios in "
               f"{args.out}; rerun the same command to compute the other {len(grid) - res.done}", file=sys.stderr)
-        return (143 if _TERMINATED else 130) if res.interrupted else 1
+        return term.status if res.interrupted else 1
     if args.plot is not None:
         try:
             plot_sweep(res, grid.columns, args.plot, f"{args.model}: {Path(args.duty or args.closed_loop).name}")
