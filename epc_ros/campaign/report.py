@@ -26,9 +26,10 @@ def _ok(rows: Iterable[Row | None]) -> list[Row]:
 
 
 def coverage(rows: Iterable[Row | None]) -> list[dict[str, Any]]:
-    """Per fault kind (in first-seen order): scenarios, manifested, detected among them, their
-    detection times' p50/p95 [s], the codes raised, reaction p50 [s], safe states, the least
-    FTTI margin [s] of the detected ones."""
+    """Per fault kind (in first-seen order): scenarios, manifested, detected among them (and
+    among all), their detection times' p50/p95 [s] (from manifestation; the latencies from the
+    fault of all detected), the codes raised, reaction p50 [s], safe states, the least FTTI
+    margin [s] of the detected manifested ones."""
     kinds: dict[str, list[Row]] = {}
     for r in _ok(rows):
         if r["kind"] != NOMINAL:
@@ -44,6 +45,8 @@ def coverage(rows: Iterable[Row | None]) -> list[dict[str, Any]]:
             "detected_any": sum(r["detected"] for r in rs),
             "detection_p50": _pct([r["detection_time"] for r in det], 50),
             "detection_p95": _pct([r["detection_time"] for r in det], 95),
+            "latency_p50": _pct([r["detection_latency"] for r in rs if r["detected"]], 50),
+            "latency_p95": _pct([r["detection_latency"] for r in rs if r["detected"]], 95),
             "codes": " ".join(sorted({c for r in rs for c in str(r["codes"]).split() if c})),
             "reaction_p50": _pct([r["reaction_time"] for r in det], 50),
             "safe": sum(r["safe_state"] for r in det),
@@ -86,15 +89,17 @@ def _report_text(spec: CampaignSpec, rows: Sequence[Row | None], wall: float, wh
         "",
         "## Coverage", "",
         "Manifested: x_pst moved > 0.5 mm or p_ch > 0.3 bar against the same run without the fault. "
-        "Detection time: from the first manifestation to the first code raised (ms).", "",
-        "| kind | scenarios | manifested | detected (of manifested) | detection p50 / p95 [ms] | codes | "
-        "reaction p50 [ms] | safe state | least FTTI margin [ms] |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "Detection time: from the first manifestation to the first code raised (negative: raised before); "
+        "latency: from the fault (all detected).", "",
+        "| kind | scenarios | manifested | detected (of manifested) | detected (of all) | detection p50 / p95 [ms] "
+        "| latency p50 / p95 [ms] | codes | reaction p50 [ms] | safe state | least FTTI margin [ms] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in cov:
         pct = "-" if math.isnan(c["detected_pct"]) else f"{c['detected']} ({c['detected_pct']:.0f} %)"
-        lines.append(f"| {c['kind']} | {c['scenarios']} | {c['manifested']} | {pct} | {_ms(c['detection_p50'])} / "
-                     f"{_ms(c['detection_p95'])} | {c['codes'] or '-'} | {_ms(c['reaction_p50'])} | {c['safe']} | "
+        lines.append(f"| {c['kind']} | {c['scenarios']} | {c['manifested']} | {pct} | {c['detected_any']} | "
+                     f"{_ms(c['detection_p50'])} / {_ms(c['detection_p95'])} | {_ms(c['latency_p50'])} / "
+                     f"{_ms(c['latency_p95'])} | {c['codes'] or '-'} | {_ms(c['reaction_p50'])} | {c['safe']} | "
                      f"{_ms(c['margin_min'])} |")
     total = f"{det} of {man} ({100.0 * det / man:.1f} %)" if man else "none manifested"
     lines += ["", f"Manifested faults detected: {total}.", "", "## False alarms", "",
@@ -131,6 +136,7 @@ def plot_detection(rows: Sequence[Row | None], path: str | Path) -> None:
         times = [1e3 * r["detection_time"] for r in ok if r["kind"] == kind]
         ax1.plot(np.full(len(times), j) + np.linspace(-0.2, 0.2, len(times)), times, ".", alpha=0.6)
     ax1.set_xticks(range(len(names)), names, rotation=45, ha="right")
+    ax1.axhline(0.0, color="k", lw=0.8)
     ax1.set_ylabel("detection time from manifestation [ms]")
     ax1.grid(alpha=0.3)
     ax2.bar(range(len(names)), [0.0 if math.isnan(c["detected_pct"]) else c["detected_pct"] for c in cov])
