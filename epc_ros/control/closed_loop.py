@@ -171,6 +171,9 @@ def run_closed_loop(
     codes = None if task is None else CodeLog(task.supervisor.memory)
     reacting = np.zeros(n if task is not None else 0, dtype=bool)
     sent_t, sent_x = -math.inf, math.nan  # the last set-point sent to the ECU
+    lost = np.zeros(n, dtype=bool)  # no set-point reaches the ECU at sample k
+    for a, b in setpoint_lost:
+        lost |= (seen >= a) & (seen < b)
     start = time.perf_counter()
     for k in range(n):
         while pending and apply[pending[0]] <= ts[k]:
@@ -200,8 +203,7 @@ def run_closed_loop(
             duty[k] = controller.update(s_k, pm, xm, x_set) if ahead is None else \
                 controller.update(s_k, pm, xm, x_set, ahead)
         else:
-            if (x_set != sent_x or s_k - sent_t >= setpoint_period - 1e-9) and \
-                    not any(a <= s_k < b for a, b in setpoint_lost):
+            if (x_set != sent_x or s_k - sent_t >= setpoint_period - 1e-9) and not lost[k]:
                 task.setpoint(s_k, x_set)
                 sent_t, sent_x = s_k, x_set
             if dropped:
