@@ -76,7 +76,7 @@ def _run(argv: list[str] | None) -> int:
             check_interrupted()  # a Ctrl-C swallowed while the cluster started
             ran_on = where(args, client)
             t_up = time.perf_counter() - start
-            info = {"model": spec.model, "command": sys.argv[1:] if argv is None else argv}
+            info: dict[str, object] = {"model": spec.model, "command": sys.argv[1:] if argv is None else argv}
             res = run_campaign(spec, client, out=args.out, overwrite=args.overwrite, batch_size=args.batch_size,
                                progress=True, info=info)
     except (EngineError, ResumeError) as exc:

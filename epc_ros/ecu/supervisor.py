@@ -33,9 +33,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
+import numpy as np
+
 from ..models.parameters import ParameterError, check_value, spec
 from .dtc import CodeSpec, Debounce, EventMemory, Report
 
+Duty = Sequence[float] | np.ndarray
+"""Duty cycles (sl, bl, se, be) in [0, 1]."""
 REACTIONS = ("hold", "safe_position", "exhaust")
 EXHAUST = (0.0, 0.0, 1.0, 1.0)
 """Duty cycles (sl, bl, se, be) of the exhaust reaction."""
@@ -188,11 +192,11 @@ class EcuSupervisor:
             return EXHAUST
         return None
 
-    def update(self, now: float, duty: Sequence[float], status: Any) -> None:
+    def update(self, now: float, duty: Duty, status: Any) -> None:
         """After each law update at ``now`` [s]: the law's ``duty`` cycles and its status
         (``PositionController.last``), for monitors that watch the law. None here yet."""
 
-    def command(self, duty: Sequence[float]) -> Sequence[float]:
+    def command(self, duty: Duty) -> Duty:
         """The duty cycles that go out for the law's ``duty``: an override, or ``duty``."""
         return self.override() or duty
 

@@ -8,12 +8,11 @@ step time in lockstep and offline), ``t`` [s] the law's sample time.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from .dtc import EventMemory
-from .supervisor import EcuSupervisor, dtc_text
+from .supervisor import Duty, EcuSupervisor, dtc_text
 
 if TYPE_CHECKING:
     from ..control.controller import PositionController
@@ -48,7 +47,7 @@ class EcuTask:
         self.received = x_ref
 
     def step(self, now: float, t: float, p_ch: float, x_pst: float,
-             x_ahead: float | None = None) -> Sequence[float]:
+             x_ahead: float | None = None) -> Duty:
         """A plant sample (p_ch [Pa], x_pst [m]) at ``now``: the duty cycles (sl, bl, se, be) to
         send. ``x_ahead``: the set-point preview [m] (None: the law takes none)."""
         sup = self.supervisor
