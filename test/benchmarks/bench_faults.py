@@ -3,8 +3,8 @@
 Prints:
 
 1. **Per scenario, in this process** (kernels warm, one core): the closed loop with the ECU on
-   the campaign's first group, the nominal run and each fault case: ms per scenario and us per
-   step (the controller's update is most of it).
+   the campaign's first group, the nominal run and each fault case: wall and CPU ms per
+   scenario, CPU us per step (the controller's update is most of it).
 2. **The whole campaign** (default ``launch_scripts/campaigns/faults.yaml``: 2040 scenarios of
    0.8 s on M1) through ``epc-faults`` as a user starts it, on the embedded cluster of
    ``--workers`` (default 2): wall time of the process (interpreter, cluster, results file,
@@ -45,14 +45,15 @@ def per_scenario(spec_path: Path) -> None:
     for i in range(1 + len(spec.faults)):
         case = spec.case(i)
         run_case(spec, group, case)  # first call of a fault's model variant
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         run_case(spec, group, case)
-        times.append((f"{case.kind} {case.target} {case.severity}".strip(), time.perf_counter() - start))
-    for name, wall in times:
-        print(f"  {name:<32} {1e3 * wall:7.1f} ms  {1e6 * wall / steps:6.1f} us/step")
-    mean = sum(w for _, w in times) / len(times)
-    print(f"per scenario ({spec.duration:g} s, {steps} steps, {spec.model}): mean {1e3 * mean:.1f} ms, "
-          f"{1e6 * mean / steps:.1f} us/step; {len(spec)} scenarios on one core: {mean * len(spec):.0f} s")
+        times.append((f"{case.kind} {case.target} {case.severity}".strip(), time.perf_counter() - start,
+                      time.process_time() - cpu))
+    for name, wall, cpu in times:
+        print(f"  {name:<40} wall {1e3 * wall:7.1f} ms, CPU {1e3 * cpu:7.1f} ms = {1e6 * cpu / steps:6.1f} us/step")
+    mean = sum(c for *_, c in times) / len(times)
+    print(f"per scenario ({spec.duration:g} s, {steps} steps, {spec.model}): mean CPU {1e3 * mean:.1f} ms, "
+          f"{1e6 * mean / steps:.1f} us/step; {len(spec)} scenarios: {mean * len(spec):.0f} s of CPU")
 
 
 def campaign(spec_path: Path, workers: int) -> None:

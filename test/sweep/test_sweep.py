@@ -269,7 +269,7 @@ def test_a_ctrl_c_swallowed_while_the_cluster_starts_still_interrupts(tmp_path, 
     'interrupted', exit 130, no results file."""
     import contextlib
 
-    import epc_ros.cli.sweep as sweep_cli
+    import epc_ros.cli.engine as engine_cli
 
     @contextlib.contextmanager
     def starting_cluster(*_args, **_kwargs):
@@ -280,7 +280,7 @@ def test_a_ctrl_c_swallowed_while_the_cluster_starts_still_interrupts(tmp_path, 
             pass  # what such a callback does with it
         yield None  # no cluster: the scenarios would run in this process
 
-    monkeypatch.setattr(sweep_cli, "local_client", starting_cluster)
+    monkeypatch.setattr(engine_cli, "local_client", starting_cluster)
     grid = tmp_path / "g.csv"
     grid.write_text("p_sup\n6e5\n7e5\n")
     out = tmp_path / "r.csv"
