@@ -23,7 +23,8 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -34,13 +35,12 @@ from ..control.closed_loop import ClosedLoopResult
 from ..control.profiles import random_profile
 from ..ecu.dtc import Status
 from ..faults.engine import ACTIVE
-from ..io.atomic import interrupt_handled
 from ..models import make_model
 from ..models._jit import FINGERPRINT
 from ..models.parameters import split_overrides
 from ..sweep.engine import imap_batches
-from ..sweep.results import ResultsFile, cell, parse_cell
-from ..sweep.run import FLUSH_INTERVAL, prepare_workers
+from ..sweep.results import ResultsFile
+from ..sweep.run import SweepResult, collect_rows, prepare_workers, resumed
 from .spec import NOMINAL, CampaignSpec, FaultCase, Group
 
 MANIFEST_X, MANIFEST_P = 0.5e-3, 0.3e5
@@ -51,6 +51,8 @@ REST_V = 1e-3
 """[m/s] the piston rests below this speed."""
 OK = "ok"
 
+TEXT_COLUMNS = ("kind", "target", "severity", "code", "codes", "status")
+"""The columns read back as text on a resume."""
 KEY_COLUMNS = ("profile", "kind", "target", "severity", "t_fault", "duration")
 FIGURE_COLUMNS = ("injected", "manifested", "t_manifest", "detected", "code", "codes", "t_detect",
                   "detection_time", "detection_latency", "reaction_time", "safe_state", "max_error", "t_error",
@@ -165,24 +167,6 @@ def evaluate_group(spec: CampaignSpec, item: tuple[Group, tuple[int, ...]]) -> l
     return out
 
 
-@dataclass
-class CampaignResult:
-    """Rows by scenario number (None: not computed) and counts; ``wall_time`` [s] of the computation."""
-
-    header: list[str]
-    rows: list[Row | None]
-    computed: int = 0
-    resumed: int = 0
-    failed: int = 0
-    lost: list[str] = field(default_factory=list)
-    interrupted: bool = False
-    wall_time: float = 0.0
-
-    @property
-    def done(self) -> int:
-        return sum(r is not None for r in self.rows)
-
-
 def results_file(spec: CampaignSpec, out: str | Path) -> ResultsFile:
     """The results CSV of ``spec`` at ``out`` (with its manifest)."""
     keys = ScenarioKeys(len(spec), spec.digest())
@@ -192,50 +176,29 @@ def results_file(spec: CampaignSpec, out: str | Path) -> ResultsFile:
 
 def run_campaign(spec: CampaignSpec, client: Any = None, *, out: str | Path | None = None,
                  overwrite: bool = False, batch_size: int | None = None, progress: bool = False,
-                 info: dict[str, object] | None = None) -> CampaignResult:
+                 info: dict[str, object] | None = None) -> SweepResult:
     """Every scenario of ``spec`` on ``client`` (None: here), as :func:`~epc_ros.sweep.run_sweep`
     runs a sweep: with ``out`` the rows are written as they complete, an earlier run's rows are
-    taken over, an interrupt ends the run with a valid file and ``interrupted=True``."""
+    taken over, an interrupt ends the run with a valid file and ``interrupted=True``. Rows by
+    scenario number."""
     files = results_file(spec, out) if out is not None else None
     header = files.header if files else ["scenario", *columns(spec), "status"]
     done = files.resume(overwrite) if files else {}
-    res = CampaignResult(header, [None] * len(spec), resumed=len(done),
-                         failed=sum(cells[-1] != OK for cells in done.values()))
-    for k, cells in done.items():
-        res.rows[k] = {n: (text if n in ("status", "kind", "target", "severity", "code", "codes") else parse_cell(text))
-                       for n, text in zip(header, cells)}
+    res = resumed(header, done, len(spec), TEXT_COLUMNS)
     per = 1 + len(spec.faults)
     items = [(g, todo) for g in spec.groups() if (todo := tuple(i for i in range(per) if g.first + i not in done))]
     start = time.perf_counter()
     if items and client is not None:
         prepare_workers(client, spec.model)
-    state, meta, last_flush = "running", dict(info or {}), start
-    try:
-        if files:
-            files.write(done, state, meta)
+
+    def batches() -> Iterator[tuple[list[tuple[int, Row]] | None, str]]:
         for batch in imap_batches(functools.partial(evaluate_group, spec), items, client=client,
                                   batch_size=batch_size, progress=progress):
             if batch.results is None:
                 lost = [g.first + i for g, todo in items[batch.start:batch.start + batch.size] for i in todo]
-                res.lost.append(f"scenarios {min(lost)}-{max(lost)}: {batch.error}")
-                continue
-            for rows in batch.results:
-                for k, row in rows:
-                    row = {"scenario": k, **row}
-                    res.rows[k] = row
-                    done[k] = [cell(row.get(n)) for n in header]
-                    res.computed += 1
-                    res.failed += row["status"] != OK
-            now = time.perf_counter()
-            if files and now - last_flush >= FLUSH_INTERVAL:
-                files.write(done, state, meta)
-                last_flush = now
-        state = "complete" if len(done) == len(spec) else "incomplete"
-    except KeyboardInterrupt:
-        interrupt_handled()  # caught on purpose: the finished rows are written below
-        res.interrupted, state = True, "interrupted"
-    finally:
-        res.wall_time = time.perf_counter() - start
-        if files:
-            files.write(done, state, {**meta, "wall_time": round(res.wall_time, 3)})
+                yield None, f"scenarios {min(lost)}-{max(lost)}: {batch.error}"
+            else:
+                yield [(k, {"scenario": k, **row}) for rows in batch.results for k, row in rows], ""
+
+    collect_rows(res, batches(), done, files, dict(info or {}), start)
     return res

@@ -8,7 +8,6 @@ exit status 2, no output file.
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -16,11 +15,11 @@ from typing import Any
 
 from ..campaign import CampaignError, load_spec, run_campaign, write_report
 from ..campaign.run import results_file
-from ..io.atomic import check_interrupted, remembered_interrupts
+from ..io.atomic import remembered_interrupts
 from ..models import MODELS, ParameterError
-from ..sweep import EngineError, ResumeError
+from ..sweep import ResumeError, SweepResult
 from .common import OneLineParser, fail
-from .engine import add_engine_options, check_engine_options, engine_client, sigterm_as_interrupt, where
+from .engine import add_engine_options, check_engine_options, run_on_engine, summary
 
 PROG = "epc-faults"
 
@@ -70,34 +69,21 @@ def _run(argv: list[str] | None) -> int:
         return fail(PROG, exc)
     report = args.report or args.out.with_suffix(".md")
     plot = args.plot or args.out.with_suffix(".png")
-    ran_on = "no cluster needed"
-    try:
-        with sigterm_as_interrupt() as term, engine_client(args, len(done) < len(spec)) as client:
-            check_interrupted()  # a Ctrl-C swallowed while the cluster started
-            ran_on = where(args, client)
-            t_up = time.perf_counter() - start
-            info: dict[str, object] = {"model": spec.model, "command": sys.argv[1:] if argv is None else argv}
-            res = run_campaign(spec, client, out=args.out, overwrite=args.overwrite, batch_size=args.batch_size,
-                               progress=True, info=info)
-    except (EngineError, ResumeError) as exc:
-        return fail(PROG, exc)
-    except OSError as exc:
-        return fail(PROG, f"cannot write {args.out}: {exc.strerror or exc}")
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return term.status
+
+    def work(client: Any) -> SweepResult:
+        info: dict[str, object] = {"model": spec.model, "command": sys.argv[1:] if argv is None else argv}
+        return run_campaign(spec, client, out=args.out, overwrite=args.overwrite, batch_size=args.batch_size,
+                            progress=True, info=info)
+
+    ran = run_on_engine(PROG, args, len(done) < len(spec), start, work)
+    if isinstance(ran, int):
+        return ran
+    status = summary(PROG, ran, start, args.out)
+    if status is not None:
+        return status
     wall = time.perf_counter() - start
-    rate = res.computed / wall if wall > 0 else math.nan
-    print(f"{PROG}: {len(spec)} scenarios ({res.computed} computed, {res.resumed} from an earlier run), "
-          f"{res.failed} failed; wall {wall:.2f} s (start-up {t_up:.2f} s), {rate:.1f} scenarios/s, {ran_on}")
-    if res.interrupted or res.lost:
-        for lost in res.lost:
-            print(f"{PROG}: not computed: {lost}", file=sys.stderr)
-        print(f"{PROG}: {'interrupted' if res.interrupted else 'incomplete'}: {res.done} of {len(spec)} scenarios in "
-              f"{args.out}; rerun the same command to compute the other {len(spec) - res.done}", file=sys.stderr)
-        return term.status if res.interrupted else 1
     try:
-        write_report(report, spec, res.rows, wall=wall, where=ran_on, plot=plot)
+        write_report(report, spec, ran.res.rows, wall=wall, where=ran.ran_on, plot=plot)
     except OSError as exc:
         return fail(PROG, f"cannot write {report}: {exc.strerror or exc}")
     print(f"{PROG}: report {report}, plot {plot}")

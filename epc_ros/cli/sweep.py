@@ -16,16 +16,16 @@ from typing import Any
 
 from ..control.profiles import ProfileError
 from ..evaluation import DeviationError
-from ..io.atomic import check_interrupted, remembered_interrupts
+from ..io.atomic import remembered_interrupts
 from ..io.bags import BagError
 from ..models import MODELS, ParameterError
 from ..models.parameters import parse_assignments, split_overrides
 from ..simulation import DutySchedule, ScheduleError
-from ..sweep import EngineError, GridError, ResultsFile, ResumeError, SweepSpec, load_grid, run_sweep
+from ..sweep import GridError, ResultsFile, ResumeError, SweepResult, SweepSpec, load_grid, run_sweep
 from ..sweep.plot import plot_sweep
 from .closed_loop import load_profile
 from .common import OneLineParser, fail
-from .engine import add_engine_options, check_engine_options, engine_client, sigterm_as_interrupt, where
+from .engine import add_engine_options, check_engine_options, run_on_engine, summary
 from .eval import load_trace
 
 PROG = "epc-sweep"
@@ -100,35 +100,19 @@ def _run(argv: list[str] | None) -> int:
     except (ParameterError, GridError, ScheduleError, ProfileError, DeviationError, BagError, ResumeError,
             OSError, ValueError) as exc:
         return fail(PROG, exc)
-    ran_on = "no cluster needed"
-    try:
-        with sigterm_as_interrupt() as term, engine_client(args, len(done) < len(grid)) as client:
-            check_interrupted()  # a Ctrl-C swallowed while the cluster started
-            ran_on = where(args, client)
-            if args.dashboard is not None and client is not None:
-                print(f"{PROG}: dashboard at {client.dashboard_link}", file=sys.stderr)
-            t_up = time.perf_counter() - start
-            info = {"model": args.model, "command": sys.argv[1:] if argv is None else argv}
-            res = run_sweep(spec, grid, client, out=args.out, overwrite=args.overwrite, batch_size=args.batch_size,
-                            progress=True, info=info)
-    except (EngineError, ResumeError) as exc:
-        return fail(PROG, exc)
-    except OSError as exc:  # writing the results (disk full, directory removed ...)
-        return fail(PROG, f"cannot write {args.out}: {exc.strerror or exc}")
-    except KeyboardInterrupt:  # before the sweep started, or while the cluster shut down
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return term.status
-    wall = time.perf_counter() - start
-    rate = res.computed / wall if wall > 0 else float("nan")
-    print(f"{PROG}: {len(grid)} scenarios ({res.computed} computed, {res.resumed} from an earlier run), "
-          f"{res.failed} failed; wall {wall:.2f} s (start-up {t_up:.2f} s), {rate:.1f} scenarios/s "
-          f"({res.computed / res.wall_time if res.wall_time > 0 else 0.0:.1f}/s computing), {ran_on}")
-    if res.interrupted or res.lost:
-        for lost in res.lost:
-            print(f"{PROG}: not computed: {lost}", file=sys.stderr)
-        print(f"{PROG}: {'interrupted' if res.interrupted else 'incomplete'}: {res.done} of {len(grid)} scenarios in "
-              f"{args.out}; rerun the same command to compute the other {len(grid) - res.done}", file=sys.stderr)
-        return term.status if res.interrupted else 1
+
+    def work(client: Any) -> SweepResult:
+        info = {"model": args.model, "command": sys.argv[1:] if argv is None else argv}
+        return run_sweep(spec, grid, client, out=args.out, overwrite=args.overwrite, batch_size=args.batch_size,
+                         progress=True, info=info)
+
+    ran = run_on_engine(PROG, args, len(done) < len(grid), start, work)
+    if isinstance(ran, int):
+        return ran
+    status = summary(PROG, ran, start, args.out)
+    if status is not None:
+        return status
+    res = ran.res
     if args.plot is not None:
         try:
             plot_sweep(res, grid.columns, args.plot, f"{args.model}: {Path(args.duty or args.closed_loop).name}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import functools
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -36,11 +36,6 @@ class SweepResult:
     @property
     def done(self) -> int:
         return sum(r is not None for r in self.rows)
-
-
-def _cells(grid: Grid, k: int, header: list[str], result: dict[str, Value]) -> list[str]:
-    values = {**grid.overrides(k), **result}
-    return [cell(values.get(name)) for name in header]
 
 
 def prepare_workers(client: Any, model: str) -> None:
@@ -86,37 +81,62 @@ def run_sweep(spec: SweepSpec, grid: Grid, client: Any = None, *, out: str | Pat
     files = ResultsFile(out, grid, columns, spec.describe()) if out is not None else None
     header = files.header if files else [*grid.columns, *columns, "status"]
     done = files.resume(overwrite) if files else {}
-    res = SweepResult(header=header, rows=[None] * len(grid), resumed=len(done),
-                      failed=sum(cells[-1] != OK for cells in done.values()))
-    for k, cells in done.items():
-        res.rows[k] = {name: (text if name == "status" else parse_cell(text)) for name, text in zip(header, cells)}
+    res = resumed(header, done, len(grid))
     todo = [k for k in range(len(grid)) if k not in done]
     start = time.perf_counter()
     if todo and client is not None:
         prepare_workers(client, spec.model)
+
+    def batches() -> Iterator[tuple[list[tuple[int, dict[str, Value]]] | None, str]]:
+        for batch in imap_batches(functools.partial(evaluate, spec), [grid.overrides(k) for k in todo],
+                                  client=client, batch_size=batch_size, progress=progress):
+            keys = todo[batch.start:batch.start + batch.size]
+            if batch.results is None:
+                yield None, f"scenarios {keys[0] + 1}-{keys[-1] + 1}: {batch.error}"
+            else:
+                yield [(k, {**grid.overrides(k), **row}) for k, row in zip(keys, batch.results)], ""
+
+    collect_rows(res, batches(), done, files, dict(info or {}), start)
+    return res
+
+
+def resumed(header: Sequence[str], done: Mapping[int, list[str]], n: int,
+            text: Sequence[str] = ("status",)) -> SweepResult:
+    """The result of ``n`` rows of which ``done`` (index -> cells under ``header``) were read back
+    from an earlier run; the ``text`` columns stay text, the others are figures."""
+    res = SweepResult(header=list(header), rows=[None] * n, resumed=len(done),
+                      failed=sum(cells[-1] != OK for cells in done.values()))
+    for k, cells in done.items():
+        res.rows[k] = {name: (value if name in text else parse_cell(value)) for name, value in zip(header, cells)}
+    return res
+
+
+def collect_rows(res: SweepResult, batches: Iterable[tuple[Sequence[tuple[int, dict[str, Any]]] | None, str]],
+                 done: dict[int, list[str]], files: ResultsFile | None, meta: dict[str, object],
+                 start: float) -> None:
+    """Take the batches' rows (index, row with its ``status``; None and why: a lost batch) into
+    ``res`` and ``done`` as they come; with ``files`` the results are rewritten at most every
+    FLUSH_INTERVAL and at the end with the run's state. An interrupt ends the run with the rows
+    written and ``res.interrupted``. ``start``: perf_counter time the computation began."""
     last_flush = start
     state = "running"
-    meta = dict(info or {})
     try:
         if files:
             files.write(done, state, meta)
-        fn = functools.partial(evaluate, spec)
-        for batch in imap_batches(fn, [grid.overrides(k) for k in todo], client=client,
-                                  batch_size=batch_size, progress=progress):
-            keys = todo[batch.start:batch.start + batch.size]
-            if batch.results is None:
-                res.lost.append(f"scenarios {keys[0] + 1}-{keys[-1] + 1}: {batch.error}")
+        for rows, lost in batches:
+            if rows is None:
+                res.lost.append(lost)
                 continue
-            for k, row in zip(keys, batch.results):
-                res.rows[k] = {**grid.overrides(k), **row}
-                done[k] = _cells(grid, k, header, row)
+            for k, row in rows:
+                res.rows[k] = row
+                done[k] = [cell(row.get(name)) for name in res.header]
                 res.computed += 1
                 res.failed += row["status"] != OK
             now = time.perf_counter()
             if files and now - last_flush >= FLUSH_INTERVAL:
                 files.write(done, state, meta)
                 last_flush = now
-        state = "complete" if len(done) == len(grid) else "incomplete"
+        state = "complete" if len(done) == len(res.rows) else "incomplete"
     except KeyboardInterrupt:
         interrupt_handled()  # caught on purpose: the finished rows are written below
         res.interrupted = True
@@ -125,4 +145,3 @@ def run_sweep(spec: SweepSpec, grid: Grid, client: Any = None, *, out: str | Pat
         res.wall_time = time.perf_counter() - start
         if files:
             files.write(done, state, {**meta, "wall_time": round(res.wall_time, 3)})
-    return res
