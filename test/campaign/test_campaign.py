@@ -143,3 +143,29 @@ def test_an_out_of_another_campaign_is_refused(tmp_path, capsys):
     before = out.read_text()
     assert faults_run([str(write(tmp_path, {**small, "seed": 12})), "--out", str(out)]) == 2
     assert "different sweep" in capsys.readouterr().err and out.read_text() == before
+
+
+def test_ctrl_c_while_the_cluster_starts_is_one_line_and_exit_130(tmp_path, monkeypatch, capsys):
+    """A Ctrl-C while the embedded cluster starts (its KeyboardInterrupt swallowed there, as
+    Python does inside some callbacks): 'interrupted', exit 130, nothing written."""
+    import contextlib
+    import os
+    import signal
+    import time
+
+    import epc_ros.cli.engine as engine_cli
+
+    @contextlib.contextmanager
+    def starting_cluster(*_args, **_kwargs):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.5)  # the handler runs here
+        except KeyboardInterrupt:
+            pass
+        yield None
+
+    monkeypatch.setattr(engine_cli, "local_client", starting_cluster)
+    out = tmp_path / "rows.csv"
+    assert faults_run([str(write(tmp_path, TINY)), "--out", str(out)]) == 130
+    assert capsys.readouterr().err == "epc-faults: interrupted\n"
+    assert not out.exists() and not out.with_name("rows.csv.sweep.json").exists()
