@@ -29,12 +29,17 @@ Reactions:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
+
+import numpy as np
 
 from ..models.parameters import ParameterError, check_value, spec
 from .dtc import CodeSpec, Debounce, EventMemory, Report
 
+Duty = Sequence[float] | np.ndarray
+"""Duty cycles (sl, bl, se, be) in [0, 1]."""
 REACTIONS = ("hold", "safe_position", "exhaust")
 EXHAUST = (0.0, 0.0, 1.0, 1.0)
 """Duty cycles (sl, bl, se, be) of the exhaust reaction."""
@@ -186,6 +191,14 @@ class EcuSupervisor:
         if m.active(SETPOINT_TIMEOUT) and self.params.timeout_reaction == "exhaust":
             return EXHAUST
         return None
+
+    def update(self, now: float, duty: Duty, status: Any) -> None:
+        """After each law update at ``now`` [s]: the law's ``duty`` cycles and its status
+        (``PositionController.last``), for monitors that watch the law. None here yet."""
+
+    def command(self, duty: Duty) -> Duty:
+        """The duty cycles that go out for the law's ``duty``: an override, or ``duty``."""
+        return self.override() or duty
 
     def take_reset(self) -> bool:
         """Whether the law should restart from the next measurement (read once)."""
