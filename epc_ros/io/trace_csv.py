@@ -10,6 +10,7 @@ import numpy as np
 
 from ..trace import Trace
 from .atomic import atomic_text
+from .float_text import format_rows
 from .table import read_table
 
 DUTY_COLUMNS = ("m_d_sl", "m_d_bl", "m_d_se", "m_d_be")
@@ -32,7 +33,7 @@ def write_trace_csv(trace: Trace, fh: TextIO, progress: Callable[[int], None] | 
     table = np.column_stack([trace.t, trace.p_ch, trace.x_pst, trace.states[:, idx], trace.duty, *more.values()])
     for start in range(0, table.shape[0], ROWS_PER_WRITE):
         block = table[start:start + ROWS_PER_WRITE]
-        np.savetxt(fh, block, fmt="%.10g", delimiter=",")
+        fh.write(format_rows(block, 10))
         if progress is not None:
             progress(start + block.shape[0])
 

@@ -1,0 +1,206 @@
+"""Float tables as CSV text in bulk, character for character as ``"%.<digits>g"`` formats
+each value (what ``numpy.savetxt(fmt="%.10g", delimiter=",")`` writes), compiled.
+
+Each value is scaled by a power of ten held as a double-double (exact to about 2^-106),
+rounded to ``digits`` significant digits and printed the way C's and Python's ``%g`` print
+it (fixed notation for decimal exponents -4 to digits - 1, else ``d.ddde+XX``; trailing
+zeros and a bare point dropped). A value whose scaled fraction lies within 1e-9 of a
+rounding tie, or outside 1e-280..1e280 in magnitude, is left to Python's own ``%``
+formatting (its row is formatted there), so the text is always exactly Python's.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+from ..models._jit import kernel
+
+MAX_DIGITS = 15
+"""Most significant digits :func:`format_rows` handles (the scaled value stays an exact int64)."""
+
+_S_MIN, _S_MAX = -290, 300  # decimal scale exponents tabulated (1e-280..1e280 at up to 15 digits)
+_SPLIT = 134217729.0  # 2^27 + 1 (Dekker's split)
+_TIE_MARGIN = 1e-9  # scaled fractions this close to 0.5 go to Python
+_MIN_FAST, _MAX_FAST = 1e-280, 1e280
+
+
+def _powers() -> tuple[np.ndarray, np.ndarray]:
+    """10^s for s in [_S_MIN, _S_MAX] as double-doubles (hi, lo), exact rational arithmetic."""
+    hi = np.empty(_S_MAX - _S_MIN + 1)
+    lo = np.empty_like(hi)
+    for i, s in enumerate(range(_S_MIN, _S_MAX + 1)):
+        exact = Fraction(10) ** s
+        hi[i] = float(exact)
+        lo[i] = float(exact - Fraction(hi[i]))
+    return hi, lo
+
+
+_POW_HI, _POW_LO = _powers()
+
+
+@kernel
+def _scaled(a, s, pow_hi, pow_lo):
+    """a * 10^s as a double-double (hi, lo): Dekker's exact product with the table's hi,
+    plus a times its lo."""
+    b = pow_hi[s - _S_MIN]
+    p = a * b
+    c = _SPLIT * a
+    ah = c - (c - a)
+    al = a - ah
+    c = _SPLIT * b
+    bh = c - (c - b)
+    bl = b - bh
+    err = ((ah * bh - p) + ah * bl + al * bh) + al * bl
+    lo = err + a * pow_lo[s - _S_MIN]
+    hi = p + lo
+    return hi, lo - (hi - p)
+
+
+@kernel
+def _put_value(x, digits, low, high, out, pos, pow_hi, pow_lo, buf):
+    """Write ``x`` as ``%.<digits>g`` at out[pos]; the new position, or -1 if the value is
+    left to Python (near a rounding tie, or outside the tabulated range)."""
+    if x != x:
+        out[pos], out[pos + 1], out[pos + 2] = 110, 97, 110  # 'nan'
+        return pos + 3
+    a = abs(x)
+    if x < 0.0 or (x == 0.0 and math.copysign(1.0, x) < 0.0):
+        out[pos] = 45  # '-'
+        pos += 1
+    if a == math.inf:
+        out[pos], out[pos + 1], out[pos + 2] = 105, 110, 102  # 'inf'
+        return pos + 3
+    if a == 0.0:
+        out[pos] = 48
+        return pos + 1
+    if a < _MIN_FAST or a > _MAX_FAST:
+        return -1
+    e = int(math.floor(math.log10(a)))
+    hi, lo = _scaled(a, digits - 1 - e, pow_hi, pow_lo)
+    if hi < low or (hi == low and lo < 0.0):
+        e -= 1
+        hi, lo = _scaled(a, digits - 1 - e, pow_hi, pow_lo)
+    elif hi > high or (hi == high and lo >= 0.0):
+        e += 1
+        hi, lo = _scaled(a, digits - 1 - e, pow_hi, pow_lo)
+    n = np.floor(hi)
+    f = (hi - n) + lo
+    if f < 0.0:
+        n -= 1.0
+        f += 1.0
+    elif f >= 1.0:
+        n += 1.0
+        f -= 1.0
+    if abs(f - 0.5) < _TIE_MARGIN:
+        return -1
+    d = np.uint64(n) + np.uint64(1 if f > 0.5 else 0)
+    if d >= np.uint64(high):
+        d //= np.uint64(10)
+        e += 1
+    for i in range(digits - 1, -1, -1):  # the digits, most significant first
+        buf[i] = d % np.uint64(10)
+        d //= np.uint64(10)
+    nd = digits
+    while nd > 1 and buf[nd - 1] == 0:
+        nd -= 1
+    if -4 <= e < digits:
+        if e >= 0:
+            for i in range(e + 1):
+                out[pos] = 48 + buf[i]
+                pos += 1
+            first = e + 1
+        else:
+            out[pos] = 48
+            pos += 1
+            first = 0
+        if nd > first or e < 0:
+            out[pos] = 46  # '.'
+            pos += 1
+            for _ in range(-e - 1):
+                out[pos] = 48
+                pos += 1
+            for i in range(first, nd):
+                out[pos] = 48 + buf[i]
+                pos += 1
+        return pos
+    out[pos] = 48 + buf[0]
+    pos += 1
+    if nd > 1:
+        out[pos] = 46
+        pos += 1
+        for i in range(1, nd):
+            out[pos] = 48 + buf[i]
+            pos += 1
+    out[pos] = 101  # 'e'
+    out[pos + 1] = 45 if e < 0 else 43
+    pos += 2
+    e = abs(e)
+    n_exp = 3 if e >= 100 else 2
+    for i in range(n_exp - 1, -1, -1):
+        out[pos + i] = 48 + e % 10
+        e //= 10
+    return pos + n_exp
+
+
+@kernel
+def _put_rows(table, digits, start, out, pow_hi, pow_lo):
+    """Rows table[start:] into ``out``, ',' between values and '\\n' after each row, up to
+    the first row holding a value left to Python; returns (bytes written, that row or
+    table.shape[0]). A value equal to the one above it (bit for bit) copies its text."""
+    n_cols = table.shape[1]
+    buf = np.empty(MAX_DIGITS, np.int64)
+    low, high = 10.0 ** (digits - 1), 10.0 ** digits
+    bits = table.view(np.uint64)
+    at = np.zeros(n_cols, np.int64)  # where the text of each column's last value starts in out
+    size = np.full(n_cols, -1, np.int64)  # and its length (-1: none yet)
+    pos = 0
+    for r in range(start, table.shape[0]):
+        row_start = pos
+        for j in range(n_cols):
+            if j:
+                out[pos] = 44  # ','
+                pos += 1
+            n = size[j]
+            if n >= 0 and bits[r, j] == bits[r - 1, j]:
+                src = at[j]
+                for i in range(n):
+                    out[pos + i] = out[src + i]
+            else:
+                end = _put_value(table[r, j], digits, low, high, out, pos, pow_hi, pow_lo, buf)
+                if end < 0:
+                    return row_start, r
+                n = end - pos
+                size[j] = n
+            at[j] = pos
+            pos += n
+        out[pos] = 10
+        pos += 1
+    return pos, table.shape[0]
+
+
+MAX_CHARS = 24
+"""Upper bound of the characters of one value and its separator (``-1.23456789012345e-100,``)."""
+
+
+def format_rows(table: np.ndarray, digits: int = 10) -> str:
+    """The rows of the 2-d float array ``table`` as CSV text: each value as
+    ``"%.<digits>g" % value``, ``,`` between values, ``\\n`` after each row."""
+    if not 1 <= digits <= MAX_DIGITS:
+        raise ValueError(f"digits={digits}: expected 1 to {MAX_DIGITS}")
+    table = np.ascontiguousarray(table, dtype=np.float64)
+    if table.ndim != 2:
+        raise ValueError(f"table has {table.ndim} dimensions, expected 2")
+    out = np.empty(table.shape[0] * (table.shape[1] * MAX_CHARS + 1), np.uint8)
+    row_format = ",".join([f"%.{digits}g"] * table.shape[1]) + "\n"
+    parts = []
+    start = 0
+    while start < table.shape[0]:
+        n, stop = _put_rows(table, digits, start, out, _POW_HI, _POW_LO)
+        parts.append(out[:n].tobytes().decode("ascii"))
+        if stop < table.shape[0]:
+            parts.append(row_format % tuple(table[stop].tolist()))
+        start = stop + 1
+    return "".join(parts)
