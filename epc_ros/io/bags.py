@@ -16,7 +16,7 @@ import os
 import shutil
 import threading
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
@@ -49,6 +49,8 @@ METADATA_PERIOD = 1.0
 ROSBAG2_METADATA = "rosbag2"
 """Name of the MCAP Metadata record holding ``serialized_metadata`` (as rosbag2 writes it)."""
 _INFO = "rosbag2_bagfile_information"
+ROWS_PER_BATCH = 10_000
+"""Samples of a trace packed into messages at once by :func:`write_trace_bag` (bounds its memory)."""
 
 
 class BagError(ValueError):
@@ -219,6 +221,37 @@ class BagWriter:
             raise BagError(f"{topic}: not declared (add_topic first)") from None
         self._live().write(channel, t_ns, data)
         self.count += 1
+
+    def write_rows(self, topic_names: Sequence[str], t_ns: np.ndarray, values: Sequence[np.ndarray]) -> None:
+        """At each time ``t_ns[k]`` [ns] in turn, one message per declared topic: on
+        ``topic_names[j]`` the value ``values[j][k]`` (a scalar, or a row for an array
+        topic). The bag is byte for byte the one :meth:`write` called in that order writes."""
+        if len(t_ns) == 0:
+            return
+        channels, payloads = [], []
+        for topic, v in zip(topic_names, values):
+            if topic not in self._channels:
+                raise BagError(f"{topic}: not declared (add_topic first)")
+            channels.append(self._channels[topic])
+            payloads.append(self._cdr_rows(topic, np.asarray(v, dtype=np.float64)))
+        self._live().write_rows(channels, t_ns, payloads)
+        self.count += len(t_ns) * len(channels)
+
+    def _cdr_rows(self, topic: str, values: np.ndarray) -> np.ndarray:
+        """The CDR of one message per row of ``values`` (uint8 rows): the serialisation of
+        the first with its float64 data replaced by each row's (same size, same alignment)."""
+        data = values.reshape(len(values), -1).astype("<f8")
+        msgtype = self._msgtypes[topic]
+        if msgtype == topics.FLOAT64:
+            first: Any = _Float64(data=float(data[0, 0]))
+        else:
+            first = float64_multi_array(data[0], self._labels.get(topic, ""))
+        whole = bytes(TYPESTORE.serialize_cdr(first, msgtype))
+        head = whole[:len(whole) - data[0].nbytes]
+        rows = np.empty((len(data), len(head) + data[0].nbytes), np.uint8)
+        rows[:, :len(head)] = np.frombuffer(head, np.uint8)
+        rows[:, len(head):] = data.view(np.uint8)
+        return rows
 
     def flush_due(self) -> None:
         """A recorder's periodic call: write the open chunk once it is ``flush_period`` old,
@@ -601,15 +634,11 @@ def write_trace_bag(path: str | Path, trace: Trace, *, start_ns: int = BAG_EPOCH
         for topic in (*topics.DUTY.values(), topics.P_CH, topics.X_PST):
             w.add_topic(topic)
         w.add_topic(topics.STATE, label=",".join(trace.state_names))
-        duty_topics = list(topics.DUTY.values())
+        names = [*topics.DUTY.values(), topics.P_CH, topics.X_PST, topics.STATE]
         t_ns = start_ns + np.round(trace.t * 1e9).astype(np.int64)
-        for k in range(trace.t.size):
-            tk = int(t_ns[k])
-            for j, topic in enumerate(duty_topics):
-                w.write(topic, tk, trace.duty[k, j])
-            w.write(topics.P_CH, tk, trace.p_ch[k])
-            w.write(topics.X_PST, tk, trace.x_pst[k])
-            w.write(topics.STATE, tk, trace.states[k])
+        for a in range(0, trace.t.size, ROWS_PER_BATCH):
+            b = a + ROWS_PER_BATCH
+            w.write_rows(names, t_ns[a:b], [*trace.duty[a:b].T, trace.p_ch[a:b], trace.x_pst[a:b], trace.states[a:b]])
     return Path(path)
 
 

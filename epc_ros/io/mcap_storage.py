@@ -20,13 +20,13 @@ import mmap
 import os
 import struct
 import zlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from io import BytesIO
-from itertools import chain
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import zstandard
 from mcap.data_stream import ReadDataStream, RecordBuilder
 from mcap.opcode import Opcode
@@ -48,6 +48,8 @@ PROFILE = "ros2"
 CHUNK_BYTES = 1 << 20
 """A chunk is written once it holds this many bytes of records (or at :meth:`flush`)."""
 _MESSAGE = struct.Struct("<BQHIQQ")  # opcode, record length, channel id, sequence, log time, publish time
+_MESSAGE_HEAD = np.dtype([("opcode", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"),
+                          ("log_time", "<u8"), ("publish_time", "<u8")])  # _MESSAGE as a numpy record
 _RECORD = struct.Struct("<BQ")  # opcode, record length
 _INDEX_HEAD = struct.Struct("<BQHI")  # MessageIndex: opcode, record length, channel id, entries' bytes
 _CHUNK_HEAD = struct.Struct("<QQQI")  # start, end, uncompressed size, uncompressed CRC
@@ -89,7 +91,8 @@ class StorageWriter:
         self._chunk_indexes: list[ChunkIndex] = []
         self._chunk = bytearray()
         self._declared = bytearray()  # schema and channel records for the next chunk (under its CRC)
-        self._index: dict[int, list[tuple[int, int]]] = {}
+        self._index: dict[int, list[tuple[int, int]]] = {}  # (log time, offset in chunk) per channel
+        self._batch_index: dict[int, list[np.ndarray]] = {}  # the same as (n, 2) uint64 arrays (write_rows)
         self._chunk_counts: dict[int, int] = {}
         self._t0, self._t1 = 2**64 - 1, 0
         self.counts: dict[int, int] = {}
@@ -122,6 +125,7 @@ class StorageWriter:
                           metadata=dict(metadata), schema_id=schema_id)
         self._channels.append(channel)
         self._index[channel.id] = []
+        self._batch_index[channel.id] = []
         self._chunk_counts[channel.id] = 0
         self.counts[channel.id] = 0
         rec = RecordBuilder()
@@ -157,6 +161,49 @@ class StorageWriter:
         if len(chunk) >= CHUNK_BYTES:
             self.flush()
 
+    def write_rows(self, channel_ids: Sequence[int], t_ns: np.ndarray, payloads: Sequence[np.ndarray]) -> None:
+        """Append, at each time ``t_ns[k]`` [ns] in turn, one message per channel: on
+        ``channel_ids[j]`` the bytes ``payloads[j][k]`` (a (len(t_ns), size_j) uint8 array).
+        The file is byte for byte the one :meth:`write` called in that order writes (same
+        chunks, indexes and counts), built with numpy instead of one call per message."""
+        t_ns = np.asarray(t_ns, dtype=np.uint64)
+        m, n_ch = t_ns.size, len(channel_ids)
+        if m == 0 or n_ch == 0:
+            return
+        sizes = np.array([_MESSAGE.size + p.shape[1] for p in payloads], np.int64)
+        rows = np.empty(m, np.dtype([(f, t) for j, p in enumerate(payloads)
+                                     for f, t in ((f"h{j}", _MESSAGE_HEAD), (f"d{j}", ("u1", (p.shape[1],))))]))
+        for j, (cid, p) in enumerate(zip(channel_ids, payloads)):
+            head = rows[f"h{j}"]
+            head["opcode"], head["length"], head["channel"], head["sequence"] = Opcode.MESSAGE, sizes[j] - 9, cid, 0
+            head["log_time"] = head["publish_time"] = t_ns
+            rows[f"d{j}"] = p
+        raw = memoryview(rows.view(np.uint8))
+        ends = (np.arange(m, dtype=np.int64)[:, None] * int(sizes.sum()) + np.cumsum(sizes)).ravel()
+        starts = ends - np.tile(sizes, m)
+        times = np.repeat(t_ns, n_ch)
+        first = 0  # the next message (in write order) still to append
+        while first < m * n_ch:
+            chunk = self._chunk
+            if self._declared:
+                chunk += self._declared
+                self._declared.clear()
+            base, at = len(chunk), int(starts[first])
+            # the last message appended before the chunk is full (write() flushes after it)
+            last = min(max(int(np.searchsorted(ends, at + CHUNK_BYTES - base)), first), m * n_ch - 1)
+            offsets = (starts[first:last + 1] - at + base).astype(np.uint64)
+            span = times[first:last + 1]
+            for j, cid in enumerate(channel_ids):
+                k = (j - first) % n_ch  # this channel's first message in the span
+                self._batch_index[cid].append(np.column_stack([span[k::n_ch], offsets[k::n_ch]]))
+                self._chunk_counts[cid] += len(span[k::n_ch])
+            chunk += raw[at:int(ends[last])]
+            self._t0 = min(self._t0, int(span.min()))
+            self._t1 = max(self._t1, int(span.max()))
+            first = last + 1
+            if len(chunk) >= CHUNK_BYTES:
+                self.flush()
+
     def flush(self) -> None:
         """Write the open chunk and its message indexes to the file (in one write)."""
         if not self._chunk:
@@ -170,13 +217,16 @@ class StorageWriter:
         chunk_len = end = len(parts[0])
         offsets: dict[int, int] = {}
         for cid, entries in self._index.items():  # MessageIndex records, packed here (thousands of entries)
-            if entries:
-                entries.sort()
-                body = struct.pack(f"<{2 * len(entries)}Q", *chain.from_iterable(entries))
+            batches = self._batch_index[cid]
+            if entries or batches:
+                pairs = np.concatenate([np.array(entries, np.uint64).reshape(-1, 2), *batches])
+                pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]  # by time, then offset
+                body = pairs.astype("<u8").tobytes()
                 offsets[cid] = self._pos + end
                 parts.append(_INDEX_HEAD.pack(Opcode.MESSAGE_INDEX, 6 + len(body), cid, len(body)) + body)
                 end += len(parts[-1])
                 entries.clear()
+                batches.clear()
         self._chunk_indexes.append(ChunkIndex(
             message_start_time=self._t0, message_end_time=self._t1, chunk_start_offset=self._pos,
             chunk_length=chunk_len, message_index_offsets=offsets, message_index_length=end - chunk_len,

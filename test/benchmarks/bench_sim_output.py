@@ -5,13 +5,15 @@ The schedule: the reference clutch cycle repeated to ``--seconds`` (default 200 
 duty CSV. For each model and output interval (1 ms, 10 ms), in one process after a
 warm-up (process start and numba compilation excluded), the best of ``--repeat`` of:
 
-- **kernel**: the stepping loop alone (``Trace.wall_time`` of :func:`simulate`);
+- **kernel**: the stepping loop alone (wall: ``Trace.wall_time`` of :func:`simulate`; CPU: the
+  whole call);
 - **csv**: ``epc-sim --model M --duty D.csv --dt-out DT --out O.csv`` run in-process
   (``epc_ros.cli.sim.run``): reading the schedule, simulating, writing the CSV;
 - **bag**: the same simulation written by ``write_trace_bag`` (the path of
   ``epc-make-bags``): reading the schedule, simulating, writing the bag.
 
-Printed: x real time (seconds simulated / wall seconds) of each, and the SHA-256 of each
+Printed: x real time of each (seconds simulated / wall seconds, and / CPU seconds of the
+process: on a shared machine the CPU figure is what an idle one would show), the SHA-256 of each
 output (the CSV; the bag's MCAP file), so the outputs of two revisions can be compared
 byte for byte. ``--base REV`` runs the same measurement on the package of commit REV
 (``git archive`` into a temporary directory, a fresh process on its PYTHONPATH) in the same
@@ -83,31 +85,32 @@ def measure(seconds: float, models: list[str], dts: list[float], repeat: int) ->
             for dt in dts:
                 row = {"model": model, "dt_out": dt, "t_end": t_end}
                 for what in ("kernel", "csv", "bag"):
-                    best = float("inf")
+                    best = best_cpu = float("inf")
                     for _ in range(repeat):
                         out = Path(tmp) / f"{model}_{dt:g}.{what}"
-                        start = time.perf_counter()
+                        start, start_cpu = time.perf_counter(), time.process_time()
                         if what == "kernel":
                             wall = simulate(make_model(model), schedule, t_end, dt_out=dt).wall_time
+                            cpu = time.process_time() - start_cpu
                         elif what == "csv":
                             status = sim.run(["--model", model, "--duty", str(duty), "--dt-out", repr(dt),
                                               "--out", str(out)])
                             if status != 0:
                                 raise SystemExit(f"epc-sim exited with {status}")
-                            wall = time.perf_counter() - start
+                            wall, cpu = time.perf_counter() - start, time.process_time() - start_cpu
                         else:
                             trace = simulate(make_model(model), DutySchedule.from_csv(duty), t_end, dt_out=dt)
                             write_trace_bag(out, trace, overwrite=True)
-                            wall = time.perf_counter() - start
-                        best = min(best, wall)
-                    row[what] = t_end / best
+                            wall, cpu = time.perf_counter() - start, time.process_time() - start_cpu
+                        best, best_cpu = min(best, wall), min(best_cpu, cpu)
+                    row[what], row[f"{what}_cpu"] = t_end / best, t_end / best_cpu
                     if what == "csv":
                         row["csv_sha"] = _sha(out)
                     elif what == "bag":
                         row["bag_sha"] = _sha(out / f"{out.name}.mcap")
                 rows.append(row)
                 print(f"  {model} dt_out={dt:g} s: kernel {row['kernel']:.0f}x, csv {row['csv']:.0f}x,"
-                      f" bag {row['bag']:.0f}x", file=sys.stderr, flush=True)
+                      f" bag {row['bag']:.0f}x (wall)", file=sys.stderr, flush=True)
     return rows
 
 
@@ -144,8 +147,14 @@ def main() -> None:
         base = measure_base(args.base, args)
     print("working tree:", file=sys.stderr)
     rows = measure(args.seconds, args.models, args.dt_out, args.repeat)
-    print(f"\nepc-sim output path, {rows[0]['t_end']:g} s schedule, x real time (process start excluded)")
-    print(f"{'model':5} {'dt_out':>7} {'kernel':>7} {'csv':>7} {'bag':>7}  target  outputs")
+    load = os.getloadavg()[0]
+    print(f"\nepc-sim output path, {rows[0]['t_end']:g} s schedule, x real time (process start excluded),"
+          f" wall time / CPU time of the process; load average {load:.1f}")
+    print(f"{'model':5} {'dt_out':>7} {'kernel':>11} {'csv':>11} {'bag':>11}  target   outputs")
+
+    def figures(r: dict) -> str:
+        return " ".join(f"{r[w]:5.0f}/{r[w + '_cpu']:<5.0f}" for w in ("kernel", "csv", "bag"))
+
     for k, r in enumerate(rows):
         target = TARGETS.get(r["model"]) if r["dt_out"] == 1e-3 else None
         verdict = "" if target is None else ("ok" if r["csv"] >= target else "MISSED") + f" {target:g}x"
@@ -153,8 +162,8 @@ def main() -> None:
         if base is not None:
             b = base[k]
             same = "identical" if (b["csv_sha"], b["bag_sha"]) == (r["csv_sha"], r["bag_sha"]) else "DIFFER"
-            print(f"{'':5} {'base':>7} {b['kernel']:7.0f} {b['csv']:7.0f} {b['bag']:7.0f}")
-        print(f"{r['model']:5} {r['dt_out']:7g} {r['kernel']:7.0f} {r['csv']:7.0f} {r['bag']:7.0f}  {verdict:7} {same}"
+            print(f"{'':5} {'base':>7} {figures(b)}")
+        print(f"{r['model']:5} {r['dt_out']:7g} {figures(r)}  {verdict:8} {same}"
               f" csv {r['csv_sha']} bag {r['bag_sha']}")
     if args.json is not None:
         args.json.write_text(json.dumps({"rows": rows, "base": base}, indent=1))
