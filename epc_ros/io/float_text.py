@@ -25,6 +25,7 @@ _S_MIN, _S_MAX = -290, 300  # decimal scale exponents tabulated (1e-280..1e280 a
 _SPLIT = 134217729.0  # 2^27 + 1 (Dekker's split)
 _TIE_MARGIN = 1e-9  # scaled fractions this close to 0.5 go to Python
 _MIN_FAST, _MAX_FAST = 1e-280, 1e280
+_LOG10_2 = math.log10(2.0)
 
 
 def _powers() -> tuple[np.ndarray, np.ndarray]:
@@ -41,7 +42,7 @@ def _powers() -> tuple[np.ndarray, np.ndarray]:
 _POW_HI, _POW_LO = _powers()
 
 
-@kernel
+@kernel(inline=True)
 def _scaled(a, s, pow_hi, pow_lo):
     """a * 10^s as a double-double (hi, lo): Dekker's exact product with the table's hi,
     plus a times its lo."""
@@ -59,10 +60,10 @@ def _scaled(a, s, pow_hi, pow_lo):
     return hi, lo - (hi - p)
 
 
-@kernel
-def _put_value(x, digits, low, high, out, pos, pow_hi, pow_lo, buf):
-    """Write ``x`` as ``%.<digits>g`` at out[pos]; the new position, or -1 if the value is
-    left to Python (near a rounding tie, or outside the tabulated range)."""
+@kernel(inline=True)
+def _put_value(x, x_bits, digits, low, high, out, pos, pow_hi, pow_lo, buf):
+    """Write ``x`` (bits ``x_bits``) as ``%.<digits>g`` at out[pos]; the new position, or -1
+    if the value is left to Python (near a rounding tie, or outside the tabulated range)."""
     if x != x:
         out[pos], out[pos + 1], out[pos + 2] = 110, 97, 110  # 'nan'
         return pos + 3
@@ -78,7 +79,12 @@ def _put_value(x, digits, low, high, out, pos, pow_hi, pow_lo, buf):
         return pos + 1
     if a < _MIN_FAST or a > _MAX_FAST:
         return -1
-    e = int(math.floor(math.log10(a)))
+    # decimal exponent e of a: from its binary one b (a in [2^(b-1), 2^b), a normal number), then
+    # one comparison
+    b = np.int64((x_bits >> np.uint64(52)) & np.uint64(0x7FF)) - 1022
+    e = int(math.floor(b * _LOG10_2))
+    if a < pow_hi[e - _S_MIN]:
+        e -= 1
     hi, lo = _scaled(a, digits - 1 - e, pow_hi, pow_lo)
     if hi < low or (hi == low and lo < 0.0):
         e -= 1
@@ -100,9 +106,13 @@ def _put_value(x, digits, low, high, out, pos, pow_hi, pow_lo, buf):
     if d >= np.uint64(high):
         d //= np.uint64(10)
         e += 1
-    for i in range(digits - 1, -1, -1):  # the digits, most significant first
-        buf[i] = d % np.uint64(10)
-        d //= np.uint64(10)
+    for i in range(digits - 1, 0, -2):  # the digits, most significant first, two at a time
+        pair = d % np.uint64(100)
+        d //= np.uint64(100)
+        buf[i] = pair % np.uint64(10)
+        buf[i - 1] = pair // np.uint64(10)
+    if digits % 2:
+        buf[0] = d
     nd = digits
     while nd > 1 and buf[nd - 1] == 0:
         nd -= 1
@@ -169,7 +179,7 @@ def _put_rows(table, digits, start, out, pow_hi, pow_lo):
                 for i in range(n):
                     out[pos + i] = out[src + i]
             else:
-                end = _put_value(table[r, j], digits, low, high, out, pos, pow_hi, pow_lo, buf)
+                end = _put_value(table[r, j], bits[r, j], digits, low, high, out, pos, pow_hi, pow_lo, buf)
                 if end < 0:
                     return row_start, r
                 n = end - pos

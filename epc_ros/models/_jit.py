@@ -92,14 +92,18 @@ if _KernelLocator not in _LOCATORS:
     _LOCATORS.insert(0, _KernelLocator)
 
 
-def kernel(fn):
+def kernel(fn=None, *, inline: bool = False):
     """Compile ``fn`` with ``njit(cache=True, error_model="numpy")``; ``fn`` must live in
-    one of :data:`KERNEL_SOURCES` (so that its callers' caches follow its changes)."""
+    one of :data:`KERNEL_SOURCES` (so that its callers' caches follow its changes).
+    ``@kernel(inline=True)``: a small helper inlined into its callers (numba IR inlining,
+    for an inner loop's call overhead)."""
+    if fn is None:
+        return lambda f: kernel(f, inline=inline)
     path = Path(fn.__code__.co_filename).resolve()
     rel = path.relative_to(PACKAGE).as_posix() if path.is_relative_to(PACKAGE) else str(path)
     if rel not in KERNEL_SOURCES:
         raise RuntimeError(f"{rel}: a kernel source missing from epc_ros.models._jit.KERNEL_SOURCES")
-    return njit(cache=True, error_model="numpy")(fn)
+    return njit(cache=True, error_model="numpy", inline="always" if inline else "never")(fn)
 
 
 @kernel
