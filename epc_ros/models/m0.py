@@ -91,7 +91,16 @@ V_C, V_N2, V_R_COIL, V_S, V_X_0, V_M, V_D, V_X_LIM2, V_AF, V_AMIN = range(10)  #
 N_PV = 10  # V_AF, V_AMIN: the valve's area factor and floor (models.faults; 1 and 0 nominal)
 P_LEAK = P_VALVE + 4 * N_PV  # effective leak area chamber -> ambient [m^2] (0 nominal)
 N_P = P_LEAK + 1
+# Layout of the mode array q (N_MODE ints): per valve j, q[Q_POWER + 2 j] (PWM, DEMAG, OFF)
+# and q[Q_ARMATURE + 2 j] (FREE, SEAT, LIMIT); then the piston's friction (STICK, +1, -1) and
+# stop (FREE, SEAT, LIMIT).
+Q_POWER, Q_ARMATURE, Q_FRICTION, Q_PISTON_STOP = 0, 1, 8, 9
 N_MODE = 10
+# Layout of the guard array g (N_GUARDS): per valve j, g[G_ARMATURE_STOPS + 3 j] and the next
+# (the armature's two stops), g[G_DEMAG + 3 j] (the current while demagnetising); then the
+# piston's slip velocity, its stick margin and its two stops.
+G_ARMATURE_STOPS, G_DEMAG, G_SLIP, G_STICK, G_PISTON_STOPS = 0, 2, 12, 13, 14
+N_GUARDS = 16
 KIND_HYBRID = 0
 """Kernel family of M0 in the compiled solver (see epc_ros.simulation.kernels)."""
 
@@ -187,8 +196,8 @@ def m0_mode(x, u, P, q) -> None:
     for j in range(4):
         b = P_VALVE + j * N_PV
         i, va, xa = x[3 * j], x[3 * j + 1], x[3 * j + 2]
-        q[2 * j] = PWM if u[j] > 0.0 else (DEMAG if i > 0.0 else OFF)
-        q[2 * j + 1] = stop_mode(xa, va, P[G_X_LIM1], P[b + V_X_LIM2], P[G_C1], P[G_K1])
+        q[Q_POWER + 2 * j] = PWM if u[j] > 0.0 else (DEMAG if i > 0.0 else OFF)
+        q[Q_ARMATURE + 2 * j] = stop_mode(xa, va, P[G_X_LIM1], P[b + V_X_LIM2], P[G_C1], P[G_K1])
     v, xp = x[I_V_PST], x[I_X_PST]
     pst = stop_mode(xp, v, P[G_X_PST_LIM1], P[G_X_PST_LIM2], P[G_C_PST], P[G_K_PST_LIM])
     if v > 0.0:
@@ -198,28 +207,29 @@ def m0_mode(x, u, P, q) -> None:
     else:
         F_other, F_max = piston_forces(x[I_M_CH], x[I_P_CH], 0.0, xp, pst, P)
         fr = STICK if abs(F_other) <= F_max else (1 if F_other > 0.0 else -1)
-    q[8] = fr
-    q[9] = pst
+    q[Q_FRICTION] = fr
+    q[Q_PISTON_STOP] = pst
 
 
 @kernel
 def m0_guards(x, u, q, P, g) -> None:
-    """Guard functions for the frozen mode ``q`` into ``g`` (16; 1 where unused)."""
+    """Guard functions for the frozen mode ``q`` into ``g`` (N_GUARDS; 1 where unused)."""
     fill(g, 1.0)
     for j in range(4):
         b = P_VALVE + j * N_PV
-        g[3 * j], g[3 * j + 1] = stop_guards(
+        g[G_ARMATURE_STOPS + 3 * j], g[G_ARMATURE_STOPS + 3 * j + 1] = stop_guards(
             x[3 * j + 2], x[3 * j + 1], P[G_X_LIM1], P[b + V_X_LIM2], P[G_C1], P[G_K1])
-        if q[2 * j] == DEMAG:
-            g[3 * j + 2] = x[3 * j]
-    fr, pst = q[8], q[9]
+        if q[Q_POWER + 2 * j] == DEMAG:
+            g[G_DEMAG + 3 * j] = x[3 * j]
+    fr, pst = q[Q_FRICTION], q[Q_PISTON_STOP]
     v, xp = x[I_V_PST], x[I_X_PST]
     if fr != STICK:
-        g[12] = v * fr
+        g[G_SLIP] = v * fr
     else:
         F_other, F_max = piston_forces(x[I_M_CH], x[I_P_CH], 0.0, xp, pst, P)
-        g[13] = F_max - abs(F_other)
-    g[14], g[15] = stop_guards(xp, v, P[G_X_PST_LIM1], P[G_X_PST_LIM2], P[G_C_PST], P[G_K_PST_LIM])
+        g[G_STICK] = F_max - abs(F_other)
+    g[G_PISTON_STOPS], g[G_PISTON_STOPS + 1] = stop_guards(xp, v, P[G_X_PST_LIM1], P[G_X_PST_LIM2], P[G_C_PST],
+                                                           P[G_K_PST_LIM])
 
 
 @kernel
@@ -238,10 +248,10 @@ def m0_reset(x, u, q, P, out) -> None:
     m0_mode(out, u, P, after)
     for j in range(4):
         r, b = 3 * j, P_VALVE + j * N_PV
-        if q[2 * j] == DEMAG and out[r] <= 0.0:
+        if q[Q_POWER + 2 * j] == DEMAG and out[r] <= 0.0:
             out[r] = 0.0
-        stop = after[2 * j + 1]
-        if q[2 * j + 1] == FREE and stop != FREE:
+        stop = after[Q_ARMATURE + 2 * j]
+        if q[Q_ARMATURE + 2 * j] == FREE and stop != FREE:
             i, xa = out[r], out[r + 2]
             c, x_lim2 = P[b + V_C], P[b + V_X_LIM2]
             Rel_x = P[G_REL] - min(xa, x_lim2) / c
@@ -251,12 +261,12 @@ def m0_reset(x, u, q, P, out) -> None:
             else:
                 cc, kc, lim = P[G_C2], P[G_K2], x_lim2
             out[r + 1] = (F_ext - cc * (xa - lim)) / (kc + P[G_K])
-    fr = q[8]
+    fr = q[Q_FRICTION]
     if fr != STICK and out[I_V_PST] * fr <= 0.0:
         out[I_V_PST] = 0.0
     m0_mode(out, u, P, after)
-    pst = after[9]
-    if q[9] == FREE and pst != FREE:
+    pst = after[Q_PISTON_STOP]
+    if q[Q_PISTON_STOP] == FREE and pst != FREE:
         xp = out[I_X_PST]
         F_other, _ = piston_forces(out[I_M_CH], out[I_P_CH], 0.0, xp, FREE, P)
         lim = P[G_X_PST_LIM1] if pst == SEAT else P[G_X_PST_LIM2]
@@ -362,10 +372,12 @@ def m0_rhs(x, u, q, P, out) -> None:
     """Right-hand side for the frozen mode ``q`` into ``out``."""
     for j in range(4):
         v = x[3 * j + 1]
-        di, dv, _, _ = valve(x[3 * j], v, x[3 * j + 2], u[j], q[2 * j], q[2 * j + 1], P, P_VALVE + j * N_PV)
+        di, dv, _, _ = valve(x[3 * j], v, x[3 * j + 2], u[j], q[Q_POWER + 2 * j], q[Q_ARMATURE + 2 * j], P,
+                             P_VALVE + j * N_PV)
         out[3 * j], out[3 * j + 1], out[3 * j + 2] = di, dv, v
     A_l, A_e = _areas(x, P)
-    out[12], out[13], out[14], out[15] = chamber(x[12], x[13], x[14], x[15], A_l, A_e, q[8], q[9], P)
+    out[12], out[13], out[14], out[15] = chamber(x[12], x[13], x[14], x[15], A_l, A_e, q[Q_FRICTION],
+                                                 q[Q_PISTON_STOP], P)
 
 
 @kernel
@@ -377,7 +389,7 @@ def m0_jac(x, u, q, P, J) -> None:
     for j in range(4):
         r, b = 3 * j, P_VALVE + j * N_PV
         i, v, xa = x[r], x[r + 1], x[r + 2]
-        ps, stop = q[2 * j], q[2 * j + 1]
+        ps, stop = q[Q_POWER + 2 * j], q[Q_ARMATURE + 2 * j]
         _, _, E, Rel_x = valve(i, v, xa, u[j], ps, stop, P, b)
         c, N2, m = P[b + V_C], P[b + V_N2], P[b + V_M]
         g = 1.0 if xa < P[b + V_X_LIM2] else 0.0
@@ -396,7 +408,7 @@ def m0_jac(x, u, q, P, J) -> None:
         J[r + 1, r + 1] = (-P[G_K] - kc) / m
         J[r + 1, r + 2] = (g * N2 * i * i / (c * c * Rel_x ** 3.0) - P[b + V_S] - cc) / m
         J[r + 2, r + 1] = 1.0
-    fr, pst = q[8], q[9]
+    fr, pst = q[Q_FRICTION], q[Q_PISTON_STOP]
     A_l, A_e = _areas(x, P)
     z = np.empty(6)  # the chamber block's arguments (m_ch, p_ch, v_pst, x_pst, A_l, A_e)
     for col in range(4):
@@ -513,7 +525,7 @@ class M0:
         return tuple(q.tolist())
 
     def guards(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
-        g = np.empty(16)
+        g = np.empty(N_GUARDS)
         m0_guards(_x(x), _u(u), _q(mode), self.P, g)
         return g
 
