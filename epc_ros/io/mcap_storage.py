@@ -178,7 +178,7 @@ class StorageWriter:
             head["opcode"], head["length"], head["channel"], head["sequence"] = Opcode.MESSAGE, sizes[j] - 9, cid, 0
             head["log_time"] = head["publish_time"] = t_ns
             rows[f"d{j}"] = p
-        raw = memoryview(rows.view(np.uint8))
+        raw = rows.view(np.uint8).data
         ends = (np.arange(m, dtype=np.int64)[:, None] * int(sizes.sum()) + np.cumsum(sizes)).ravel()
         starts = ends - np.tile(sizes, m)
         times = np.repeat(t_ns, n_ch)
