@@ -61,7 +61,23 @@ def _scaled(a, s, pow_hi, pow_lo):
 
 
 @kernel(inline=True)
-def _put_value(x, x_bits, digits, low, high, out, pos, pow_hi, pow_lo, buf):
+def _put_digits(d, nd, ip, out, pos):
+    """The ``nd`` decimal digits of ``d`` at out[pos], a point after the first ``ip`` of them
+    if ``ip < nd``; the new position."""
+    end = pos + nd + (1 if ip < nd else 0)
+    k = end
+    for i in range(nd - 1, -1, -1):
+        if i == ip - 1 and ip < nd:
+            k -= 1
+            out[k] = 46  # '.'
+        k -= 1
+        out[k] = 48 + d % np.uint64(10)
+        d //= np.uint64(10)
+    return end
+
+
+@kernel(inline=True)
+def _put_value(x, x_bits, digits, low, high, out, pos, pow_hi, pow_lo):
     """Write ``x`` (bits ``x_bits``) as ``%.<digits>g`` at out[pos]; the new position, or -1
     if the value is left to Python (near a rounding tie, or outside the tabulated range)."""
     if x != x:
@@ -106,44 +122,26 @@ def _put_value(x, x_bits, digits, low, high, out, pos, pow_hi, pow_lo, buf):
     if d >= np.uint64(high):
         d //= np.uint64(10)
         e += 1
-    for i in range(digits - 1, 0, -2):  # the digits, most significant first, two at a time
-        pair = d % np.uint64(100)
-        d //= np.uint64(100)
-        buf[i] = pair % np.uint64(10)
-        buf[i - 1] = pair // np.uint64(10)
-    if digits % 2:
-        buf[0] = d
-    nd = digits
-    while nd > 1 and buf[nd - 1] == 0:
+    nd = digits  # significant digits left once trailing zeros are dropped
+    while nd > 1 and d % np.uint64(10) == 0:
+        d //= np.uint64(10)
         nd -= 1
-    if -4 <= e < digits:
-        if e >= 0:
-            for i in range(e + 1):
-                out[pos] = 48 + buf[i]
-                pos += 1
-            first = e + 1
-        else:
-            out[pos] = 48
-            pos += 1
-            first = 0
-        if nd > first or e < 0:
-            out[pos] = 46  # '.'
-            pos += 1
+    if -4 <= e < digits:  # fixed notation
+        if e < 0:
+            out[pos], out[pos + 1] = 48, 46  # '0.'
+            pos += 2
             for _ in range(-e - 1):
                 out[pos] = 48
                 pos += 1
-            for i in range(first, nd):
-                out[pos] = 48 + buf[i]
+            return _put_digits(d, nd, nd, out, pos)
+        if nd <= e + 1:  # an integer: the digits, then zeros
+            pos = _put_digits(d, nd, nd, out, pos)
+            for _ in range(e + 1 - nd):
+                out[pos] = 48
                 pos += 1
-        return pos
-    out[pos] = 48 + buf[0]
-    pos += 1
-    if nd > 1:
-        out[pos] = 46
-        pos += 1
-        for i in range(1, nd):
-            out[pos] = 48 + buf[i]
-            pos += 1
+            return pos
+        return _put_digits(d, nd, e + 1, out, pos)
+    pos = _put_digits(d, nd, 1, out, pos)
     out[pos] = 101  # 'e'
     out[pos + 1] = 45 if e < 0 else 43
     pos += 2
@@ -161,7 +159,6 @@ def _put_rows(table, digits, start, out, pow_hi, pow_lo):
     the first row holding a value left to Python; returns (bytes written, that row or
     table.shape[0]). A value equal to the one above it (bit for bit) copies its text."""
     n_cols = table.shape[1]
-    buf = np.empty(MAX_DIGITS, np.int64)
     low, high = 10.0 ** (digits - 1), 10.0 ** digits
     bits = table.view(np.uint64)
     at = np.zeros(n_cols, np.int64)  # where the text of each column's last value starts in out
@@ -179,7 +176,7 @@ def _put_rows(table, digits, start, out, pow_hi, pow_lo):
                 for i in range(n):
                     out[pos + i] = out[src + i]
             else:
-                end = _put_value(table[r, j], bits[r, j], digits, low, high, out, pos, pow_hi, pow_lo, buf)
+                end = _put_value(table[r, j], bits[r, j], digits, low, high, out, pos, pow_hi, pow_lo)
                 if end < 0:
                     return row_start, r
                 n = end - pos
