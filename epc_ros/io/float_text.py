@@ -20,7 +20,7 @@ import numpy as np
 from ..models._jit import kernel
 
 MAX_DIGITS = 15
-"""Most significant digits :func:`format_rows` handles (the scaled value stays an exact int64)."""
+"""Most significant digits :func:`format_rows` handles (the rounded value stays below 2^53, exact)."""
 
 _S_MIN, _S_MAX = -290, 300  # decimal scale exponents tabulated (1e-280..1e280 at up to 15 digits)
 _SPLIT = 134217729.0  # 2^27 + 1 (Dekker's split)
