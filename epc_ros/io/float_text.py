@@ -207,7 +207,7 @@ def format_rows(table: np.ndarray, digits: int = 10) -> str:
     start = 0
     while start < table.shape[0]:
         n, stop = _put_rows(table, digits, start, out, _POW_HI, _POW_LO)
-        parts.append(codecs.ascii_decode(out[:n])[0])  # (one copy, not two as tobytes().decode())
+        parts.append(codecs.ascii_decode(out[:n].data)[0])  # (one copy, not two as tobytes().decode())
         if stop < table.shape[0]:
             parts.append(row_format % tuple(table[stop].tolist()))
         start = stop + 1
