@@ -93,15 +93,7 @@ def _controller_overrides(items: list[str]) -> ControllerParams:
         name, sep, text = item.partition("=")
         if not sep:
             raise ParameterError(f"--ctl expects NAME=VALUE, got {item!r}")
-        text = text.strip()
-        values[name.strip()] = {"true": True, "false": False}.get(text.lower(), text)
-        if name.strip() == "pole_shape":
-            continue
-        if isinstance(values[name.strip()], str):
-            try:
-                values[name.strip()] = float(text)
-            except ValueError:
-                raise ParameterError(f"{name.strip()}: expected a number, got {text!r}") from None
+        values[name.strip()] = text.strip()  # converted to each field's type by replace_params
     return replace_params(ControllerParams(), values)
 
 

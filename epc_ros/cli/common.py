@@ -30,7 +30,7 @@ from ..faults.scenario import Command, FaultError, Scenario, parse_command
 from ..io.atomic import check_interrupted, deferred_signals, remembered_interrupts
 from ..io.bags import BagError
 from ..io.table import TableError
-from ..models.parameters import ParameterError, outside
+from ..schema import ParameterError, outside
 from ..simulation import ScheduleError, SolverError
 
 EXIT_USAGE = 2

@@ -29,10 +29,10 @@ Reactions:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
-from ..models.parameters import ParameterError, check_value, spec
+from ..schema import ParameterError, spec, validate_settings
 from .dtc import CodeSpec, Debounce, EventMemory, Report
 
 REACTIONS = ("hold", "safe_position", "exhaust")
@@ -60,7 +60,7 @@ def dtc_text(number: int) -> str:
 
 
 def _choice(value: str, choices: tuple[str, ...], doc: str) -> Any:
-    return field(default=value, metadata={"unit": "-", "check": "choice", "choices": choices, "doc": doc})
+    return spec(value, "-", choices, doc)
 
 
 @dataclass(frozen=True)
@@ -82,16 +82,7 @@ class EcuParams:
     p_plausible_max: float = spec(2.5e6, "Pa", "pos", "highest plausible absolute p_ch")
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value, check = getattr(self, f.name), f.metadata["check"]
-            if check == "choice":
-                if value not in f.metadata["choices"]:
-                    raise ParameterError(f"{f.name}={value!r}: expected one of {', '.join(f.metadata['choices'])}")
-            elif check == "count":
-                if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 128:
-                    raise ParameterError(f"{f.name}={value!r}: expected an integer in [1, 128]")
-            else:
-                check_value(f.name, value, f.metadata["unit"], check, verdict="refused")
+        validate_settings(self)
         if not self.x_plausible_min < self.x_plausible_max:
             raise ParameterError(f"x_plausible_min={self.x_plausible_min!r} [m] must be < x_plausible_max")
         if not self.p_plausible_min < self.p_plausible_max:

@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 
 from ..io.table import TableError, read_text
-from ..models.parameters import outside
+from ..schema import outside
 from .kinds import KINDS, SENSORS, SIGNAL_SPAN, SIGNAL_UNIT, Kind
 
 SCENARIO_FILE_BYTES = 2**20

@@ -3,10 +3,10 @@
 Both are frozen dataclasses whose field names are the symbols of EPC_MODEL.md. Valve
 parameters that differ between the small (``sl``, ``se``) and the big (``bl``, ``be``)
 valves carry the suffix ``_small`` / ``_big``. Every field has a unit and a closed
-physical range (:func:`bounds`; docs/input_validation.md says why each); construction
-and :func:`replace` (``--set``, ROS parameters, YAML files) refuse a value outside it, and
-a supply pressure not above the ambient one, with a :class:`ParameterError` naming the
-symbol, the value and the range.
+physical range (:mod:`epc_ros.schema`; docs/input_validation.md says why each);
+construction and :func:`replace` (``--set``, ROS parameters, YAML files) refuse a value
+outside it, and a supply pressure not above the ambient one, with a :class:`ParameterError`
+naming the symbol, the value and the range.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import dataclasses
 import math
 import reprlib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -24,6 +24,7 @@ import yaml
 
 from ..io.atomic import atomic_text
 from ..io.table import TableError, read_text
+from ..schema import ParameterError, build, spec, validate_settings
 from .clutch import clutch_load, clutch_load_slope, merged_load, merged_load_slope
 
 VALVES: tuple[str, ...] = ("sl", "bl", "se", "be")
@@ -38,33 +39,16 @@ def valid_duty(value: Any) -> Any:
     return np.isfinite(value) & (value >= 0.0) & (value <= 1.0)
 
 
-class ParameterError(ValueError):
-    """A parameter or disturbance value that is unknown or physically impossible."""
-
-
 TD_MAX = 0.05
 """Largest valve command dead-time accepted [s] (M0's valves close 8-15 ms late)."""
 
 
-def spec(value: Any, unit: str, check: str, doc: str) -> Any:
-    """Dataclass field with unit, constraint (a key of ``CHECKS``) and doc."""
-    return field(default=value, metadata={"unit": unit, "check": check, "doc": doc})
-
-
 def _r(value: Any, unit: str, lo: float, hi: float, doc: str) -> Any:
-    """Dataclass field with unit, closed physical range [lo, hi] and doc.
+    """A field with unit, closed physical range [lo, hi] and doc (settable while running).
 
     A field whose default is ``None`` (derived, e.g. ``A_eff_sl``) also accepts ``None``.
     """
-    return field(default=value, metadata={"unit": unit, "check": "range", "range": (lo, hi), "doc": doc})
-
-
-CHECKS = {
-    "pos": (lambda v: v > 0, "must be > 0"),
-    "nonneg": (lambda v: v >= 0, "must be >= 0"),
-    "any": (lambda v: True, ""),
-}
-"""Sign constraints of fields declared with :func:`spec` (the controller's parameters)."""
+    return spec(value, unit, (lo, hi), doc, physical=True)
 
 
 @dataclass(frozen=True)
@@ -78,7 +62,7 @@ class Disturbances:
     T_amb: float = _r(293.0, "K", 233.15, 398.15, "ambient temperature")
 
     def __post_init__(self) -> None:
-        _validate(self)
+        validate_settings(self)
         if self.p_sup <= self.p_amb:
             raise ParameterError(
                 f"p_sup={self.p_sup!r} [Pa] must be above p_amb={self.p_amb!r} [Pa] (both absolute)"
@@ -159,7 +143,7 @@ class Parameters:
                             "M1/M2 valves: 0 ideal (A1, the paper), 1 opened and shut by M0's coil law")
 
     def __post_init__(self) -> None:
-        _validate(self)
+        validate_settings(self)
         for size in ("small", "big"):
             x_lim2 = getattr(self, f"x_lim2_{size}")
             if x_lim2 <= self.x_lim1:
@@ -202,62 +186,12 @@ class Parameters:
         return merged_load_slope(float(x_pst), self.a1, self.a2, self.a3, self.s_hsp)
 
 
-def check_value(name: str, value: Any, unit: str, check: str, verdict: str = "physically impossible",
-                bounds: tuple[float, float] | None = None) -> None:
-    """Raise ParameterError naming ``name`` unless ``value`` is a finite number inside the
-    closed interval ``bounds`` (when given) or else passing ``check`` (a key of ``CHECKS``)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f"{name}: expected a number [{unit}], got {value!r}")
-    if not math.isfinite(value):
-        raise ParameterError(f"{name}: must be finite, got {value!r}")
-    if bounds is not None:
-        lo, hi = bounds
-        if not lo <= value <= hi:
-            raise ParameterError(
-                f"{name}={value!r} [{unit}] is outside its physical range [{lo:g}, {hi:g}] {unit}"
-            )
-        return
-    ok, reason = CHECKS[check]
-    if not ok(value):
-        raise ParameterError(f"{name}={value!r} [{unit}] is {verdict}: {reason}")
-
-
-def outside(value: float, lo: float, hi: float, *, low_open: bool = False) -> str | None:
-    """None if ``value`` is finite and inside [lo, hi] (``(lo, hi]`` with ``low_open``), else
-    that interval as text for a message, e.g. ``"(0, 1]"``."""
-    inside = math.isfinite(value) and (value > lo if low_open else value >= lo) and value <= hi
-    return None if inside else f"{'(' if low_open else '['}{lo:g}, {hi:g}]"
-
-
-def _validate(obj: Any) -> None:
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        if value is None and f.default is None:
-            continue
-        check_value(f.name, value, f.metadata["unit"], f.metadata["check"], bounds=f.metadata.get("range"))
-
-
 T = TypeVar("T", Parameters, Disturbances)
 
 
 def symbols(cls: type[Parameters] | type[Disturbances]) -> tuple[str, ...]:
     """Names (EPC_MODEL.md symbols) of all fields of ``cls``."""
     return tuple(f.name for f in dataclasses.fields(cls))
-
-
-def unit(cls: type[Parameters] | type[Disturbances], name: str) -> str:
-    """SI unit of field ``name``."""
-    return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls)}[name]
-
-
-def bounds(cls: type[Parameters] | type[Disturbances], name: str) -> tuple[float, float]:
-    """Closed physical range (lo, hi) of field ``name`` in its SI unit (e.g. for ROS
-    parameter descriptors); raises ParameterError for an unknown name."""
-    for f in dataclasses.fields(cls):
-        if f.name == name:
-            lo, hi = f.metadata["range"]
-            return float(lo), float(hi)
-    raise ParameterError(f"unknown {cls.__name__[:-1].lower()} name: {name}")
 
 
 def _check_names(overrides: Mapping[Any, Any]) -> None:
@@ -268,20 +202,8 @@ def _check_names(overrides: Mapping[Any, Any]) -> None:
 
 def replace(obj: T, overrides: Mapping[str, Any]) -> T:
     """A copy of ``obj`` with ``overrides`` (symbol -> value) applied and validated."""
-    known = set(symbols(type(obj)))
     _check_names(overrides)
-    unknown = sorted(set(overrides) - known)
-    if unknown:
-        raise ParameterError(f"unknown {type(obj).__name__[:-1].lower()} name: {', '.join(unknown)}")
-    values: dict[str, Any] = {}
-    for name, value in overrides.items():
-        if isinstance(value, bool):
-            raise ParameterError(f"{name}: expected a number, got {value!r}")
-        try:
-            values[name] = None if value is None else float(value)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{name}: expected a number, got {reprlib.repr(value)}") from None
-    return dataclasses.replace(obj, **values)
+    return build(type(obj), overrides, obj, noun=f"{type(obj).__name__[:-1].lower()} name")
 
 
 def split_overrides(

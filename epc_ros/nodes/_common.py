@@ -6,16 +6,15 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import gc
-import math
 import os
 import re
 import signal
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
@@ -43,8 +42,7 @@ from sensor_msgs.msg import FluidPressure, JointState
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from .. import topics
-from ..control.params import POLE_SHAPES
-from ..models.parameters import ParameterError
+from ..schema import C, ParameterError, bounds, build, default_of, refusal, setting, validate_settings
 from ..timing.realtime import MAX_PRIORITY, make_realtime
 
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
@@ -76,118 +74,21 @@ UNIQUE_NAME_WINDOW = 4.0
 """[s] after the nodes are built during which a node of the same name makes a node refuse to
 run (exit 2); a node older than this keeps running and the newcomer refuses (discovery here: 0-3 s)."""
 
-_MAX = sys.float_info.max
-_TINY = math.ulp(0.0)  # smallest positive double: a closed range from it is "> 0"
-_CHECK_BOUNDS: dict[str, tuple[float, float]] = {
-    "pos": (_TINY, _MAX), "nonneg": (0.0, _MAX), "any": (-_MAX, _MAX), "order": (0, 2), "count": (1, 128),
-}
-"""Closed ranges equal to the sign ``check`` constraints of control.params fields (finite)."""
-_CHECK_CHOICES: dict[str, tuple[str, ...]] = {"shape": POLE_SHAPES}
-
-
 # ------------------------------------------------------------------ typed parameters
-def setting(default: Any = dataclasses.MISSING, doc: str = "", *, unit: str = "",
-            lo: float | None = None, hi: float | None = None, choices: Sequence[str] = (),
-            read_only: bool = True, factory: Callable[[], Any] | None = None) -> Any:
-    """A field of a node's config dataclass: a ROS parameter of the same name, with its
-    description (``doc [unit]``), closed range ``[lo, hi]`` (numbers), allowed ``choices``
-    (strings, or the elements of a string list) and read-only flag."""
-    meta = {"doc": doc, "unit": unit, "bounds": None if lo is None else (lo, hi),
-            "choices": tuple(choices), "read_only": read_only}
-    if factory is not None:
-        return dataclasses.field(default_factory=factory, metadata=meta)
-    return dataclasses.field(default=default, metadata=meta)
-
-
-def bounds(f: dataclasses.Field) -> tuple[float, float] | None:
-    """Closed range [lo, hi] of a numeric config field (``setting``, the models' physical
-    ``range`` or a sign ``check``)."""
-    for key in ("bounds", "range"):
-        if f.metadata.get(key) is not None:
-            return f.metadata[key]
-    return _CHECK_BOUNDS.get(f.metadata.get("check", ""))
-
-
-def default_of(f: dataclasses.Field) -> Any:
-    """The default value of a dataclass field."""
-    factory: Callable[[], Any] = f.default_factory  # type: ignore[assignment]  # MISSING when a default is set
-    return factory() if f.default is dataclasses.MISSING else f.default
-
-
-def validate_settings(obj: Any) -> None:
-    """Check every ``setting`` field of ``obj`` (type, finite, range, choices); raises
-    ParameterError naming the field. Call from a config's ``__post_init__``."""
-    for f in dataclasses.fields(obj):
-        value, meta = getattr(obj, f.name), f.metadata
-        kind = type(default_of(f))
-        if kind is tuple:
-            if isinstance(value, str) or not isinstance(value, (tuple, list)) or not value:
-                raise ParameterError(f"{f.name}: expected a non-empty list, got {value!r}")
-            if isinstance(default_of(f)[0], int):
-                if any(isinstance(v, bool) or not isinstance(v, int) for v in value):
-                    raise ParameterError(f"{f.name}: expected a list of integers, got {list(value)!r}")
-                continue
-            bad = [v for v in value if not isinstance(v, str) or (meta["choices"] and v not in meta["choices"])]
-            if bad:
-                raise ParameterError(f"{f.name}: {bad[0]!r} is not one of {', '.join(meta['choices'])}")
-        elif kind is str:
-            if not isinstance(value, str):
-                raise ParameterError(f"{f.name}: expected a string, got {value!r}")
-            if meta["choices"] and value not in meta["choices"]:
-                raise ParameterError(f"{f.name}={value!r}: expected one of {', '.join(meta['choices'])}")
-        elif kind is bool:
-            if not isinstance(value, bool):
-                raise ParameterError(f"{f.name}: expected true or false, got {value!r}")
-        else:
-            number = (int, float) if kind is float else (int,)
-            if isinstance(value, bool) or not isinstance(value, number):
-                expected = "a number" if kind is float else "an integer"
-                raise ParameterError(f"{f.name}: expected {expected}, got {value!r}")
-            rng = bounds(f)
-            if rng is not None and not rng[0] <= value <= rng[1]:
-                raise ParameterError(f"{f.name}={value!r}{_unit(f)}: must be in {interval(rng)}")
-
-
-def _unit(f: dataclasses.Field) -> str:
-    unit = f.metadata.get("unit")
-    return f" [{unit}]" if unit not in (None, "", "-") else ""
-
-
-def interval(rng: tuple[float, float]) -> str:
-    """``[lo, hi]`` as text; the ends standing for > 0 and finite as ``(0`` and ``inf)``."""
-    lo, hi = rng
-    left = "(0" if lo == _TINY else f"[{lo:g}"
-    right = "inf)" if hi == _MAX else f"{hi:g}]"
-    return f"{'(-inf' if lo == -_MAX else left}, {right}"
-
-
 def descriptor(f: dataclasses.Field, default: Any) -> ParameterDescriptor:
-    """The ROS descriptor of a config field: description with unit, range, read-only."""
+    """The ROS descriptor of a schema field (:mod:`epc_ros.schema`): description with unit,
+    range, choices, read-only."""
     meta = f.metadata
-    d = ParameterDescriptor(description=f"{meta.get('doc', '')}{_unit(f)}", read_only=meta.get("read_only", False))
+    unit = "" if meta["unit"] in ("", "-") else f" [{meta['unit']}]"
+    d = ParameterDescriptor(description=f"{meta['doc']}{unit}", read_only=meta["read_only"])
     rng = bounds(f)
     if rng is not None and isinstance(default, float):
         d.floating_point_range = [FloatingPointRange(from_value=float(rng[0]), to_value=float(rng[1]), step=0.0)]
     elif rng is not None and isinstance(default, int) and not isinstance(default, bool):
         d.integer_range = [IntegerRange(from_value=int(rng[0]), to_value=int(rng[1]), step=1)]
-    choices = meta.get("choices") or _CHECK_CHOICES.get(meta.get("check", ""))
-    if choices:
-        d.additional_constraints = f"one of: {', '.join(choices)}"
+    if meta["choices"]:
+        d.additional_constraints = f"one of: {', '.join(meta['choices'])}"
     return d
-
-
-if TYPE_CHECKING:
-    from _typeshed import DataclassInstance
-
-C = TypeVar("C", bound="DataclassInstance")
-
-
-def build(cls: type[C], values: Mapping[str, Any], base: C | None = None) -> C:
-    """A validated ``cls`` from ROS parameter values (lists as tuples), over ``base``."""
-    names = {f.name for f in dataclasses.fields(cls)}
-    kw = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in names}
-    obj = dataclasses.replace(base, **kw) if base is not None else cls(**kw)
-    return obj
 
 
 @dataclass(frozen=True)
@@ -244,9 +145,7 @@ class StoppableNode(Node):
                                      else str(exc)) from None
             except InvalidParameterValueException as exc:
                 got = re.search(r"Invalid parameter value \((.*?)\) for", str(exc))
-                limits = bounds(f)
-                raise ParameterError(f"{f.name}={got[1] if got else '?'}{_unit(f)}: must be in {interval(limits)}"
-                                     if limits else str(exc)) from None
+                raise ParameterError(refusal(f, got[1] if got else "?") if bounds(f) else str(exc)) from None
             try:
                 values[f.name] = self.get_parameter(f.name).value
             except ParameterUninitializedException:  # ROS gives an empty list no type

@@ -51,6 +51,7 @@ from ..control import ControllerParams, PositionController
 from ..ecu import EcuParams, EcuSupervisor
 from ..io.cdr import fluid_pressure, joint_position
 from ..models.parameters import VALVES, ParameterError
+from ..schema import setting, validate_settings
 from ..timing.deadlines import LatenessLog
 from ..timing.lockstep import StepPairing
 from ..timing.samples import StampPairing
@@ -62,8 +63,6 @@ from ._common import (
     StoppableNode,
     _qos_kw,
     run,
-    setting,
-    validate_settings,
 )
 from .diagnostics import attach_controller
 from .dtc import DtcPublisher

@@ -61,6 +61,7 @@ from ..faults import FaultedPlant, load_scenario
 from ..io.bags import BAG_EPOCH_NS
 from ..models import MODELS, Model, make_model
 from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, split_overrides, valid_duty
+from ..schema import setting, validate_settings
 from ..simulation import SolverError, Stepper
 from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
@@ -73,8 +74,6 @@ from ._common import (
     StoppableNode,
     multi_array,
     run,
-    setting,
-    validate_settings,
 )
 from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_publishers, node_names, readers_seen
 from .diagnostics import SolverHealth, attach_plant

@@ -37,9 +37,10 @@ from ..io.bags import BagError, first_duty_ns, read_bag
 from ..io.formats import resolve
 from ..io.table import read_text
 from ..models.parameters import ParameterError
+from ..schema import setting, validate_settings
 from ..simulation import DutySchedule
 from ..timing.lockstep import replay_times
-from ._common import LATEST, MAX_RATE_HZ, StoppableNode, run, setting, validate_settings
+from ._common import LATEST, MAX_RATE_HZ, StoppableNode, run
 from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_readers, node_names
 
 INPUTS: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF)

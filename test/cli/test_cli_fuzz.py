@@ -10,6 +10,7 @@ CPU, 70 s wall on this shared 2-core machine at a load average of 9);
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import re
@@ -27,8 +28,9 @@ from hypothesis import strategies as st
 
 from epc_ros.cli import closed_loop, sim
 from epc_ros.cli import eval as eval_cli
-from epc_ros.control.params import controller_fields
-from epc_ros.models.parameters import Disturbances, Parameters, bounds, symbols
+from epc_ros.control import ControllerParams
+from epc_ros.models.parameters import Disturbances, Parameters, symbols
+from epc_ros.schema import SIGNS, bounds, field_of
 from epc_ros.simulation import DutySchedule
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -214,7 +216,7 @@ def test_sim_schedule_times_and_dt_out(cli, text, dt_out, model):
 
 def in_range(cls: type, name: str) -> st.SearchStrategy[str]:
     """``name=value`` with a value inside the symbol's physical range."""
-    lo, hi = bounds(cls, name)
+    lo, hi = bounds(field_of(cls, name))
     return st.floats(lo, hi).map(lambda v: f"{name}={v!r}")
 
 
@@ -380,12 +382,12 @@ def test_eval_damaged_bag(cli, small_trace, data):
 
 # --- epc-closed-loop ------------------------------------------------------------------
 
-_SCALED = [f for f in controller_fields() if f.metadata["check"] in ("pos", "nonneg")]
+_SCALED = [f for f in dataclasses.fields(ControllerParams) if bounds(f) in (SIGNS["pos"], SIGNS["nonneg"])]
 CTL_ITEM = st.one_of(
     st.builds(lambda f, k: f"{f.name}={f.default * k!r}", st.sampled_from(_SCALED), st.floats(0.1, 10.0)),
     st.builds(lambda f, v: f"{f.name}={v!r}", st.sampled_from(_SCALED), st.floats(0.0, 1e-3)),
     st.sampled_from(["force_order=0", "force_order=1", "pole_shape=butterworth", "force_order=3"]),
-    st.builds(lambda n, v: f"{n}={v}", st.sampled_from([f.name for f in controller_fields()]),
+    st.builds(lambda n, v: f"{n}={v}", st.sampled_from([f.name for f in dataclasses.fields(ControllerParams)]),
               st.one_of(NUMBER_TEXT, st.sampled_from(["true", "false", "triple", "butterworth", "1.5", "2.0"]))),
     st.sampled_from(["=", "lambda_c", "lambda_c==1", "pole_shape=", "=1"]),
     st.text(max_size=10),

@@ -15,12 +15,12 @@ from epc_ros.models.parameters import (
     Disturbances,
     ParameterError,
     Parameters,
-    bounds,
     parse_assignments,
     replace,
     split_overrides,
     symbols,
 )
+from epc_ros.schema import bounds, field_of
 from epc_ros.simulation.manoeuvres import reference_clutch_cycle
 from epc_ros.simulation.simulate import simulate
 
@@ -47,7 +47,7 @@ def test_issue_values_refused_naming_symbol_value_and_range(item, pattern):
 @pytest.mark.parametrize("cls, name", FIELDS)
 def test_every_field_has_a_finite_range_around_its_default(cls, name):
     """Each field's range is finite, ordered and holds the EPC_MODEL.md default."""
-    lo, hi = bounds(cls, name)
+    lo, hi = bounds(field_of(cls, name))
     assert math.isfinite(lo) and math.isfinite(hi) and lo < hi
     default = getattr(cls(), name)
     assert default is None or lo <= default <= hi
@@ -67,7 +67,7 @@ COMPANIONS = {  # values of the other side of a cross-field rule that let each e
 @pytest.mark.parametrize("cls, name", FIELDS)
 def test_range_is_closed_and_its_outside_refused(cls, name):
     """Both ends are accepted; one ulp outside, inf and NaN are refused naming the symbol."""
-    lo, hi = bounds(cls, name)
+    lo, hi = bounds(field_of(cls, name))
     others = COMPANIONS.get(name, {})
     for value in (lo, hi):
         assert getattr(replace(cls(), {**others, name: value}), name) == value
@@ -76,10 +76,10 @@ def test_range_is_closed_and_its_outside_refused(cls, name):
             replace(cls(), {**others, name: value})
 
 
-def test_bounds_of_unknown_name_refused():
-    """bounds() of a name that is no field is a ParameterError naming it."""
+def test_field_of_unknown_name_refused():
+    """A name that is no field is a ParameterError naming it."""
     with pytest.raises(ParameterError, match="p_supply"):
-        bounds(Disturbances, "p_supply")
+        field_of(Disturbances, "p_supply")
 
 
 @pytest.mark.parametrize("p_sup, p_amb", [(1.0e5, 1.0e5), (1.05e5, 1.1e5), (1.1e5, 1.1e5)])
@@ -101,7 +101,7 @@ def test_documented_table_matches_the_code():
         if m:
             for name in re.findall(r"\w+", m.group(1)):
                 rows[name] = (float(m.group(2)), float(m.group(3)), m.group(4).strip())
-    expected = {name: bounds(cls, name) for cls, name in FIELDS}
+    expected = {name: bounds(field_of(cls, name)) for cls, name in FIELDS}
     assert {k: v[:2] for k, v in rows.items()} == expected
     units = {f.name: f.metadata["unit"] for cls in CLASSES for f in dataclasses.fields(cls)}
     assert all(rows[k][2] == units[k] for k in rows)
