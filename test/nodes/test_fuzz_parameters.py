@@ -2,13 +2,15 @@
 in-process through ``_common.start``): a node that comes up with parameters equal to its
 validated configs, or one line on stderr and exit 2, never a traceback. At run time (the
 real set_parameters service of a stepping plant and of a controller): refused with nothing
-changed or applied consistently, never a dead node."""
+changed or applied consistently, never a dead node. ``EPC_FUZZ_EXAMPLES=N``: N examples per
+node instead of 40 (start-up) and 60 (run time); the outcome counts are printed (``-s``)."""
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
 import math
+import os
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -17,11 +19,15 @@ from rclpy.context import Context
 
 from epc_ros.control import ControllerParams
 from epc_ros.models.parameters import Disturbances
-from epc_ros.nodes._common import RealtimeConfig, default_of, start
+from epc_ros.nodes._common import RealtimeConfig, start
 from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
 from epc_ros.nodes.evaluator import EvaluatorConfig, EvaluatorNode
 from epc_ros.nodes.plant import PlantConfig, PlantNode
 from epc_ros.nodes.replay import ReplayConfig, ReplayNode
+from epc_ros.schema import default_of
+
+EXAMPLES = int(os.environ.get("EPC_FUZZ_EXAMPLES", "0"))
+"""Examples per node (0: each test's own number)."""
 
 NODES = {
     "plant": (PlantNode, (PlantConfig, RealtimeConfig, Disturbances)),
@@ -59,7 +65,9 @@ def test_hostile_parameter_values_never_give_a_traceback(node, duty_csv, tmp_pat
     monkeypatch.chdir(tmp_path)
     base = {"replay": ["-p", f"file:={duty_csv}"]}.get(node, [])
 
-    @settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+    outcomes = {"started": 0, "refused": 0}
+
+    @settings(max_examples=EXAMPLES or 40, deadline=None, suppress_health_check=list(HealthCheck), database=None)
     @given(st.lists(st.tuples(st.sampled_from(names(node)), VALUES), min_size=1, max_size=3))
     def check(assignments):
         capfd.readouterr()
@@ -72,7 +80,9 @@ def test_hostile_parameter_values_never_give_a_traceback(node, duty_csv, tmp_pat
         if isinstance(built, int):
             lines = [line for line in err.splitlines() if line.strip()]
             assert built == 2 and len(lines) == 1 and lines[0].startswith(f"{node}: error: "), (args, err)
+            outcomes["refused"] += 1
         else:
+            outcomes["started"] += 1
             assert "Traceback" not in err, (args, err)
             for n in built:  # what tools see is what the node uses: its validated configs
                 for cls, config in n.configs.items():
@@ -83,7 +93,14 @@ def test_hostile_parameter_values_never_give_a_traceback(node, duty_csv, tmp_pat
             context.try_shutdown()
 
     check()
+    print(f"start-up fuzz {node}: {sum(outcomes.values())} examples, {outcomes['refused']} refused (exit 2),"
+          f" {outcomes['started']} started")
 
+
+EXPLICIT = {"controller": [("omega_ref", 1e103, False), ("a_ref", 1.0, True)]}
+"""Run-time sequences run before the drawn ones, with the outcome each must have. CI: ``a_ref``
+1.0 after an accepted huge ``omega_ref`` made the rebuild fail in the post-set callback and the
+controller's parameter service died; the set is now refused as a whole and ``a_ref`` applies."""
 
 RUN_TIME_VALUES = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
@@ -123,22 +140,30 @@ def test_hostile_values_at_run_time_are_refused_or_applied_consistently(graph, n
                 else st.just(d))
         return name, draw(st.one_of(RUN_TIME_VALUES, near))
 
-    @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck), database=None)
-    @given(assignment())
-    def check(name_value):
-        name, value = name_value
+    def apply(name, value):
+        """Set one parameter through the service: refused with nothing changed, or applied consistently."""
         before = target.get_parameter(name).value
         (res,) = graph.set_parameters(fqn, **{name: value})
         now = target.get_parameter(name).value
         held = tuple(now) if isinstance(now, list) else now
-        outcomes[res.successful] += 1
         if res.successful:
             assert held == (tuple(value) if isinstance(value, list) else value) == config_value(name), (name, value)
         else:
             assert res.reason and now == before and config_value(name) == held, (name, value, res.reason)
+        return res.successful
+
+    for name, value, applied in EXPLICIT.get(node, []):
+        assert apply(name, value) == applied, (name, value)
+
+    @settings(max_examples=EXAMPLES or 60, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+    @given(assignment())
+    def check(name_value):
+        outcomes[apply(*name_value)] += 1
 
     check()
-    assert outcomes[True] and outcomes[False], outcomes  # both ways were taken
+    print(f"run-time fuzz {node}: {sum(outcomes.values())} examples, {outcomes[False]} refused,"
+          f" {outcomes[True]} applied")
+    assert outcomes[True] and outcomes[False], outcomes  # both ways were taken (drawn examples alone)
     if node == "plant":
         n = target.n_steps
         assert graph.wait_for(lambda: target.n_steps > n + 20, timeout=10)  # still stepping

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import sys
 import time
 from pathlib import Path
@@ -19,11 +20,12 @@ from epc_ros import topics
 from epc_ros.control import ControllerParams
 from epc_ros.ecu import EcuParams
 from epc_ros.models.parameters import Disturbances
-from epc_ros.nodes._common import RealtimeConfig, bounds, default_of, interval
+from epc_ros.nodes._common import RealtimeConfig
 from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
 from epc_ros.nodes.evaluator import EvaluatorConfig
 from epc_ros.nodes.plant import PlantConfig, PlantNode
 from epc_ros.nodes.replay import ReplayConfig
+from epc_ros.schema import table_row
 
 QUIET_PLANT = {"model": "M1", "clock_mode": "sim", "lockstep": True}
 """A plant that waits for lockstep partners that never come: parameters served, no stepping load."""
@@ -136,23 +138,39 @@ def test_real_time_inputs_are_best_effort_and_lockstep_inputs_reliable(graph):
     assert reliability("/ls" + topics.X_REF)["epc_controller"] == ReliabilityPolicy.RELIABLE
 
 
-def test_docs_list_every_parameter_with_its_range():
-    """docs/nodes.md has a table row for every parameter a node declares from its configs,
-    with the range (or choices) the descriptor carries."""
+DOC_TABLES = ((PlantConfig, RealtimeConfig, Disturbances), (ControllerNodeConfig, RealtimeConfig), (ControllerParams,),
+              (EcuParams,), (EvaluatorConfig,), (ReplayConfig,))
+"""The config classes of each parameter table of docs/nodes.md, in order."""
+DOC_EXTRA = {"faults.<id>.active"}
+"""Parameters declared per entry of a file, not from a config field."""
+DOC_SUMMARISED = {(EvaluatorConfig, "bag"), (EvaluatorConfig, "topics"), (ReplayConfig, "topics")}
+"""Fields whose default (a time stamp) or choices (every topic name) the docs summarise."""
+
+
+def test_docs_parameter_tables_are_the_field_schema():
+    """Each parameter table of docs/nodes.md lists exactly its configs' fields, each row with the
+    default, unit, range or choices and read-only flag the schema gives (``table_row``); a row
+    naming several fields summarises them."""
     text = (Path(__file__).resolve().parents[2] / "docs" / "nodes.md").read_text()
-    rows = [line for line in text.splitlines() if line.startswith("| `")]
-    for cls in (PlantConfig, RealtimeConfig, Disturbances, ControllerNodeConfig, ControllerParams, EcuParams,
-                EvaluatorConfig, ReplayConfig):
-        for f in dataclasses.fields(cls):
-            mine = [row for row in rows if row.startswith(f"| `{f.name}` |")]
-            assert mine, f"{cls.__name__}.{f.name} missing from docs/nodes.md"
-            default, rng = default_of(f), bounds(f)
-            if rng is not None and isinstance(default, (int, float)) and not isinstance(default, bool):
-                assert any(f"| {interval(rng)} |" in row for row in mine), (f.name, interval(rng), mine)
-                assert any(row.startswith(f"| `{f.name}` | {default!r} |") for row in mine), (f.name, default, mine)
-            for choice in f.metadata.get("choices") or ():
-                if "/" not in choice:  # topic lists are summarised
-                    assert any(f"`{choice}`" in row for row in mine), (f.name, choice)
+    tables: list[list[str]] = []
+    inside = False
+    for line in text.splitlines():
+        if line.startswith("| parameter | default |"):
+            tables.append([])
+            inside = True
+        elif inside and line.startswith("| `"):
+            tables[-1].append(line)
+        elif not line.startswith("|"):
+            inside = False
+    assert len(tables) == len(DOC_TABLES)
+    for rows, classes in zip(tables, DOC_TABLES):
+        named = {name: row for row in rows for name in re.findall(r"`([^`]+)`", row.split("|")[1])}
+        fields = {f.name: (cls, f) for cls in classes for f in dataclasses.fields(cls)}
+        assert set(named) == set(fields) | (DOC_EXTRA & set(named)), (classes, set(named) ^ set(fields))
+        for name, (cls, f) in fields.items():
+            row = named[name]
+            if row.startswith(f"| `{name}` |") and (cls, name) not in DOC_SUMMARISED:
+                assert row.startswith(table_row(f)), (row, table_row(f))
 
 
 def test_a_set_of_values_that_gives_no_working_law_is_refused_and_the_controller_lives(graph):
