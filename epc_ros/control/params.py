@@ -15,6 +15,9 @@ POLE_SHAPES: tuple[str, ...] = ("triple", "butterworth")
 
 T_PREVIEW_MAX = 0.2
 """Longest set-point preview [s] (``t_preview``)."""
+T_DELAY_MAX = 0.1
+"""Longest loop delay compensated [s] (``t_delay``): the predictor integrates over it in 1 ms
+steps on every update (0.1 s: about 0.5 ms per update; 1e6 s hung the controller)."""
 
 
 @dataclass(frozen=True)
@@ -78,7 +81,7 @@ class ControllerParams:
                             " alone); an M0 big valve snaps fully open from ~0.17")
     pwm_period: float = spec(0.0, "s", "nonneg", "on/off PWM period (0: fractional duty)")
     dt_max: float = spec(0.02, "s", "pos", "longest sample interval integrated; longer ones are clipped")
-    t_delay: float = spec(0.0, "s", "nonneg",
+    t_delay: float = spec(0.0, "s", (0.0, T_DELAY_MAX),
                           "loop delay compensated (Smith predictor):"
                           " duty cycles act this long after their sample (0: off)")
     t_preview: float = spec(0.0, "s", (0.0, T_PREVIEW_MAX),

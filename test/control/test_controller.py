@@ -133,7 +133,7 @@ def test_controller_handles_jitter_and_repeated_times() -> None:
     ("field", "value"),
     [("lambda_c", -1.0), ("omega_ref", 0.0), ("pole_shape", "square"), ("force_order", 3),
      ("pwm_period", -0.01), ("dt_max", float("nan")), ("e_hold", "wide"), ("e_hold_exit", 1e-4),
-     ("tau_trim", 0.0), ("t_delay", -1e-3), ("t_delay", float("inf")), ("t_dwell", -0.01)],
+     ("tau_trim", 0.0), ("t_delay", -1e-3), ("t_delay", float("inf")), ("t_delay", 1.0), ("t_dwell", -0.01)],
 )
 def test_bad_controller_params_name_the_field(field: str, value: object) -> None:
     """A bad ControllerParams value is refused with a message naming the field."""

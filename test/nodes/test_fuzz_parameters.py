@@ -97,10 +97,13 @@ def test_hostile_parameter_values_never_give_a_traceback(node, duty_csv, tmp_pat
           f" {outcomes['started']} started")
 
 
-EXPLICIT = {"controller": [("omega_ref", 1e103, False), ("a_ref", 1.0, True)]}
+EXPLICIT = {"controller": [("omega_ref", 1e103, False), ("a_ref", 1.0, True), ("t_delay", 911261.7, False),
+                          ("a_ref", 1.0, True)]}
 """Run-time sequences run before the drawn ones, with the outcome each must have. CI: ``a_ref``
 1.0 after an accepted huge ``omega_ref`` made the rebuild fail in the post-set callback and the
-controller's parameter service died; the set is now refused as a whole and ``a_ref`` applies."""
+controller's parameter service died; the set is now refused as a whole and ``a_ref`` applies.
+2000 examples: ``t_delay`` 911261.7 s was accepted and the law's build in the set callback ran
+for minutes (the service stopped answering); its range now ends at T_DELAY_MAX."""
 
 RUN_TIME_VALUES = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
