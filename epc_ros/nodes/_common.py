@@ -200,7 +200,7 @@ class StoppableNode(Node):
 
     def epc_publisher(self, msgtype: type, topic: str, qos: QoSProfile = QOS) -> Any:
         """A publisher of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable."""
-        with _untyped_overrides(self, topic, "publisher"):
+        with _checked_overrides(self, topic, "publisher"):
             return self.create_publisher(msgtype, topics.local(topic), QoSProfile(**_qos_kw(qos)),
                                          qos_overriding_options=OVERRIDABLE)
 
@@ -208,7 +208,7 @@ class StoppableNode(Node):
                          qos: QoSProfile = QOS, *, raw: bool = False) -> Any:
         """A subscription of EPC topic ``topic`` (:func:`epc_ros.topics.local` name), QoS overridable;
         ``raw``: the callback gets the serialised bytes (:mod:`epc_ros.io.cdr` reads them)."""
-        with _untyped_overrides(self, topic, "subscription"):
+        with _checked_overrides(self, topic, "subscription"):
             return self.create_subscription(msgtype, topics.local(topic), callback, QoSProfile(**_qos_kw(qos)),
                                             qos_overriding_options=OVERRIDABLE, raw=raw)
 
@@ -245,24 +245,33 @@ def overridable_qos(node: Node, topic: str, qos: QoSProfile) -> QoSProfile:
     topic ``topic`` applied (declaring them, as ``create_subscription`` does): for raw
     subscriptions that bypass it (the evaluator's recorder)."""
     profile = QoSProfile(**_qos_kw(qos))
-    with _untyped_overrides(node, topic, "subscription"):
+    with _checked_overrides(node, topic, "subscription"):
         _declare_qos_parameters(Subscription, node, node.resolve_topic_name(topics.local(topic)), profile, OVERRIDABLE)
+        profile.get_c_qos_profile()  # what the raw subscription is given: a depth beyond a C int fails here
     return profile
 
 
+QOS_DEPTH_MAX = 2**31 - 1
+"""Largest QoS depth override: rclpy hands the depth to rmw as a C int."""
+
+
 @contextlib.contextmanager
-def _untyped_overrides(node: Node, topic: str, kind: str) -> Iterator[None]:
+def _checked_overrides(node: Node, topic: str, kind: str) -> Iterator[None]:
     """rclpy's QoS override code fails on an override without a type (``depth:=[]``) with an
-    AssertionError or AttributeError: an InvalidQosOverridesError naming it instead."""
+    AssertionError or AttributeError, and on a depth beyond :data:`QOS_DEPTH_MAX` with a
+    TypeError: an InvalidQosOverridesError naming it instead."""
     try:
         yield
     except (AssertionError, AttributeError, TypeError):
         prefix = f"qos_overrides.{node.resolve_topic_name(topics.local(topic))}.{kind}"
-        untyped = [f"{prefix}.{name}" for name, p in node.get_parameters_by_prefix(prefix).items()
-                   if p.type_ == Parameter.Type.NOT_SET]
-        if not untyped:
-            raise
-        raise InvalidQosOverridesError(f"{', '.join(untyped)}: no value (an empty list?)") from None
+        given = node.get_parameters_by_prefix(prefix)
+        untyped = [f"{prefix}.{name}" for name, p in given.items() if p.type_ == Parameter.Type.NOT_SET]
+        if untyped:
+            raise InvalidQosOverridesError(f"{', '.join(untyped)}: no value (an empty list?)") from None
+        depth = given.get("depth")
+        if depth is not None and depth.type_ == Parameter.Type.INTEGER and depth.value > QOS_DEPTH_MAX:
+            raise InvalidQosOverridesError(f"{prefix}.depth={depth.value}: must be in [0, {QOS_DEPTH_MAX}]") from None
+        raise
 
 
 def _qos_kw(qos: QoSProfile) -> dict[str, Any]:
