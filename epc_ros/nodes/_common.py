@@ -258,7 +258,7 @@ QOS_DEPTH_MAX = 2**31 - 1
 @contextlib.contextmanager
 def _checked_overrides(node: Node, topic: str, kind: str) -> Iterator[None]:
     """rclpy's QoS override code fails on an override without a type (``depth:=[]``) with an
-    AssertionError or AttributeError, and on a depth beyond :data:`QOS_DEPTH_MAX` with a
+    AssertionError or AttributeError, and on a depth beyond a C int with a
     TypeError: an InvalidQosOverridesError naming it instead."""
     try:
         yield
@@ -269,7 +269,7 @@ def _checked_overrides(node: Node, topic: str, kind: str) -> Iterator[None]:
         if untyped:
             raise InvalidQosOverridesError(f"{', '.join(untyped)}: no value (an empty list?)") from None
         depth = given.get("depth")
-        if depth is not None and depth.type_ == Parameter.Type.INTEGER and depth.value > QOS_DEPTH_MAX:
+        if depth is not None and depth.type_ == Parameter.Type.INTEGER and not 0 <= depth.value <= QOS_DEPTH_MAX:
             raise InvalidQosOverridesError(f"{prefix}.depth={depth.value}: must be in [0, {QOS_DEPTH_MAX}]") from None
         raise
 

@@ -74,7 +74,7 @@ BAD_ARGS = {
                              "-p", "qos_overrides./epc/duty/sl.subscription.reliability:=[]"],
     "QoS depth beyond a C int": ["-p", "qos_overrides./epc/x_pst.publisher.depth:=4294967296",
                                  "-p", "qos_overrides./epc/x_pst.subscription.depth:=4294967296",
-                                 "-p", "qos_overrides./epc/duty/sl.publisher.depth:=4294967296",
+                                 "-p", "qos_overrides./epc/duty/sl.publisher.depth:=-4294967296",
                                  "-p", "qos_overrides./epc/duty/sl.subscription.depth:=4294967296"],
 }
 
