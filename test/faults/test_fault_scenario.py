@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
 import yaml
 
 from epc_ros.faults import KINDS, FaultError, load_scenario, parse_scenario
+from epc_ros.faults.kinds import SPAN
 from epc_ros.faults.scenario import _UniqueKeyLoader
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -162,7 +164,8 @@ def _yaml_blocks(path: Path) -> list[str]:
 
 def test_the_docs_examples_parse_and_cover_every_kind():
     """docs/faults.md: its YAML blocks are valid scenarios, the examples hold every kind, and
-    the kinds table names each kind with its parameters."""
+    the kinds table names each kind with its parameters, each with its unit, range (``span``:
+    the signal's; none: +- the span) and default."""
     doc = ROOT / "docs/faults.md"
     blocks = [parse_scenario(yaml.load(b, Loader=_UniqueKeyLoader), "docs") for b in _yaml_blocks(doc)]
     assert {f.kind for sc in blocks for f in sc.faults} == set(KINDS)
@@ -171,3 +174,14 @@ def test_the_docs_examples_parse_and_cover_every_kind():
         (row,) = [line for line in table.splitlines()
                   if line.startswith(f"| `{kind.name}` | {' '.join(kind.targets)} |")]
         assert all(f"`{name}`" in row for name in kind.params), row
+        for name, param in kind.params.items():
+            (part,) = [p for p in row.split("|")[3].split(";") if f"`{name}`" in p]
+            assert f"[{param.unit}]" in part, (name, part)
+            limits = re.search(r" in ([\[(])([^,]+), ([^\]]+)\]", part)
+            if param.lo == SPAN:
+                assert limits is None, (name, part)
+                continue
+            assert limits is not None and (limits[1] == "(") == param.low_open, (name, part)
+            assert float(limits[2]) == param.lo and (limits[3] == "span") == (param.hi == SPAN), (name, part)
+            assert param.hi == SPAN or float(limits[3]) == param.hi, (name, part)
+            assert (param.default is None) == ("default" not in part), (name, part)
