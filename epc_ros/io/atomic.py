@@ -114,17 +114,20 @@ def interrupt_handled() -> None:
 
 @contextmanager
 def remembered_interrupts() -> Iterator[None]:
-    """While inside (main thread, default Ctrl-C handling): SIGINT goes to :func:`interrupt`."""
+    """While inside (main thread, default Ctrl-C handling): SIGINT goes to :func:`interrupt`.
+    The interrupt is remembered within the outermost such scope only: leaving it forgets it (a
+    run interrupted in-process leaves the next one's writes alone)."""
     global _interrupted
-    _interrupted = False
     ours = (threading.current_thread() is threading.main_thread()
             and signal.getsignal(signal.SIGINT) is signal.default_int_handler)
-    if ours:
+    if ours:  # the outermost scope (nested ones share it)
+        _interrupted = False
         signal.signal(signal.SIGINT, interrupt)
     try:
         yield
     finally:
         if ours:
+            _interrupted = False
             signal.signal(signal.SIGINT, signal.default_int_handler)
 
 

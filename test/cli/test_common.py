@@ -109,3 +109,6 @@ def test_a_swallowed_ctrl_c_still_interrupts_and_leaves_no_file(tmp_path, capsys
     assert list(tmp_path.iterdir()) == []
     assert capsys.readouterr().err == "epc-x: interrupted\n"
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    with atomic_text(out) as fh:  # the remembered interrupt was that run's: a later write completes
+        fh.write("t\n0\n")
+    assert out.read_text() == "t\n0\n"
