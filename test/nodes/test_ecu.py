@@ -96,6 +96,7 @@ def clear(graph, client) -> str:
     return future.result().message
 
 
+@pytest.mark.realtime
 @pytest.mark.parametrize("reaction", ["exhaust", "hold"])
 def test_set_point_timeout_is_detected_in_time_and_reacted_to(graph, reaction):
     codes = Codes(graph)

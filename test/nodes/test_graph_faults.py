@@ -16,6 +16,7 @@ import threading
 from pathlib import Path
 
 import numpy as np
+import pytest
 from diagnostic_msgs.msg import DiagnosticStatus
 
 from epc_ros import topics
@@ -160,6 +161,7 @@ def test_a_sensor_dropout_leaves_every_recorded_sample_at_its_step(graph, tmp_pa
         ("x_drop", "armed"), ("x_drop", "active"), ("x_drop", "cleared")]
 
 
+@pytest.mark.realtime
 def test_fault_parameter_takes_effect_at_the_next_wall_clock_step(graph, tmp_path):
     """On the wall clock each set of faults.x_bias.active is in effect at the next step: the
     event says the step (t_step), the published x_pst is biased from exactly that step's stamp

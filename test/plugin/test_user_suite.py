@@ -8,6 +8,8 @@ from __future__ import annotations
 import importlib.metadata
 import time
 
+import pytest
+
 from epc_ros import topics
 
 SCENARIO = """
@@ -21,6 +23,7 @@ def test_the_plugin_is_registered():
     assert plugins.get("epc_ros") == "epc_ros.pytest_plugin"
 
 
+@pytest.mark.realtime
 def test_a_dropped_position_sensor_is_detected_and_the_valves_close(epc_graph, tmp_path):
     faults = tmp_path / "faults.yaml"
     faults.write_text(SCENARIO)
