@@ -29,11 +29,16 @@ Reactions:
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from ..models.parameters import ParameterError, check_value, spec
+import numpy as np
+
+from ..models.parameters import VALVES, Disturbances, ParameterError, Parameters, check_value, spec
 from .dtc import CodeSpec, Debounce, EventMemory, Report
+from .monitors import FrozenMonitor, RateMonitor, commanded_pressure_rate, position_must_move, rate_bounds
+from .residuals import FlowEstimator
 
 REACTIONS = ("hold", "safe_position", "exhaust")
 EXHAUST = (0.0, 0.0, 1.0, 1.0)
@@ -43,14 +48,46 @@ CLOSED = (0.0, 0.0, 0.0, 0.0)
 
 SETPOINT_TIMEOUT, MEASUREMENT_TIMEOUT = "setpoint_timeout", "measurement_timeout"
 POSITION_RANGE, PRESSURE_RANGE = "position_range", "pressure_range"
+POSITION_RATE, PRESSURE_RATE = "position_rate", "pressure_rate"
+POSITION_FROZEN, PRESSURE_FROZEN = "position_frozen", "pressure_frozen"
+LEAK, SUPPLY_LOW, SUPPLY_LOST = "chamber_leak", "supply_low", "supply_lost"
+VALVE_FAULTS = ("stuck_closed", "stuck_open", "clogged")
+STEADY_ABS, STEADY_REL = 0.05, 0.1
+"""A flow factor is steady when it moved by at most STEADY_ABS + STEADY_REL |theta| over the
+last ``residual_samples`` updates."""
+
+
+def valve_code(valve: str, fault: str) -> str:
+    """The name of a valve's code: ``valve_code("sl", "stuck_closed")`` -> ``"sl_stuck_closed"``."""
+    return f"{valve}_{fault}"
+
+
+_VALVE_FTB = {"stuck_closed": 0x73, "stuck_open": 0x72, "clogged": 0x92}
+_VALVE_TEXT = {"stuck_closed": "passes (almost) nothing when commanded open (flow factor < theta_closed)",
+               "stuck_open": "passes its flow when commanded closed (an unexplained path of its area)",
+               "clogged": "passes less than theta_clogged of its flow (flow factor in [theta_closed, theta_clogged))"}
+SENSOR_SIGNAL_CODES = (POSITION_RANGE, POSITION_RATE, POSITION_FROZEN)
+"""The position sensor's codes: each closes the valves (the law has no usable x_pst)."""
+PRESSURE_SIGNAL_CODES = (PRESSURE_RANGE, PRESSURE_RATE, PRESSURE_FROZEN)
+"""The pressure sensor's codes: each suspends the flow monitors (their mass balance needs p_ch)."""
 CODES = (
     CodeSpec(0xC10187, SETPOINT_TIMEOUT, "no set-point (epc/x_ref) within setpoint_timeout"),
     CodeSpec(0x080531, MEASUREMENT_TIMEOUT, "no plant sample within measurement_timeout"),
     CodeSpec(0x080629, POSITION_RANGE, "x_pst outside [x_plausible_min, x_plausible_max]"),
     CodeSpec(0x190029, PRESSURE_RANGE, "p_ch outside [p_plausible_min, p_plausible_max]"),
+    CodeSpec(0x080627, POSITION_RATE, "|dx_pst/dt| above what the actuator can do (rate_margin x M2's reachable speed)"),
+    CodeSpec(0x190027, PRESSURE_RATE, "|dp_ch/dt| above what the valves can do (rate_margin x M2's chamber bound)"),
+    CodeSpec(0x08062A, POSITION_FROZEN, "x_pst frozen (within x_frozen_band) while the pressure force must move it"),
+    CodeSpec(0x19002A, PRESSURE_FROZEN, "p_ch frozen (within p_frozen_band) while the commanded valves must change it"),
+    *(CodeSpec(((0x1901 + j) << 8) | _VALVE_FTB[fault], valve_code(v, fault), f"valve {v} {_VALVE_TEXT[fault]}")
+      for j, v in enumerate(VALVES) for fault in VALVE_FAULTS),
+    CodeSpec(0x190592, LEAK, "the chamber loses air to ambient through a path of area >= leak_area"),
+    CodeSpec(0x190692, SUPPLY_LOW, "both load valves pass less than theta_clogged: supply pressure low"),
+    CodeSpec(0x190693, SUPPLY_LOST, "a load valve's flow reversed or both pass nothing: supply lost"),
 )
 """The codes (timeouts: their FDC step is set from ``recovery_setpoints``; ranges: 4 samples
-qualify, 4 pass)."""
+qualify, 4 pass; rates: ``rate_samples``; frozen: ``frozen_samples``; flow monitors:
+``residual_samples``)."""
 
 
 def dtc_text(number: int) -> str:
@@ -80,6 +117,31 @@ class EcuParams:
     x_plausible_max: float = spec(0.031, "m", "any", "highest plausible x_pst (the upper stop 30 mm, plus 1 mm)")
     p_plausible_min: float = spec(1e4, "Pa", "nonneg", "lowest plausible absolute p_ch")
     p_plausible_max: float = spec(2.5e6, "Pa", "pos", "highest plausible absolute p_ch")
+    p_sup_max: float = spec(1.0e6, "Pa", "pos", "highest supply pressure the rate bounds assume (absolute)")
+    rate_margin: float = spec(2.0, "-", "pos", "rate bounds: this times the model's fastest stroke and pressure rate")
+    rate_samples: int = spec(3, "-", "count", "samples in a row beyond a rate bound that raise its code")
+    x_frozen_band: float = spec(0.0, "m", "nonneg", "x_pst within this of where it stood counts as frozen "
+                                "(0: bit-identical; one sensor resolution step)")
+    p_frozen_band: float = spec(0.0, "Pa", "nonneg", "p_ch within this counts as frozen (0: bit-identical)")
+    frozen_samples: int = spec(10, "-", "count", "frozen samples in a row, while it must move, that raise the code")
+    frozen_force: float = spec(200.0, "N", "nonneg", "x_pst must move: the pressure force beyond the clutch load "
+                               "exceeds the friction bound by this")
+    frozen_dp: float = spec(2e5, "Pa/s", "pos", "p_ch must move: M2's pressure rate under the commanded valves "
+                            "exceeds this")
+    flow_monitors: str = _choice("on", ("on", "off"), "the mass-balance monitors of valves, leak and supply "
+                                 "(off for a plant whose valves M1 does not model: M0)")
+    flow_q: float = spec(0.5, "1/sqrt(s)", "pos", "random-walk intensity of the flow factors (how fast they follow)")
+    flow_r: float = spec(1e-8, "kg", "pos", "std of one interval's chamber mass balance error")
+    flow_sigma_known: float = spec(0.2, "-", "pos", "a flow factor with a std below this is known (its monitors "
+                                   "report)")
+    theta_closed: float = spec(0.25, "-", "pos", "a valve's flow factor below this (above -theta_closed): stuck "
+                               "closed; below -theta_closed: the flow reversed (supply lost)")
+    theta_clogged: float = spec(0.6, "-", "pos", "a valve's flow factor below this: clogged (both load valves: "
+                                "supply low)")
+    stuck_open_area: float = spec(0.5, "-", "pos", "an unexplained path of this many small-valve areas or more is "
+                                  "a valve stuck open (below: a leak)")
+    leak_area: float = spec(5e-8, "m^2", "pos", "smallest unexplained path to ambient raised as a leak")
+    residual_samples: int = spec(10, "-", "count", "flow monitor reports in a row that raise (or pass) its code")
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -98,13 +160,21 @@ class EcuParams:
             raise ParameterError(f"p_plausible_min={self.p_plausible_min!r} [Pa] must be < p_plausible_max")
         if not self.x_plausible_min <= self.safe_position <= self.x_plausible_max:
             raise ParameterError(f"safe_position={self.safe_position!r} [m] must lie within the plausible positions")
+        if not self.theta_closed < self.theta_clogged:
+            raise ParameterError(f"theta_closed={self.theta_closed!r} must be < theta_clogged={self.theta_clogged!r}")
 
 
 class EcuSupervisor:
-    """Monitors, trouble codes and reactions; see the module docstring."""
+    """Monitors, trouble codes and reactions; see the module docstring.
 
-    def __init__(self, params: EcuParams | None = None, *, timeouts: bool = True) -> None:
+    ``p``, ``d``: the controller's model of the plant (the bounds and the flow monitors use it).
+    """
+
+    def __init__(self, params: EcuParams | None = None, *, timeouts: bool = True, p: Parameters | None = None,
+                 d: Disturbances | None = None) -> None:
         self.memory = EventMemory(CODES)
+        self.p, self.d = p or Parameters(), d or Disturbances()
+        self.flow: FlowEstimator | None = None
         self.reconfigure(params or EcuParams())
         self.timeouts = timeouts
         """False: the timeout monitors are off (lockstep: set-points and samples come per step)."""
@@ -112,6 +182,7 @@ class EcuSupervisor:
         self.last_sample: float | None = None
         self._x_ref: float | None = None
         self._fallback: tuple[float, float] | None = None  # (time, set-point) at the timeout
+        self._measured: tuple[float, float] | None = None  # the last sample's (p_ch, x_pst)
         self.needs_reset = False
         """True once an overriding reaction ended: the law should restart from the measurement."""
 
@@ -120,8 +191,31 @@ class EcuSupervisor:
         self.params = params
         step = -(-128 // params.recovery_setpoints)
         for name in (SETPOINT_TIMEOUT, MEASUREMENT_TIMEOUT):
-            code = self.memory.codes[name]
-            code.spec = replace(code.spec, debounce=Debounce(step, step))
+            self._debounce(name, Debounce(step, step))
+        for names, n in (((POSITION_RATE, PRESSURE_RATE), params.rate_samples),
+                         ((POSITION_FROZEN, PRESSURE_FROZEN), params.frozen_samples),
+                         (self._flow_codes(), params.residual_samples)):
+            for name in names:
+                self._debounce(name, Debounce(-(-128 // n), -(-128 // n)))
+        self.set_model(self.p, self.d)
+
+    def set_model(self, p: Parameters, d: Disturbances) -> None:
+        """The controller's model of the plant changed (e.g. its disturbances): new bounds, flow monitors restart."""
+        self.p, self.d = p, d
+        par = self.params
+        bounds = rate_bounds(p, d, par.p_sup_max, par.rate_margin)
+        self.rate = {"x": RateMonitor(bounds.v_max), "p": RateMonitor(bounds.dp_max)}
+        self.frozen = {"x": FrozenMonitor(par.x_frozen_band), "p": FrozenMonitor(par.p_frozen_band)}
+        self.flow = FlowEstimator(p, d, par.flow_q, par.flow_r) if par.flow_monitors == "on" else None
+        self._theta: deque[np.ndarray] = deque(maxlen=par.residual_samples)
+
+    def _debounce(self, name: str, debounce: Debounce) -> None:
+        code = self.memory.codes[name]
+        code.spec = replace(code.spec, debounce=debounce)
+
+    @staticmethod
+    def _flow_codes() -> tuple[str, ...]:
+        return (*(valve_code(v, f) for v in VALVES for f in VALVE_FAULTS), LEAK, SUPPLY_LOW, SUPPLY_LOST)
 
     # -- inputs
     def setpoint(self, now: float, x_ref: float) -> None:
@@ -135,19 +229,101 @@ class EcuSupervisor:
         self._x_ref = x_ref
 
     def sample(self, now: float, p_ch: float, x_pst: float) -> None:
-        """A plant sample arrived at ``now``: range monitors, and the set-point timeout."""
-        p = self.params
-        if self.timeouts and self.memory.active(MEASUREMENT_TIMEOUT):
-            self.memory.report(MEASUREMENT_TIMEOUT, now, Report.PREPASSED)
-            self.needs_reset |= not self.memory.active(MEASUREMENT_TIMEOUT)
+        """A plant sample arrived at ``now``: range, rate and frozen monitors, and the set-point timeout."""
+        p, m = self.params, self.memory
+        if self.timeouts and m.active(MEASUREMENT_TIMEOUT):
+            m.report(MEASUREMENT_TIMEOUT, now, Report.PREPASSED)
+            self.needs_reset |= not m.active(MEASUREMENT_TIMEOUT)
         self.last_sample = now
-        was = self.memory.active(POSITION_RANGE)
-        self.memory.report(POSITION_RANGE, now, Report.PREPASSED if p.x_plausible_min <= x_pst <= p.x_plausible_max
-                           else Report.PREFAILED)
-        self.needs_reset |= was and not self.memory.active(POSITION_RANGE)
-        self.memory.report(PRESSURE_RANGE, now, Report.PREPASSED if p.p_plausible_min <= p_ch <= p.p_plausible_max
-                           else Report.PREFAILED)
+        self._measured = (p_ch, x_pst)
+        was_x = self._any_active(SENSOR_SIGNAL_CODES)
+        was_p = self._any_active(PRESSURE_SIGNAL_CODES)
+        m.report(POSITION_RANGE, now, Report.PREPASSED if p.x_plausible_min <= x_pst <= p.x_plausible_max
+                 else Report.PREFAILED)
+        m.report(PRESSURE_RANGE, now, Report.PREPASSED if p.p_plausible_min <= p_ch <= p.p_plausible_max
+                 else Report.PREFAILED)
+        for key, name, y in (("x", POSITION_RATE, x_pst), ("p", PRESSURE_RATE, p_ch)):
+            self._report(name, now, self.rate[key].check(now, y))
+        for key, name, y in (("x", POSITION_FROZEN, x_pst), ("p", PRESSURE_FROZEN, p_ch)):
+            self._report(name, now, self.frozen[key].check(y))
+        self.needs_reset |= was_x and not self._any_active(SENSOR_SIGNAL_CODES)
+        if was_p and not self._any_active(PRESSURE_SIGNAL_CODES) and self.flow is not None:
+            self.flow.reset()  # its last interval spans the bad samples
+            self._theta.clear()
         self._check_setpoint(now, x_pst)
+
+    def update(self, now: float, duty: tuple[float, ...], status: Any) -> None:
+        """After a law update at ``now``: ``duty`` (sl, bl, se, be) the duty cycles finally commanded (held
+        until the next update), ``status`` the controller's :class:`~epc_ros.control.controller.ControllerState`
+        (its v_hat, x_hat). Sets what the frozen monitors expect and runs the flow monitors."""
+        if self._measured is None:
+            return
+        p_ch, x_pst = self._measured
+        par, p, d = self.params, self.p, self.d
+        u = tuple(float(v) for v in duty)
+        self.frozen["x"].must_move = position_must_move(p, d, p_ch, x_pst, par.frozen_force)
+        rate = commanded_pressure_rate(p, d, p_ch, float(status.v_hat), float(status.x_hat), u)
+        self.frozen["p"].must_move = abs(rate) > par.frozen_dp
+        if self.flow is None:
+            return
+        if self._any_active(PRESSURE_SIGNAL_CODES) or self._any_active(SENSOR_SIGNAL_CODES):
+            self.flow.reset()
+            self._theta.clear()
+            return
+        self.flow.update(now, p_ch, x_pst, u)
+        self._diagnose(now)
+
+    def _diagnose(self, now: float) -> None:
+        """The flow monitors' reports from the flow factors (docs/ecu.md, distinguishable faults)."""
+        assert self.flow is not None
+        par, est = self.params, self.flow
+        theta = est.theta
+        self._theta.append(theta.copy())
+        spread = np.ptp(np.array(self._theta), axis=0) if len(self._theta) == self._theta.maxlen else None
+        # known: small variance, and steady over the debouncing window (a factor on its way elsewhere, and those
+        # correlated with it, would pass through the ranges of other faults)
+        known = [spread is not None and est.sigma(j) < par.flow_sigma_known
+                 and spread[j] <= STEADY_ABS + STEADY_REL * abs(theta[j]) for j in range(5)]
+        c, lo = par.theta_closed, par.theta_clogged
+        # the unexplained path: from the supply (a load valve stuck open), to ambient (an exhaust valve open, a leak)
+        path = float(theta[4])
+        clear = {0: known[4] and path < par.stuck_open_area, 2: known[4] and -path < par.stuck_open_area}
+        if known[4]:
+            for side, small, big in ((0, "sl", "bl"), (2, "se", "be")):
+                share = path if side == 0 else -path
+                split = 0.5 * (1.0 + est.areas[side + 1] / est.areas[side])  # between the small and the big valve
+                self._report(valve_code(small, "stuck_open"), now, _verdict(par.stuck_open_area <= share < split))
+                self._report(valve_code(big, "stuck_open"), now, _verdict(share >= split))
+            self._report(LEAK, now, _verdict(par.leak_area <= -path * est.areas[0] and clear[2]))
+        # the valves' own flow factors: a valve stuck open passes nothing more when commanded (factor 0),
+        # so a low factor counts only once its side's path is known to be clear
+        reversed_ = any(known[j] and theta[j] < -c for j in (0, 1)) and clear[0]
+        no_load = known[0] and known[1] and theta[0] < c and theta[1] < c and clear[0]
+        if reversed_ or no_load:
+            self._report(SUPPLY_LOST, now, Report.PREFAILED)
+        elif (known[0] or known[1]) and clear[0]:
+            self._report(SUPPLY_LOST, now, Report.PREPASSED)
+        low = known[0] and known[1] and c <= min(theta[0], theta[1]) and max(theta[0], theta[1]) < lo
+        self._report(SUPPLY_LOW, now, _verdict(low) if known[0] and known[1] and clear[0] else None)
+        supply = self.memory.active(SUPPLY_LOST) or self.memory.active(SUPPLY_LOW) or reversed_ or low
+        for j, v in enumerate(VALVES):
+            side = 0 if j < 2 else 2
+            if not known[j] or (side == 0 and supply):
+                continue
+            if not clear[side]:
+                if self.memory.active(valve_code(v, "stuck_open")):
+                    self._report(valve_code(v, "stuck_closed"), now, Report.PREPASSED)
+                    self._report(valve_code(v, "clogged"), now, Report.PREPASSED)
+                continue
+            self._report(valve_code(v, "stuck_closed"), now, _verdict(-c <= theta[j] < c))
+            self._report(valve_code(v, "clogged"), now, _verdict(c <= theta[j] < lo))
+
+    def _report(self, name: str, now: float, result: Report | None) -> None:
+        if result is not None:
+            self.memory.report(name, now, result)
+
+    def _any_active(self, names: tuple[str, ...]) -> bool:
+        return any(self.memory.active(n) for n in names)
 
     def check(self, now: float) -> None:
         """Timer: both timeouts (a stopped plant sends no samples to check on)."""
@@ -181,13 +357,55 @@ class EcuSupervisor:
     def override(self) -> tuple[float, float, float, float] | None:
         """Duty cycles that replace the law's now, or None."""
         m = self.memory
-        if m.active(MEASUREMENT_TIMEOUT) or m.active(POSITION_RANGE):
+        if m.active(MEASUREMENT_TIMEOUT) or self._any_active(SENSOR_SIGNAL_CODES):
             return CLOSED
         if m.active(SETPOINT_TIMEOUT) and self.params.timeout_reaction == "exhaust":
             return EXHAUST
         return None
 
+    def command(self, duty_law) -> tuple[float, float, float, float]:
+        """The duty cycles (sl, bl, se, be) to command for the law's ``duty_law``: the override if any, else the
+        law's with the degraded modes applied (docs/ecu.md): a lost supply closes the load valves; a valve
+        stuck closed or clogged has its flow moved to the other valve of its side."""
+        override = self.override()
+        if override is not None:
+            return override
+        u = [float(v) for v in duty_law]
+        if self.memory.active(SUPPLY_LOST):
+            u[0] = u[1] = 0.0
+        factors = [self._flow_factor(v) for v in VALVES]
+        if any(f < 1.0 for f in factors):
+            areas = self.flow.areas if self.flow is not None else tuple(self.p.A_eff(v) for v in VALVES)
+            for j in (0, 2):
+                u[j], u[j + 1] = reallocate(u[j], u[j + 1], areas[j], areas[j + 1], factors[j], factors[j + 1])
+        return u[0], u[1], u[2], u[3]
+
+    def _flow_factor(self, valve: str) -> float:
+        """The share of its flow a valve passes as the codes say: 0 stuck closed, its estimate if clogged, else 1."""
+        if self.memory.active(valve_code(valve, "stuck_closed")):
+            return 0.0
+        if self.memory.active(valve_code(valve, "clogged")) and self.flow is not None:
+            j = VALVES.index(valve)
+            return min(max(float(self.flow.theta[j]), self.params.theta_closed), 1.0)
+        return 1.0
+
     def take_reset(self) -> bool:
         """Whether the law should restart from the next measurement (read once)."""
         reset, self.needs_reset = self.needs_reset, False
         return reset
+
+
+def _verdict(failed: bool) -> Report:
+    return Report.PREFAILED if failed else Report.PREPASSED
+
+
+def reallocate(u_small: float, u_big: float, A_small: float, A_big: float, f_small: float, f_big: float
+               ) -> tuple[float, float]:
+    """Duty cycles of one side's (small, big) valves that pass the flow area ``u_small A_small + u_big A_big``
+    [m^2] the law asked for when they pass only ``f_small``, ``f_big`` of theirs: the small valve first (as
+    the allocation does), the rest on the big one, each at most fully open."""
+    demand = u_small * A_small + u_big * A_big
+    small = min(1.0, demand / (f_small * A_small)) if f_small > 0.0 else 0.0
+    rest = demand - small * f_small * A_small
+    big = min(1.0, rest / (f_big * A_big)) if f_big > 0.0 else 0.0
+    return small, big

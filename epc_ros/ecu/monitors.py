@@ -1,0 +1,119 @@
+"""Signal plausibility monitors of the ECU: rate of change beyond what the actuator can do, and a
+measurement frozen while the valves are commanded so that it must move. Pure Python, no ROS.
+
+The bounds come from the controller's model (M2 with M1's valves, EPC_MODEL.md):
+
+- position rate: M2's :func:`~epc_ros.models.m2.reachable_speed` with all load (or all exhaust)
+  valves fully open, p_ch on the load curve, at the highest supply pressure ``p_sup_max``,
+  the largest over the stroke, times ``rate_margin``;
+- pressure rate: M2's chamber equation with the largest valve flow (all load valves open into
+  the smallest chamber at p_amb, or all exhaust valves open at p_sup_max) plus the compression
+  by the piston at that speed, times ``rate_margin``.
+
+The margin covers what the sustained-speed bound leaves out: the piston leaving the friction
+band faster than it can keep up (stick-slip jumps), measurement noise over one sample.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..models.clutch import chamber_volume, friction_bound
+from ..models.m2 import load_pressure, reachable_speed
+from ..models.orifice import signed_flow
+from ..models.parameters import VALVES, Disturbances, Parameters
+from .dtc import Report
+
+X_SAMPLES = 71
+"""Positions over the stroke at which the speed bound is evaluated."""
+
+
+@dataclass(frozen=True)
+class RateBounds:
+    """Largest plausible |dx_pst/dt| [m/s] and |dp_ch/dt| [Pa/s] (margin included)."""
+
+    v_max: float
+    dp_max: float
+
+
+def rate_bounds(p: Parameters, d: Disturbances, p_sup_max: float, margin: float) -> RateBounds:
+    """The bounds (module docstring) for the model ``p``, ``d`` at supply ``max(p_sup_max, d.p_sup)`` [Pa]."""
+    p_sup = max(p_sup_max, d.p_sup)
+    T, kappa, R = d.T_amb, p.kappa, p.R
+    A_load = p.A_eff("sl") + p.A_eff("bl")
+    A_exh = p.A_eff("se") + p.A_eff("be")
+    v = 0.0
+    for x in np.linspace(p.x_pst_lim1, p.x_pst_lim2, X_SAMPLES):
+        p_ch = min(max(load_pressure(p, d, float(x)), 1.01 * d.p_amb), 0.99 * p_sup)
+        up = A_load * signed_flow(1.0, p_sup, T, p_ch, T, kappa, R)
+        down = -A_exh * signed_flow(1.0, p_ch, T, d.p_amb, T, kappa, R)
+        v = max(v, abs(reachable_speed(p, d, p_ch, float(x), up)), abs(reachable_speed(p, d, p_ch, float(x), down)))
+    V_min = chamber_volume(p.x_pst_lim1, p.V_d, p.A_pst)
+    sigma = max(A_load * signed_flow(1.0, p_sup, T, d.p_amb, T, kappa, R),
+                A_exh * signed_flow(1.0, p_sup, T, d.p_amb, T, kappa, R))
+    dp = p.n_pol * (R * T * sigma + p_sup * p.A_pst * v) / V_min
+    return RateBounds(margin * v, margin * dp)
+
+
+class RateMonitor:
+    """|dy/dt| between two samples against ``bound`` [unit/s]: PREFAILED above, else PREPASSED."""
+
+    def __init__(self, bound: float) -> None:
+        self.bound = bound
+        self._last: tuple[float, float] | None = None
+
+    def check(self, t: float, y: float) -> Report | None:
+        """The report for sample ``y`` at ``t`` [s] (None: the first sample, or no time passed)."""
+        last, self._last = self._last, (t, y)
+        if last is None or t <= last[0]:
+            return None
+        return Report.PREFAILED if abs(y - last[1]) > self.bound * (t - last[0]) else Report.PREPASSED
+
+
+class FrozenMonitor:
+    """A measurement that stays within ``band`` (0: bit-identical) of where it froze while it must move.
+
+    :meth:`check` per sample: PREFAILED when it did not leave the band although :attr:`must_move`
+    (set by the caller from the commanded valves and the model before the sample), PREPASSED when
+    it left the band (the band restarts there), None otherwise (a hold: no evidence either way).
+    """
+
+    def __init__(self, band: float) -> None:
+        self.band = band
+        self.must_move = False
+        self._ref: float | None = None
+
+    def check(self, y: float) -> Report | None:
+        if self._ref is None or abs(y - self._ref) > self.band:
+            self._ref = y
+            return Report.PREPASSED
+        return Report.PREFAILED if self.must_move else None
+
+
+def position_must_move(p: Parameters, d: Disturbances, p_ch: float, x_pst: float, F_margin: float) -> bool:
+    """Whether M1's piston at rest at ``x_pst`` [m] with ``p_ch`` [Pa] must accelerate: the pressure force
+    beyond the clutch load by more than the friction bound plus ``F_margin`` [N], not into a stop."""
+    F = (p_ch - d.p_amb) * p.A_pst - p.F_l1(x_pst)
+    if abs(F) <= friction_bound(p_ch, d.p_amb, p.mu_pst, p.A_pst) + F_margin:
+        return False
+    return not ((F > 0.0 and x_pst >= p.x_pst_lim2) or (F < 0.0 and x_pst <= p.x_pst_lim1))
+
+
+def commanded_pressure_rate(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float,
+                            duty: tuple[float, float, float, float]) -> float:
+    """M2's dp_ch/dt [Pa/s] under ``duty`` (sl, bl, se, be) through M1's valves at ``p_ch``, the piston at
+    ``v_pst`` [m/s], ``x_pst`` [m]."""
+    T, kappa, R = d.T_amb, p.kappa, p.R
+    load = signed_flow(1.0, d.p_sup, T, p_ch, T, kappa, R)
+    exhaust = -signed_flow(1.0, p_ch, T, d.p_amb, T, kappa, R)
+    sigma = sum(u * p.A_eff(v) * (load if j < 2 else exhaust) for j, (u, v) in enumerate(zip(duty, VALVES)))
+    V = chamber_volume(x_pst, p.V_d, p.A_pst)
+    return p.n_pol * (R * T * sigma - p_ch * p.A_pst * v_pst) / V
+
+
+def finite(*values: float) -> bool:
+    """Whether every value is a finite number."""
+    return all(math.isfinite(v) for v in values)
