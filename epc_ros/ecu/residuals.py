@@ -71,6 +71,8 @@ class FlowEstimator:
         self._last: tuple[float, float, float, tuple[float, ...]] | None = None
         self.residual = 0.0
         self.jumps = 0
+        self.phi = np.zeros(5)
+        """The last interval's regressors [kg]."""
         """Intervals whose innovation exceeded JUMP variances (each reopened every factor)."""
         """The last interval's mass balance error with the nominal factors [kg/s]."""
 
@@ -99,6 +101,7 @@ class FlowEstimator:
         p_mid = 0.5 * (p0 + p_ch)
         dm = (0.5 * (V0 + V1) * (p_ch - p0) / p.n_pol + p_mid * (V1 - V0)) / (p.R * d.T_amb)
         phi = self.regressors(p_mid, u, dt)
+        self.phi = phi
         self.residual = (dm - float(phi[:4].sum())) / dt
         P = self.P + np.eye(5) * (self.q * dt)
         e = dm - float(phi @ self.theta)
@@ -117,3 +120,21 @@ class FlowEstimator:
     def sigma(self, j: int) -> float:
         """Standard deviation of factor ``j``'s estimate."""
         return math.sqrt(max(float(self.P[j, j]), 0.0))
+
+    def side_efficiency(self, side: int) -> tuple[float, float] | None:
+        """(net flow as a share of the nominal, its std) of the last interval's commanded valves of one side
+        (0: load, 2: exhaust), None if none of them was commanded. Well determined when the valves always
+        open together (their split is not): ``phi . theta`` is what the data fix."""
+        phi = self.phi
+        nominal = float(phi[side] + phi[side + 1])
+        if nominal == 0.0 or phi[2 - side] + phi[3 - side] != 0.0:
+            return None
+        return float(phi @ self.theta) / nominal, math.sqrt(max(float(phi @ self.P @ phi), 0.0)) / abs(nominal)
+
+    def lost_supply_factor(self, p_ch: float) -> float:
+        """The load valves' flow factor [-] with the supply vented to p_amb at ``p_ch`` [Pa]: their flow
+        reversed, chamber to ambient, over the nominal supply's (0 at p_ch = p_amb)."""
+        p, d = self.p, self.d
+        T = d.T_amb
+        load = signed_flow(1.0, d.p_sup, T, p_ch, T, p.kappa, p.R)
+        return -signed_flow(1.0, p_ch, T, d.p_amb, T, p.kappa, p.R) / load if load > 0.0 else -math.inf

@@ -51,6 +51,7 @@ POSITION_RANGE, PRESSURE_RANGE = "position_range", "pressure_range"
 POSITION_RATE, PRESSURE_RATE = "position_rate", "pressure_rate"
 POSITION_FROZEN, PRESSURE_FROZEN = "position_frozen", "pressure_frozen"
 LEAK, SUPPLY_LOW, SUPPLY_LOST = "chamber_leak", "supply_low", "supply_lost"
+LOAD_FLOW_LOW, EXHAUST_FLOW_LOW = "load_flow_low", "exhaust_flow_low"
 VALVE_FAULTS = ("stuck_closed", "stuck_open", "clogged")
 STEADY_ABS, STEADY_REL = 0.05, 0.1
 """A flow factor is steady when it moved by at most STEADY_ABS + STEADY_REL |theta| over the
@@ -84,6 +85,10 @@ CODES = (
     CodeSpec(0x190592, LEAK, "the chamber loses air to ambient through a path of area >= leak_area"),
     CodeSpec(0x190692, SUPPLY_LOW, "both load valves pass less than theta_clogged: supply pressure low"),
     CodeSpec(0x190693, SUPPLY_LOST, "a load valve's flow reversed or both pass nothing: supply lost"),
+    CodeSpec(0x190792, LOAD_FLOW_LOW, "the commanded load valves' net flow below theta_clogged of M1's (not yet "
+             "isolated: a load valve, the supply, or an exhaust path)"),
+    CodeSpec(0x190892, EXHAUST_FLOW_LOW, "the commanded exhaust valves' net outflow below theta_clogged of M1's "
+             "(not yet isolated: an exhaust valve, or an inflow path)"),
 )
 """The codes (timeouts: their FDC step is set from ``recovery_setpoints``; ranges: 4 samples
 qualify, 4 pass; rates: ``rate_samples``; frozen: ``frozen_samples``; flow monitors:
@@ -138,6 +143,8 @@ class EcuParams:
                                "closed; below -theta_closed: the flow reversed (supply lost)")
     theta_clogged: float = spec(0.6, "-", "pos", "a valve's flow factor below this: clogged (both load valves: "
                                 "supply low)")
+    theta_side: float = spec(0.9, "-", "pos", "the commanded side's net flow below this share of M1's raises its "
+                             "flow code (load_flow_low, exhaust_flow_low)")
     stuck_open_area: float = spec(0.5, "-", "pos", "an unexplained path of this many small-valve areas or more is "
                                   "a valve stuck open (below: a leak)")
     leak_area: float = spec(5e-8, "m^2", "pos", "smallest unexplained path to ambient raised as a leak")
@@ -215,7 +222,8 @@ class EcuSupervisor:
 
     @staticmethod
     def _flow_codes() -> tuple[str, ...]:
-        return (*(valve_code(v, f) for v in VALVES for f in VALVE_FAULTS), LEAK, SUPPLY_LOW, SUPPLY_LOST)
+        return (*(valve_code(v, f) for v in VALVES for f in VALVE_FAULTS), LEAK, SUPPLY_LOW, SUPPLY_LOST,
+                LOAD_FLOW_LOW, EXHAUST_FLOW_LOW)
 
     # -- inputs
     def setpoint(self, now: float, x_ref: float) -> None:
@@ -287,7 +295,9 @@ class EcuSupervisor:
         c, lo = par.theta_closed, par.theta_clogged
         # the unexplained path: from the supply (a load valve stuck open), to ambient (an exhaust valve open, a leak)
         path = float(theta[4])
-        clear = {0: known[4] and path < par.stuck_open_area, 2: known[4] and -path < par.stuck_open_area}
+        # a side's path is clear when known to be below a valve's area, or (unknown) estimated below half that
+        clear = {side: (share < par.stuck_open_area if known[4] else abs(path) < 0.5 * par.stuck_open_area)
+                 for side, share in ((0, path), (2, -path))}
         if known[4]:
             for side, small, big in ((0, "sl", "bl"), (2, "se", "be")):
                 share = path if side == 0 else -path
@@ -295,9 +305,16 @@ class EcuSupervisor:
                 self._report(valve_code(small, "stuck_open"), now, _verdict(par.stuck_open_area <= share < split))
                 self._report(valve_code(big, "stuck_open"), now, _verdict(share >= split))
             self._report(LEAK, now, _verdict(par.leak_area <= -path * est.areas[0] and clear[2]))
+        # the commanded side as a whole: what the data fix while its valves always open together
+        for side, name in ((0, LOAD_FLOW_LOW), (2, EXHAUST_FLOW_LOW)):
+            eff = est.side_efficiency(side)
+            if eff is not None and eff[1] < par.flow_sigma_known:
+                self._report(name, now, _verdict(eff[0] < par.theta_side))
         # the valves' own flow factors: a valve stuck open passes nothing more when commanded (factor 0),
         # so a low factor counts only once its side's path is known to be clear
-        reversed_ = any(known[j] and theta[j] < -c for j in (0, 1)) and clear[0]
+        # a lost supply reverses the load valves' flow: their factor goes to lost_supply_factor(p_ch) < 0
+        lost = min(est.lost_supply_factor(self._measured[0]), -c) if self._measured is not None else -c
+        reversed_ = any(known[j] and theta[j] < 0.5 * lost for j in (0, 1)) and clear[0]
         no_load = known[0] and known[1] and theta[0] < c and theta[1] < c and clear[0]
         if reversed_ or no_load:
             self._report(SUPPLY_LOST, now, Report.PREFAILED)
@@ -315,7 +332,7 @@ class EcuSupervisor:
                     self._report(valve_code(v, "stuck_closed"), now, Report.PREPASSED)
                     self._report(valve_code(v, "clogged"), now, Report.PREPASSED)
                 continue
-            self._report(valve_code(v, "stuck_closed"), now, _verdict(-c <= theta[j] < c))
+            self._report(valve_code(v, "stuck_closed"), now, _verdict((0.5 * lost if side == 0 else -c) <= theta[j] < c))
             self._report(valve_code(v, "clogged"), now, _verdict(c <= theta[j] < lo))
 
     def _report(self, name: str, now: float, result: Report | None) -> None:
