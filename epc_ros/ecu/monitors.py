@@ -16,7 +16,6 @@ band faster than it can keep up (stick-slip jumps), measurement noise over one s
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,7 +23,7 @@ import numpy as np
 from ..models.clutch import chamber_volume, friction_bound
 from ..models.m2 import load_pressure, reachable_speed
 from ..models.orifice import signed_flow
-from ..models.parameters import VALVES, Disturbances, Parameters
+from ..models.parameters import Disturbances, Parameters
 from .dtc import Report
 
 X_SAMPLES = 71
@@ -102,18 +101,13 @@ def position_must_move(p: Parameters, d: Disturbances, p_ch: float, x_pst: float
     return not ((F > 0.0 and x_pst >= p.x_pst_lim2) or (F < 0.0 and x_pst <= p.x_pst_lim1))
 
 
-def commanded_pressure_rate(p: Parameters, d: Disturbances, p_ch: float, v_pst: float, x_pst: float,
-                            duty: tuple[float, float, float, float]) -> float:
-    """M2's dp_ch/dt [Pa/s] under ``duty`` (sl, bl, se, be) through M1's valves at ``p_ch``, the piston at
-    ``v_pst`` [m/s], ``x_pst`` [m]."""
+def commanded_pressure_rate(p: Parameters, d: Disturbances, areas: tuple[float, ...], p_ch: float, v_pst: float,
+                            x_pst: float, duty: tuple[float, ...]) -> float:
+    """M2's dp_ch/dt [Pa/s] under ``duty`` (sl, bl, se, be) through M1's valves of effective ``areas`` [m^2]
+    at ``p_ch``, the piston at ``v_pst`` [m/s], ``x_pst`` [m]."""
     T, kappa, R = d.T_amb, p.kappa, p.R
     load = signed_flow(1.0, d.p_sup, T, p_ch, T, kappa, R)
     exhaust = -signed_flow(1.0, p_ch, T, d.p_amb, T, kappa, R)
-    sigma = sum(u * p.A_eff(v) * (load if j < 2 else exhaust) for j, (u, v) in enumerate(zip(duty, VALVES)))
+    sigma = (duty[0] * areas[0] + duty[1] * areas[1]) * load + (duty[2] * areas[2] + duty[3] * areas[3]) * exhaust
     V = chamber_volume(x_pst, p.V_d, p.A_pst)
     return p.n_pol * (R * T * sigma - p_ch * p.A_pst * v_pst) / V
-
-
-def finite(*values: float) -> bool:
-    """Whether every value is a finite number."""
-    return all(math.isfinite(v) for v in values)

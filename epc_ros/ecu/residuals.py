@@ -35,6 +35,7 @@ from ..models.orifice import signed_flow
 from ..models.parameters import VALVES, Disturbances, Parameters
 
 FACTORS = (*VALVES, "path")
+EYE = np.eye(5)
 """The estimated factors, in the order of theta."""
 
 NOMINAL_THETA = (1.0, 1.0, 1.0, 1.0, 0.0)
@@ -67,7 +68,7 @@ class FlowEstimator:
     def reset(self) -> None:
         """Nominal factors, variances at their bound; the next update starts a new interval."""
         self.theta = np.array(NOMINAL_THETA)
-        self.P = np.eye(5) * P_MAX
+        self.P = EYE * P_MAX
         self._last: tuple[float, float, float, tuple[float, ...]] | None = None
         self.residual = 0.0
         self.jumps = 0
@@ -103,23 +104,28 @@ class FlowEstimator:
         phi = self.regressors(p_mid, u, dt)
         self.phi = phi
         self.residual = (dm - float(phi[:4].sum())) / dt
-        P = self.P + np.eye(5) * (self.q * dt)
+        P = self.P + EYE * (self.q * dt)
         e = dm - float(phi @ self.theta)
-        if e * e > JUMP * (float(phi @ P @ phi) + self.r):
-            P = np.eye(5) * P_MAX  # a change no random walk explains (a fault's onset): every factor open again
-            self.jumps += 1
         Pphi = P @ phi
         s = float(phi @ Pphi) + self.r
+        if e * e > JUMP * s:
+            P = EYE * P_MAX  # a change no random walk explains (a fault's onset): every factor open again
+            self.jumps += 1
+            Pphi = P @ phi
+            s = float(phi @ Pphi) + self.r
         k = Pphi / s
         self.theta = self.theta + k * e
-        J = np.eye(5) - np.outer(k, phi)
-        self.P = J @ P @ J.T + np.outer(k, k) * self.r  # Joseph form: stays symmetric positive definite
-        scale = np.sqrt(np.minimum(1.0, P_MAX / np.maximum(np.diag(self.P), 1e-300)))
-        self.P = self.P * np.outer(scale, scale)
+        P = P - np.outer(k, Pphi)
+        P = 0.5 * (P + P.T)
+        diag = P.diagonal()
+        if diag.max() > P_MAX:
+            scale = np.sqrt(np.minimum(1.0, P_MAX / np.maximum(diag, 1e-300)))
+            P = P * np.outer(scale, scale)
+        self.P = P
 
-    def sigma(self, j: int) -> float:
-        """Standard deviation of factor ``j``'s estimate."""
-        return math.sqrt(max(float(self.P[j, j]), 0.0))
+    def sigmas(self) -> np.ndarray:
+        """Standard deviations of the factors' estimates."""
+        return np.sqrt(np.maximum(self.P.diagonal(), 0.0))
 
     def side_efficiency(self, side: int) -> tuple[float, float] | None:
         """(net flow as a share of the nominal, its std) of the last interval's commanded valves of one side

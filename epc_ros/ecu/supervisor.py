@@ -29,7 +29,6 @@ Reactions:
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
@@ -139,8 +138,8 @@ class EcuParams:
     flow_r: float = spec(1e-8, "kg", "pos", "std of one interval's chamber mass balance error")
     flow_sigma_known: float = spec(0.2, "-", "pos", "a flow factor with a std below this is known (its monitors "
                                    "report)")
-    theta_closed: float = spec(0.25, "-", "pos", "a valve's flow factor below this (above -theta_closed): stuck "
-                               "closed; below -theta_closed: the flow reversed (supply lost)")
+    theta_closed: float = spec(0.25, "-", "pos", "a valve's flow factor below this: stuck closed (a load valve's "
+                               "below half a lost supply's factor, or both load valves below it: supply lost)")
     theta_clogged: float = spec(0.6, "-", "pos", "a valve's flow factor below this: clogged (both load valves: "
                                 "supply low)")
     theta_side: float = spec(0.9, "-", "pos", "the commanded side's net flow below this share of M1's raises its "
@@ -209,12 +208,14 @@ class EcuSupervisor:
     def set_model(self, p: Parameters, d: Disturbances) -> None:
         """The controller's model of the plant changed (e.g. its disturbances): new bounds, flow monitors restart."""
         self.p, self.d = p, d
+        self._areas = tuple(p.A_eff(v) for v in VALVES)
         par = self.params
         bounds = rate_bounds(p, d, par.p_sup_max, par.rate_margin)
         self.rate = {"x": RateMonitor(bounds.v_max), "p": RateMonitor(bounds.dp_max)}
         self.frozen = {"x": FrozenMonitor(par.x_frozen_band), "p": FrozenMonitor(par.p_frozen_band)}
         self.flow = FlowEstimator(p, d, par.flow_q, par.flow_r) if par.flow_monitors == "on" else None
-        self._theta: deque[np.ndarray] = deque(maxlen=par.residual_samples)
+        self._theta = np.zeros((par.residual_samples, 5))  # the flow factors over the debouncing window
+        self._n = 0
 
     def _debounce(self, name: str, debounce: Debounce) -> None:
         code = self.memory.codes[name]
@@ -257,7 +258,7 @@ class EcuSupervisor:
         self.needs_reset |= was_x and not self._any_active(SENSOR_SIGNAL_CODES)
         if was_p and not self._any_active(PRESSURE_SIGNAL_CODES) and self.flow is not None:
             self.flow.reset()  # its last interval spans the bad samples
-            self._theta.clear()
+            self._n = 0
         self._check_setpoint(now, x_pst)
 
     def update(self, now: float, duty: tuple[float, ...], status: Any) -> None:
@@ -270,13 +271,13 @@ class EcuSupervisor:
         par, p, d = self.params, self.p, self.d
         u = tuple(float(v) for v in duty)
         self.frozen["x"].must_move = position_must_move(p, d, p_ch, x_pst, par.frozen_force)
-        rate = commanded_pressure_rate(p, d, p_ch, float(status.v_hat), float(status.x_hat), u)
+        rate = commanded_pressure_rate(p, d, self._areas, p_ch, float(status.v_hat), float(status.x_hat), u)
         self.frozen["p"].must_move = abs(rate) > par.frozen_dp
         if self.flow is None:
             return
         if self._any_active(PRESSURE_SIGNAL_CODES) or self._any_active(SENSOR_SIGNAL_CODES):
             self.flow.reset()
-            self._theta.clear()
+            self._n = 0
             return
         self.flow.update(now, p_ch, x_pst, u)
         self._diagnose(now)
@@ -286,12 +287,15 @@ class EcuSupervisor:
         assert self.flow is not None
         par, est = self.params, self.flow
         theta = est.theta
-        self._theta.append(theta.copy())
-        spread = np.ptp(np.array(self._theta), axis=0) if len(self._theta) == self._theta.maxlen else None
+        window = self._theta
+        window[self._n % len(window)] = theta
+        self._n += 1
+        if self._n < len(window):
+            return
         # known: small variance, and steady over the debouncing window (a factor on its way elsewhere, and those
         # correlated with it, would pass through the ranges of other faults)
-        known = [spread is not None and est.sigma(j) < par.flow_sigma_known
-                 and spread[j] <= STEADY_ABS + STEADY_REL * abs(theta[j]) for j in range(5)]
+        steady = (window.max(axis=0) - window.min(axis=0)) <= STEADY_ABS + STEADY_REL * np.abs(theta)
+        known = ((est.sigmas() < par.flow_sigma_known) & steady).tolist()
         c, lo = par.theta_closed, par.theta_clogged
         # the unexplained path: from the supply (a load valve stuck open), to ambient (an exhaust valve open, a leak)
         path = float(theta[4])
@@ -340,7 +344,11 @@ class EcuSupervisor:
             self.memory.report(name, now, result)
 
     def _any_active(self, names: tuple[str, ...]) -> bool:
-        return any(self.memory.active(n) for n in names)
+        codes = self.memory.codes
+        for n in names:
+            if codes[n].active:
+                return True
+        return False
 
     def check(self, now: float) -> None:
         """Timer: both timeouts (a stopped plant sends no samples to check on)."""
@@ -392,9 +400,9 @@ class EcuSupervisor:
             u[0] = u[1] = 0.0
         factors = [self._flow_factor(v) for v in VALVES]
         if any(f < 1.0 for f in factors):
-            areas = self.flow.areas if self.flow is not None else tuple(self.p.A_eff(v) for v in VALVES)
+            a = self._areas
             for j in (0, 2):
-                u[j], u[j + 1] = reallocate(u[j], u[j + 1], areas[j], areas[j + 1], factors[j], factors[j + 1])
+                u[j], u[j + 1] = reallocate(u[j], u[j + 1], a[j], a[j + 1], factors[j], factors[j + 1])
         return u[0], u[1], u[2], u[3]
 
     def _flow_factor(self, valve: str) -> float:
