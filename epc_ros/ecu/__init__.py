@@ -1,5 +1,6 @@
-"""The emulated actuator ECU's fault handling: trouble codes (:mod:`.dtc`) and the monitors
-and reactions around the position controller (:mod:`.supervisor`). Pure Python, no ROS."""
+"""The emulated actuator ECU's fault handling: trouble codes (:mod:`.dtc`), the signal monitors
+(:mod:`.monitors`), the mass-balance flow monitors (:mod:`.residuals`) and the supervisor that runs
+them around the position controller with its reactions (:mod:`.supervisor`). Pure Python, no ROS."""
 
 from .dtc import CLEARED, CodeSpec, Debounce, EventMemory, Report, Status, TroubleCode
 from .supervisor import CODES, REACTIONS, EcuParams, EcuSupervisor, dtc_text

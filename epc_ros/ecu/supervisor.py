@@ -12,7 +12,12 @@ Monitors (times on one monotonic clock [s], the caller's):
   for ``measurement_timeout``, checked on :meth:`EcuSupervisor.check`; passes on the next
   samples as the set-point timeout does;
 - **position out of range** (``P0806-29``) and **pressure out of range** (``P1900-29``): a sample
-  outside the plausible band, counter-debounced (4 samples in a row qualify, 4 good ones pass).
+  outside the plausible band, counter-debounced (4 samples in a row qualify, 4 good ones pass);
+- **rate** (``P0806-27``, ``P1900-27``) and **frozen** (``P0806-2A``, ``P1900-2A``) on every sample
+  (:mod:`epc_ros.ecu.monitors`; what must move is set by :meth:`EcuSupervisor.update`);
+- **flow monitors** (``P1901``-``P1908``: valves stuck closed, clogged, stuck open, a leak, the
+  supply low or lost, a side's flow low) on every :meth:`EcuSupervisor.update`, from the chamber's
+  mass balance (:mod:`epc_ros.ecu.residuals`).
 
 Reactions:
 
@@ -21,10 +26,12 @@ Reactions:
   there; ``exhaust`` overrides the duty cycles with (0, 0, 1, 1): both exhaust valves open, the
   piston returns to its engaged rest at x = 0 (EPC_MODEL.md). Tracking resumes on recovery
   (after ``exhaust`` from a reset law state);
-- a measurement timeout or an implausible position closes all four valves (0, 0, 0, 0): the
-  air stays in the chamber and the piston where it is; no closed loop on a sample that is
-  missing or wrong. An implausible pressure alone is raised, and the loop goes on (the law
-  needs the pressure only through its observer's correction).
+- a measurement timeout or a position out of range, too fast or frozen closes all four valves
+  (0, 0, 0, 0): the air stays in the chamber and the piston where it is; no closed loop on a
+  sample that is missing or wrong. A pressure code stops the flow monitors, and the loop goes on
+  (the law needs the pressure only through its observer's correction);
+- degraded modes (:meth:`EcuSupervisor.command`): a lost supply closes the load valves; a valve
+  stuck closed or clogged has its flow area moved to the other valve of its side (docs/ecu.md).
 """
 
 from __future__ import annotations
@@ -75,7 +82,7 @@ CODES = (
     CodeSpec(0x080531, MEASUREMENT_TIMEOUT, "no plant sample within measurement_timeout"),
     CodeSpec(0x080629, POSITION_RANGE, "x_pst outside [x_plausible_min, x_plausible_max]"),
     CodeSpec(0x190029, PRESSURE_RANGE, "p_ch outside [p_plausible_min, p_plausible_max]"),
-    CodeSpec(0x080627, POSITION_RATE, "|dx_pst/dt| above what the actuator can do (rate_margin x M2's reachable speed)"),
+    CodeSpec(0x080627, POSITION_RATE, "|dx_pst/dt| above what the actuator can do (rate_margin x M2's fastest stroke)"),
     CodeSpec(0x190027, PRESSURE_RATE, "|dp_ch/dt| above what the valves can do (rate_margin x M2's chamber bound)"),
     CodeSpec(0x08062A, POSITION_FROZEN, "x_pst frozen (within x_frozen_band) while the pressure force must move it"),
     CodeSpec(0x19002A, PRESSURE_FROZEN, "p_ch frozen (within p_frozen_band) while the commanded valves must change it"),
@@ -264,14 +271,16 @@ class EcuSupervisor:
     def update(self, now: float, duty: tuple[float, ...], status: Any) -> None:
         """After a law update at ``now``: ``duty`` (sl, bl, se, be) the duty cycles finally commanded (held
         until the next update), ``status`` the controller's :class:`~epc_ros.control.controller.ControllerState`
-        (its v_hat, x_hat). Sets what the frozen monitors expect and runs the flow monitors."""
+        (its v_hat, x_hat; None: at rest at the sample). Sets what the frozen monitors expect and runs the flow
+        monitors."""
         if self._measured is None:
             return
         p_ch, x_pst = self._measured
         par, p, d = self.params, self.p, self.d
         u = tuple(float(v) for v in duty)
         self.frozen["x"].must_move = position_must_move(p, d, p_ch, x_pst, par.frozen_force)
-        rate = commanded_pressure_rate(p, d, self._areas, p_ch, float(status.v_hat), float(status.x_hat), u)
+        v_hat, x_hat = (0.0, x_pst) if status is None else (float(status.v_hat), float(status.x_hat))
+        rate = commanded_pressure_rate(p, d, self._areas, p_ch, v_hat, x_hat, u)
         self.frozen["p"].must_move = abs(rate) > par.frozen_dp
         if self.flow is None:
             return
@@ -336,7 +345,8 @@ class EcuSupervisor:
                     self._report(valve_code(v, "stuck_closed"), now, Report.PREPASSED)
                     self._report(valve_code(v, "clogged"), now, Report.PREPASSED)
                 continue
-            self._report(valve_code(v, "stuck_closed"), now, _verdict((0.5 * lost if side == 0 else -c) <= theta[j] < c))
+            closed = (0.5 * lost if side == 0 else -c) <= theta[j] < c
+            self._report(valve_code(v, "stuck_closed"), now, _verdict(closed))
             self._report(valve_code(v, "clogged"), now, _verdict(c <= theta[j] < lo))
 
     def _report(self, name: str, now: float, result: Report | None) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from ecu_loop import manifested, operating_point, random_profile, run_loop
 
 from epc_ros.control.closed_loop import speed_curves
 from epc_ros.control.profiles import from_knots
@@ -26,8 +27,6 @@ from epc_ros.ecu.supervisor import (
 )
 from epc_ros.faults import parse_scenario
 from epc_ros.models import Disturbances, Parameters, make_model
-
-from ecu_loop import manifested, operating_point, random_profile, run_loop
 
 T_FAULT = 0.5
 PROFILE = from_knots([(0.0, 0.0), (0.1, 0.0), (0.101, 0.010), (0.45, 0.010), (0.75, 0.004), (0.95, 0.004),
@@ -77,7 +76,7 @@ def test_three_implausible_rates_close_the_valves_and_the_law_restarts_after():
     the valves; good samples pass it and the law restarts."""
     ecu = EcuSupervisor()
     x, t = 0.005, 0.0
-    for k in range(5):
+    for _ in range(5):
         ecu.sample(t, 3e5, x)
         t += 1e-3
     ecu.sample(t, 3e5, x + 0.002)
