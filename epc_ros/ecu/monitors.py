@@ -83,10 +83,13 @@ class FrozenMonitor:
     def __init__(self, band: float) -> None:
         self.band = band
         self.must_move = False
+        self.still = False
+        """The last sample stayed within the band (frozen, or at rest: a sample cannot tell)."""
         self._ref: float | None = None
 
     def check(self, y: float) -> Report | None:
-        if self._ref is None or abs(y - self._ref) > self.band:
+        self.still = self._ref is not None and abs(y - self._ref) <= self.band
+        if not self.still:
             self._ref = y
             return Report.PREPASSED
         return Report.PREFAILED if self.must_move else None

@@ -77,6 +77,11 @@ class FlowEstimator:
         """Intervals whose innovation exceeded JUMP variances (each reopened every factor)."""
         """The last interval's mass balance error with the nominal factors [kg/s]."""
 
+    def skip(self, t: float, p_ch: float, x_pst: float, duty: tuple[float, ...]) -> None:
+        """No estimate from the interval ending at ``t`` [s] (a sensor did not move: frozen or at rest); the next
+        one starts here."""
+        self._last = (t, p_ch, x_pst, tuple(duty))
+
     def regressors(self, p_ch: float, duty: tuple[float, ...], dt: float) -> np.ndarray:
         """phi [kg] of the interval: each factor's mass at p_ch [Pa] under ``duty`` for ``dt`` [s]."""
         p, d = self.p, self.d

@@ -288,6 +288,9 @@ class EcuSupervisor:
             self.flow.reset()
             self._n = 0
             return
+        if self.frozen["x"].still or self.frozen["p"].still:
+            self.flow.skip(now, p_ch, x_pst, u)  # a frozen sensor would upset the mass balance
+            return
         self.flow.update(now, p_ch, x_pst, u)
         self._diagnose(now)
 
@@ -346,6 +349,8 @@ class EcuSupervisor:
                     self._report(valve_code(v, "clogged"), now, Report.PREPASSED)
                 continue
             closed = (0.5 * lost if side == 0 else -c) <= theta[j] < c
+            if side == 0 and not (known[1 - j] and theta[1 - j] >= lo) and (closed or theta[j] < lo):
+                continue  # one load valve low, the other not known to pass its flow: it may be the supply
             self._report(valve_code(v, "stuck_closed"), now, _verdict(closed))
             self._report(valve_code(v, "clogged"), now, _verdict(c <= theta[j] < lo))
 

@@ -96,10 +96,10 @@ def test_three_implausible_rates_close_the_valves_and_the_law_restarts_after():
     ("p_ch", PRESSURE_FROZEN, 0.030),
 ])
 def test_a_frozen_sensor_is_detected_within_30_ms_of_its_manifestation(target, code, target_s):
-    """A stuck sensor during a move: its code within 30 ms of the first 0.5 mm / 0.3 bar deviation (a frozen
-    x_pst also upsets the mass balance, the volume seems constant: a side's flow code may come first)."""
+    """A stuck sensor during a move: its code, and no flow code (the flow monitors skip a sample that did not
+    move), within 30 ms of the first 0.5 mm / 0.3 bar deviation."""
     run, t_m = fault_run({"kind": "stuck", "target": target}, t_end=1.0, at=0.72)
-    assert code in run.first and set(run.first) <= {code, LOAD_FLOW_LOW, EXHAUST_FLOW_LOW}, run.first
+    assert set(run.first) == {code}, run.first
     assert t_m is not None and run.first[code] - t_m <= target_s
 
 
