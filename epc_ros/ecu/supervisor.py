@@ -292,12 +292,13 @@ class EcuSupervisor:
             self.flow.skip(now, p_ch, x_pst, u)  # a frozen sensor would upset the mass balance
             return
         self.flow.update(now, p_ch, x_pst, u)
-        self._diagnose(now)
+        self._diagnose(now, p_ch)
 
-    def _diagnose(self, now: float) -> None:
-        """The flow monitors' reports from the flow factors (docs/ecu.md, distinguishable faults)."""
+    def _diagnose(self, now: float, p_ch: float) -> None:
+        """The flow monitors' reports from the flow factors at ``p_ch`` [Pa] (docs/ecu.md, which faults can be
+        told apart)."""
         assert self.flow is not None
-        par, est = self.params, self.flow
+        est = self.flow
         theta = est.theta
         window = self._theta
         window[self._n % len(window)] = theta
@@ -307,11 +308,25 @@ class EcuSupervisor:
         # known: small variance, and steady over the debouncing window (a factor on its way elsewhere, and those
         # correlated with it, would pass through the ranges of other faults)
         steady = (window.max(axis=0) - window.min(axis=0)) <= STEADY_ABS + STEADY_REL * np.abs(theta)
-        known = ((est.sigmas() < par.flow_sigma_known) & steady).tolist()
-        c, lo = par.theta_closed, par.theta_clogged
-        # the unexplained path: from the supply (a load valve stuck open), to ambient (an exhaust valve open, a leak)
-        path = float(theta[4])
-        # a side's path is clear when known to be below a valve's area, or (unknown) estimated below half that
+        known = ((est.sigmas() < self.params.flow_sigma_known) & steady).tolist()
+        clear = self._diagnose_path(now, known)
+        for side, name in ((0, LOAD_FLOW_LOW), (2, EXHAUST_FLOW_LOW)):
+            # the commanded side as a whole: what the data fix while its valves always open together
+            eff = est.side_efficiency(side)
+            if eff is not None and eff[1] < self.params.flow_sigma_known:
+                self._report(name, now, _verdict(eff[0] < self.params.theta_side))
+        # a lost supply reverses the load valves' flow: their factor goes to lost_supply_factor(p_ch) < 0
+        lost = min(est.lost_supply_factor(p_ch), -self.params.theta_closed)
+        supply = self._diagnose_supply(now, known, clear[0], lost)
+        self._diagnose_valves(now, known, clear, lost, supply)
+
+    def _diagnose_path(self, now: float, known: list[bool]) -> dict[int, bool]:
+        """The unexplained path: from the supply (a load valve stuck open), to ambient (an exhaust valve open, a
+        leak). Returns per side (0 load, 2 exhaust) whether its path is clear: known to be below a valve's area,
+        or (unknown) estimated below half that."""
+        par, est = self.params, self.flow
+        assert est is not None
+        path = float(est.theta[4])
         clear = {side: (share < par.stuck_open_area if known[4] else abs(path) < 0.5 * par.stuck_open_area)
                  for side, share in ((0, path), (2, -path))}
         if known[4]:
@@ -321,24 +336,31 @@ class EcuSupervisor:
                 self._report(valve_code(small, "stuck_open"), now, _verdict(par.stuck_open_area <= share < split))
                 self._report(valve_code(big, "stuck_open"), now, _verdict(share >= split))
             self._report(LEAK, now, _verdict(par.leak_area <= -path * est.areas[0] and clear[2]))
-        # the commanded side as a whole: what the data fix while its valves always open together
-        for side, name in ((0, LOAD_FLOW_LOW), (2, EXHAUST_FLOW_LOW)):
-            eff = est.side_efficiency(side)
-            if eff is not None and eff[1] < par.flow_sigma_known:
-                self._report(name, now, _verdict(eff[0] < par.theta_side))
-        # the valves' own flow factors: a valve stuck open passes nothing more when commanded (factor 0),
-        # so a low factor counts only once its side's path is known to be clear
-        # a lost supply reverses the load valves' flow: their factor goes to lost_supply_factor(p_ch) < 0
-        lost = min(est.lost_supply_factor(self._measured[0]), -c) if self._measured is not None else -c
-        reversed_ = any(known[j] and theta[j] < 0.5 * lost for j in (0, 1)) and clear[0]
-        no_load = known[0] and known[1] and theta[0] < c and theta[1] < c and clear[0]
+        return clear
+
+    def _diagnose_supply(self, now: float, known: list[bool], clear: bool, lost: float) -> bool:
+        """Supply lost (a load factor below half of ``lost``, or both below theta_closed) or low (both in
+        [theta_closed, theta_clogged)); whether either is active or indicated now."""
+        assert self.flow is not None
+        par, theta = self.params, self.flow.theta
+        c, lo = par.theta_closed, par.theta_clogged
+        reversed_ = any(known[j] and theta[j] < 0.5 * lost for j in (0, 1)) and clear
+        no_load = known[0] and known[1] and theta[0] < c and theta[1] < c and clear
         if reversed_ or no_load:
             self._report(SUPPLY_LOST, now, Report.PREFAILED)
-        elif (known[0] or known[1]) and clear[0]:
+        elif (known[0] or known[1]) and clear:
             self._report(SUPPLY_LOST, now, Report.PREPASSED)
         low = known[0] and known[1] and c <= min(theta[0], theta[1]) and max(theta[0], theta[1]) < lo
-        self._report(SUPPLY_LOW, now, _verdict(low) if known[0] and known[1] and clear[0] else None)
-        supply = self.memory.active(SUPPLY_LOST) or self.memory.active(SUPPLY_LOW) or reversed_ or low
+        self._report(SUPPLY_LOW, now, _verdict(low) if known[0] and known[1] and clear else None)
+        return self.memory.active(SUPPLY_LOST) or self.memory.active(SUPPLY_LOW) or reversed_ or low
+
+    def _diagnose_valves(self, now: float, known: list[bool], clear: dict[int, bool], lost: float,
+                         supply: bool) -> None:
+        """Each valve's own factor: stuck closed, clogged. A valve stuck open passes nothing more when commanded
+        (factor 0), so a low factor counts only once its side's path is clear."""
+        assert self.flow is not None
+        par, theta = self.params, self.flow.theta
+        c, lo = par.theta_closed, par.theta_clogged
         for j, v in enumerate(VALVES):
             side = 0 if j < 2 else 2
             if not known[j] or (side == 0 and supply):
