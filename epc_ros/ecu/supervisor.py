@@ -137,7 +137,7 @@ class EcuParams:
     frozen_samples: int = spec(10, "-", "count", "frozen samples in a row, while it must move, that raise the code")
     frozen_force: float = spec(200.0, "N", "nonneg", "x_pst must move: the pressure force beyond the clutch load "
                                "exceeds the friction bound by this")
-    frozen_dp: float = spec(2e5, "Pa/s", "pos", "p_ch must move: M2's pressure rate under the commanded valves "
+    frozen_dp: float = spec(2e4, "Pa/s", "pos", "p_ch must move: M2's pressure rate under the commanded valves "
                             "exceeds this")
     flow_monitors: str = _choice("on", ("on", "off"), "the mass-balance monitors of valves, leak and supply "
                                  "(off for a plant whose valves M1 does not model: M0)")
