@@ -58,18 +58,24 @@ def rate_bounds(p: Parameters, d: Disturbances, p_sup_max: float, margin: float)
 
 
 class RateMonitor:
-    """|dy/dt| between two samples against ``bound`` [unit/s]: PREFAILED above, else PREPASSED."""
+    """|dy/dt| between two samples against ``bound`` [unit/s]: PREFAILED above, else PREPASSED.
 
-    def __init__(self, bound: float) -> None:
+    The interval counts as at least ``dt_min`` [s]: samples received in a burst (their receipt
+    times close together) each still carry a plant step's change.
+    """
+
+    def __init__(self, bound: float, dt_min: float) -> None:
         self.bound = bound
+        self.dt_min = dt_min
         self._last: tuple[float, float] | None = None
 
     def check(self, t: float, y: float) -> Report | None:
-        """The report for sample ``y`` at ``t`` [s] (None: the first sample, or no time passed)."""
+        """The report for sample ``y`` at ``t`` [s] (None: the first sample)."""
         last, self._last = self._last, (t, y)
-        if last is None or t <= last[0]:
+        if last is None:
             return None
-        return Report.PREFAILED if abs(y - last[1]) > self.bound * (t - last[0]) else Report.PREPASSED
+        dt = max(t - last[0], self.dt_min)
+        return Report.PREFAILED if abs(y - last[1]) > self.bound * dt else Report.PREPASSED
 
 
 class FrozenMonitor:

@@ -131,6 +131,8 @@ class EcuParams:
     p_sup_max: float = spec(1.0e6, "Pa", "pos", "highest supply pressure the rate bounds assume (absolute)")
     rate_margin: float = spec(2.0, "-", "pos", "rate bounds: this times the model's fastest stroke and pressure rate")
     rate_samples: int = spec(3, "-", "count", "samples in a row beyond a rate bound that raise its code")
+    rate_dt_min: float = spec(1e-3, "s", "nonneg", "shortest interval a rate is taken over (samples received in a "
+                              "burst each carry a plant step's change: the plant's step)")
     x_frozen_band: float = spec(0.0, "m", "nonneg", "x_pst within this of where it stood counts as frozen "
                                 "(0: bit-identical; one sensor resolution step)")
     p_frozen_band: float = spec(0.0, "Pa", "nonneg", "p_ch within this counts as frozen (0: bit-identical)")
@@ -218,7 +220,7 @@ class EcuSupervisor:
         self._areas = tuple(p.A_eff(v) for v in VALVES)
         par = self.params
         bounds = rate_bounds(p, d, par.p_sup_max, par.rate_margin)
-        self.rate = {"x": RateMonitor(bounds.v_max), "p": RateMonitor(bounds.dp_max)}
+        self.rate = {"x": RateMonitor(bounds.v_max, par.rate_dt_min), "p": RateMonitor(bounds.dp_max, par.rate_dt_min)}
         self.frozen = {"x": FrozenMonitor(par.x_frozen_band), "p": FrozenMonitor(par.p_frozen_band)}
         self.flow = FlowEstimator(p, d, par.flow_q, par.flow_r) if par.flow_monitors == "on" else None
         self._theta = np.zeros((par.residual_samples, 5))  # the flow factors over the debouncing window

@@ -57,12 +57,13 @@ def test_the_rate_bounds_hold_the_open_loop_stroke_at_full_supply():
 
 
 def test_rate_and_frozen_monitors_report_per_sample():
-    """A step beyond the bound is PREFAILED, within it PREPASSED; a frozen value is PREFAILED only while
-    it must move and PREPASSED once it moves."""
-    rate = RateMonitor(0.1)
+    """A step beyond the bound is PREFAILED, within it PREPASSED (over at least dt_min: a burst of samples);
+    a frozen value is PREFAILED only while it must move and PREPASSED once it moves."""
+    rate = RateMonitor(0.1, 1e-3)
     assert rate.check(0.0, 0.0) is None
     assert rate.check(1e-3, 0.5e-4) is Report.PREPASSED
     assert rate.check(2e-3, 0.5e-4 + 2e-4) is Report.PREFAILED
+    assert rate.check(2.1e-3, 0.5e-4 + 2e-4 + 0.9e-4) is Report.PREPASSED  # a burst: one step's change
     frozen = FrozenMonitor(0.0)
     assert frozen.check(1.0) is Report.PREPASSED
     assert frozen.check(1.0) is None
