@@ -9,6 +9,7 @@ operating_points:
   T_amb: [263.0, 313.0]
   U_sup: [12.0, 24.0]
 ecu:
+  flow_monitors: "on"  # M1 plant, the operating point told: the ECU's model matches
   timeout_reaction: safe_position
 faults:
   - {kind: stuck_closed, target: [sl, bl, se, be], at: 0.4}

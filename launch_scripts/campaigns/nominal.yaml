@@ -8,3 +8,5 @@ operating_points:
   p_sup: [6.0e5, 7.0e5, 8.0e5, 9.0e5, 10.0e5]
   T_amb: [263.0, 288.0, 313.0]
   U_sup: [12.0, 24.0]
+ecu:
+  flow_monitors: "on"  # M1 plant, the operating point told: the ECU's model matches

@@ -23,15 +23,17 @@ def m1():
     return make_model("M1")
 
 
+@pytest.mark.parametrize("flow", ["off", "on"])
 @pytest.mark.parametrize("profile, timing", [
     (clutch_ramps(), {}),
     (random_profile(7, 1.5), {}),
     (random_profile(8, 1.5), {"delay": 0.002, "jitter": 0.0005, "seed": 3}),
 ])
-def test_without_codes_the_ecu_loop_equals_the_plain_loop_bit_for_bit(m1, profile, timing):
+def test_without_codes_the_ecu_loop_equals_the_plain_loop_bit_for_bit(m1, profile, timing, flow):
     t_end = min(profile.t_end, 1.5)
     plain = run_closed_loop(m1, PositionController(ControllerParams()), profile, t_end, **timing)
-    ecu = run_closed_loop(m1, PositionController(ControllerParams()), profile, t_end, ecu=EcuParams(), **timing)
+    ecu = run_closed_loop(m1, PositionController(ControllerParams()), profile, t_end,
+                          ecu=EcuParams(flow_monitors=flow), **timing)
     assert not [c for c in ecu.codes if c.status & Status.TEST_FAILED]
     assert not ecu.reacting.any()
     for name in FIELDS:
