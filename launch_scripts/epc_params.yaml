@@ -1,6 +1,6 @@
 # Parameters of the epc_ros nodes in the standard ROS 2 --params-file format.
 # Use: epc-plant --ros-args --params-file launch_scripts/epc_params.yaml [-p name:=value ...]
-# (-p after the file overrides it). Units SI; see docs/nodes.md for every parameter.
+# (-p after the file overrides it). Units SI; see docs/parameters.md for every parameter.
 epc_plant:
   ros__parameters:
     model: M0                 # M0 | M1 | M2
@@ -27,7 +27,7 @@ epc_controller:
     lockstep: false           # count step times, n-th x_ref for step n (lockstep closed loop)
     rate_hz: 1000.0           # the plant's step rate [Hz]
     republish_period: 0.1     # real time: all four duty cycles again after this long [s]
-    # every ControllerParams field (docs/nodes.md, epc_controller), e.g. lambda_c: 70.0
+    # every ControllerParams field (docs/controller_parameters.md), e.g. lambda_c: 70.0
     # t_preview: 0.1          # set-point preview [s]: subscribes epc/x_ref_preview (replay preview: 0.1)
 
 epc_evaluator:

@@ -1,2 +1,2 @@
 """The step protocol in one ROS-free place: real-time deadlines and catch-up, lockstep
-pairing, step stamping (see docs/nodes.md, "Timing"). Nodes call these; tests script them."""
+pairing, step stamping (see docs/realtime.md). Nodes call these; tests script them."""

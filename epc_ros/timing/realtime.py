@@ -111,7 +111,7 @@ def make_realtime(priority: int, *, lock_memory: bool = False, cpu_affinity: Seq
         if not may_use_fifo(priority):
             soft, _ = resource.getrlimit(resource.RLIMIT_RTPRIO)
             notes.append(f"thread_priority={priority}: not permitted (no CAP_SYS_NICE, RLIMIT_RTPRIO {soft}; see "
-                         "docs/nodes.md 'Real-time scheduling'); on the normal scheduler")
+                         "docs/realtime.md 'Real-time scheduling'); on the normal scheduler")
         else:
             param = os.sched_param(priority)
             try:

@@ -120,7 +120,7 @@ def test_qos_override_decides_whether_a_best_effort_sensor_matches(graph):
 
 def test_real_time_inputs_are_best_effort_and_lockstep_inputs_reliable(graph):
     """The newest value is what a real-time input needs; a reliable reader would hold every later
-    sample behind a lost one until the writer's next heartbeat (docs/nodes.md, "Topics and QoS")."""
+    sample behind a lost one until the writer's next heartbeat (docs/topics.md, "Topics and QoS")."""
     graph.add(PlantNode, model="M1", wait_for_subscribers=1)
     graph.add(ControllerNode)
     graph.add(ControllerNode, namespace="/ls", lockstep=True)
@@ -138,20 +138,29 @@ def test_real_time_inputs_are_best_effort_and_lockstep_inputs_reliable(graph):
     assert reliability("/ls" + topics.X_REF)["epc_controller"] == ReliabilityPolicy.RELIABLE
 
 
-DOC_TABLES = ((PlantConfig, RealtimeConfig, Disturbances), (ControllerNodeConfig, RealtimeConfig), (ControllerParams,),
-              (EcuParams,), (EvaluatorConfig,), (ReplayConfig,))
-"""The config classes of each parameter table of docs/nodes.md, in order."""
+ROOT = Path(__file__).resolve().parents[2]
+DOC_TABLES = {"parameters.md": ((PlantConfig, RealtimeConfig, Disturbances), (EvaluatorConfig,), (ReplayConfig,)),
+              "controller_parameters.md": ((ControllerNodeConfig, RealtimeConfig), (ControllerParams,), (EcuParams,))}
+"""The config classes of each parameter table of each page in docs/, in order."""
 DOC_EXTRA = {"faults.<id>.active"}
 """Parameters declared per entry of a file, not from a config field."""
 DOC_SUMMARISED = {(EvaluatorConfig, "bag"), (EvaluatorConfig, "topics"), (ReplayConfig, "topics")}
 """Fields whose default (a time stamp) or choices (every topic name) the docs summarise."""
 
 
-def test_docs_parameter_tables_are_the_field_schema():
-    """Each parameter table of docs/nodes.md lists exactly its configs' fields, each row with the
+def test_every_parameter_table_in_docs_is_held_to_the_schema():
+    """No page of docs/ (or the README) has a parameter table that DOC_TABLES does not check."""
+    pages = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    with_tables = {p.name for p in pages if re.search(r"^\| parameter \| default \|", p.read_text(), re.M)}
+    assert with_tables == set(DOC_TABLES)
+
+
+@pytest.mark.parametrize("page", DOC_TABLES)
+def test_docs_parameter_tables_are_the_field_schema(page):
+    """Each parameter table of the page lists exactly its configs' fields, each row with the
     default, unit, range or choices and read-only flag the schema gives (``table_row``); a row
     naming several fields summarises them."""
-    text = (Path(__file__).resolve().parents[2] / "docs" / "nodes.md").read_text()
+    text = (ROOT / "docs" / page).read_text()
     tables: list[list[str]] = []
     inside = False
     for line in text.splitlines():
@@ -162,8 +171,8 @@ def test_docs_parameter_tables_are_the_field_schema():
             tables[-1].append(line)
         elif not line.startswith("|"):
             inside = False
-    assert len(tables) == len(DOC_TABLES)
-    for rows, classes in zip(tables, DOC_TABLES):
+    assert len(tables) == len(DOC_TABLES[page])
+    for rows, classes in zip(tables, DOC_TABLES[page]):
         named = {name: row for row in rows for name in re.findall(r"`([^`]+)`", row.split("|")[1])}
         fields = {f.name: (cls, f) for cls in classes for f in dataclasses.fields(cls)}
         assert set(named) == set(fields) | (DOC_EXTRA & set(named)), (classes, set(named) ^ set(fields))
