@@ -167,7 +167,10 @@ def run_closed_loop(
     u_now = np.zeros(4)  # valves closed until the first command acts
     pending: deque[int] = deque()  # samples whose duty cycles have not acted yet
     t_preview = controller.params.t_preview  # the profile is known ahead: the controller gets x_ref(s_k + T)
-    task = None if ecu is None else EcuTask(controller, EcuSupervisor(ecu), started=not reset_controller)
+    # the ECU is told the plant's operating point (supply pressure, temperature, voltage), as a vehicle's
+    # sensors tell it; its valves are the controller's model
+    supervisor = None if ecu is None else EcuSupervisor(ecu, p=controller.p, d=model.d)
+    task = None if supervisor is None else EcuTask(controller, supervisor, started=not reset_controller)
     codes = None if task is None else CodeLog(task.supervisor.memory)
     reacting = np.zeros(n if task is not None else 0, dtype=bool)
     sent_t, sent_x = -math.inf, math.nan  # the last set-point sent to the ECU

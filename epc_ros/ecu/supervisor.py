@@ -12,7 +12,12 @@ Monitors (times on one monotonic clock [s], the caller's):
   for ``measurement_timeout``, checked on :meth:`EcuSupervisor.check`; passes on the next
   samples as the set-point timeout does;
 - **position out of range** (``P0806-29``) and **pressure out of range** (``P1900-29``): a sample
-  outside the plausible band, counter-debounced (4 samples in a row qualify, 4 good ones pass).
+  outside the plausible band, counter-debounced (4 samples in a row qualify, 4 good ones pass);
+- **rate** (``P0806-27``, ``P1900-27``) and **frozen** (``P0806-2A``, ``P1900-2A``) on every sample
+  (:mod:`epc_ros.ecu.monitors`; what must move is set by :meth:`EcuSupervisor.update`);
+- **flow monitors** (``P1901``-``P1908``: valves stuck closed, clogged, stuck open, a leak, the
+  supply low or lost, a side's flow low) on every :meth:`EcuSupervisor.update`, from the chamber's
+  mass balance (:mod:`epc_ros.ecu.residuals`).
 
 Reactions:
 
@@ -21,10 +26,12 @@ Reactions:
   there; ``exhaust`` overrides the duty cycles with (0, 0, 1, 1): both exhaust valves open, the
   piston returns to its engaged rest at x = 0 (EPC_MODEL.md). Tracking resumes on recovery
   (after ``exhaust`` from a reset law state);
-- a measurement timeout or an implausible position closes all four valves (0, 0, 0, 0): the
-  air stays in the chamber and the piston where it is; no closed loop on a sample that is
-  missing or wrong. An implausible pressure alone is raised, and the loop goes on (the law
-  needs the pressure only through its observer's correction).
+- a measurement timeout or a position out of range, too fast or frozen closes all four valves
+  (0, 0, 0, 0): the air stays in the chamber and the piston where it is; no closed loop on a
+  sample that is missing or wrong. A pressure code stops the flow monitors, and the loop goes on
+  (the law needs the pressure only through its observer's correction);
+- degraded modes (:meth:`EcuSupervisor.command`): a lost supply closes the load valves; a valve
+  stuck closed or clogged has its flow area moved to the other valve of its side (docs/ecu.md).
 """
 
 from __future__ import annotations
@@ -35,8 +42,11 @@ from typing import Any
 
 import numpy as np
 
+from ..models.parameters import VALVES, Disturbances, Parameters
 from ..schema import ParameterError, spec, validate_settings
 from .dtc import CodeSpec, Debounce, EventMemory, Report
+from .monitors import FrozenMonitor, RateMonitor, commanded_pressure_rate, position_must_move, rate_bounds
+from .residuals import FlowEstimator
 
 Duty = Sequence[float] | np.ndarray
 """Duty cycles (sl, bl, se, be) in [0, 1]."""
@@ -48,14 +58,51 @@ CLOSED = (0.0, 0.0, 0.0, 0.0)
 
 SETPOINT_TIMEOUT, MEASUREMENT_TIMEOUT = "setpoint_timeout", "measurement_timeout"
 POSITION_RANGE, PRESSURE_RANGE = "position_range", "pressure_range"
+POSITION_RATE, PRESSURE_RATE = "position_rate", "pressure_rate"
+POSITION_FROZEN, PRESSURE_FROZEN = "position_frozen", "pressure_frozen"
+LEAK, SUPPLY_LOW, SUPPLY_LOST = "chamber_leak", "supply_low", "supply_lost"
+LOAD_FLOW_LOW, EXHAUST_FLOW_LOW = "load_flow_low", "exhaust_flow_low"
+VALVE_FAULTS = ("stuck_closed", "stuck_open", "clogged")
+STEADY_ABS, STEADY_REL = 0.05, 0.1
+"""A flow factor is steady when it moved by at most STEADY_ABS + STEADY_REL |theta| over the
+last ``residual_samples`` updates."""
+
+
+def valve_code(valve: str, fault: str) -> str:
+    """The name of a valve's code: ``valve_code("sl", "stuck_closed")`` -> ``"sl_stuck_closed"``."""
+    return f"{valve}_{fault}"
+
+
+_VALVE_FTB = {"stuck_closed": 0x73, "stuck_open": 0x72, "clogged": 0x92}
+_VALVE_TEXT = {"stuck_closed": "passes (almost) nothing when commanded open (flow factor < theta_closed)",
+               "stuck_open": "passes its flow when commanded closed (an unexplained path of its area)",
+               "clogged": "passes less than theta_clogged of its flow (flow factor in [theta_closed, theta_clogged))"}
+SENSOR_SIGNAL_CODES = (POSITION_RANGE, POSITION_RATE, POSITION_FROZEN)
+"""The position sensor's codes: each closes the valves (the law has no usable x_pst)."""
+PRESSURE_SIGNAL_CODES = (PRESSURE_RANGE, PRESSURE_RATE, PRESSURE_FROZEN)
+"""The pressure sensor's codes: each suspends the flow monitors (their mass balance needs p_ch)."""
 CODES = (
     CodeSpec(0xC10187, SETPOINT_TIMEOUT, "no set-point (epc/x_ref) within setpoint_timeout"),
     CodeSpec(0x080531, MEASUREMENT_TIMEOUT, "no plant sample within measurement_timeout"),
     CodeSpec(0x080629, POSITION_RANGE, "x_pst outside [x_plausible_min, x_plausible_max]"),
     CodeSpec(0x190029, PRESSURE_RANGE, "p_ch outside [p_plausible_min, p_plausible_max]"),
+    CodeSpec(0x080627, POSITION_RATE, "|dx_pst/dt| above what the actuator can do (rate_margin x M2's fastest stroke)"),
+    CodeSpec(0x190027, PRESSURE_RATE, "|dp_ch/dt| above what the valves can do (rate_margin x M2's chamber bound)"),
+    CodeSpec(0x08062A, POSITION_FROZEN, "x_pst frozen (within x_frozen_band) while the pressure force must move it"),
+    CodeSpec(0x19002A, PRESSURE_FROZEN, "p_ch frozen (within p_frozen_band) while the commanded valves must change it"),
+    *(CodeSpec(((0x1901 + j) << 8) | _VALVE_FTB[fault], valve_code(v, fault), f"valve {v} {_VALVE_TEXT[fault]}")
+      for j, v in enumerate(VALVES) for fault in VALVE_FAULTS),
+    CodeSpec(0x190592, LEAK, "the chamber loses air to ambient through a path of area >= leak_area"),
+    CodeSpec(0x190692, SUPPLY_LOW, "both load valves pass less than theta_clogged: supply pressure low"),
+    CodeSpec(0x190693, SUPPLY_LOST, "a load valve's flow reversed or both pass nothing: supply lost"),
+    CodeSpec(0x190792, LOAD_FLOW_LOW, "the commanded load valves' net flow below theta_clogged of M1's (not yet "
+             "isolated: a load valve, the supply, or an exhaust path)"),
+    CodeSpec(0x190892, EXHAUST_FLOW_LOW, "the commanded exhaust valves' net outflow below theta_clogged of M1's "
+             "(not yet isolated: an exhaust valve, or an inflow path)"),
 )
 """The codes (timeouts: their FDC step is set from ``recovery_setpoints``; ranges: 4 samples
-qualify, 4 pass)."""
+qualify, 4 pass; rates: ``rate_samples``; frozen: ``frozen_samples``; flow monitors:
+``residual_samples``)."""
 
 
 def dtc_text(number: int) -> str:
@@ -85,6 +132,36 @@ class EcuParams:
     x_plausible_max: float = spec(0.031, "m", "any", "highest plausible x_pst (the upper stop 30 mm, plus 1 mm)")
     p_plausible_min: float = spec(1e4, "Pa", "nonneg", "lowest plausible absolute p_ch")
     p_plausible_max: float = spec(2.5e6, "Pa", "pos", "highest plausible absolute p_ch")
+    p_sup_max: float = spec(1.0e6, "Pa", "pos", "highest supply pressure the rate bounds assume (absolute)")
+    rate_margin: float = spec(2.0, "-", "pos", "rate bounds: this times the model's fastest stroke and pressure rate")
+    rate_samples: int = spec(3, "-", "count", "samples in a row beyond a rate bound that raise its code")
+    rate_dt_min: float = spec(1e-3, "s", "nonneg", "shortest interval a rate is taken over (samples received in a "
+                              "burst each carry a plant step's change: the plant's step)")
+    x_frozen_band: float = spec(0.0, "m", "nonneg", "x_pst within this of where it stood counts as frozen "
+                                "(0: bit-identical; one sensor resolution step)")
+    p_frozen_band: float = spec(0.0, "Pa", "nonneg", "p_ch within this counts as frozen (0: bit-identical)")
+    frozen_samples: int = spec(10, "-", "count", "frozen samples in a row, while it must move, that raise the code")
+    frozen_force: float = spec(200.0, "N", "nonneg", "x_pst must move: the pressure force beyond the clutch load "
+                               "exceeds the friction bound by this")
+    frozen_dp: float = spec(2e4, "Pa/s", "pos", "p_ch must move: M2's pressure rate under the commanded valves "
+                            "exceeds this")
+    flow_monitors: str = _choice("off", ("on", "off"), "the mass-balance monitors of valves, leak and supply: on "
+                                 "where the ECU's model (M1's valves, the operating point) matches the plant "
+                                 "(not M0's valves)")
+    flow_q: float = spec(0.5, "1/sqrt(s)", "pos", "random-walk intensity of the flow factors (how fast they follow)")
+    flow_r: float = spec(1e-8, "kg", "pos", "std of one interval's chamber mass balance error")
+    flow_sigma_known: float = spec(0.2, "-", "pos", "a flow factor with a std below this is known (its monitors "
+                                   "report)")
+    theta_closed: float = spec(0.25, "-", "pos", "a valve's flow factor below this: stuck closed (a load valve's "
+                               "below half a lost supply's factor, or both load valves below it: supply lost)")
+    theta_clogged: float = spec(0.6, "-", "pos", "a valve's flow factor below this: clogged (both load valves: "
+                                "supply low)")
+    theta_side: float = spec(0.9, "-", "pos", "the commanded side's net flow below this share of M1's raises its "
+                             "flow code (load_flow_low, exhaust_flow_low)")
+    stuck_open_area: float = spec(0.5, "-", "pos", "an unexplained path of this many small-valve areas or more is "
+                                  "a valve stuck open (below: a leak)")
+    leak_area: float = spec(5e-8, "m^2", "pos", "smallest unexplained path to ambient raised as a leak")
+    residual_samples: int = spec(10, "-", "count", "flow monitor reports in a row that raise (or pass) its code")
 
     def __post_init__(self) -> None:
         validate_settings(self)
@@ -94,13 +171,21 @@ class EcuParams:
             raise ParameterError(f"p_plausible_min={self.p_plausible_min!r} [Pa] must be < p_plausible_max")
         if not self.x_plausible_min <= self.safe_position <= self.x_plausible_max:
             raise ParameterError(f"safe_position={self.safe_position!r} [m] must lie within the plausible positions")
+        if not self.theta_closed < self.theta_clogged:
+            raise ParameterError(f"theta_closed={self.theta_closed!r} must be < theta_clogged={self.theta_clogged!r}")
 
 
 class EcuSupervisor:
-    """Monitors, trouble codes and reactions; see the module docstring."""
+    """Monitors, trouble codes and reactions; see the module docstring.
 
-    def __init__(self, params: EcuParams | None = None, *, timeouts: bool = True) -> None:
+    ``p``, ``d``: the controller's model of the plant (the bounds and the flow monitors use it).
+    """
+
+    def __init__(self, params: EcuParams | None = None, *, timeouts: bool = True, p: Parameters | None = None,
+                 d: Disturbances | None = None) -> None:
         self.memory = EventMemory(CODES)
+        self.p, self.d = p or Parameters(), d or Disturbances()
+        self.flow: FlowEstimator | None = None
         self.reconfigure(params or EcuParams())
         self.timeouts = timeouts
         """False: the timeout monitors are off (lockstep: set-points and samples come per step)."""
@@ -108,6 +193,7 @@ class EcuSupervisor:
         self.last_sample: float | None = None
         self._x_ref: float | None = None
         self._fallback: tuple[float, float] | None = None  # (time, set-point) at the timeout
+        self._measured: tuple[float, float] | None = None  # the last sample's (p_ch, x_pst)
         self.needs_reset = False
         """True once an overriding reaction ended: the law should restart from the measurement."""
 
@@ -116,8 +202,34 @@ class EcuSupervisor:
         self.params = params
         step = -(-128 // params.recovery_setpoints)
         for name in (SETPOINT_TIMEOUT, MEASUREMENT_TIMEOUT):
-            code = self.memory.codes[name]
-            code.spec = replace(code.spec, debounce=Debounce(step, step))
+            self._debounce(name, Debounce(step, step))
+        for names, n in (((POSITION_RATE, PRESSURE_RATE), params.rate_samples),
+                         ((POSITION_FROZEN, PRESSURE_FROZEN), params.frozen_samples),
+                         (self._flow_codes(), params.residual_samples)):
+            for name in names:
+                self._debounce(name, Debounce(-(-128 // n), -(-128 // n)))
+        self.set_model(self.p, self.d)
+
+    def set_model(self, p: Parameters, d: Disturbances) -> None:
+        """The controller's model of the plant changed (e.g. its disturbances): new bounds, flow monitors restart."""
+        self.p, self.d = p, d
+        self._areas = tuple(p.A_eff(v) for v in VALVES)
+        par = self.params
+        bounds = rate_bounds(p, d, par.p_sup_max, par.rate_margin)
+        self.rate = {"x": RateMonitor(bounds.v_max, par.rate_dt_min), "p": RateMonitor(bounds.dp_max, par.rate_dt_min)}
+        self.frozen = {"x": FrozenMonitor(par.x_frozen_band), "p": FrozenMonitor(par.p_frozen_band)}
+        self.flow = FlowEstimator(p, d, par.flow_q, par.flow_r) if par.flow_monitors == "on" else None
+        self._theta = np.zeros((par.residual_samples, 5))  # the flow factors over the debouncing window
+        self._n = 0
+
+    def _debounce(self, name: str, debounce: Debounce) -> None:
+        code = self.memory.codes[name]
+        code.spec = replace(code.spec, debounce=debounce)
+
+    @staticmethod
+    def _flow_codes() -> tuple[str, ...]:
+        return (*(valve_code(v, f) for v in VALVES for f in VALVE_FAULTS), LEAK, SUPPLY_LOW, SUPPLY_LOST,
+                LOAD_FLOW_LOW, EXHAUST_FLOW_LOW)
 
     # -- inputs
     def setpoint(self, now: float, x_ref: float) -> None:
@@ -131,19 +243,147 @@ class EcuSupervisor:
         self._x_ref = x_ref
 
     def sample(self, now: float, p_ch: float, x_pst: float) -> None:
-        """A plant sample arrived at ``now``: range monitors, and the set-point timeout."""
-        p = self.params
-        if self.timeouts and self.memory.active(MEASUREMENT_TIMEOUT):
-            self.memory.report(MEASUREMENT_TIMEOUT, now, Report.PREPASSED)
-            self.needs_reset |= not self.memory.active(MEASUREMENT_TIMEOUT)
+        """A plant sample arrived at ``now``: range, rate and frozen monitors, and the set-point timeout."""
+        p, m = self.params, self.memory
+        if self.timeouts and m.active(MEASUREMENT_TIMEOUT):
+            m.report(MEASUREMENT_TIMEOUT, now, Report.PREPASSED)
+            self.needs_reset |= not m.active(MEASUREMENT_TIMEOUT)
         self.last_sample = now
-        was = self.memory.active(POSITION_RANGE)
-        self.memory.report(POSITION_RANGE, now, Report.PREPASSED if p.x_plausible_min <= x_pst <= p.x_plausible_max
-                           else Report.PREFAILED)
-        self.needs_reset |= was and not self.memory.active(POSITION_RANGE)
-        self.memory.report(PRESSURE_RANGE, now, Report.PREPASSED if p.p_plausible_min <= p_ch <= p.p_plausible_max
-                           else Report.PREFAILED)
+        self._measured = (p_ch, x_pst)
+        was_x = self._any_active(SENSOR_SIGNAL_CODES)
+        was_p = self._any_active(PRESSURE_SIGNAL_CODES)
+        m.report(POSITION_RANGE, now, Report.PREPASSED if p.x_plausible_min <= x_pst <= p.x_plausible_max
+                 else Report.PREFAILED)
+        m.report(PRESSURE_RANGE, now, Report.PREPASSED if p.p_plausible_min <= p_ch <= p.p_plausible_max
+                 else Report.PREFAILED)
+        for key, name, y in (("x", POSITION_RATE, x_pst), ("p", PRESSURE_RATE, p_ch)):
+            self._report(name, now, self.rate[key].check(now, y))
+        for key, name, y in (("x", POSITION_FROZEN, x_pst), ("p", PRESSURE_FROZEN, p_ch)):
+            self._report(name, now, self.frozen[key].check(y))
+        self.needs_reset |= was_x and not self._any_active(SENSOR_SIGNAL_CODES)
+        if was_p and not self._any_active(PRESSURE_SIGNAL_CODES) and self.flow is not None:
+            self.flow.reset()  # its last interval spans the bad samples
+            self._n = 0
         self._check_setpoint(now, x_pst)
+
+    def update(self, now: float, duty: Duty, status: Any) -> None:
+        """After a law update at ``now``: ``duty`` (sl, bl, se, be) the duty cycles finally commanded (held
+        until the next update), ``status`` the controller's :class:`~epc_ros.control.controller.ControllerState`
+        (its v_hat, x_hat; None: at rest at the sample). Sets what the frozen monitors expect and runs the flow
+        monitors."""
+        if self._measured is None:
+            return
+        p_ch, x_pst = self._measured
+        par, p, d = self.params, self.p, self.d
+        u = tuple(float(v) for v in duty)
+        self.frozen["x"].must_move = position_must_move(p, d, p_ch, x_pst, par.frozen_force)
+        v_hat, x_hat = (0.0, x_pst) if status is None else (float(status.v_hat), float(status.x_hat))
+        rate = commanded_pressure_rate(p, d, self._areas, p_ch, v_hat, x_hat, u)
+        self.frozen["p"].must_move = abs(rate) > par.frozen_dp
+        if self.flow is None:
+            return
+        if self._any_active(PRESSURE_SIGNAL_CODES) or self._any_active(SENSOR_SIGNAL_CODES):
+            self.flow.reset()
+            self._n = 0
+            return
+        if self.frozen["x"].still or self.frozen["p"].still:
+            self.flow.skip(now, p_ch, x_pst, u)  # a frozen sensor would upset the mass balance
+            return
+        self.flow.update(now, p_ch, x_pst, u)
+        self._diagnose(now, p_ch)
+
+    def _diagnose(self, now: float, p_ch: float) -> None:
+        """The flow monitors' reports from the flow factors at ``p_ch`` [Pa] (docs/ecu.md, which faults can be
+        told apart)."""
+        assert self.flow is not None
+        est = self.flow
+        theta = est.theta
+        window = self._theta
+        window[self._n % len(window)] = theta
+        self._n += 1
+        if self._n < len(window):
+            return
+        # known: small variance, and steady over the debouncing window (a factor on its way elsewhere, and those
+        # correlated with it, would pass through the ranges of other faults)
+        steady = (window.max(axis=0) - window.min(axis=0)) <= STEADY_ABS + STEADY_REL * np.abs(theta)
+        known = ((est.sigmas() < self.params.flow_sigma_known) & steady).tolist()
+        clear = self._diagnose_path(now, known)
+        for side, name in ((0, LOAD_FLOW_LOW), (2, EXHAUST_FLOW_LOW)):
+            # the commanded side as a whole: what the data fix while its valves always open together
+            eff = est.side_efficiency(side)
+            if eff is not None and eff[1] < self.params.flow_sigma_known:
+                self._report(name, now, _verdict(eff[0] < self.params.theta_side))
+        # a lost supply reverses the load valves' flow: their factor goes to lost_supply_factor(p_ch) < 0
+        lost = min(est.lost_supply_factor(p_ch), -self.params.theta_closed)
+        supply = self._diagnose_supply(now, known, clear[0], lost)
+        self._diagnose_valves(now, known, clear, lost, supply)
+
+    def _diagnose_path(self, now: float, known: list[bool]) -> dict[int, bool]:
+        """The unexplained path: from the supply (a load valve stuck open), to ambient (an exhaust valve open, a
+        leak). Returns per side (0 load, 2 exhaust) whether its path is clear: known to be below a valve's area,
+        or (unknown) estimated below half that."""
+        par, est = self.params, self.flow
+        assert est is not None
+        path = float(est.theta[4])
+        clear = {side: (share < par.stuck_open_area if known[4] else abs(path) < 0.5 * par.stuck_open_area)
+                 for side, share in ((0, path), (2, -path))}
+        if known[4]:
+            for side, small, big in ((0, "sl", "bl"), (2, "se", "be")):
+                share = path if side == 0 else -path
+                split = 0.5 * (1.0 + est.areas[side + 1] / est.areas[side])  # between the small and the big valve
+                self._report(valve_code(small, "stuck_open"), now, _verdict(par.stuck_open_area <= share < split))
+                self._report(valve_code(big, "stuck_open"), now, _verdict(share >= split))
+            self._report(LEAK, now, _verdict(par.leak_area <= -path * est.areas[0] and clear[2]))
+        return clear
+
+    def _diagnose_supply(self, now: float, known: list[bool], clear: bool, lost: float) -> bool:
+        """Supply lost (a load factor below half of ``lost``, or both below theta_closed) or low (both in
+        [theta_closed, theta_clogged)); whether either is active or indicated now."""
+        assert self.flow is not None
+        par, theta = self.params, self.flow.theta
+        c, lo = par.theta_closed, par.theta_clogged
+        reversed_ = any(known[j] and theta[j] < 0.5 * lost for j in (0, 1)) and clear
+        no_load = known[0] and known[1] and theta[0] < c and theta[1] < c and clear
+        if reversed_ or no_load:
+            self._report(SUPPLY_LOST, now, Report.PREFAILED)
+        elif (known[0] or known[1]) and clear:
+            self._report(SUPPLY_LOST, now, Report.PREPASSED)
+        low = known[0] and known[1] and c <= min(theta[0], theta[1]) and max(theta[0], theta[1]) < lo
+        self._report(SUPPLY_LOW, now, _verdict(low) if known[0] and known[1] and clear else None)
+        return self.memory.active(SUPPLY_LOST) or self.memory.active(SUPPLY_LOW) or reversed_ or low
+
+    def _diagnose_valves(self, now: float, known: list[bool], clear: dict[int, bool], lost: float,
+                         supply: bool) -> None:
+        """Each valve's own factor: stuck closed, clogged. A valve stuck open passes nothing more when commanded
+        (factor 0), so a low factor counts only once its side's path is clear."""
+        assert self.flow is not None
+        par, theta = self.params, self.flow.theta
+        c, lo = par.theta_closed, par.theta_clogged
+        for j, v in enumerate(VALVES):
+            side = 0 if j < 2 else 2
+            if not known[j] or (side == 0 and supply):
+                continue
+            if not clear[side]:
+                if self.memory.active(valve_code(v, "stuck_open")):
+                    self._report(valve_code(v, "stuck_closed"), now, Report.PREPASSED)
+                    self._report(valve_code(v, "clogged"), now, Report.PREPASSED)
+                continue
+            closed = (0.5 * lost if side == 0 else -c) <= theta[j] < c
+            if side == 0 and not (known[1 - j] and theta[1 - j] >= lo) and (closed or theta[j] < lo):
+                continue  # one load valve low, the other not known to pass its flow: it may be the supply
+            self._report(valve_code(v, "stuck_closed"), now, _verdict(closed))
+            self._report(valve_code(v, "clogged"), now, _verdict(c <= theta[j] < lo))
+
+    def _report(self, name: str, now: float, result: Report | None) -> None:
+        if result is not None:
+            self.memory.report(name, now, result)
+
+    def _any_active(self, names: tuple[str, ...]) -> bool:
+        codes = self.memory.codes
+        for n in names:
+            if codes[n].active:
+                return True
+        return False
 
     def check(self, now: float) -> None:
         """Timer: both timeouts (a stopped plant sends no samples to check on)."""
@@ -177,21 +417,55 @@ class EcuSupervisor:
     def override(self) -> tuple[float, float, float, float] | None:
         """Duty cycles that replace the law's now, or None."""
         m = self.memory
-        if m.active(MEASUREMENT_TIMEOUT) or m.active(POSITION_RANGE):
+        if m.active(MEASUREMENT_TIMEOUT) or self._any_active(SENSOR_SIGNAL_CODES):
             return CLOSED
         if m.active(SETPOINT_TIMEOUT) and self.params.timeout_reaction == "exhaust":
             return EXHAUST
         return None
 
-    def update(self, now: float, duty: Duty, status: Any) -> None:
-        """After each law update at ``now`` [s]: the law's ``duty`` cycles and its status
-        (``PositionController.last``), for monitors that watch the law. None here yet."""
+    def command(self, duty_law: Duty) -> tuple[float, float, float, float]:
+        """The duty cycles (sl, bl, se, be) to command for the law's ``duty_law``: the override if any, else the
+        law's with the degraded modes applied (docs/ecu.md): a lost supply closes the load valves; a valve
+        stuck closed or clogged has its flow moved to the other valve of its side."""
+        override = self.override()
+        if override is not None:
+            return override
+        u = [float(v) for v in duty_law]
+        if self.memory.active(SUPPLY_LOST):
+            u[0] = u[1] = 0.0
+        factors = [self._flow_factor(v) for v in VALVES]
+        if any(f < 1.0 for f in factors):
+            a = self._areas
+            for j in (0, 2):
+                u[j], u[j + 1] = reallocate(u[j], u[j + 1], a[j], a[j + 1], factors[j], factors[j + 1])
+        return u[0], u[1], u[2], u[3]
 
-    def command(self, duty: Duty) -> Duty:
-        """The duty cycles that go out for the law's ``duty``: an override, or ``duty``."""
-        return self.override() or duty
+    def _flow_factor(self, valve: str) -> float:
+        """The share of its flow a valve passes as the codes say: 0 stuck closed, its estimate if clogged, else 1."""
+        if self.memory.active(valve_code(valve, "stuck_closed")):
+            return 0.0
+        if self.memory.active(valve_code(valve, "clogged")) and self.flow is not None:
+            j = VALVES.index(valve)
+            return min(max(float(self.flow.theta[j]), self.params.theta_closed), 1.0)
+        return 1.0
 
     def take_reset(self) -> bool:
         """Whether the law should restart from the next measurement (read once)."""
         reset, self.needs_reset = self.needs_reset, False
         return reset
+
+
+def _verdict(failed: bool) -> Report:
+    return Report.PREFAILED if failed else Report.PREPASSED
+
+
+def reallocate(u_small: float, u_big: float, A_small: float, A_big: float, f_small: float, f_big: float
+               ) -> tuple[float, float]:
+    """Duty cycles of one side's (small, big) valves that pass the flow area ``u_small A_small + u_big A_big``
+    [m^2] the law asked for when they pass only ``f_small``, ``f_big`` of theirs: the small valve first (as
+    the allocation does), the rest on the big one, each at most fully open."""
+    demand = u_small * A_small + u_big * A_big
+    small = min(1.0, demand / (f_small * A_small)) if f_small > 0.0 else 0.0
+    rest = demand - small * f_small * A_small
+    big = min(1.0, rest / (f_big * A_big)) if f_big > 0.0 else 0.0
+    return small, big
