@@ -27,10 +27,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_realtime_load import BUSY, random_profile
+from bench_realtime_load import BUSY
 from std_srvs.srv import Trigger
 
 from epc_ros import topics
+from epc_ros.control.profiles import random_profile
 from epc_ros.testing import EpcGraph
 
 SETTLE_S = 2.0

@@ -1,4 +1,4 @@
-"""Closed-loop figures of the M2-based controller, printed as Markdown tables (docs/controller.md).
+"""Closed-loop figures of the M2-based controller, printed as Markdown tables (docs/controller_figures.md).
 
 1. ``clutch_ramps`` (issue 12): RMS |x_pst - x_ref| against the raw set-point for M0, M1, M2 at the
    defaults and M0 at 6 and 10 bar, beside the *physically rate-limited bound*: the set-point passed
@@ -15,7 +15,7 @@
 3. Constant set-points held 6 s (no limit cycle): position p-p and duty changes per second.
 4. ``clutch_engagement`` (issue 5's profile) and the loop-delay tables (issue 8).
 
-Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--preview-only] [--plots DIR]`` (about 4 min here with
+Run: ``python test/benchmarks/closed_loop_figures.py [--ramps-only] [--preview-only] [--plots DIR]`` (about 1 min here with
 the compiled models; ``--ramps-only``: the clutch_ramps, robustness and preview tables; ``--preview-only``: the
 preview tables, about 2 min); ``--plots`` writes ``DIR/controller_ramps_{M0,M1}.png`` (x_ref, the shaped reference
 x_r and x_pst; p_ch; duty cycles) and ``DIR/controller_ramps_M1_preview.png`` (M1 with ``t_preview`` = 0.1 s).

@@ -1,5 +1,5 @@
 """Held set-points under loop delay, with and without the hold's breakaway by pressure
-(``ControllerParams.t_break``; docs/controller.md, "Pressure hold").
+(``ControllerParams.t_break``; docs/controller_figures.md, "Pressure hold").
 
 72 offline holds per plant, each run twice in this script (``t_break`` 0: the trim alone, the
 baseline; and the default): set-points 4, 8, 12, 16 mm from rest, 16 -> 8 mm and 12 -> 3 mm,
