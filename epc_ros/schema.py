@@ -7,7 +7,7 @@ both give the same metadata: ``unit``, ``doc``, closed range ``bounds`` (numbers
 ``choices`` (strings), ``read_only`` and ``physical`` (its range is a physical one). From it
 come validation (:func:`validate_settings`, called by each ``__post_init__``; cross-field
 rules stay there), coercion of override values (:func:`build`), the ROS parameter
-descriptors (``epc_ros.nodes._common.descriptor``) and the docs tables (:func:`table_row`).
+descriptors (``epc_ros.nodes.config.descriptor``) and the docs tables (:func:`table_row`).
 No ROS, no numpy.
 """
 

@@ -40,8 +40,10 @@ from std_msgs.msg import Float64, Float64MultiArray
 
 from . import topics
 from .models.parameters import VALVES
-from .nodes._common import MESSAGES, QOS, StoppableNode
 from .nodes._startwait import node_names
+from .nodes.base import StoppableNode
+from .nodes.messages import MESSAGES
+from .nodes.qos import QOS
 
 _used: set[int] = set()
 

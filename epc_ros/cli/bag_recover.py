@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 
 from ..io.bags import BagError, recover_bag
-from .common import OneLineParser, fail
+from ..oneline import fail
+from .common import OneLineParser
 
 
 def run(argv: list[str] | None = None) -> int:

@@ -30,10 +30,10 @@ from ..faults.scenario import Command, FaultError, Scenario, parse_command
 from ..io.atomic import check_interrupted, deferred_signals, remembered_interrupts
 from ..io.bags import BagError
 from ..io.table import TableError
+from ..oneline import EXIT_USAGE, fail, one_line
 from ..schema import ParameterError, outside
 from ..simulation import ScheduleError, SolverError
 
-EXIT_USAGE = 2
 EXIT_SIGPIPE = 128 + 13
 EXIT_INTERRUPTED = 128 + 2
 
@@ -53,25 +53,7 @@ class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose usage errors are one line on stderr, exit status 2."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {_one_line(message)}\n")
-
-
-MAX_MESSAGE = 1000
-"""Longest message printed [characters] (an input may be quoted in its error)."""
-
-
-def _one_line(text: str) -> str:
-    """``text`` with every run of whitespace (newlines, form feeds, U+2028...) one space,
-    cut to MAX_MESSAGE characters."""
-    line = " ".join(text[:2 * MAX_MESSAGE].split())
-    return line if len(line) <= MAX_MESSAGE else line[:MAX_MESSAGE - 3] + "..."
-
-
-def fail(prog: str, message: object) -> int:
-    """Print ``prog: error: message`` (one line) on stderr and return exit status 2."""
-    text = _one_line(str(message)) or type(message).__name__
-    print(f"{prog}: error: {text}", file=sys.stderr)
-    return EXIT_USAGE
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {one_line(message)}\n")
 
 
 def seconds(flag: str, value: float, *, low: float, high: float, low_open: bool = True) -> float:
@@ -103,7 +85,7 @@ def output_file(flag: str, path: Path) -> Path:
 @contextmanager
 def _one_line_warnings(prog: str) -> Iterator[None]:
     def show(message, category, filename, lineno, file=None, line=None):
-        print(f"{prog}: warning: {_one_line(str(message))}", file=sys.stderr)
+        print(f"{prog}: warning: {one_line(str(message))}", file=sys.stderr)
 
     with warnings.catch_warnings():
         warnings.showwarning = show
@@ -158,7 +140,7 @@ def guarded(prog: str, run: Callable[[list[str] | None], int], argv: list[str] |
     except Exception as exc:  # a bug: still no traceback for the user
         if os.environ.get("EPC_ROS_DEBUG"):
             raise
-        text = _one_line(f"{type(exc).__name__}: {exc}")
+        text = one_line(f"{type(exc).__name__}: {exc}")
         print(f"{prog}: internal error: {text} (EPC_ROS_DEBUG=1 shows the traceback)", file=sys.stderr)
         return 1
 

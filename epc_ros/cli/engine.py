@@ -17,9 +17,9 @@ from typing import Any
 
 from ..io.atomic import check_interrupted
 from ..models import ParameterError
+from ..oneline import fail
 from ..sweep import EngineError, ResumeError, SweepResult, local_client, remote_client
 from ..sweep.engine import cores
-from .common import fail
 
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 

@@ -17,8 +17,9 @@ from ..campaign import CampaignError, load_spec, run_campaign, write_report
 from ..campaign.run import results_file
 from ..io.atomic import remembered_interrupts
 from ..models import MODELS, ParameterError
+from ..oneline import fail
 from ..sweep import ResumeError, SweepResult
-from .common import OneLineParser, fail
+from .common import OneLineParser
 from .engine import add_engine_options, check_engine_options, run_on_engine, summary
 
 PROG = "epc-faults"

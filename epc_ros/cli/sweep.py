@@ -20,11 +20,12 @@ from ..io.atomic import remembered_interrupts
 from ..io.bags import BagError
 from ..models import MODELS, ParameterError
 from ..models.parameters import parse_assignments, split_overrides
+from ..oneline import fail
 from ..simulation import DutySchedule, ScheduleError
 from ..sweep import GridError, ResultsFile, ResumeError, SweepResult, SweepSpec, load_grid, run_sweep
 from ..sweep.plot import plot_sweep
 from .closed_loop import load_profile
-from .common import OneLineParser, fail
+from .common import OneLineParser
 from .engine import add_engine_options, check_engine_options, run_on_engine, summary
 from .eval import load_trace
 

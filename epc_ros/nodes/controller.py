@@ -54,16 +54,12 @@ from ..schema import setting, validate_settings
 from ..timing.deadlines import LatenessLog
 from ..timing.lockstep import StepPairing
 from ..timing.samples import StampPairing
-from ._common import (
-    LATEST,
-    MAX_RATE_HZ,
-    QOS,
-    RealtimeConfig,
-    StoppableNode,
-    run,
-)
+from .base import StoppableNode
+from .config import MAX_RATE_HZ, RealtimeConfig
 from .diagnostics import attach_controller
 from .dtc import DtcPublisher
+from .process import run
+from .qos import LATEST, QOS
 from .rclpy_compat import copy_qos
 
 MEASUREMENTS = ("stamped", "float64")

@@ -28,7 +28,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from ..ecu import dtc_text
 from ..timing.deadlines import Lateness
-from ._common import StoppableNode
+from .base import StoppableNode
 
 TOPIC = "/diagnostics"
 """Global (not namespaced): where ROS 2 tools (rqt_robot_monitor, the aggregator) look."""

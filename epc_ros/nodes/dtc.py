@@ -17,7 +17,7 @@ from std_srvs.srv import Trigger
 
 from .. import topics
 from ..ecu import EventMemory, Status, TroubleCode, dtc_text
-from ._common import StoppableNode
+from .base import StoppableNode
 
 QOS = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                  durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -59,18 +59,13 @@ from ..evaluation.recording import PLANT_PARAMETERS, plant_conditions, score_rec
 from ..io.bags import BagError
 from ..io.recorder import RECEPTION_CUT_NS, RECORDED, TAKE_PERIOD, Recorder
 from ..models.parameters import ParameterError
+from ..schema import setting, validate_settings
 from ..timing.stamps import INPUT_STAMPS, InputStamps
-from ._common import (
-    MESSAGES,
-    QOS,
-    StoppableNode,
-    multi_array,
-    overridable_qos,
-    run,
-    setting,
-    validate_settings,
-)
+from .base import StoppableNode
 from .faults import QOS as FAULT_QOS
+from .messages import MESSAGES, multi_array
+from .process import run
+from .qos import QOS, overridable_qos
 from .rclpy_compat import RawSubscription
 
 TOPIC_NAMES: tuple[str, ...] = (*(topics.local(t) for t in topics.TYPES), *topics.TYPES)

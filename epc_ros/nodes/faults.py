@@ -26,7 +26,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from .. import topics
 from ..faults import FaultedPlant, FaultError, FaultEvent, Scenario
 from ..faults.engine import ACTIVE, ARMED
-from ._common import StoppableNode
+from .base import StoppableNode
 from .rclpy_compat import parameter_overrides
 
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,

@@ -15,7 +15,7 @@ reader, 4 us with none), its take and conversion to Python as much again.
 
 A publisher's ``get_subscription_count`` includes the process's subscriptions on its topic
 (start conditions count them as with separate processes). Publishers and subscriptions
-created or destroyed later are followed (:class:`~epc_ros.nodes._common.StoppableNode` tells).
+created or destroyed later are followed (:class:`~epc_ros.nodes.base.StoppableNode` tells).
 DDS services between nodes of the process would not connect (the composed nodes call none).
 With another RMW, or a profile file of the user's, the check at start-up finds the process's
 endpoints matched: then DDS delivers everything, as before, and LocalDelivery stays out.
@@ -38,7 +38,7 @@ from rclpy.serialization import serialize_message
 from rclpy.subscription import Subscription
 from std_msgs.msg import Empty
 
-from ._common import StoppableNode
+from .base import StoppableNode
 from .rclpy_compat import takes_message_info
 
 PROFILE = Path(__file__).with_name("intra_process.xml")

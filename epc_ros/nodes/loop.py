@@ -18,10 +18,10 @@ It stops when the replay has answered the last step (or at SIGINT/SIGTERM). For 
 
 from __future__ import annotations
 
-from ._common import run
 from .controller import ControllerNode
 from .intra import LocalDelivery, use_profile
 from .plant import PlantNode
+from .process import run
 from .replay import ReplayNode
 
 

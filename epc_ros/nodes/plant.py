@@ -66,18 +66,14 @@ from ..simulation import SolverError, Stepper
 from ..simulation.simulate import conditions_of
 from ..timing.deadlines import DeadlineGrid, DeadlineLoop, InputLatch, Lateness
 from ..timing.lockstep import LockstepGate
-from ._common import (
-    LATEST,
-    MAX_RATE_HZ,
-    QOS,
-    RealtimeConfig,
-    StoppableNode,
-    multi_array,
-    run,
-)
 from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_publishers, node_names, readers_seen
+from .base import StoppableNode
+from .config import MAX_RATE_HZ, RealtimeConfig
 from .diagnostics import SolverHealth, attach_plant
 from .faults import FaultInjection, check_overrides
+from .messages import multi_array
+from .process import run
+from .qos import LATEST, QOS
 
 SIM_EPOCH_NS = BAG_EPOCH_NS
 """``/clock`` at t = 0 in ``sim`` mode (2026-01-01T00:00:00Z, as the generated bags)."""

@@ -40,8 +40,11 @@ from ..models.parameters import ParameterError
 from ..schema import setting, validate_settings
 from ..simulation import DutySchedule
 from ..timing.lockstep import replay_times
-from ._common import LATEST, MAX_RATE_HZ, StoppableNode, run
 from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_readers, node_names
+from .base import StoppableNode
+from .config import MAX_RATE_HZ
+from .process import run
+from .qos import LATEST
 
 INPUTS: tuple[str, ...] = (*topics.DUTY.values(), topics.X_REF)
 """Topics a replay publishes by default: the inputs of the plant and of the controller."""

@@ -55,7 +55,7 @@ def bare_timer(kind: str, seconds: float = 5.0) -> dict[str, float]:
 import threading, time, rclpy
 from rclpy.node import Node
 from std_msgs.msg import Float64
-from epc_ros.nodes._common import QOS
+from epc_ros.nodes.qos import QOS
 rclpy.init()
 node = Node("bench_bare_{kind}")
 pubs = [node.create_publisher(Float64, f"/bench/out{{i}}", QOS) for i in range(3)]

@@ -139,7 +139,7 @@ def client_main(config: Path) -> None:
     from std_msgs.msg import Float64
 
     from epc_ros.models.parameters import VALVES
-    from epc_ros.nodes._common import QOS
+    from epc_ros.nodes.qos import QOS
     from epc_ros.timing.deadlines import DeadlineGrid, DeadlineLoop
     from epc_ros.timing.realtime import make_realtime
 

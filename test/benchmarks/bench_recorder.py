@@ -66,7 +66,7 @@ def publisher(seconds: float, rate: float, clock: bool, out: str) -> None:
 
     from epc_ros import topics
     from epc_ros.io.recorder import RECORDED
-    from epc_ros.nodes._common import QOS
+    from epc_ros.nodes.qos import QOS
 
     rclpy.init()
     node = Node("bench_publisher")

@@ -13,9 +13,9 @@ from epc_ros.control import ControllerParams, PositionController, clutch_ramps, 
 from epc_ros.control.profiles import from_knots
 from epc_ros.models import Disturbances, Parameters, make_model
 from epc_ros.models.m2 import load_pressure
-from epc_ros.nodes._common import QOS
 from epc_ros.nodes.controller import ControllerNode
 from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.qos import QOS
 from epc_ros.nodes.replay import ReplayNode
 
 PROFILE = Path(__file__).resolve().parents[2] / "launch_scripts" / "manoeuvres" / "clutch_ramps.csv"

@@ -52,7 +52,7 @@ SENDER = """
 import select, sys, time
 import rclpy
 from std_msgs.msg import Float64
-from epc_ros.nodes._common import QOS
+from epc_ros.nodes.qos import QOS
 rclpy.init()
 node = rclpy.create_node("setpoint_sender")
 pub = node.create_publisher(Float64, "epc/x_ref", QOS)

@@ -20,9 +20,9 @@ from epc_ros import topics
 from epc_ros.io.bags import read_bag, trace_from_bag, write_trace_bag
 from epc_ros.io.recorder import OUTPUTS
 from epc_ros.models import make_model
-from epc_ros.nodes._common import QOS
 from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.qos import QOS
 from epc_ros.nodes.replay import ReplayNode
 from epc_ros.simulation import reference_clutch_cycle, simulate
 

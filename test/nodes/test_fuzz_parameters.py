@@ -1,5 +1,5 @@
 """Hostile parameter values (hypothesis). At start-up (``-p name:=value``, every node,
-in-process through ``_common.start``): a node that comes up with parameters equal to its
+in-process through ``nodes.process.start``): a node that comes up with parameters equal to its
 validated configs, or one line on stderr and exit 2, never a traceback. At run time (the
 real set_parameters service of a stepping plant and of a controller): refused with nothing
 changed or applied consistently, never a dead node. ``EPC_FUZZ_EXAMPLES=N``: N examples per
@@ -19,10 +19,11 @@ from rclpy.context import Context
 
 from epc_ros.control import ControllerParams
 from epc_ros.models.parameters import Disturbances
-from epc_ros.nodes._common import RealtimeConfig, start
+from epc_ros.nodes.config import RealtimeConfig
 from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
 from epc_ros.nodes.evaluator import EvaluatorConfig, EvaluatorNode
 from epc_ros.nodes.plant import PlantConfig, PlantNode
+from epc_ros.nodes.process import start
 from epc_ros.nodes.replay import ReplayConfig, ReplayNode
 from epc_ros.schema import default_of
 

@@ -20,7 +20,7 @@ from epc_ros import topics
 from epc_ros.control import ControllerParams
 from epc_ros.ecu import EcuParams
 from epc_ros.models.parameters import Disturbances
-from epc_ros.nodes._common import RealtimeConfig
+from epc_ros.nodes.config import RealtimeConfig
 from epc_ros.nodes.controller import ControllerNode, ControllerNodeConfig
 from epc_ros.nodes.evaluator import EvaluatorConfig
 from epc_ros.nodes.plant import PlantConfig, PlantNode

@@ -11,7 +11,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64
 
-from epc_ros.nodes._common import OVERRIDABLE, QOS
+from epc_ros.nodes.qos import OVERRIDABLE, QOS
 from epc_ros.nodes.rclpy_compat import (
     RawSubscription,
     copy_qos,

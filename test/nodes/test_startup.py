@@ -1,5 +1,5 @@
 """Node start-up: bad arguments, parameter files and parameters end in one line on stderr
-and exit 2 (issue 13), in-process through ``_common.start`` and as real processes; a node
+and exit 2 (issue 13), in-process through ``nodes.process.start`` and as real processes; a node
 whose fully qualified name is already on the graph refuses to run."""
 
 from __future__ import annotations
@@ -15,10 +15,10 @@ from rclpy.context import Context
 from std_msgs.msg import Float64
 
 from epc_ros import topics
-from epc_ros.nodes._common import UNIQUE_NAME_WINDOW, start
 from epc_ros.nodes.controller import ControllerNode
 from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.plant import PlantNode
+from epc_ros.nodes.process import UNIQUE_NAME_WINDOW, start
 from epc_ros.nodes.replay import ReplayNode
 
 NODES = {"plant": PlantNode, "controller": ControllerNode, "evaluator": EvaluatorNode, "replay": ReplayNode}
