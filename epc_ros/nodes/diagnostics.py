@@ -8,7 +8,10 @@ Two parts:
   turn two consecutive snapshots into a :class:`Status` (level, message, key/values) by the
   documented :class:`Thresholds` (docs/nodes.md, "Diagnostics");
 - :class:`DiagnosticsPublisher`: a 1 Hz timer on the steady clock (it reports also while a
-  simulated clock stands still) that publishes the status on the global ``/diagnostics``.
+  simulated clock stands still) that publishes the status on the global ``/diagnostics``;
+  it reads a node only through the typed protocols :class:`PlantReadings` and
+  :class:`ControllerReadings` (what :class:`~epc_ros.nodes.plant.PlantNode` and
+  :class:`~epc_ros.nodes.controller.ControllerNode` offer).
 
 Everything is computed from counters in the executor thread: the plant's stepping thread
 only increments them (one subtraction and comparison per step).
@@ -20,15 +23,16 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from ..ecu import dtc_text
-from ..timing.deadlines import Lateness
-from .base import StoppableNode
+from ..ecu import EcuSupervisor, dtc_text
+from ..simulation import Stepper
+from ..timing.deadlines import DeadlineLoop, Lateness, LatenessLog
+from .faults import FaultInjection
 
 TOPIC = "/diagnostics"
 """Global (not namespaced): where ROS 2 tools (rqt_robot_monitor, the aggregator) look."""
@@ -292,6 +296,57 @@ def to_message(status: Status, name: str, hardware_id: str) -> DiagnosticStatus:
                             values=[KeyValue(key=k, value=v) for k, v in status.values])
 
 
+class ReportingNode(Protocol):
+    """What a :class:`DiagnosticsPublisher` uses of its node (every
+    :class:`~epc_ros.nodes.base.StoppableNode` has it)."""
+
+    def get_fully_qualified_name(self) -> str: ...
+
+    def get_clock(self) -> Clock: ...
+
+    def epc_publisher(self, msgtype: type, topic: str, qos: QoSProfile = ...) -> Any: ...
+
+    def create_timer(self, timer_period_sec: float, callback: Callable[[], None], callback_group: None = None,
+                     clock: Clock | None = None) -> Any: ...
+
+
+class PlantReadings(ReportingNode, Protocol):
+    """What the plant's report reads of its node: the step configuration (rate_hz [Hz],
+    clock_mode, rtf, lockstep, follows_clock, max_solver_steps) and the running counters
+    (n_steps published, n_bad_duty rejected, the solver record, the deadline loop, the faults)."""
+
+    rate_hz: float
+    clock_mode: str
+    rtf: float
+    lockstep: bool
+    follows_clock: bool
+    max_solver_steps: int
+    n_steps: int
+    n_bad_duty: int
+    health: SolverHealth
+    stepper: Stepper
+    loop: DeadlineLoop | None
+    faults: FaultInjection | None
+
+    @property
+    def state(self) -> str: ...
+
+
+class ControllerReadings(ReportingNode, Protocol):
+    """What the controller's report reads of its node: rate_hz [Hz], updates answered
+    (n_steps), their wall cost, rejected inputs, the latest measurement's wall time [s,
+    monotonic] and the ECU's fault memory."""
+
+    rate_hz: float
+    n_steps: int
+    cost: LatenessLog
+    n_rejected: int
+    measured_at: float | None
+
+    @property
+    def ecu(self) -> EcuSupervisor: ...
+
+
 @dataclass
 class DiagnosticsPublisher:
     """Publishes ``report(prev_sample, sample)`` on ``/diagnostics`` every ``period`` wall s.
@@ -301,7 +356,7 @@ class DiagnosticsPublisher:
     is named ``<node's full name>: <task>``; ``last`` is the last one published.
     """
 
-    node: StoppableNode
+    node: ReportingNode
     task: str
     hardware_id: str
     sample: Callable[[Any], Any]
@@ -325,8 +380,8 @@ class DiagnosticsPublisher:
         self._pub.publish(msg)
 
 
-def plant_sample(plant: Any, prev: PlantSample | None) -> PlantSample:
-    """Snapshot of a :class:`~epc_ros.nodes.plant.PlantNode`'s counters."""
+def plant_sample(plant: PlantReadings, prev: PlantSample | None) -> PlantSample:
+    """Snapshot of the plant's counters."""
     loop = plant.loop
     since = prev.timing.steps if prev is not None and prev.timing is not None else 0
     health = plant.health
@@ -336,7 +391,7 @@ def plant_sample(plant: Any, prev: PlantSample | None) -> PlantSample:
                        plant.faults.active_ids() if plant.faults is not None else None)
 
 
-def attach_plant(plant: Any) -> DiagnosticsPublisher:
+def attach_plant(plant: PlantReadings) -> DiagnosticsPublisher:
     """The plant's 1 Hz report ("<node>: plant", hardware id ``epc_ros/<model>``)."""
     rtf = plant.rtf if plant.clock_mode == "sim" else 1.0
     expected = None if plant.lockstep or plant.follows_clock else plant.rate_hz * rtf
@@ -345,14 +400,14 @@ def attach_plant(plant: Any) -> DiagnosticsPublisher:
         lambda prev, cur: plant_status(prev, cur, expected_rate=expected, budget=plant.max_solver_steps))
 
 
-def controller_sample(ctrl: Any, prev: ControllerSample | None) -> ControllerSample:
-    """Snapshot of a :class:`~epc_ros.nodes.controller.ControllerNode`'s counters."""
+def controller_sample(ctrl: ControllerReadings, prev: ControllerSample | None) -> ControllerSample:
+    """Snapshot of the controller's counters."""
     since = prev.cost.steps if prev is not None else 0
     return ControllerSample(time.monotonic(), ctrl.n_steps, ctrl.cost.figures(since), ctrl.n_rejected,
                             ctrl.measured_at, tuple(dtc_text(c.spec.number) for c in ctrl.ecu.memory.active_codes()))
 
 
-def attach_controller(ctrl: Any) -> DiagnosticsPublisher:
+def attach_controller(ctrl: ControllerReadings) -> DiagnosticsPublisher:
     """The controller's 1 Hz report ("<node>: controller", hardware id ``epc_ros``)."""
     return DiagnosticsPublisher(
         ctrl, "controller", "epc_ros", lambda prev: controller_sample(ctrl, prev),
