@@ -20,6 +20,7 @@ from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.plant import PlantNode
 from epc_ros.nodes.process import UNIQUE_NAME_WINDOW, start
 from epc_ros.nodes.replay import ReplayNode
+from epc_ros.oneline import MAX_MESSAGE
 
 NODES = {"plant": PlantNode, "controller": ControllerNode, "evaluator": EvaluatorNode, "replay": ReplayNode}
 
@@ -113,6 +114,15 @@ def test_bad_parameters_give_one_line_naming_them(capfd, files, node, assignment
     status, lines = start_status(capfd, node, [*required(node, files), "-p", assignment])
     assert status == 2 and len(lines) == 1, lines
     assert named in lines[0] and lines[0].startswith(f"{node}: error: "), lines
+
+
+def test_an_error_quoting_a_long_input_is_cut_as_the_tools_cut_it(capfd, files):
+    """A 3000-character file name quoted in its error: one line, cut to MAX_MESSAGE characters as
+    every tool's (``epc_ros.oneline``), still naming the parameter."""
+    status, lines = start_status(capfd, "replay", ["-p", f"file:=/nonexistent/{'d/' * 1500}x.csv"])
+    assert status == 2 and len(lines) == 1, lines
+    message = lines[0].removeprefix("replay: error: ")
+    assert message.startswith("file='/nonexistent/d/") and message.endswith("...") and len(message) == MAX_MESSAGE
 
 
 @pytest.mark.parametrize("node", NODES)
