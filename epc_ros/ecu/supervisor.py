@@ -128,6 +128,8 @@ class EcuParams:
     recovery_setpoints: int = spec(4, "-", "count", "fresh set-points (or samples) after a timeout before it passes")
     measurement_timeout: float = spec(0.05, "s", "nonneg", "no plant sample this long raises P0805-31 and "
                                       "closes the valves (0: not monitored)")
+    stall_limit: float = spec(0.01, "s", "pos", "a gap this long between the ECU's own activations (samples, "
+                              "set-points, checks) is its own stall: that time does not count towards the timeouts")
     x_plausible_min: float = spec(-0.006, "m", "any", "lowest plausible x_pst (the lower stop -5 mm, less 1 mm)")
     x_plausible_max: float = spec(0.031, "m", "any", "highest plausible x_pst (the upper stop 30 mm, plus 1 mm)")
     p_plausible_min: float = spec(1e4, "Pa", "nonneg", "lowest plausible absolute p_ch")
@@ -140,7 +142,8 @@ class EcuParams:
     x_frozen_band: float = spec(0.0, "m", "nonneg", "x_pst within this of where it stood counts as frozen "
                                 "(0: bit-identical; one sensor resolution step)")
     p_frozen_band: float = spec(0.0, "Pa", "nonneg", "p_ch within this counts as frozen (0: bit-identical)")
-    frozen_samples: int = spec(10, "-", "count", "frozen samples in a row, while it must move, that raise the code")
+    frozen_samples: int = spec(20, "-", "count", "frozen samples in a row, while it must move, that raise the code "
+                               "(more than M0's valve delays, up to 15 ms, while p_ch may stand still)")
     frozen_force: float = spec(200.0, "N", "nonneg", "x_pst must move: the pressure force beyond the clutch load "
                                "exceeds the friction bound by this")
     frozen_dp: float = spec(2e4, "Pa/s", "pos", "p_ch must move: M2's pressure rate under the commanded valves "
@@ -194,6 +197,9 @@ class EcuSupervisor:
         self._x_ref: float | None = None
         self._fallback: tuple[float, float] | None = None  # (time, set-point) at the timeout
         self._measured: tuple[float, float] | None = None  # the last sample's (p_ch, x_pst)
+        self._active_at: float | None = None  # the last activation (setpoint, sample, check)
+        self.stalls = 0
+        """Activations that came more than ``stall_limit`` after the one before (the ECU's own stalls)."""
         self.needs_reset = False
         """True once an overriding reaction ended: the law should restart from the measurement."""
 
@@ -232,8 +238,22 @@ class EcuSupervisor:
                 LOAD_FLOW_LOW, EXHAUST_FLOW_LOW)
 
     # -- inputs
+    def _activate(self, now: float) -> None:
+        """Every entry at ``now``: after an own stall (a gap beyond ``stall_limit``, e.g. the process
+        was not scheduled) the silence timers move on by the gap. The stream's messages of that
+        time are still queued behind the stall; a timeout is what the ECU saw while it ran."""
+        if self.timeouts and self._active_at is not None and now - self._active_at > self.params.stall_limit:
+            gap = now - self._active_at
+            self.stalls += 1
+            if self.last_setpoint is not None:
+                self.last_setpoint += gap
+            if self.last_sample is not None:
+                self.last_sample += gap
+        self._active_at = now
+
     def setpoint(self, now: float, x_ref: float) -> None:
         """A set-point arrived at ``now``."""
+        self._activate(now)
         if self.timeouts and self.memory.active(SETPOINT_TIMEOUT):
             self.memory.report(SETPOINT_TIMEOUT, now, Report.PREPASSED)
             if not self.memory.active(SETPOINT_TIMEOUT):
@@ -244,6 +264,7 @@ class EcuSupervisor:
 
     def sample(self, now: float, p_ch: float, x_pst: float) -> None:
         """A plant sample arrived at ``now``: range, rate and frozen monitors, and the set-point timeout."""
+        self._activate(now)
         p, m = self.params, self.memory
         if self.timeouts and m.active(MEASUREMENT_TIMEOUT):
             m.report(MEASUREMENT_TIMEOUT, now, Report.PREPASSED)
@@ -389,6 +410,7 @@ class EcuSupervisor:
         """Timer: both timeouts (a stopped plant sends no samples to check on)."""
         if not self.timeouts:
             return
+        self._activate(now)
         t = self.params.measurement_timeout
         if t > 0.0 and self.last_sample is not None and now - self.last_sample > t:
             self.memory.report(MEASUREMENT_TIMEOUT, now, Report.FAILED)

@@ -64,8 +64,8 @@ class EcuTask:
             self.started = True
         x_ref = self.x_ref = sup.x_ref(now, x_pst)
         duty_law = law.update(t, p_ch, x_pst, x_ref) if x_ahead is None else law.update(t, p_ch, x_pst, x_ref, x_ahead)
-        sup.update(now, duty_law, law.last)
         duty = sup.command(duty_law)
+        sup.update(now, duty, law.last)  # what the valves were told: the frozen and flow monitors' expectation
         self.law_ran = True
         self.reacting = ((duty is not duty_law and tuple(duty) != tuple(duty_law))
                          or (self.received is not None and x_ref != self.received))

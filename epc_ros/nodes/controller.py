@@ -285,7 +285,8 @@ class ControllerNode(StoppableNode):
         """Log the update cost."""
         if self.cost.steps:
             counts = f"; {self.samples.summary()}" if self.stamped else ""
-            self.get_logger().info(f"controller: {self.cost.figures().summary('update cost')}{counts}")
+            self.get_logger().info(f"controller: {self.cost.figures().summary('update cost')}{counts}; "
+                                   f"{self.ecu.stalls} ECU stalls (activations > stall_limit apart)")
 
 
 def main(args: list[str] | None = None) -> None:

@@ -42,7 +42,7 @@ from ..simulation import DutySchedule
 from ..timing.lockstep import replay_times
 from ._startwait import START_TIMEOUT_STATUS, StartWait, missing_readers, node_names
 from .base import StoppableNode
-from .config import MAX_RATE_HZ
+from .config import MAX_RATE_HZ, RealtimeConfig
 from .process import run
 from .qos import LATEST
 
@@ -143,6 +143,7 @@ class ReplayNode(StoppableNode):
     def __init__(self, **kwargs) -> None:
         super().__init__("epc_replay", **kwargs)
         self.config = cfg = self.declare_config(ReplayConfig)
+        self.realtime = self.declare_config(RealtimeConfig)
         path = cfg.file
         played = {topics.canonical(name): name for name in cfg.topics}  # recording's name: name published
         try:
@@ -181,6 +182,11 @@ class ReplayNode(StoppableNode):
         self.get_logger().info(
             f"{path}: {len(self._events)} messages on {', '.join(self.series)} over {self.t_end:g} s"
             f"{' (lockstep)' if self.lockstep else f' at rate {self.rate:g}'}")
+
+    def realtime_request(self) -> RealtimeConfig | None:
+        """Timed playback is a real-time source (a transmission controller's set-point stream):
+        SCHED_FIFO as the plant and the controller; none in lockstep."""
+        return None if self.lockstep else self.realtime
 
     def _kept(self, topic: str, t: np.ndarray, values: np.ndarray) -> list[tuple[float, float]]:
         """Timed mode: the (t, value) of ``topic`` played up to t_end; with ``skip_repeats`` a value

@@ -20,6 +20,7 @@ measurement of the ECU (docs/ecu.md).
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import subprocess
 import sys
@@ -61,8 +62,8 @@ def main() -> None:
             profile.to_csv(csv)
             codes = g.trouble_codes()
             probe = g.probe(record=[topics.X_PST])
-            g.spawn("controller", {})
-            g.spawn("plant", {"model": args.model, "wait_for_subscribers": 2})
+            nodes = {"controller": g.spawn("controller", {}),
+                     "plant": g.spawn("plant", {"model": args.model, "wait_for_subscribers": 2})}
             replay = g.spawn("replay", {"file": str(csv), "wait_for_plant": True})
             assert g.wait_for(lambda: probe.count(topics.X_PST) > 0, timeout=90), "the plant never started"
             client = probe.create_client(Trigger, "/epc_controller/clear_dtc")
@@ -78,22 +79,29 @@ def main() -> None:
             elapsed = time.monotonic() - t0
             n_steps = probe.count(topics.X_PST) - n_start
             assert replay.poll() is None, "the replay ended before the profile did"
+            logs = {}
+            for name, proc in nodes.items():
+                g.stop(proc)
+                logs[name] = [line for line in proc.stdout.read().splitlines() if line.strip()][-4:]
     finally:
         for p in busy:
             p.kill()
             p.wait()
-    raised: dict[str, list[float]] = {}
+    raised: dict[str, dict[str, str]] = {}
     for listing in after:
         for name, code in listing.items():
-            occurrences = int(code["values"].get("occurrences", "0"))
-            if code["level"] == 2 or occurrences > 0:
-                raised.setdefault(name, []).append(float(code["values"].get("last_failed") or "nan"))
+            if code["level"] == 2 or int(code["values"].get("occurrences", "0")) > 0:
+                raised[name] = code["values"]  # the newest list's view of it
     print(f"false alarms: {args.model} plant + controller on the wall clock, {elapsed / 60:.1f} min of a "
           f"random profile (seed {args.seed}), {args.busy} busy loop(s) beside, {n_steps} samples seen "
           f"({n_steps / max(elapsed, 1e-9):.0f}/s), {len(after)} code lists after the clear, load average "
           f"{os.getloadavg()[0]:.1f}")
-    for name, times in sorted(raised.items()):
-        print(f"  {name}: raised, last failure at {max(times):.3f} s (monotonic)")
+    for name, values in sorted(raised.items()):
+        at = [float(values[k]) - t0 if values.get(k) else math.nan for k in ("first_failed", "last_failed")]
+        print(f"  {name}: {values.get('occurrences')} occurrence(s), first failed {at[0]:.3f} s, last {at[1]:.3f} s "
+              f"after the clear")
+    for name, lines in logs.items():
+        print(f"  {name} log: " + "\n    ".join(lines))
     print(f"  codes raised: {len(raised)} (target 0) {'ok' if not raised else 'MISSED'}")
     sys.exit(0 if not raised else 1)
 

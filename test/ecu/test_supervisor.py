@@ -31,6 +31,15 @@ def run_setpoints(ecu: EcuSupervisor, t0: float, t1: float, x_ref: float = X, pe
     return t
 
 
+def checks(ecu: EcuSupervisor, t0: float, t1: float, period: float = 0.005) -> float:
+    """The node's timer alone (no samples, no set-points) from t0 to t1 [s], every ``period``."""
+    t = t0
+    while t < t1 + 1e-12:
+        ecu.check(t)
+        t += period
+    return t
+
+
 def samples_only(ecu: EcuSupervisor, t0: float, t1: float, dt: float = 1e-3) -> float | None:
     """Samples without set-points; the first time the set-point timeout is active."""
     t, first = t0, None
@@ -85,7 +94,7 @@ def test_exhaust_overrides_the_duty_cycles_and_asks_for_a_reset_on_recovery():
     ecu = EcuSupervisor(EcuParams(timeout_reaction="exhaust"))
     t = run_setpoints(ecu, 0.0, 0.5)
     assert ecu.override() is None
-    ecu.check(t + 0.031)  # the timer alone detects it (no samples)
+    checks(ecu, t, t + 0.031)  # the timer alone detects it (no samples)
     assert ecu.override() == EXHAUST
     run_setpoints(ecu, t + 0.1, t + 0.2)
     assert ecu.override() is None and ecu.take_reset() and not ecu.take_reset()
@@ -94,12 +103,26 @@ def test_exhaust_overrides_the_duty_cycles_and_asks_for_a_reset_on_recovery():
 def test_measurement_timeout_closes_the_valves_until_samples_return():
     ecu = EcuSupervisor(EcuParams(measurement_timeout=0.05))
     t = run_setpoints(ecu, 0.0, 0.5)
-    ecu.check(t + 0.04)
+    checks(ecu, t, t + 0.04)
     assert not ecu.memory.active(MEASUREMENT_TIMEOUT)
-    ecu.check(t + 0.06)
+    checks(ecu, t + 0.045, t + 0.06)
     assert ecu.memory.active(MEASUREMENT_TIMEOUT) and ecu.override() == CLOSED
     run_setpoints(ecu, t + 0.1, t + 0.2)
     assert ecu.override() is None and ecu.take_reset()
+
+
+def test_the_ecus_own_stall_is_no_silence_of_its_inputs():
+    """The ECU not running for 80 ms (its process not scheduled) while both streams went on: what
+    was sent meanwhile comes in after it, and no timeout is raised; a stream that really stops
+    is still detected on time once the ECU runs."""
+    ecu = EcuSupervisor(EcuParams(setpoint_timeout=0.03, measurement_timeout=0.05))
+    t = run_setpoints(ecu, 0.0, 0.5)
+    checks(ecu, t + 0.08, t + 0.08)  # the timer first, then the queued samples and set-points
+    t = run_setpoints(ecu, t + 0.08, t + 0.2)
+    assert ecu.memory.stored_codes() == [] and ecu.stalls == 1
+    last = ecu.last_setpoint
+    first = samples_only(ecu, t, t + 0.1)
+    assert first is not None and 0.03 < first - last <= 0.03 + 1e-3 + 1e-9
 
 
 def test_timeouts_are_off_in_lockstep_and_with_zero():

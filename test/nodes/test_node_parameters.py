@@ -139,7 +139,7 @@ def test_real_time_inputs_are_best_effort_and_lockstep_inputs_reliable(graph):
 
 
 ROOT = Path(__file__).resolve().parents[2]
-DOC_TABLES = {"parameters.md": ((PlantConfig, RealtimeConfig, Disturbances), (EvaluatorConfig,), (ReplayConfig,)),
+DOC_TABLES = {"parameters.md": ((PlantConfig, RealtimeConfig, Disturbances), (EvaluatorConfig,), (ReplayConfig, RealtimeConfig)),
               "controller_parameters.md": ((ControllerNodeConfig, RealtimeConfig), (ControllerParams,), (EcuParams,))}
 """The config classes of each parameter table of each page in docs/, in order."""
 DOC_EXTRA = {"faults.<id>.active"}
