@@ -36,6 +36,8 @@ VALVE_SIZE: dict[str, str] = {"sl": "small", "bl": "big", "se": "small", "be": "
 def valid_duty(value: Any) -> Any:
     """True where ``value`` (a number or an array) is a duty cycle a model may see: a
     finite number in [0, 1]."""
+    if isinstance(value, float):  # a message's value: 0.1 us, not the 5 us of the array path
+        return 0.0 <= value <= 1.0  # NaN compares False, +-inf is outside
     return np.isfinite(value) & (value >= 0.0) & (value <= 1.0)
 
 
