@@ -9,7 +9,9 @@ carries nothing from a publisher of the process to a subscription of the process
 :class:`LocalDelivery` does: a message published in the process goes to DDS (the readers in
 other processes: recorder, probes) and to every subscription of the process on that topic, as
 a copy taken at publication, queued in publication order and handed over by one executor task
-per :data:`BATCH` messages. DDS's own delivery into a reader of the same process costs about
+per :data:`BATCH` messages. A publisher without readers in other processes publishes nothing to
+DDS (:class:`OutsideReaders`: the main job's recorder reads neither ``/epc/joint_states`` nor
+``/epc/chamber_pressure``). DDS's own delivery into a reader of the same process costs about
 10 us per message on the publishing thread (measured here: 14 us a publish with one such
 reader, 4 us with none), its take and conversion to Python as much again.
 
@@ -24,12 +26,14 @@ endpoints matched: then DDS delivers everything, as before, and LocalDelivery st
 from __future__ import annotations
 
 import copy
+import math
 import os
 import threading
 import time
 from collections import deque
 from collections.abc import Callable, MutableMapping, Sequence
 from pathlib import Path
+from time import monotonic
 from typing import Any
 
 from rclpy.node import Node
@@ -44,6 +48,11 @@ from .rclpy_compat import takes_message_info
 PROFILE = Path(__file__).with_name("intra_process.xml")
 """Fast DDS profile: the process's endpoints never match each other."""
 PROFILE_VARIABLES = ("FASTDDS_DEFAULT_PROFILES_FILE", "FASTRTPS_DEFAULT_PROFILES_FILE")
+
+READERS_PERIOD = 0.01
+"""[s] a publisher counts its readers in other processes again after this long (the count costs
+about as much as a publish without readers): it publishes to DDS only while there are any, so a
+reader that matched is served within this time."""
 
 BATCH = 256
 """Deliveries per executor task: timers, services and the stop flag are served between batches."""
@@ -97,6 +106,23 @@ def copier(msgtype: Any) -> Callable[[Any], Any]:
         return out
 
     return shallow
+
+
+class OutsideReaders:
+    """Whether a publisher has readers in other processes (``count``: its DDS count, which
+    leaves the process's own out), counted again at most every ``period`` [s]."""
+
+    def __init__(self, count: Callable[[], int], period: float = READERS_PERIOD,
+                 clock: Callable[[], float] = monotonic) -> None:
+        self.count, self.period, self.clock = count, period, clock
+        self._n, self._at = 0, -math.inf
+
+    def any(self) -> bool:
+        """True while the latest count found a reader."""
+        now = self.clock()
+        if now - self._at >= self.period:
+            self._n, self._at = self.count(), now
+        return self._n > 0
 
 
 def receiver(sub: Subscription) -> tuple[Receiver, bool]:
@@ -160,8 +186,11 @@ class LocalDelivery:
         dds_publish, dds_count = pub.publish, pub.get_subscription_count
         snapshot, queue, lock = copier(pub.msg_type), self._queue, self._lock
 
+        outside = OutsideReaders(dds_count)
+
         def publish(msg: Any) -> None:
-            dds_publish(msg)
+            if outside.any():
+                dds_publish(msg)
             if not entries:
                 return
             mine, cdr = snapshot(msg), None
