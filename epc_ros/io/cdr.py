@@ -1,10 +1,11 @@
 """The few fields a real-time reader needs from the plant's stamped messages, read straight from
-their CDR bytes (no ROS here).
+their CDR bytes, and a std_msgs/Float64 written as them (no ROS here).
 
 Turning a serialised sensor_msgs/JointState into a Python message costs about 22 us here, a
 FluidPressure 17 us (a Float64 6 us); reading the stamp and one value with ``struct`` costs
 about 1-2 us. The controller's subscriptions take the raw bytes (rclpy ``raw=True``) and read
-them with these functions.
+them with these functions. A composed loop hands its Float64 messages to DDS as bytes
+(:func:`float64`: 1.6 us a publish less than rclpy's conversion of the message).
 
 CDR (XCDR1, as rmw's): a 4-byte encapsulation header whose second byte says the byte order
 (1: little-endian), then the fields, each aligned to its size counted from the end of the
@@ -20,10 +21,19 @@ _ORDER = {0: ">", 1: "<"}
 _U32 = {o: struct.Struct(o + "I") for o in "<>"}
 _STAMP = {o: struct.Struct(o + "iI") for o in "<>"}
 _F64 = {o: struct.Struct(o + "d") for o in "<>"}
+_FLOAT64_MSG = struct.Struct("<4sd")
+LITTLE_ENDIAN = b"\x00\x01\x00\x00"
+"""Encapsulation header of little-endian CDR."""
 
 
 class CdrError(ValueError):
     """Bytes that are not the expected message."""
+
+
+def float64(value: float) -> bytes:
+    """A serialised std_msgs/Float64 of ``value``, little-endian: the bytes rclpy's
+    ``serialize_message`` gives on a little-endian host."""
+    return _FLOAT64_MSG.pack(LITTLE_ENDIAN, value)
 
 
 def _order(raw: bytes, size: int = 16) -> str:

@@ -11,8 +11,9 @@ other processes: recorder, probes) and to every subscription of the process on t
 a copy taken at publication, queued in publication order and handed over by one executor task
 per :data:`BATCH` messages. A publisher without readers in other processes publishes nothing to
 DDS (:class:`OutsideReaders`: the main job's recorder reads neither ``/epc/joint_states`` nor
-``/epc/chamber_pressure``). DDS's own delivery into a reader of the same process costs about
-10 us per message on the publishing thread (measured here: 14 us a publish with one such
+``/epc/chamber_pressure``); a Float64 goes to DDS as its CDR bytes
+(:func:`epc_ros.io.cdr.float64`). DDS's own delivery into a reader of the same process costs
+about 10 us per message on the publishing thread (measured here: 14 us a publish with one such
 reader, 4 us with none), its take and conversion to Python as much again.
 
 A publisher's ``get_subscription_count`` includes the process's subscriptions on its topic
@@ -28,6 +29,7 @@ from __future__ import annotations
 import copy
 import math
 import os
+import sys
 import threading
 import time
 from collections import deque
@@ -40,8 +42,9 @@ from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.serialization import serialize_message
 from rclpy.subscription import Subscription
-from std_msgs.msg import Empty
+from std_msgs.msg import Empty, Float64
 
+from ..io.cdr import float64
 from ._common import StoppableNode
 from .rclpy_compat import takes_message_info
 
@@ -187,10 +190,11 @@ class LocalDelivery:
         snapshot, queue, lock = copier(pub.msg_type), self._queue, self._lock
 
         outside = OutsideReaders(dds_count)
+        as_bytes = pub.msg_type is Float64 and sys.byteorder == "little"  # the bytes rclpy would send
 
         def publish(msg: Any) -> None:
             if outside.any():
-                dds_publish(msg)
+                dds_publish(float64(msg.data) if as_bytes else msg)
             if not entries:
                 return
             mine, cdr = snapshot(msg), None

@@ -9,9 +9,9 @@ import pytest
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
-from epc_ros.io.cdr import CdrError, fluid_pressure, joint_position, multi_array_label, stamp_ns
+from epc_ros.io.cdr import CdrError, float64, fluid_pressure, joint_position, multi_array_label, stamp_ns
 
 
 def stamped(msg, rng: random.Random):
@@ -62,3 +62,12 @@ def test_clock_stamp_and_array_label_equal_rclpys(seed):
     assert multi_array_label(serialize_message(msg)) == (label if dims else "")
     with pytest.raises(CdrError):
         stamp_ns(b"\x00\x01\x00\x00\x01")
+
+
+def test_float64_bytes_equal_rclpys():
+    """A Float64 written by hand is byte for byte rclpy's serialisation (a composed loop's bag
+    stays the same), special values included."""
+    rng = random.Random(3)
+    values = [0.0, -0.0, 1.0, 1e-310, -1e300, math.inf, -math.inf, math.nan, *(rng.uniform(-1, 1) for _ in range(50))]
+    for v in values:
+        assert float64(v) == serialize_message(Float64(data=v)), v
