@@ -15,10 +15,11 @@ outside rclpy subscriber counting ``/epc/x_pst``. Printed per model:
 - the lockstep closed loop of the main job (M0, ``clutch_engagement``, all four nodes): its
   real-time factor (simulated s per wall s) from the plant's log, ``--lockstep-runs`` times,
   alternating with the baseline in the same run: ``epc-loop`` with DDS carrying the messages
-  between its nodes and publishing synchronously (as before its in-process delivery).
+  between its nodes and publishing synchronously (as before its in-process delivery), and with
+  ``--against REV`` the ``epc_ros`` of git revision REV (before/after a change, same load).
 
     python test/benchmarks/bench_realtime.py [--models M1 M0] [--skip-lockstep] [--lockstep-runs N]
-        [--preview SECONDS]
+        [--preview SECONDS] [--against REV]
 
 ``--preview T``: the same with set-point preview (controller ``t_preview:=T``, replay ``preview:=T``).
 """
@@ -176,16 +177,17 @@ DDS_ONLY_PROFILE = """<?xml version="1.0" encoding="UTF-8"?>
 """A Fast DDS profile of the user's: epc-loop then leaves in-process delivery to DDS (epc_ros.nodes.intra)."""
 
 
-def lockstep_factor(dds_only: bool = False) -> tuple[float, float]:
+def lockstep_factor(dds_only: bool = False, tree: Path | None = None) -> tuple[float, float]:
     """Main job's lockstep closed loop (M0, clutch_engagement): (real-time factor, chi).
 
     ``dds_only``: the baseline, epc-loop as before its in-process delivery: DDS carries the
-    messages between the composed nodes too, and publishes synchronously."""
+    messages between the composed nodes too, and publishes synchronously. ``tree``: the
+    ``epc_ros`` below it runs (default: this one)."""
     from epc_ros.testing import free_domain_id
 
     with TemporaryDirectory() as tmp:
         offline = Path(tmp) / "offline.csv"
-        env = {**os.environ, "ROS_DOMAIN_ID": str(free_domain_id())}
+        env = {**os.environ, "ROS_DOMAIN_ID": str(free_domain_id()), "PYTHONPATH": str(tree or ROOT)}
         if dds_only:
             profile = Path(tmp) / "dds_only.xml"
             profile.write_text(DDS_ONLY_PROFILE)
@@ -207,6 +209,7 @@ def main() -> None:
     ap.add_argument("--skip-lockstep", action="store_true")
     ap.add_argument("--lockstep-runs", type=int, default=3, metavar="N", help="lockstep runs of each kind")
     ap.add_argument("--preview", type=float, default=0.0, metavar="SECONDS", help="set-point preview (0: off)")
+    ap.add_argument("--against", metavar="REV", help="lockstep: also the epc_ros of this git revision")
     args = ap.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     labels = {"single": "rclpy timer, SingleThreadedExecutor", "events": "rclpy timer, EventsExecutor",
@@ -232,11 +235,17 @@ def main() -> None:
     if not args.skip_lockstep:
         print("\nlockstep main job (M0, clutch_engagement, 2201 steps), real-time factor and chi against the "
               "offline loop, alternating:")
-        for _ in range(args.lockstep_runs):
-            for dds_only, label in ((False, "epc-loop (in-process delivery, asynchronous DDS)"),
-                                    (True, "baseline: DDS between the composed nodes, synchronous")):
-                rtf, chi = lockstep_factor(dds_only)
-                print(f"  {label:52s}: {rtf:.2f}x real time, chi {chi:.2g}")
+        with TemporaryDirectory() as tmp:
+            kinds: list[tuple[bool, Path | None, str]] = [(False, None, "epc-loop (in-process delivery, asynchronous DDS)")]
+            if args.against:
+                from bench_controller import _extract  # the same git archive of epc_ros
+
+                kinds.append((False, _extract(args.against, Path(tmp)), f"epc-loop of {args.against}"))
+            kinds.append((True, None, "baseline: DDS between the composed nodes, synchronous"))
+            for _ in range(args.lockstep_runs):
+                for dds_only, tree, label in kinds:
+                    rtf, chi = lockstep_factor(dds_only, tree)
+                    print(f"  {label:52s}: {rtf:.2f}x real time, chi {chi:.2g}", flush=True)
     print(f"\nload average after: {os.getloadavg()[0]:.2f}")
 
 
