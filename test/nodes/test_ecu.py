@@ -15,6 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
 from epc_ros import topics
+from epc_ros.ecu import CODES, dtc_text
 from epc_ros.nodes.dtc import QOS as DTC_QOS
 from epc_ros.timing.realtime import may_use_fifo
 
@@ -151,13 +152,14 @@ def test_clear_on_a_healthy_ecu_leaves_every_code_untested(graph):
     codes = Codes(graph)
     graph.spawn("plant", {"model": "M2", "wait_for_subscribers": 1, "start_delay": 0.5})
     graph.spawn("controller", {"setpoint_timeout": 0.0})
-    assert graph.wait_for(lambda: len(codes.last()) == 4, timeout=60)
+    every = sorted(dtc_text(c.number) for c in CODES)
+    assert graph.wait_for(lambda: sorted(codes.last()) == every, timeout=60), sorted(codes.last())
     client = codes.node.create_client(Trigger, "/epc_controller/clear_dtc")
     assert client.wait_for_service(timeout_sec=10)
     assert clear(graph, client) == "cleared 0 confirmed trouble codes"
     n = len(codes.items)
     assert graph.wait_for(lambda: len(codes.items) > n, timeout=5)
     got = codes.last()
-    assert sorted(got) == ["P0805-31", "P0806-29", "P1900-29", "U0101-87"]
+    assert sorted(got) == every and {"P0805-31", "P0806-29", "P1900-29", "U0101-87", "P0806-2A"} <= set(got)
     assert all(level == 0 and v["status"] in ("0x00", "0x50") for level, v in got.values())
     assert np.all([v["occurrences"] == "0" for _, v in got.values()])
