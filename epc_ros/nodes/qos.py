@@ -11,7 +11,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
 
 from .. import topics
-from .rclpy_compat import copy_qos, declare_qos_overrides
+from .rclpy_compat import copy_qos, declare_qos_overrides, parameter_overrides
 
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 """QoS of every EPC topic: reliable, keep the last 1000 (no loss at 1 kHz for a 1 s stall)."""
@@ -49,11 +49,15 @@ def checked_overrides(node: Node, topic: str, kind: str) -> Iterator[None]:
     """rclpy's QoS override code fails on an override without a type (``depth:=[]``) with an
     AssertionError or AttributeError, and on a depth beyond a C int with a
     TypeError: an InvalidQosOverridesError naming it instead (``kind``: "publisher" or
-    "subscription")."""
+    "subscription"). A negative depth is refused before rclpy hands it to rmw (which fails
+    and, on Jazzy, prints rcutils' error-state warnings on stderr)."""
+    prefix = f"qos_overrides.{node.resolve_topic_name(topics.local(topic))}.{kind}"
+    depth = parameter_overrides(node).get(f"{prefix}.depth")
+    if depth is not None and depth.type_ == Parameter.Type.INTEGER and not 0 <= depth.value <= QOS_DEPTH_MAX:
+        raise InvalidQosOverridesError(f"{prefix}.depth={depth.value}: must be in [0, {QOS_DEPTH_MAX}]")
     try:
         yield
     except (AssertionError, AttributeError, TypeError):
-        prefix = f"qos_overrides.{node.resolve_topic_name(topics.local(topic))}.{kind}"
         given = node.get_parameters_by_prefix(prefix)
         untyped = [f"{prefix}.{name}" for name, p in given.items() if p.type_ == Parameter.Type.NOT_SET]
         if untyped:

@@ -13,7 +13,7 @@ import math
 import os
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from rclpy.context import Context
 
@@ -70,6 +70,7 @@ def test_hostile_parameter_values_never_give_a_traceback(node, duty_csv, tmp_pat
 
     @settings(max_examples=EXAMPLES or 40, deadline=None, suppress_health_check=list(HealthCheck), database=None)
     @given(st.lists(st.tuples(st.sampled_from(names(node)), VALUES), min_size=1, max_size=3))
+    @example([("qos_overrides./epc/x_pst.publisher.depth", "-1")])  # CI on Jazzy: rcutils' warnings on stderr
     def check(assignments):
         capfd.readouterr()
         args = [*base, *(["-p", f"bag:=bag{next(_bags)}"] if node == "evaluator" else [])]

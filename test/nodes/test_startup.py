@@ -77,6 +77,10 @@ BAD_ARGS = {
                                  "-p", "qos_overrides./epc/x_pst.subscription.depth:=4294967296",
                                  "-p", "qos_overrides./epc/duty/sl.publisher.depth:=-4294967296",
                                  "-p", "qos_overrides./epc/duty/sl.subscription.depth:=4294967296"],
+    "negative QoS depth": ["-p", "qos_overrides./epc/x_pst.publisher.depth:=-1",
+                           "-p", "qos_overrides./epc/x_pst.subscription.depth:=-1",
+                           "-p", "qos_overrides./epc/duty/sl.publisher.depth:=-1",
+                           "-p", "qos_overrides./epc/duty/sl.subscription.depth:=-1"],
 }
 
 
