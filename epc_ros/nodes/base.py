@@ -5,7 +5,9 @@ and the hooks :func:`epc_ros.nodes.process.run` calls (``done``, ``finish``, rea
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -24,7 +26,47 @@ from .. import topics
 from ..schema import C, ParameterError, bounds, build, default_of, refusal
 from .config import RealtimeConfig, descriptor
 from .qos import OVERRIDABLE, QOS, checked_overrides
-from .rclpy_compat import copy_qos
+from .rclpy_compat import RCLError, copy_qos
+
+
+class PublishGuard:
+    """Publishes the middleware refuses, counted per topic instead of raised.
+
+    Fast DDS's write can fail (rmw: "cannot publish data") when a reliable reader lags far
+    behind or a shared-memory port is full. Raised, it would end the plant's stepping thread or
+    the controller's executor over one lost sample; a real ECU keeps its task running. The
+    first refusal of a topic is logged at once, later ones every ``every`` [s] with the count;
+    :meth:`summary` is in the node's shutdown line.
+    """
+
+    def __init__(self, logger: Any, every: float = 10.0) -> None:
+        self._logger, self._every = logger, every
+        self.refused: dict[str, int] = {}
+        self._logged: dict[str, float] = {}
+
+    def guard(self, pub: Any) -> None:
+        """Replace ``pub.publish`` by one that counts an RCLError and returns."""
+        publish, topic = pub.publish, pub.topic_name
+
+        def guarded(msg: Any) -> None:
+            try:
+                publish(msg)
+            except RCLError as exc:
+                self.refused_one(topic, exc)
+
+        pub.publish = guarded
+
+    def refused_one(self, topic: str, exc: Exception) -> None:
+        n = self.refused[topic] = self.refused.get(topic, 0) + 1
+        now = time.monotonic()
+        if now - self._logged.get(topic, -math.inf) >= self._every:
+            self._logged[topic] = now
+            self._logger.warning(f"{topic}: {n} publish(es) refused by the middleware so far, "
+                                 f"the node goes on (last: {str(exc).split(', at ')[0]})")
+
+    def summary(self) -> str:
+        """``refused publishes: /epc/state 3`` or "" when none was."""
+        return ("refused publishes: " + ", ".join(f"{t} {n}" for t, n in self.refused.items())) if self.refused else ""
 
 
 class StoppableNode(Node):
@@ -126,8 +168,10 @@ class StoppableNode(Node):
                                             qos_overriding_options=OVERRIDABLE, raw=raw)
 
     def create_publisher(self, *args: Any, **kwargs: Any) -> Any:
-        """rclpy's; in a composed process also a publisher of its in-process delivery."""
+        """rclpy's, whose ``publish`` counts what the middleware refuses (:class:`PublishGuard`)
+        instead of raising; in a composed process also a publisher of its in-process delivery."""
         pub = super().create_publisher(*args, **kwargs)
+        self.publish_guard.guard(pub)
         if self.local_delivery is not None:
             self.local_delivery.add_publisher(pub)
         return pub
@@ -144,6 +188,13 @@ class StoppableNode(Node):
         if self.local_delivery is not None:
             self.local_delivery.remove_subscription(subscription)
         return super().destroy_subscription(subscription)
+
+    @property
+    def publish_guard(self) -> PublishGuard:
+        """The count of this node's refused publishes (created with the first publisher)."""
+        if "_publish_guard" not in self.__dict__:
+            self._publish_guard = PublishGuard(self.get_logger())
+        return self._publish_guard
 
     def finish(self) -> None:
         """Called once after spinning ends, with the context still valid (override)."""

@@ -306,8 +306,16 @@ class PlantNode(StoppableNode):
             if self.clock_mode == "node":  # step k is stamped with its deadline on the node clock
                 self._epoch_ns = self.get_clock().now().nanoseconds - round((time.monotonic() - now) * 1e9)
             grid = DeadlineGrid(self._dt, now, rtf=self.rtf, max_catch_up=self.max_catch_up)
-            self.loop = DeadlineLoop(grid, self._step_realtime, now=time.monotonic, sleep=time.sleep)
+            self.loop = DeadlineLoop(grid, self._step_realtime, now=time.monotonic, sleep=time.sleep,
+                                     on_error=self._stepping_failed)
             self.loop.start("epc_plant_steps")
+
+    def _stepping_failed(self, exc: Exception) -> None:
+        """Stepping thread: an unexpected error ended it; the node ends with status 1 (a plant
+        that no longer steps must not stay on the graph looking alive)."""
+        self.get_logger().fatal(f"stepping thread failed at t={self.stepper.t:.6f} s: {type(exc).__name__}: {exc}")
+        self.exit_status = 1
+        self.done = True
 
     def _position_readers(self) -> int:
         """Nodes reading the piston position (epc/x_pst or epc/joint_states), each counted once,

@@ -136,6 +136,13 @@ def _make_realtime(nodes: Sequence[StoppableNode]) -> None:
     (log.warning if status.notes else log.info)(status.summary())
 
 
+def _finish(node: StoppableNode) -> None:
+    """``node.finish()``, then the count of its refused publishes, if any."""
+    node.finish()
+    if node.publish_guard.refused:
+        node.get_logger().warning(node.publish_guard.summary())
+
+
 def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
         args: Sequence[str] | None = None, *, drain_s: float = 0.2, prog: str | None = None,
         compose: Callable[[list[StoppableNode]], object] | None = None) -> int:
@@ -199,10 +206,10 @@ def run(make_node: type[StoppableNode] | Sequence[type[StoppableNode]],
             if time.monotonic() - before < 0.009:  # something was handled: not quiet yet
                 quiet_since = time.monotonic()
         for node in nodes:
-            node.finish()
+            _finish(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         for node in added:
-            node.finish()
+            _finish(node)
     finally:
         for node in added:
             executor.remove_node(node)

@@ -13,6 +13,7 @@
   those for no declared parameter, which rclpy keeps silently (a fault parameter named wrong).
 - :func:`takes_message_info`: whether a subscription's callback takes the message info too
   (the in-process delivery must pass one).
+- :data:`RCLError`: what a refused ``publish`` raises (rclpy exports it from its C binding only).
 
 test/nodes/test_rclpy_compat.py holds each against the running distribution.
 """
@@ -29,6 +30,9 @@ from rclpy.qos import QoSProfile
 from rclpy.qos_overriding_options import QoSOverridingOptions, _declare_qos_parameters
 from rclpy.subscription import Subscription
 from rclpy.type_support import check_is_valid_msg_type
+
+RCLError: type[Exception] = _rclpy.RCLError
+"""The error rclpy raises when rcl or rmw fails a call (``Failed to publish: cannot publish data``)."""
 
 
 def copy_qos(qos: QoSProfile) -> QoSProfile:

@@ -148,25 +148,40 @@ class DeadlineLoop:
     ``now`` is the wall clock [s] (monotonic), ``sleep`` waits [s]; ``step`` returns False to
     stop. ``skip(k_from, k_to)`` is called before a catch-up that drops steps
     ``k_from..k_to-1`` (the stepper integrates over them in one go). The figures are in
-    ``log`` (a :class:`LatenessLog`).
+    ``log`` (a :class:`LatenessLog`). An exception from ``step`` or ``skip`` ends the loop:
+    it is kept in ``error`` and handed to ``on_error`` (in the loop's thread), so that the
+    owner learns of it rather than a thread dying unseen.
     """
 
     def __init__(self, grid: DeadlineGrid, step: Callable[[int, float, float], bool], *,
                  skip: Callable[[int, int], None] | None = None,
-                 now: Callable[[], float], sleep: Callable[[float], None]) -> None:
+                 now: Callable[[], float], sleep: Callable[[float], None],
+                 on_error: Callable[[Exception], None] | None = None) -> None:
         self.grid = grid
         self.log = LatenessLog(grid.dt / grid.rtf)
         self._step, self._skip = step, skip
         self._now, self._sleep = now, sleep
+        self._on_error = on_error
+        self.error: Exception | None = None
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
 
     def run(self) -> None:
-        """Step until ``step`` returns False or :meth:`stop` (in the calling thread).
+        """Step until ``step`` returns False, :meth:`stop` or an exception (in the calling thread).
 
         The plan is made again before every step, so a step starts at most ``max_catch_up``
         periods after its deadline even when the thread stalls in the middle of a catch-up.
         """
+        try:
+            self._run()
+        except Exception as exc:
+            self.error = exc
+            self._stop.set()
+            if self._on_error is None:
+                raise
+            self._on_error(exc)
+
+    def _run(self) -> None:
         g = self.grid
         while not self._stop.is_set():
             wait = g.deadline(g.k + 1) - self._now()

@@ -20,9 +20,11 @@ Scored afterwards (at nice 19): RMS |x_pst - x_sent| of the bag's ``/epc/joint_s
 their stamps against the set-point as the client sent it (a zero-order hold of its log), over
 the profile, divided by the same RMS of the offline closed loop (``run_closed_loop``, the
 default controller) on that sent set-point with the loop delay measured in the run. The loop
-delay of a duty message the client received: the plant grid point at which it takes effect
-(the first step time at or after its receipt) minus the stamp of the newest joint state the
-client had received before it; the run's delay is the median (a whole number of periods).
+delay of a duty message the client received: from the stamp of the newest joint state the
+client had received before it to the plant grid point at which it takes effect, the client's
+own lag taken out (:func:`loop_delays`); the run's delay is the median (a whole number of
+periods). The client takes its messages raw (CDR bytes) and prints its lag (reception minus
+stamp): a client that falls behind would see fewer samples/s than the plant sends.
 
     python test/benchmarks/bench_realtime_load.py [--runs 10] [--models M1 M0] [--loads 0 1 2]
         [--priority on off] [--cells LOAD:MODEL:on|off ...] [--seed 0] [--out DIR] [--holds]
@@ -138,6 +140,7 @@ def client_main(config: Path) -> None:
     from sensor_msgs.msg import FluidPressure, JointState
     from std_msgs.msg import Float64
 
+    from epc_ros.io.cdr import stamp_ns
     from epc_ros.models.parameters import VALVES
     from epc_ros.nodes.qos import QOS
     from epc_ros.timing.deadlines import DeadlineGrid, DeadlineLoop
@@ -152,16 +155,20 @@ def client_main(config: Path) -> None:
     pressure: list[int] = []
     duty: list[int] = []
 
-    def on_joint(msg: JointState) -> None:
-        joint.append((msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, time.time_ns()))
+    def on_joint(raw: bytes) -> None:
+        joint.append((stamp_ns(raw), time.time_ns()))
 
     # best effort, as rviz or Foxglove read a sensor: a reliable reader would hold every sample
-    # behind a lost one until the writer's next heartbeat (3 s) and report a stall of its own
+    # behind a lost one until the writer's next heartbeat (3 s) and report a stall of its own.
+    # Raw (the CDR bytes, the stamp read from them): about 3600 messages/s arrive, and a client
+    # that deserialises each in Python fell behind until its shared-memory port (512 messages)
+    # was full, receiving everything 142 ms late
     seen = QoSProfile(depth=QOS.depth, history=QOS.history, reliability=ReliabilityPolicy.BEST_EFFORT)
-    node.create_subscription(JointState, topics.JOINT_STATES, on_joint, seen)
-    node.create_subscription(FluidPressure, topics.CHAMBER_PRESSURE, lambda m: pressure.append(time.time_ns()), seen)
+    node.create_subscription(JointState, topics.JOINT_STATES, on_joint, seen, raw=True)
+    node.create_subscription(FluidPressure, topics.CHAMBER_PRESSURE, lambda m: pressure.append(time.time_ns()), seen,
+                             raw=True)
     for v in VALVES:
-        node.create_subscription(Float64, topics.DUTY[v], lambda m: duty.append(time.time_ns()), seen)
+        node.create_subscription(Float64, topics.DUTY[v], lambda m: duty.append(time.time_ns()), seen, raw=True)
     executor = EventsExecutor()
     executor.add_node(node)
     status = make_realtime(int(cfg["priority"]))
@@ -301,17 +308,22 @@ def window_rms(t: np.ndarray, x: np.ndarray, sent: Sent, window: tuple[float, fl
     return float(np.sqrt(np.mean((x[m] - sent(t[m])) ** 2)))
 
 
-def loop_delays(joint: np.ndarray, duty_rx: np.ndarray, epoch_ns: int, window_ns: tuple[int, int]) -> np.ndarray:
-    """Loop delay [s] of each duty message received in ``window_ns``: the grid point it takes effect
-    at (the first step time at or after its receipt) minus the stamp of the newest joint state
-    (``joint``: rows stamp, reception [ns]) received before it."""
+def loop_delays(joint: np.ndarray, duty_rx: np.ndarray, window_ns: tuple[int, int]) -> np.ndarray:
+    """Loop delay [s] of each duty message received in ``window_ns``: from the stamp of the newest
+    joint state (``joint``: rows stamp, reception [ns]) received before it to the grid point the
+    duty takes effect at (the first step time at or after its arrival at the plant). The arrival
+    is taken as the stamp plus the plant's own latency (the least reception minus stamp of a
+    joint state at the client) plus the time between the two receptions at the client. Any further lag of the client's cancels (both messages wait in the same queue), so
+    a client that falls behind does not make the loop look slower."""
     d = np.sort(duty_rx[(duty_rx >= window_ns[0]) & (duty_rx <= window_ns[1])])
-    order = np.argsort(joint[:, 1], kind="stable")
-    rx, stamps = joint[order, 1], joint[order, 0]
+    rx, stamps = joint[:, 1], joint[:, 0]
+    order = np.argsort(rx, kind="stable")
+    rx, stamps = rx[order], stamps[order]
     i = np.searchsorted(rx, d, side="right") - 1
     d, i = d[i >= 0], i[i >= 0]
-    applied = epoch_ns - (-(d - epoch_ns) // DT_NS) * DT_NS
-    return (applied - np.maximum.accumulate(stamps)[i]) * 1e-9
+    latency = np.min(rx - stamps)
+    after = np.maximum(d - rx[i] + latency, 1)  # arrival after the newest stamp [ns]
+    return -(-after // DT_NS) * DT_NS * 1e-9
 
 
 @dataclass(frozen=True)
@@ -356,12 +368,14 @@ def score_run(raw: dict[str, Any]) -> dict[str, Any]:
     c = run.client
     window_ns = (int(c["send_ns"][0]), int(c["send_ns"][-1]))
     span = (window_ns[1] - window_ns[0]) * 1e-9
-    delays = loop_delays(c["joint"], c["duty_rx"], run.epoch_ns, window_ns)
+    delays = loop_delays(c["joint"], c["duty_rx"], window_ns)
     delay = float(np.median(delays))
     t_off, x_off = offline(Cell.parse(raw["cell"]).model, run.sent, run.window[1], delay)
     rms_rt, rms_off = window_rms(run.t, run.x, run.sent, run.window), window_rms(t_off, x_off, run.sent, run.window)
     rx = c["joint"][:, 1]
+    lag = (rx - c["joint"][:, 0]) * 1e-6
     return {**silences(c, window_ns), "rms_rt": rms_rt, "rms_off": rms_off, "ratio": rms_rt / rms_off,
+            "client_lag_p50_ms": float(np.median(lag)), "client_lag_p99_ms": float(np.percentile(lag, 99)),
             "delay_ms": 1e3 * delay,
             "delay_p99_ms": 1e3 * float(np.percentile(delays, 99)), "delay_max_ms": 1e3 * float(delays.max()),
             "samples_per_s": np.count_nonzero((rx >= window_ns[0]) & (rx <= window_ns[1])) / span,
@@ -417,8 +431,9 @@ def print_cells(runs: list[dict[str, Any]], cells: list[Cell]) -> dict[str, dict
     processes and busy loops included); per-cell summary figures for the targets."""
     print("\n| cell | runs | ratio p50 / p90 / worst | RMS rt / off p50 [mm] | samples/s min / p50 | delay p50 / max "
           "[ms] | plant late p99 p50 / max [ms] | ctl update p99 p50 / max [us] | superseded p50 / max | "
-          "CPU plant / ctl p50 [%] | ctl silent runs (duty gap > 150 ms) | load average p50 / max |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "CPU plant / ctl p50 [%] | ctl silent runs (duty gap > 150 ms) | client lag p50 / max [ms] | "
+          "load average p50 / max |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     summary = {}
     for cell in cells:
         rs = [r for r in runs if r["cell"] == cell.key and "ratio" in r]
@@ -440,6 +455,7 @@ def print_cells(runs: list[dict[str, Any]], cells: list[Cell]) -> dict[str, dict
               f"{pct(col('cost_p99'), 50):.0f} / {pct(col('cost_p99'), 100):.0f} | "
               f"{pct(col('superseded'), 50):.0f} / {pct(col('superseded'), 100):.0f} | "
               f"{s['cpu_plant']:.1f} / {s['cpu_ctl']:.1f} | {sum(g > SILENT for g in col('duty_gap_ms'))} | "
+              f"{pct(col('client_lag_p50_ms'), 50):.2f} / {pct(col('client_lag_p50_ms'), 100):.2f} | "
               f"{pct(col('load_avg'), 50):.1f} / {max(col('load_avg')):.1f} |")
     return summary
 

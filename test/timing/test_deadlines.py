@@ -141,3 +141,28 @@ def test_a_stall_during_a_catch_up_is_planned_again():
     _, _, late, _ = seen.T
     assert late.max() < 10.5e-3 and fig.dropped > 0
     assert fig.late_max == pytest.approx(late[:-1].max())
+
+
+def test_an_error_in_a_step_ends_the_loop_and_reaches_its_owner():
+    """The plant's stepping thread once died of a refused publish while the node stayed on the graph:
+    the loop keeps the error and hands it to ``on_error`` (the node then exits); without one it raises."""
+    clock = ScriptedClock()
+    calls: list[int] = []
+
+    def step(k: int, t_k: float, late: float) -> bool:
+        calls.append(k)
+        if k == 3:
+            raise RuntimeError("cannot publish data")
+        return True
+
+    seen: list[Exception] = []
+    loop = DeadlineLoop(DeadlineGrid(1e-3, clock.t), step, now=clock.now, sleep=clock.sleep, on_error=seen.append)
+    loop.run()
+    assert calls == [0, 1, 2, 3]
+    assert loop.error is seen[0] and str(seen[0]) == "cannot publish data"
+    assert loop.log.figures().steps == 3  # the failed step is not counted as done
+    bare = DeadlineLoop(DeadlineGrid(1e-3, clock.t), step, now=clock.now, sleep=clock.sleep)
+    calls.clear()
+    with pytest.raises(RuntimeError, match="cannot publish"):
+        bare.run()
+    assert isinstance(bare.error, RuntimeError)
