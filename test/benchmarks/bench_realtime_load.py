@@ -24,7 +24,10 @@ delay of a duty message the client received: from the stamp of the newest joint 
 client had received before it to the plant grid point at which it takes effect, the client's
 own lag taken out (:func:`loop_delays`); the run's delay is the median (a whole number of
 periods). The client takes its messages raw (CDR bytes) and prints its lag (reception minus
-stamp): a client that falls behind would see fewer samples/s than the plant sends.
+stamp): a client that falls behind would see fewer samples/s than the plant sends. Beside each
+ratio, the profile's own spread: the worst of three offline loops whose duty cycles act up to
+0.5 ms late (seeded), against the same offline loop; where a hold's entry pressure or a
+stick-slip release decides the RMS, a profile's spread reaches 1.1 and more.
 
     python test/benchmarks/bench_realtime_load.py [--runs 10] [--models M1 M0] [--loads 0 1 2]
         [--priority on off] [--cells LOAD:MODEL:on|off ...] [--seed 0] [--out DIR] [--holds]
@@ -352,12 +355,20 @@ def load_run(run_dir: Path) -> RunData:
                    (float(send_t[0]), float(send_t[-1])), client)
 
 
-def offline(model: str, sent: Sent, t_end: float, delay: float) -> tuple[np.ndarray, np.ndarray]:
-    """(t [s], x_pst [m]) of the offline closed loop on the sent set-point with loop ``delay`` [s]."""
+JITTER = 0.5e-3
+"""Application jitter [s] of the offline loops that show the profile's own spread (:func:`score_run`)."""
+JITTER_SEEDS = (1, 2, 3)
+
+
+def offline(model: str, sent: Sent, t_end: float, delay: float, jitter: float = 0.0,
+            seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(t [s], x_pst [m]) of the offline closed loop on the sent set-point with loop ``delay`` [s]
+    (and ``jitter`` [s] of seeded application times)."""
     from epc_ros.control import ControllerParams, PositionController, run_closed_loop
     from epc_ros.models import make_model
 
-    res = run_closed_loop(make_model(model), PositionController(ControllerParams()), sent, t_end, delay=delay)
+    res = run_closed_loop(make_model(model), PositionController(ControllerParams()), sent, t_end, delay=delay,
+                          jitter=jitter, seed=seed)
     return res.t, res.x_pst
 
 
@@ -372,9 +383,13 @@ def score_run(raw: dict[str, Any]) -> dict[str, Any]:
     delay = float(np.median(delays))
     t_off, x_off = offline(Cell.parse(raw["cell"]).model, run.sent, run.window[1], delay)
     rms_rt, rms_off = window_rms(run.t, run.x, run.sent, run.window), window_rms(t_off, x_off, run.sent, run.window)
+    # the profile's own spread: the same offline loop with its duty cycles applied up to JITTER late
+    # (a hold's entry and a stick-slip release shift with it; on some profiles by 10 % in RMS)
+    spread = max(window_rms(*offline(Cell.parse(raw["cell"]).model, run.sent, run.window[1], delay, JITTER, s),
+                            run.sent, run.window) for s in JITTER_SEEDS) / rms_off
     rx = c["joint"][:, 1]
     lag = (rx - c["joint"][:, 0]) * 1e-6
-    return {**silences(c, window_ns), "rms_rt": rms_rt, "rms_off": rms_off, "ratio": rms_rt / rms_off,
+    return {**silences(c, window_ns), "rms_rt": rms_rt, "rms_off": rms_off, "ratio": rms_rt / rms_off, "spread": spread,
             "client_lag_p50_ms": float(np.median(lag)), "client_lag_p99_ms": float(np.percentile(lag, 99)),
             "delay_ms": 1e3 * delay,
             "delay_p99_ms": 1e3 * float(np.percentile(delays, 99)), "delay_max_ms": 1e3 * float(delays.max()),
@@ -432,8 +447,8 @@ def print_cells(runs: list[dict[str, Any]], cells: list[Cell]) -> dict[str, dict
     print("\n| cell | runs | ratio p50 / p90 / worst | RMS rt / off p50 [mm] | samples/s min / p50 | delay p50 / max "
           "[ms] | plant late p99 p50 / max [ms] | ctl update p99 p50 / max [us] | superseded p50 / max | "
           "CPU plant / ctl p50 [%] | ctl silent runs (duty gap > 150 ms) | client lag p50 / max [ms] | "
-          "load average p50 / max |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "load average p50 / max | offline with 0.5 ms jitter: worst ratio / runs beyond it |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     summary = {}
     for cell in cells:
         rs = [r for r in runs if r["cell"] == cell.key and "ratio" in r]
@@ -456,7 +471,8 @@ def print_cells(runs: list[dict[str, Any]], cells: list[Cell]) -> dict[str, dict
               f"{pct(col('superseded'), 50):.0f} / {pct(col('superseded'), 100):.0f} | "
               f"{s['cpu_plant']:.1f} / {s['cpu_ctl']:.1f} | {sum(g > SILENT for g in col('duty_gap_ms'))} | "
               f"{pct(col('client_lag_p50_ms'), 50):.2f} / {pct(col('client_lag_p50_ms'), 100):.2f} | "
-              f"{pct(col('load_avg'), 50):.1f} / {max(col('load_avg')):.1f} |")
+              f"{pct(col('load_avg'), 50):.1f} / {max(col('load_avg')):.1f} | "
+              f"{max(col('spread')):.3f} / {sum(r['ratio'] > r['spread'] for r in rs)} |")
     return summary
 
 

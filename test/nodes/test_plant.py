@@ -144,6 +144,23 @@ def test_plant_survives_bad_duty_burst(graph):
     assert graph.wait_for(lambda: probe.array(topics.P_CH)[-1] > 1.05e5, timeout=5)
 
 
+@pytest.mark.realtime
+def test_an_error_in_the_stepping_thread_ends_the_plant_with_status_1(graph):
+    """A wall-clock plant whose stepping thread fails (here its publish raises) is done with exit
+    status 1 and says why, rather than staying on the graph with no thread stepping."""
+    probe = graph.probe()
+    plant = graph.add(PlantNode, model="M1")
+    assert graph.wait_for(lambda: probe.count(topics.X_PST) > 10, timeout=10)
+    assert not plant.done and plant.exit_status == 0
+
+    def broken(stamp_ns: int) -> None:
+        raise RuntimeError("publish broke")
+    plant._publish = broken
+    assert graph.wait_for(lambda: plant.done, timeout=5)
+    assert plant.exit_status == 1
+    assert isinstance(plant.loop.error, RuntimeError) and not plant.loop.running
+
+
 def test_impossible_disturbance_is_refused_with_reason(graph):
     """p_sup=-1 is refused with a reason, the old value kept; a valid change reaches the model."""
     plant = graph.add(PlantNode, model="M1")
