@@ -12,7 +12,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..io.bags import BagError, recover_bag
+from ..io.bag_meta import BagError
+from ..io.bag_recover import recover_bag
 from ..oneline import fail
 from .common import OneLineParser
 

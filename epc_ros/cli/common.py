@@ -28,7 +28,7 @@ from ..control.profiles import ProfileError
 from ..evaluation.indices import DeviationError
 from ..faults.scenario import Command, FaultError, Scenario, parse_command
 from ..io.atomic import check_interrupted, deferred_signals, remembered_interrupts
-from ..io.bags import BagError
+from ..io.bag_meta import BagError
 from ..io.table import TableError
 from ..oneline import EXIT_USAGE, fail, one_line
 from ..schema import ParameterError, outside

@@ -22,8 +22,9 @@ from pathlib import Path
 
 from ..evaluation import FULL_COVERAGE, deviation_of
 from ..faults.run import recorded_scenario
-from ..io.bags import fault_events, setpoint_from_bag
+from ..io.bag_read import fault_events
 from ..io.formats import load_trace, resolve
+from ..io.trace_bag import setpoint_from_bag
 from ..trace import Trace
 from . import common
 from .common import OneLineParser

@@ -14,7 +14,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..io.bags import check_bag, diff_bags, write_trace_bag
+from ..io.bag_diff import diff_bags
+from ..io.bag_read import check_bag
+from ..io.trace_bag import write_trace_bag
 from ..simulation import REFERENCE_CASES, ReferenceCase, reference_case
 from ..simulation.simulate import simulate_named
 from .common import OneLineParser, UsageError, guarded

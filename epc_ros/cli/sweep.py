@@ -17,7 +17,7 @@ from typing import Any
 from ..control.profiles import ProfileError
 from ..evaluation import DeviationError
 from ..io.atomic import remembered_interrupts
-from ..io.bags import BagError
+from ..io.bag_meta import BagError
 from ..models import MODELS, ParameterError
 from ..models.parameters import parse_assignments, split_overrides
 from ..oneline import fail

@@ -6,7 +6,7 @@ is resampled (linear interpolation) onto the reference's time base; integrals ar
 trapezoidal on that base. Outputs as published: absolute p_ch [Pa], x_pst [m].
 
 Evaluated span: the reference's samples from its alignment point t = 0 (the first
-duty-cycle message, see :func:`epc_ros.io.bags.trace_from_bag`) to its end, cut to the
+duty-cycle message, see :func:`epc_ros.io.trace_bag.trace_from_bag`) to its end, cut to the
 part the candidate covers. A candidate that covers only part of that span is evaluated
 on the covered part (mean and T of eq. 34 over that part too); ``Deviation.coverage``
 says how much of the span that was, and ``epc-eval`` warns when it is below

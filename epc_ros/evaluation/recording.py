@@ -20,10 +20,12 @@ from pathlib import Path
 from .. import topics
 from ..faults import FaultError, load_scenario
 from ..faults.run import FAULTS_KEY, scenario_condition
-from ..io.bags import BagError, fault_events, read_bag, trace_from_bag
+from ..io.bag_meta import BagError
+from ..io.bag_read import fault_events, read_bag
 from ..io.conditions import encode_conditions
 from ..io.formats import load_trace
 from ..io.table import write_json
+from ..io.trace_bag import trace_from_bag
 from ..models.parameters import DISTURBANCES, ParameterError, Parameters, load_parameter_file, symbols
 from .indices import Deviation, DeviationError, Tracking, deviation_of, tracking
 

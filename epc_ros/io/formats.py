@@ -14,8 +14,9 @@ import numpy as np
 
 from ..timebase import first_not_increasing
 from ..trace import Trace
-from .bags import BagError, trace_from_bag
+from .bag_meta import METADATA_FILE, BagError
 from .table import TableError
+from .trace_bag import trace_from_bag
 from .trace_csv import load_trace_csv
 
 Kind = Literal["bag", "csv"]
@@ -26,7 +27,7 @@ def resolve(path: str | Path) -> tuple[Kind, Path]:
     for a path that does not exist and BagError for a directory that is not a bag."""
     path = Path(path)
     if path.is_dir():
-        if not (path / "metadata.yaml").is_file():
+        if not (path / METADATA_FILE).is_file():
             raise BagError(f"{path}: a directory but not a rosbag2 bag (no metadata.yaml)")
         return "bag", path
     if path.suffix.lower() == ".mcap" and path.is_file():

@@ -1,7 +1,7 @@
 """The evaluator's recorder without ROS: raw messages in, stamped into a bag in reception order.
 
 Each message is written as received, its CDR bytes never decoded or re-encoded
-(:meth:`~epc_ros.io.bags.BagWriter.write_raw`); only the stamps are read from them
+(:meth:`~epc_ros.io.bag_writer.BagWriter.write_raw`); only the stamps are read from them
 (:mod:`epc_ros.io.cdr`: ``/clock``, the stamped outputs' ``header.stamp``, the state's label).
 :meth:`Recorder.take` empties the sources (raw subscriptions that no executor serves) and
 records each batch in order of reception (the DDS reception timestamps; those received
@@ -25,7 +25,7 @@ from typing import Protocol
 
 from .. import topics
 from ..timing.stamps import InputStamps, Stamped, StepStamper
-from .bags import FLUSH_PERIOD, BagWriter
+from .bag_writer import FLUSH_PERIOD, BagWriter
 from .cdr import CdrError, multi_array_label, stamp_ns
 
 OUTPUTS: tuple[str, ...] = (topics.STATE, topics.P_CH, topics.X_PST, topics.JOINT_STATES, topics.CHAMBER_PRESSURE)

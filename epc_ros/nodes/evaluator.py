@@ -56,7 +56,7 @@ from std_msgs.msg import Float64MultiArray
 
 from .. import topics
 from ..evaluation.recording import PLANT_PARAMETERS, plant_conditions, score_recording, write_report
-from ..io.bags import BagError
+from ..io.bag_meta import BagError
 from ..io.recorder import RECEPTION_CUT_NS, RECORDED, TAKE_PERIOD, Recorder
 from ..models.parameters import ParameterError
 from ..schema import setting, validate_settings

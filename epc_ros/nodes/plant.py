@@ -58,7 +58,7 @@ from std_msgs.msg import Float64, Float64MultiArray
 
 from .. import topics
 from ..faults import FaultedPlant, load_scenario
-from ..io.bags import BAG_EPOCH_NS
+from ..io.trace_bag import BAG_EPOCH_NS
 from ..models import MODELS, Model, make_model
 from ..models.parameters import VALVES, Disturbances, ParameterError, load_parameter_file, split_overrides, valid_duty
 from ..schema import setting, validate_settings

@@ -33,9 +33,11 @@ from std_msgs.msg import Float64
 from .. import topics
 from ..control.params import T_PREVIEW_MAX
 from ..control.profiles import ProfileError, XRefProfile
-from ..io.bags import BagError, first_duty_ns, read_bag
+from ..io.bag_meta import BagError
+from ..io.bag_read import read_bag
 from ..io.formats import resolve
 from ..io.table import read_text
+from ..io.trace_bag import first_duty_ns
 from ..models.parameters import ParameterError
 from ..schema import setting, validate_settings
 from ..simulation import DutySchedule
