@@ -122,7 +122,7 @@ def realtime_case(model: str, tmp: Path, preview: float = 0.0) -> dict[str, floa
     from epc_ros import topics
     from epc_ros.control import clutch_ramps
     from epc_ros.evaluation import tracking
-    from epc_ros.io.bags import read_bag
+    from epc_ros.io.bag_read import read_bag
     from epc_ros.testing import EpcGraph
 
     profile = clutch_ramps()

@@ -329,7 +329,7 @@ class RunData:
 
 def load_run(run_dir: Path) -> RunData:
     """The bag and the client record of a measured run."""
-    from epc_ros.io.bags import read_bag
+    from epc_ros.io.bag_read import read_bag
 
     client = dict(np.load(run_dir / "client.npz"))
     bag = read_bag(run_dir / "bag", only=(topics.JOINT_STATES,))

@@ -42,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[2]
 BASE = "7093e0a"
 """The recorder before issue 8 (deserialising subscriptions, re-serialising writer)."""
 STATE_LABEL = "p_ch,x_pst,v_pst"
-CLOCK0_NS = 1_767_225_600 * 10**9  # the bags' epoch (io.bags.BAG_EPOCH_NS)
+CLOCK0_NS = 1_767_225_600 * 10**9  # the bags' epoch (io.trace_bag.BAG_EPOCH_NS)
 TICKS = os.sysconf("SC_CLK_TCK")
 
 
@@ -159,7 +159,7 @@ def check_bag(bag: Path, n: int, clock: bool) -> tuple[list[str], int]:
     from mcap_ros2.reader import read_ros2_messages
 
     from epc_ros import topics
-    from epc_ros.io.bags import read_bag
+    from epc_ros.io.bag_read import read_bag
     from epc_ros.io.recorder import RECORDED
 
     problems: list[str] = []

@@ -70,7 +70,7 @@ def _sha(path: Path) -> str:
 def measure(seconds: float, models: list[str], dts: list[float], repeat: int) -> list[dict]:
     """The figures of this process's epc_ros (see the module docstring)."""
     from epc_ros.cli import sim
-    from epc_ros.io.bags import write_trace_bag
+    from epc_ros.io.trace_bag import write_trace_bag
     from epc_ros.models import make_model
     from epc_ros.simulation import DutySchedule, simulate
 

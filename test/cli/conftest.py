@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from epc_ros.cli import sim
-from epc_ros.io.bags import write_trace_bag
+from epc_ros.io.trace_bag import write_trace_bag
 from epc_ros.models import make_model
 from epc_ros.simulation import DutySchedule, simulate
 from epc_ros.trace import Trace

@@ -16,7 +16,7 @@ import yaml
 
 from epc_ros.cli import calibrate, closed_loop, make_bags, report, sim
 from epc_ros.cli import eval as eval_cli
-from epc_ros.io.bags import write_trace_bag
+from epc_ros.io.trace_bag import write_trace_bag
 
 ROOT = Path(__file__).resolve().parents[2]
 DUTY = ROOT / "launch_scripts/manoeuvres/reference_clutch_cycle.csv"

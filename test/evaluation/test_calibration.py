@@ -19,7 +19,7 @@ from epc_ros.evaluation.calibration import (
     fit,
     load_cross_validation,
 )
-from epc_ros.io.bags import trace_from_bag, write_trace_bag
+from epc_ros.io.trace_bag import trace_from_bag, write_trace_bag
 from epc_ros.models import Parameters, make_model
 from epc_ros.models.parameters import VALVE_SIZE, load_parameter_file, save_parameter_file, split_overrides
 from epc_ros.simulation import DutySchedule

@@ -11,7 +11,7 @@ import pytest
 
 from epc_ros import topics
 from epc_ros.cli.eval import run
-from epc_ros.io.bags import BagWriter
+from epc_ros.io.bag_writer import BagWriter
 
 REF = "reference_clutch_cycle"
 

@@ -7,7 +7,7 @@ import pytest
 
 from epc_ros.cli.eval import load_trace, run
 from epc_ros.evaluation import differences_of
-from epc_ros.io.bags import setpoint_from_bag
+from epc_ros.io.trace_bag import setpoint_from_bag
 from epc_ros.plotting import DPI, plot_run
 
 REF = "reference_clutch_cycle"

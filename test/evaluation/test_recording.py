@@ -11,7 +11,7 @@ from epc_ros import topics
 from epc_ros.evaluation.recording import plant_conditions, score_recording, write_report
 from epc_ros.faults import load_scenario
 from epc_ros.faults.run import FAULTS_KEY, recorded_scenario
-from epc_ros.io.bags import BagWriter
+from epc_ros.io.bag_writer import BagWriter
 from epc_ros.models.parameters import Parameters, load_parameter_file, symbols
 
 ROOT = Path(__file__).resolve().parents[2]

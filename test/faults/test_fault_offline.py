@@ -193,7 +193,8 @@ def test_a_faulted_bag_says_which_faults_it_had(tmp_path, capsys):
     from epc_ros.cli import eval as eval_cli
     from epc_ros.faults import load_scenario
     from epc_ros.faults.run import recorded_scenario
-    from epc_ros.io.bags import read_custom_data, write_trace_bag
+    from epc_ros.io.bag_read import read_custom_data
+    from epc_ros.io.trace_bag import write_trace_bag
     sc = load_scenario(FAULTS / "supply_valve_stuck.yaml")
     run = simulate_faulted(make_model("M1"), reference_clutch_cycle(), sc, 0.5)
     bag = write_trace_bag(tmp_path / "faulted", run.trace)

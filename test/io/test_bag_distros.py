@@ -16,7 +16,8 @@ from rosbags.typesys import Stores, get_typestore
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
 from epc_ros import topics
-from epc_ros.io.bags import BagWriter, read_bag
+from epc_ros.io.bag_read import read_bag
+from epc_ros.io.bag_writer import BagWriter
 
 MSG_CLASSES = {topics.FLOAT64: Float64, topics.FLOAT64_MULTI_ARRAY: Float64MultiArray}
 

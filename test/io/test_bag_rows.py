@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from epc_ros import topics
-from epc_ros.io.bags import BagError, BagWriter, read_bag
+from epc_ros.io.bag_meta import BagError
+from epc_ros.io.bag_read import read_bag
+from epc_ros.io.bag_writer import BagWriter
 
 
 def test_write_rows_equals_one_write_per_message(tmp_path):

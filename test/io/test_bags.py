@@ -16,16 +16,11 @@ from rosbags.highlevel import AnyReader
 from epc_ros import topics
 from epc_ros.cli.make_bags import make_bag
 from epc_ros.evaluation import deviation_of
-from epc_ros.io.bags import (
-    BAG_EPOCH_NS,
-    BagError,
-    BagWriter,
-    check_bag,
-    diff_bags,
-    read_bag,
-    trace_from_bag,
-    write_trace_bag,
-)
+from epc_ros.io.bag_diff import diff_bags
+from epc_ros.io.bag_meta import BagError
+from epc_ros.io.bag_read import check_bag, read_bag
+from epc_ros.io.bag_writer import BagWriter
+from epc_ros.io.trace_bag import BAG_EPOCH_NS, trace_from_bag, write_trace_bag
 from epc_ros.simulation import REFERENCE_CASES, DutySchedule
 from epc_ros.simulation.simulate import simulate_named
 
@@ -211,7 +206,8 @@ def test_diff_bags_detects_a_change(tmp_path, short_bag):
 
 def test_write_raw_stores_the_bytes_as_given(tmp_path):
     """write_raw stores CDR bytes unchanged: rosbags and mcap decode them to the very doubles sent."""
-    from epc_ros.io.bags import TYPESTORE, float64_multi_array
+    from epc_ros.io.bag_meta import TYPESTORE
+    from epc_ros.io.bag_writer import float64_multi_array
 
     values = [np.nextafter(1.0, 2.0), -0.0, 5e-324, 1e308, np.pi]
     raw = [TYPESTORE.serialize_cdr(TYPESTORE.types[topics.FLOAT64](data=v), topics.FLOAT64) for v in values]
@@ -336,7 +332,7 @@ def test_bit_flipped_copies_are_refused(tmp_path, short_bag, compress):
 ])
 def test_custom_data_of_wrong_shape_is_a_bag_error(tmp_path, short_bag, custom, what):
     """custom_data that is not a mapping of strings is a BagError from every reader, never a traceback."""
-    from epc_ros.io.bags import read_custom_data
+    from epc_ros.io.bag_read import read_custom_data
 
     path = tmp_path / "bad"
     shutil.copytree(short_bag[0], path)
@@ -369,7 +365,7 @@ def test_cut_short_bag_is_refused_then_recovered(tmp_path, short_bag, compress):
     and mcap read it."""
     from mcap.reader import make_reader
 
-    from epc_ros.io.bags import recover_bag
+    from epc_ros.io.bag_recover import recover_bag
 
     _, trace = short_bag
     full = _chunked_bag(tmp_path / "full", trace, compress)
@@ -403,7 +399,7 @@ def test_cut_short_bag_is_refused_then_recovered(tmp_path, short_bag, compress):
 
 def test_recover_leaves_an_intact_bag_unchanged(tmp_path, short_bag, bags_dir):
     """recover_bag on an intact bag (ours, or a committed one) changes no byte."""
-    from epc_ros.io.bags import recover_bag
+    from epc_ros.io.bag_recover import recover_bag
 
     for src in (short_bag[0], bags_dir / "steps_small"):
         bag = tmp_path / src.name
@@ -417,7 +413,7 @@ def test_recover_leaves_an_intact_bag_unchanged(tmp_path, short_bag, bags_dir):
 def test_recover_rewrites_only_a_stale_metadata_yaml(tmp_path, short_bag):
     """A complete MCAP whose metadata.yaml is stale (killed between the two) gets its
     metadata.yaml back from the MCAP's own copy; the MCAP is not touched."""
-    from epc_ros.io.bags import recover_bag
+    from epc_ros.io.bag_recover import recover_bag
 
     bag = tmp_path / "stale"
     shutil.copytree(short_bag[0], bag)
@@ -463,7 +459,7 @@ def test_recover_leaves_only_the_bag_files(tmp_path, short_bag):
     """A recorder killed while rewriting metadata.yaml leaves its temporary file, a recovery
     killed before its rename its new MCAP: recover_bag removes both, the bag directory then
     holds metadata.yaml and the MCAP file only."""
-    from epc_ros.io.bags import recover_bag
+    from epc_ros.io.bag_recover import recover_bag
 
     _, trace = short_bag
     bag = _chunked_bag(tmp_path / "killed", trace, compress=False)
@@ -485,7 +481,7 @@ def test_recovery_keeps_only_what_a_crc_vouches_for(tmp_path, short_bag, compres
     as written (their own copies of the declarations), skipping garbage to the next sound chunk."""
     from mcap.reader import make_reader
 
-    from epc_ros.io.bags import recover_bag
+    from epc_ros.io.bag_recover import recover_bag
 
     _, trace = short_bag
     full = _chunked_bag(tmp_path / "full", trace, compress)  # chunk i: samples 40 i .. 40 i + 39
@@ -515,3 +511,20 @@ def test_recovery_keeps_only_what_a_crc_vouches_for(tmp_path, short_bag, compres
     assert got[1][topics.P_CH] == np.concatenate([trace.p_ch[:80], trace.p_ch[160:40 * (len(starts) - 1)]]).tobytes()
     assert got[1][topics.X_PST] == np.concatenate([trace.x_pst[:80], trace.x_pst[160:40 * (len(starts) - 1)]]).tobytes()
     assert got[3] == want[3]
+
+
+def test_documented_bag_imports_are_the_bag_modules_own():
+    """Every ``epc_ros.io.bags`` name the docs give (``epc_ros.io.bags.NAME``, ``from
+    epc_ros.io.bags import ...``) is on the facade and is the object of the module defining it."""
+    from epc_ros.io import bags
+    root = Path(__file__).resolve().parents[2]
+    text = "\n".join(p.read_text(encoding="utf-8") for p in [root / "README.md", *sorted((root / "docs").glob("*.md"))])
+    named = set(re.findall(r"epc_ros\.io\.bags\.(\w+)", text))
+    for imported in re.findall(r"from epc_ros\.io\.bags import ([\w, ]+)", text):
+        named |= {n.strip() for n in imported.split(",")}
+    assert {"BagWriter", "read_bag", "trace_from_bag", "fault_events"} <= named <= set(bags.__all__)
+    modules = {f"epc_ros.io.{m}" for m in ("bag_meta", "bag_writer", "bag_read", "bag_recover", "trace_bag", "bag_diff")}
+    for name in bags.__all__:
+        obj = getattr(bags, name)
+        if callable(obj):
+            assert obj.__module__ in modules, name

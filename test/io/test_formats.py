@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 
 from epc_ros.io.atomic import atomic_bytes, atomic_text
-from epc_ros.io.bags import BagError, write_trace_bag
+from epc_ros.io.bag_meta import BagError
 from epc_ros.io.formats import check_trace, load_trace, resolve
 from epc_ros.io.table import TableError
+from epc_ros.io.trace_bag import write_trace_bag
 from epc_ros.io.trace_csv import save_trace_csv
 from epc_ros.trace import Trace
 

@@ -10,8 +10,10 @@ from sensor_msgs.msg import FluidPressure
 from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension
 
 from epc_ros import topics
-from epc_ros.io.bags import TYPESTORE, fault_events, read_bag, trace_from_bag
+from epc_ros.io.bag_meta import TYPESTORE
+from epc_ros.io.bag_read import fault_events, read_bag
 from epc_ros.io.recorder import OUTPUTS, Recorder
+from epc_ros.io.trace_bag import trace_from_bag
 
 T0 = 1_767_225_600 * 10**9
 MS = 1_000_000

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from epc_ros import topics
-from epc_ros.io.bags import read_bag
+from epc_ros.io.bag_read import read_bag
 from epc_ros.testing import ros_args
 
 ROOT = Path(__file__).resolve().parents[2]

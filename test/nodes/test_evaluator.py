@@ -17,8 +17,9 @@ from rclpy.node import Node
 from std_msgs.msg import Float64
 
 from epc_ros import topics
-from epc_ros.io.bags import read_bag, trace_from_bag, write_trace_bag
+from epc_ros.io.bag_read import read_bag
 from epc_ros.io.recorder import OUTPUTS
+from epc_ros.io.trace_bag import trace_from_bag, write_trace_bag
 from epc_ros.models import make_model
 from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.plant import PlantNode

@@ -16,7 +16,8 @@ import pytest
 from mcap_ros2.reader import read_ros2_messages
 
 from epc_ros import topics
-from epc_ros.io.bags import BagError, read_bag
+from epc_ros.io.bag_meta import BagError
+from epc_ros.io.bag_read import read_bag
 from epc_ros.models import make_model
 from epc_ros.nodes.plant import PlantNode
 from epc_ros.nodes.replay import ReplayNode

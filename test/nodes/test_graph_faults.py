@@ -22,7 +22,8 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from epc_ros import topics
 from epc_ros.faults import Scenario, load_scenario
 from epc_ros.faults.run import FAULTS_KEY, recorded_scenario, simulate_faulted
-from epc_ros.io.bags import fault_events, read_bag, trace_from_bag
+from epc_ros.io.bag_read import fault_events, read_bag
+from epc_ros.io.trace_bag import trace_from_bag
 from epc_ros.models import make_model
 from epc_ros.nodes.evaluator import EvaluatorNode
 from epc_ros.nodes.faults import QOS as EVENTS_QOS

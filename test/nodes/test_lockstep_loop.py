@@ -7,7 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from epc_ros import topics
-from epc_ros.io.bags import read_bag, trace_from_bag
+from epc_ros.io.bag_read import read_bag
+from epc_ros.io.trace_bag import trace_from_bag
 
 MANOEUVRE = Path(__file__).resolve().parents[2] / "launch_scripts" / "manoeuvres" / "clutch_engagement.csv"
 T_END = 0.6

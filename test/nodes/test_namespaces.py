@@ -9,7 +9,7 @@ from rclpy.node import Node
 from std_msgs.msg import Float64
 
 from epc_ros import topics
-from epc_ros.io.bags import read_bag
+from epc_ros.io.bag_read import read_bag
 
 X_SET = {"/left": 0.004, "/right": 0.012}
 """Set-point of each actuator [m]: far enough apart that any crossing shows."""

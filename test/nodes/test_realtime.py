@@ -17,7 +17,7 @@ import pytest
 from epc_ros import topics
 from epc_ros.control import ControllerParams, PositionController, clutch_ramps, figures, run_closed_loop
 from epc_ros.evaluation import tracking
-from epc_ros.io.bags import read_bag
+from epc_ros.io.bag_read import read_bag
 from epc_ros.models import make_model
 
 pytestmark = pytest.mark.realtime

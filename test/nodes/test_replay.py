@@ -10,7 +10,7 @@ import pytest
 
 from epc_ros import topics
 from epc_ros.evaluation import deviation_of
-from epc_ros.io.bags import trace_from_bag, write_trace_bag
+from epc_ros.io.trace_bag import trace_from_bag, write_trace_bag
 from epc_ros.models import make_model
 from epc_ros.nodes.replay import load_recording
 from epc_ros.simulation import reference_clutch_cycle, simulate

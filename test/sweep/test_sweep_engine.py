@@ -14,7 +14,7 @@ import pytest
 from epc_ros.cli.closed_loop import run as closed_loop_run
 from epc_ros.control import clutch_engagement
 from epc_ros.evaluation import deviation_of
-from epc_ros.io.bags import trace_from_bag
+from epc_ros.io.trace_bag import trace_from_bag
 from epc_ros.simulation.simulate import resimulate
 from epc_ros.sweep import EngineError, SweepSpec, evaluate, evaluate_many, local_client, map_batches, remote_client
 
