@@ -28,7 +28,7 @@ _INFO = "rosbag2_bagfile_information"
 _LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml: ~20x faster
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
-Channel = tuple[str, str, str, str]
+TopicInfo = tuple[str, str, str, str]
 """A topic as metadata.yaml lists it: (topic, type, type hash, offered QoS as YAML text)."""
 
 
@@ -52,7 +52,7 @@ def _dump(info: dict) -> str:
     return yaml.dump(info, Dumper=_DUMPER, sort_keys=False, width=1 << 16)
 
 
-def bag_info(file_name: str, channels: Iterable[Channel], counts: Mapping[str, int],
+def bag_info(file_name: str, channels: Iterable[TopicInfo], counts: Mapping[str, int],
              start_ns: int, end_ns: int, custom_data: Mapping[str, str]) -> dict:
     """metadata.yaml's ``rosbag2_bagfile_information`` (rosbag2 version 9) of a one-file MCAP
     bag; ``start_ns``, ``end_ns`` [ns] its first and last message times."""

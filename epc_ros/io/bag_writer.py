@@ -15,7 +15,7 @@ from typing import Any, cast
 import numpy as np
 
 from .. import topics
-from .bag_meta import TYPESTORE, BagError, Channel, bag_info, mcap_metadata, sync_info, type_hash, write_info
+from .bag_meta import TYPESTORE, BagError, TopicInfo, bag_info, mcap_metadata, sync_info, type_hash, write_info
 from .mcap_storage import StorageWriter
 
 _Float64 = TYPESTORE.types[topics.FLOAT64]
@@ -66,7 +66,7 @@ class BagWriter:
         except OSError as exc:
             raise BagError(f"{self.path}: cannot create the bag: {exc.strerror or exc}") from None
         self._channels: dict[str, int] = {}
-        self._described: list[Channel] = []
+        self._described: list[TopicInfo] = []
         self._msgtypes: dict[str, str] = {}
         self._labels: dict[str, str] = {}
         self._schemas: dict[str, int] = {}
