@@ -55,6 +55,15 @@ def state(k: int) -> list[float]:
     return [value(10 + i, k) for i in range(3)]
 
 
+def sent_topics() -> tuple[str, ...]:
+    """The 8 EPC topics the publisher sends: those recorded but the stamped twins of the
+    outputs (sensor_msgs types), in the recorder's order."""
+    from epc_ros import topics
+    from epc_ros.io.recorder import RECORDED
+
+    return tuple(t for t in RECORDED if t not in topics.TWINS.values())
+
+
 # ------------------------------------------------------------------ publisher process
 def publisher(seconds: float, rate: float, clock: bool, out: str) -> None:
     """Publish every EPC topic at ``rate`` on absolute deadlines; counts to ``out``."""
@@ -65,13 +74,12 @@ def publisher(seconds: float, rate: float, clock: bool, out: str) -> None:
     from std_msgs.msg import Float64, Float64MultiArray
 
     from epc_ros import topics
-    from epc_ros.io.recorder import RECORDED
     from epc_ros.nodes.qos import QOS
 
     rclpy.init()
     node = Node("bench_publisher")
     pubs = {t: node.create_publisher(Float64MultiArray if t == topics.STATE else Float64, t, QOS)
-            for t in RECORDED}
+            for t in sent_topics()}
     clock_pub = node.create_publisher(Clock, topics.CLOCK, QOS) if clock else None
     executor = EventsExecutor()
     executor.add_node(node)
@@ -98,8 +106,8 @@ def _publish(pubs: dict, clock_pub, seconds: float, rate: float, result: dict[st
     from std_msgs.msg import Float64, Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
     from epc_ros import topics
-    from epc_ros.io.recorder import RECORDED
 
+    sent_on = sent_topics()
     waited = [*pubs.values(), *([clock_pub] if clock_pub else [])]
     give_up = time.monotonic() + 30.0
     while any(p.get_subscription_count() < 1 for p in waited):
@@ -108,9 +116,9 @@ def _publish(pubs: dict, clock_pub, seconds: float, rate: float, result: dict[st
         time.sleep(0.05)
     time.sleep(2.0)  # the reader side matches after the writer side: let it catch up
     outputs = [topics.P_CH, topics.X_PST, topics.STATE]  # a plant's order, then the answers
-    inputs = [t for t in RECORDED if t not in outputs]
-    index = {t: j for j, t in enumerate(RECORDED)}
-    msgs = {t: Float64() for t in RECORDED if t != topics.STATE}
+    inputs = [t for t in sent_on if t not in outputs]
+    index = {t: j for j, t in enumerate(sent_on)}
+    msgs = {t: Float64() for t in sent_on if t != topics.STATE}
     arr = Float64MultiArray(layout=MultiArrayLayout(
         dim=[MultiArrayDimension(label=STATE_LABEL, size=3, stride=3)], data_offset=0))
     clock = Clock()
@@ -160,7 +168,6 @@ def check_bag(bag: Path, n: int, clock: bool) -> tuple[list[str], int]:
 
     from epc_ros import topics
     from epc_ros.io.bag_read import read_bag
-    from epc_ros.io.recorder import RECORDED
 
     problems: list[str] = []
     off = 0
@@ -170,7 +177,7 @@ def check_bag(bag: Path, n: int, clock: bool) -> tuple[list[str], int]:
         for m in read_ros2_messages(str(f)):
             mcap[m.channel.topic] += 1
     steps = CLOCK0_NS + np.arange(n, dtype=np.int64) * 1_000_000
-    for j, t in enumerate(RECORDED):
+    for j, t in enumerate(sent_topics()):
         if rec.times.get(t, np.zeros(0)).size != n or mcap[t] != n:
             problems.append(f"{t}: {rec.times.get(t, np.zeros(0)).size} (rosbags), {mcap[t]} (mcap) of {n}")
             continue
