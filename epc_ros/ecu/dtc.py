@@ -20,18 +20,21 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
-FDC_MAX, FDC_MIN = 127, -128
+import numpy as np
+
+from . import _kernels
+from ._kernels import FDC_MAX, FDC_MIN, debounced
 
 
 class Report(enum.Enum):
     """A monitor's result of one check."""
 
-    PREFAILED = enum.auto()
-    PREPASSED = enum.auto()
-    FAILED = enum.auto()
-    PASSED = enum.auto()
+    PREFAILED = _kernels.PREFAILED
+    PREPASSED = _kernels.PREPASSED
+    FAILED = _kernels.FAILED
+    PASSED = _kernels.PASSED
 
 
 class Status(enum.IntFlag):
@@ -46,6 +49,9 @@ class Status(enum.IntFlag):
     TEST_NOT_COMPLETED_THIS_OPERATION_CYCLE = 0x40
     WARNING_INDICATOR_REQUESTED = 0x80
 
+
+_REPORTS = (None, Report.PREFAILED, Report.PREPASSED, Report.FAILED, Report.PASSED)
+"""Report by value (the kernels' form)."""
 
 CLEARED = Status.TEST_NOT_COMPLETED_SINCE_LAST_CLEAR | Status.TEST_NOT_COMPLETED_THIS_OPERATION_CYCLE
 """The status of a code after a clear (and at power-up): 0x50."""
@@ -93,6 +99,9 @@ class TroubleCode:
     active: bool = False
     """testFailed: the monitor's last qualified result was failed (the status bit, kept as a
     bool: the monitors ask on every sample)."""
+    mirror: tuple[np.ndarray, np.ndarray, int] | None = field(default=None, repr=False, compare=False)
+    """(fdc, active, index): where an :class:`EventMemory` keeps this code's counter and testFailed for the
+    compiled monitors (updated on every change)."""
 
     def report(self, t: float, result: Report) -> bool:
         """Apply one report at time ``t`` [s]; True if the status byte changed."""
@@ -101,17 +110,19 @@ class TroubleCode:
         if self.fdc == FDC_MAX and (result is Report.PREFAILED or result is Report.FAILED):
             return False
         d = self.spec.debounce
-        if result is Report.PREFAILED:
-            self.fdc = min(FDC_MAX, (0 if d.jump and self.fdc < 0 else self.fdc) + d.step_failed)
-        elif result is Report.PREPASSED:
-            self.fdc = max(FDC_MIN, (0 if d.jump and self.fdc > 0 else self.fdc) - d.step_passed)
-        else:
-            self.fdc = FDC_MAX if result is Report.FAILED else FDC_MIN
+        self.fdc = debounced(self.fdc, result.value, d.step_failed, d.step_passed, d.jump)
+        changed = False
         if self.fdc >= FDC_MAX:
-            return self._qualified(t, failed=True)
-        if self.fdc <= FDC_MIN:
-            return self._qualified(t, failed=False)
-        return False
+            changed = self._qualified(t, failed=True)
+        elif self.fdc <= FDC_MIN:
+            changed = self._qualified(t, failed=False)
+        self._sync()
+        return changed
+
+    def _sync(self) -> None:
+        if self.mirror is not None:
+            fdc, active, i = self.mirror
+            fdc[i], active[i] = self.fdc, self.active
 
     def _qualified(self, t: float, failed: bool) -> bool:
         before = self.status
@@ -139,17 +150,48 @@ class TroubleCode:
         """ClearDiagnosticInformation: status 0x50, counter and history reset."""
         self.status, self.fdc, self.occurrences, self.active = CLEARED, 0, 0, False
         self.first_failed = self.last_failed = self.last_change = None
+        self._sync()
 
 
 class EventMemory:
     """The ECU's trouble codes by name; ``changed`` is set by any status change until read
-    with :meth:`take_changed`."""
+    with :meth:`take_changed`.
+
+    For the compiled monitors (:mod:`epc_ros.ecu._kernels`) it keeps, by code index (the order of
+    ``specs``), the counters :attr:`fdc`, :attr:`active` (testFailed) and the debouncing
+    (:attr:`step_failed`, :attr:`step_passed`, :attr:`jump`; change it with :meth:`set_debounce`).
+    """
 
     def __init__(self, specs: Iterable[CodeSpec]) -> None:
         self.codes = {s.name: TroubleCode(s) for s in specs}
         if len({c.spec.number for c in self.codes.values()}) != len(self.codes):
             raise ValueError("two trouble codes share a number")
+        self.by_index = tuple(self.codes.values())
+        self.index = {name: i for i, name in enumerate(self.codes)}
+        n = len(self.by_index)
+        self.fdc = np.zeros(n, dtype=np.int64)
+        self.active_flags = np.zeros(n, dtype=np.bool_)
+        self.step_failed, self.step_passed = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        self.jump = np.zeros(n, dtype=np.bool_)
+        for i, c in enumerate(self.by_index):
+            c.mirror = (self.fdc, self.active_flags, i)
+            c._sync()
+            self.set_debounce(c.spec.name, c.spec.debounce)
         self._changed = False
+
+    def set_debounce(self, name: str, debounce: Debounce) -> None:
+        """Code ``name`` debounces with ``debounce`` from now on."""
+        i = self.index[name]
+        c = self.by_index[i]
+        c.spec = replace(c.spec, debounce=debounce)
+        self.step_failed[i], self.step_passed[i], self.jump[i] = debounce.step_failed, debounce.step_passed, \
+            debounce.jump
+
+    def apply(self, t: float, results: np.ndarray) -> None:
+        """The reports ``results`` (:class:`Report` values by code index, 0: none) at ``t`` [s]; zeroes them."""
+        for i in np.flatnonzero(results).tolist():
+            self._changed |= self.by_index[i].report(t, _REPORTS[results[i]])
+            results[i] = 0
 
     def report(self, name: str, t: float, result: Report) -> bool:
         """A monitor's report on code ``name``; True if its status changed."""

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..models.clutch import chamber_volume, friction_bound
+from ..models.clutch import chamber_volume
 from ..models.m2 import load_pressure, reachable_speed
 from ..models.orifice import signed_flow
 from ..models.parameters import Disturbances, Parameters
@@ -99,24 +99,3 @@ class FrozenMonitor:
             self._ref = y
             return Report.PREPASSED
         return Report.PREFAILED if self.must_move else None
-
-
-def position_must_move(p: Parameters, d: Disturbances, p_ch: float, x_pst: float, F_margin: float) -> bool:
-    """Whether M1's piston at rest at ``x_pst`` [m] with ``p_ch`` [Pa] must accelerate: the pressure force
-    beyond the clutch load by more than the friction bound plus ``F_margin`` [N], not into a stop."""
-    F = (p_ch - d.p_amb) * p.A_pst - p.F_l1(x_pst)
-    if abs(F) <= friction_bound(p_ch, d.p_amb, p.mu_pst, p.A_pst) + F_margin:
-        return False
-    return not ((F > 0.0 and x_pst >= p.x_pst_lim2) or (F < 0.0 and x_pst <= p.x_pst_lim1))
-
-
-def commanded_pressure_rate(p: Parameters, d: Disturbances, areas: tuple[float, ...], p_ch: float, v_pst: float,
-                            x_pst: float, duty: tuple[float, ...]) -> float:
-    """M2's dp_ch/dt [Pa/s] under ``duty`` (sl, bl, se, be) through M1's valves of effective ``areas`` [m^2]
-    at ``p_ch``, the piston at ``v_pst`` [m/s], ``x_pst`` [m]."""
-    T, kappa, R = d.T_amb, p.kappa, p.R
-    load = signed_flow(1.0, d.p_sup, T, p_ch, T, kappa, R)
-    exhaust = -signed_flow(1.0, p_ch, T, d.p_amb, T, kappa, R)
-    sigma = (duty[0] * areas[0] + duty[1] * areas[1]) * load + (duty[2] * areas[2] + duty[3] * areas[3]) * exhaust
-    V = chamber_volume(x_pst, p.V_d, p.A_pst)
-    return p.n_pol * (R * T * sigma - p_ch * p.A_pst * v_pst) / V

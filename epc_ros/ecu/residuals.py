@@ -1,5 +1,5 @@
 """Model-based residuals of the ECU: the chamber's mass balance from the controller's observer,
-against M1's valve flows under the duty cycles commanded. Pure Python and numpy, no ROS.
+against M1's valve flows under the duty cycles commanded. numpy and numba, no ROS.
 
 Per law update k the controller's state gives p_hat, x_hat (observer estimates at t_k). Over
 [t_(k-1), t_k] the chamber gained, by M2's isothermal chamber (n_pol = 1: the air mass
@@ -30,25 +30,17 @@ import math
 
 import numpy as np
 
-from ..models.clutch import chamber_volume
-from ..models.orifice import signed_flow
 from ..models.parameters import VALVES, Disturbances, Parameters
+from ._kernels import AREAS, P_MAX, flow_update, lost_supply_factor, model_constants
 
 FACTORS = (*VALVES, "path")
-EYE = np.eye(5)
 """The estimated factors, in the order of theta."""
-
 NOMINAL_THETA = (1.0, 1.0, 1.0, 1.0, 0.0)
-P_MAX = 1.0
-"""Largest variance of a factor (an unexcited one stays unknown, not unbounded)."""
-JUMP = 100.0
-"""An innovation beyond JUMP of its variances (10 sigma) is an abrupt change, not a random walk:
-the variances are reset to P_MAX before the update, so the data that follow decide which
-factor changed (else the change goes to the factor the prior happened to trust least)."""
 
 
 class FlowEstimator:
-    """The mass-balance Kalman filter (module docstring) on the model ``p``, ``d``.
+    """The mass-balance Kalman filter (module docstring) on the model ``p``, ``d``; its update is compiled
+    (:func:`~epc_ros.ecu._kernels.flow_update`).
 
     ``q`` [1/sqrt(s)]: random-walk intensity of each factor; ``r_mass`` [kg]: std of one
     interval's mass balance error.
@@ -63,89 +55,39 @@ class FlowEstimator:
     def set_model(self, p: Parameters, d: Disturbances) -> None:
         """The controller's model of the plant (its valve areas and disturbances)."""
         self.p, self.d = p, d
-        self.areas = tuple(p.A_eff(v) for v in VALVES)
+        self.model = model_constants(p, d)
+        self.areas = tuple(self.model[AREAS:AREAS + len(VALVES)].tolist())
 
     def reset(self) -> None:
         """Nominal factors, variances at their bound; the next update starts a new interval."""
         self.theta = np.array(NOMINAL_THETA)
-        self.P = EYE * P_MAX
-        self._last: tuple[float, float, float, tuple[float, ...]] | None = None
+        self.P = np.eye(len(FACTORS)) * P_MAX
+        self._last = np.full(7, math.nan)  # the interval's start: t [s], p_ch [Pa], x_pst [m], duty sl..be
         self.residual = 0.0
-        self.jumps = 0
-        self.phi = np.zeros(5)
-        """The last interval's regressors [kg]."""
-        """Intervals whose innovation exceeded JUMP variances (each reopened every factor)."""
         """The last interval's mass balance error with the nominal factors [kg/s]."""
+        self.jumps = 0
+        """Intervals whose innovation exceeded JUMP variances (each reopened every factor)."""
+        self.phi = np.zeros(len(FACTORS))
+        """The last interval's regressors [kg]."""
 
     def skip(self, t: float, p_ch: float, x_pst: float, duty: tuple[float, ...]) -> None:
         """No estimate from the interval ending at ``t`` [s] (a sensor did not move: frozen or at rest); the next
         one starts here."""
-        self._last = (t, p_ch, x_pst, tuple(duty))
-
-    def regressors(self, p_ch: float, duty: tuple[float, ...], dt: float) -> np.ndarray:
-        """phi [kg] of the interval: each factor's mass at p_ch [Pa] under ``duty`` for ``dt`` [s]."""
-        p, d = self.p, self.d
-        T = d.T_amb
-        load = signed_flow(1.0, d.p_sup, T, p_ch, T, p.kappa, p.R) * dt
-        exhaust = -signed_flow(1.0, p_ch, T, d.p_amb, T, p.kappa, p.R) * dt
-        a = self.areas
-        path = a[0] * (load if self.theta[4] >= 0.0 else -exhaust)
-        return np.array((duty[0] * a[0] * load, duty[1] * a[1] * load, duty[2] * a[2] * exhaust,
-                         duty[3] * a[3] * exhaust, path))
+        self._last[:] = (t, p_ch, x_pst, *duty)
 
     def update(self, t: float, p_ch: float, x_pst: float, duty: tuple[float, ...]) -> None:
         """The estimate at ``t`` [s] at ``p_ch`` [Pa], ``x_pst`` [m]; ``duty`` (sl, bl, se, be) acts from ``t`` on."""
-        if not (math.isfinite(p_ch) and math.isfinite(x_pst)):
-            return
-        last, self._last = self._last, (t, p_ch, x_pst, tuple(duty))
-        if last is None or t <= last[0]:
-            return
-        t0, p0, x0, u = last
-        dt = t - t0
-        p, d = self.p, self.d
-        V0, V1 = chamber_volume(x0, p.V_d, p.A_pst), chamber_volume(x_pst, p.V_d, p.A_pst)
-        p_mid = 0.5 * (p0 + p_ch)
-        dm = (0.5 * (V0 + V1) * (p_ch - p0) / p.n_pol + p_mid * (V1 - V0)) / (p.R * d.T_amb)
-        phi = self.regressors(p_mid, u, dt)
-        self.phi = phi
-        self.residual = (dm - float(phi[:4].sum())) / dt
-        P = self.P + EYE * (self.q * dt)
-        e = dm - float(phi @ self.theta)
-        Pphi = P @ phi
-        s = float(phi @ Pphi) + self.r
-        if e * e > JUMP * s:
-            P = EYE * P_MAX  # a change no random walk explains (a fault's onset): every factor open again
-            self.jumps += 1
-            Pphi = P @ phi
-            s = float(phi @ Pphi) + self.r
-        k = Pphi / s
-        self.theta = self.theta + k * e
-        P = P - np.outer(k, Pphi)
-        P = 0.5 * (P + P.T)
-        diag = P.diagonal()
-        if diag.max() > P_MAX:
-            scale = np.sqrt(np.minimum(1.0, P_MAX / np.maximum(diag, 1e-300)))
-            P = P * np.outer(scale, scale)
-        self.P = P
+        status, residual = flow_update(self.theta, self.P, self.phi, self._last, self.model, t, p_ch, x_pst,
+                                       duty[0], duty[1], duty[2], duty[3], self.q, self.r)
+        if status:
+            self.residual = residual
+            self.jumps += status == 2
 
     def sigmas(self) -> np.ndarray:
         """Standard deviations of the factors' estimates."""
         return np.sqrt(np.maximum(self.P.diagonal(), 0.0))
 
-    def side_efficiency(self, side: int) -> tuple[float, float] | None:
-        """(net flow as a share of the nominal, its std) of the last interval's commanded valves of one side
-        (0: load, 2: exhaust), None if none of them was commanded. Well determined when the valves always
-        open together (their split is not): ``phi . theta`` is what the data fix."""
-        phi = self.phi
-        nominal = float(phi[side] + phi[side + 1])
-        if nominal == 0.0 or phi[2 - side] + phi[3 - side] != 0.0:
-            return None
-        return float(phi @ self.theta) / nominal, math.sqrt(max(float(phi @ self.P @ phi), 0.0)) / abs(nominal)
-
     def lost_supply_factor(self, p_ch: float) -> float:
         """The load valves' flow factor [-] with the supply vented to p_amb at ``p_ch`` [Pa]: their flow
         reversed, chamber to ambient, over the nominal supply's (0 at p_ch = p_amb)."""
-        p, d = self.p, self.d
-        T = d.T_amb
-        load = signed_flow(1.0, d.p_sup, T, p_ch, T, p.kappa, p.R)
-        return -signed_flow(1.0, p_ch, T, d.p_amb, T, p.kappa, p.R) / load if load > 0.0 else -math.inf
+        return lost_supply_factor(self.model, p_ch)

@@ -1,6 +1,6 @@
 """The emulated ECU's own fault handling around the position controller: communication
 and plausibility monitors, their trouble codes (:mod:`epc_ros.ecu.dtc`) and the reactions.
-Pure Python, no ROS: the controller node calls it, an offline loop can too.
+No ROS: the controller node calls it, an offline loop can too.
 
 Monitors (times on one monotonic clock [s], the caller's):
 
@@ -18,6 +18,9 @@ Monitors (times on one monotonic clock [s], the caller's):
 - **flow monitors** (``P1901``-``P1908``: valves stuck closed, clogged, stuck open, a leak, the
   supply low or lost, a side's flow low) on every :meth:`EcuSupervisor.update`, from the chamber's
   mass balance (:mod:`epc_ros.ecu.residuals`).
+
+The numeric parts run compiled (:mod:`epc_ros.ecu._kernels`: the Kalman update, what must move, the flow
+monitors' verdicts); the codes only see the reports that change them.
 
 Reactions:
 
@@ -37,15 +40,16 @@ Reactions:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..models.parameters import VALVES, Disturbances, Parameters
 from ..schema import ParameterError, spec, validate_settings
-from .dtc import CodeSpec, Debounce, EventMemory, Report
-from .monitors import FrozenMonitor, RateMonitor, commanded_pressure_rate, position_must_move, rate_bounds
+from ._kernels import commanded_pressure_rate, flow_diagnose, model_constants, position_must_move
+from .dtc import CodeSpec, Debounce, EventMemory, Report, TroubleCode
+from .monitors import FrozenMonitor, RateMonitor, rate_bounds
 from .residuals import FlowEstimator
 
 Duty = Sequence[float] | np.ndarray
@@ -63,9 +67,6 @@ POSITION_FROZEN, PRESSURE_FROZEN = "position_frozen", "pressure_frozen"
 LEAK, SUPPLY_LOW, SUPPLY_LOST = "chamber_leak", "supply_low", "supply_lost"
 LOAD_FLOW_LOW, EXHAUST_FLOW_LOW = "load_flow_low", "exhaust_flow_low"
 VALVE_FAULTS = ("stuck_closed", "stuck_open", "clogged")
-STEADY_ABS, STEADY_REL = 0.05, 0.1
-"""A flow factor is steady when it moved by at most STEADY_ABS + STEADY_REL |theta| over the
-last ``residual_samples`` updates."""
 
 
 def valve_code(valve: str, fault: str) -> str:
@@ -103,6 +104,9 @@ CODES = (
 """The codes (timeouts: their FDC step is set from ``recovery_setpoints``; ranges: 4 samples
 qualify, 4 pass; rates: ``rate_samples``; frozen: ``frozen_samples``; flow monitors:
 ``residual_samples``)."""
+FLOW_CODES = (*(valve_code(v, f) for v in VALVES for f in VALVE_FAULTS), LEAK, SUPPLY_LOW, SUPPLY_LOST,
+              LOAD_FLOW_LOW, EXHAUST_FLOW_LOW)
+"""The flow monitors' codes, in the order :func:`~epc_ros.ecu._kernels.flow_diagnose` takes them."""
 
 
 def dtc_text(number: int) -> str:
@@ -186,7 +190,15 @@ class EcuSupervisor:
 
     def __init__(self, params: EcuParams | None = None, *, timeouts: bool = True, p: Parameters | None = None,
                  d: Disturbances | None = None) -> None:
-        self.memory = EventMemory(CODES)
+        self.memory = m = EventMemory(CODES)
+        codes = m.codes
+        self._setpoint_code, self._measurement_code = codes[SETPOINT_TIMEOUT], codes[MEASUREMENT_TIMEOUT]
+        self._supply_lost_code = codes[SUPPLY_LOST]
+        self._sensor_codes = tuple(codes[n] for n in SENSOR_SIGNAL_CODES)
+        self._pressure_codes = tuple(codes[n] for n in PRESSURE_SIGNAL_CODES)
+        self._degraded = tuple((codes[valve_code(v, "stuck_closed")], codes[valve_code(v, "clogged")]) for v in VALVES)
+        self._flow_index = np.array([m.index[n] for n in FLOW_CODES], dtype=np.int64)
+        self._reports = np.zeros(len(CODES), dtype=np.int64)  # the flow monitors' reports by code index
         self.p, self.d = p or Parameters(), d or Disturbances()
         self.flow: FlowEstimator | None = None
         self.reconfigure(params or EcuParams())
@@ -211,15 +223,18 @@ class EcuSupervisor:
             self._debounce(name, Debounce(step, step))
         for names, n in (((POSITION_RATE, PRESSURE_RATE), params.rate_samples),
                          ((POSITION_FROZEN, PRESSURE_FROZEN), params.frozen_samples),
-                         (self._flow_codes(), params.residual_samples)):
+                         (FLOW_CODES, params.residual_samples)):
             for name in names:
                 self._debounce(name, Debounce(-(-128 // n), -(-128 // n)))
+        self._limits = np.array((params.flow_sigma_known, params.theta_side, params.theta_closed,
+                                 params.theta_clogged, params.stuck_open_area, params.leak_area))
         self.set_model(self.p, self.d)
 
     def set_model(self, p: Parameters, d: Disturbances) -> None:
         """The controller's model of the plant changed (e.g. its disturbances): new bounds, flow monitors restart."""
         self.p, self.d = p, d
         self._areas = tuple(p.A_eff(v) for v in VALVES)
+        self._model = model_constants(p, d)
         par = self.params
         bounds = rate_bounds(p, d, par.p_sup_max, par.rate_margin)
         self.rate = {"x": RateMonitor(bounds.v_max, par.rate_dt_min), "p": RateMonitor(bounds.dp_max, par.rate_dt_min)}
@@ -229,13 +244,7 @@ class EcuSupervisor:
         self._n = 0
 
     def _debounce(self, name: str, debounce: Debounce) -> None:
-        code = self.memory.codes[name]
-        code.spec = replace(code.spec, debounce=debounce)
-
-    @staticmethod
-    def _flow_codes() -> tuple[str, ...]:
-        return (*(valve_code(v, f) for v in VALVES for f in VALVE_FAULTS), LEAK, SUPPLY_LOW, SUPPLY_LOST,
-                LOAD_FLOW_LOW, EXHAUST_FLOW_LOW)
+        self.memory.set_debounce(name, debounce)
 
     # -- inputs
     def _activate(self, now: float) -> None:
@@ -271,8 +280,8 @@ class EcuSupervisor:
             self.needs_reset |= not m.active(MEASUREMENT_TIMEOUT)
         self.last_sample = now
         self._measured = (p_ch, x_pst)
-        was_x = self._any_active(SENSOR_SIGNAL_CODES)
-        was_p = self._any_active(PRESSURE_SIGNAL_CODES)
+        was_x = _any_active(self._sensor_codes)
+        was_p = _any_active(self._pressure_codes)
         m.report(POSITION_RANGE, now, Report.PREPASSED if p.x_plausible_min <= x_pst <= p.x_plausible_max
                  else Report.PREFAILED)
         m.report(PRESSURE_RANGE, now, Report.PREPASSED if p.p_plausible_min <= p_ch <= p.p_plausible_max
@@ -281,8 +290,8 @@ class EcuSupervisor:
             self._report(name, now, self.rate[key].check(now, y))
         for key, name, y in (("x", POSITION_FROZEN, x_pst), ("p", PRESSURE_FROZEN, p_ch)):
             self._report(name, now, self.frozen[key].check(y))
-        self.needs_reset |= was_x and not self._any_active(SENSOR_SIGNAL_CODES)
-        if was_p and not self._any_active(PRESSURE_SIGNAL_CODES) and self.flow is not None:
+        self.needs_reset |= was_x and not _any_active(self._sensor_codes)
+        if was_p and not _any_active(self._pressure_codes) and self.flow is not None:
             self.flow.reset()  # its last interval spans the bad samples
             self._n = 0
         self._check_setpoint(now, x_pst)
@@ -295,116 +304,32 @@ class EcuSupervisor:
         if self._measured is None:
             return
         p_ch, x_pst = self._measured
-        par, p, d = self.params, self.p, self.d
-        u = tuple(float(v) for v in duty)
-        self.frozen["x"].must_move = position_must_move(p, d, p_ch, x_pst, par.frozen_force)
+        par, model = self.params, self._model
+        u = u0, u1, u2, u3 = tuple(float(v) for v in duty)
+        self.frozen["x"].must_move = position_must_move(model, p_ch, x_pst, par.frozen_force)
         v_hat, x_hat = (0.0, x_pst) if status is None else (float(status.v_hat), float(status.x_hat))
-        rate = commanded_pressure_rate(p, d, self._areas, p_ch, v_hat, x_hat, u)
+        rate = commanded_pressure_rate(model, p_ch, v_hat, x_hat, u0, u1, u2, u3)
         self.frozen["p"].must_move = abs(rate) > par.frozen_dp
         if self.flow is None:
             return
-        if self._any_active(PRESSURE_SIGNAL_CODES) or self._any_active(SENSOR_SIGNAL_CODES):
+        if _any_active(self._pressure_codes) or _any_active(self._sensor_codes):
             self.flow.reset()
             self._n = 0
             return
         if self.frozen["x"].still or self.frozen["p"].still:
             self.flow.skip(now, p_ch, x_pst, u)  # a frozen sensor would upset the mass balance
             return
-        self.flow.update(now, p_ch, x_pst, u)
-        self._diagnose(now, p_ch)
-
-    def _diagnose(self, now: float, p_ch: float) -> None:
-        """The flow monitors' reports from the flow factors at ``p_ch`` [Pa] (docs/ecu.md, which faults can be
-        told apart)."""
-        assert self.flow is not None
-        est = self.flow
-        theta = est.theta
-        window = self._theta
-        window[self._n % len(window)] = theta
+        est, m = self.flow, self.memory
+        est.update(now, p_ch, x_pst, u)
+        # the flow monitors' reports from the flow factors at p_ch (docs/ecu.md, which faults can be told apart)
+        if flow_diagnose(est.theta, est.P, est.phi, self._theta, self._n, p_ch, est.model, self._limits,
+                         self._flow_index, m.fdc, m.active_flags, m.step_failed, m.step_passed, m.jump, self._reports):
+            m.apply(now, self._reports)
         self._n += 1
-        if self._n < len(window):
-            return
-        # known: small variance, and steady over the debouncing window (a factor on its way elsewhere, and those
-        # correlated with it, would pass through the ranges of other faults)
-        steady = (window.max(axis=0) - window.min(axis=0)) <= STEADY_ABS + STEADY_REL * np.abs(theta)
-        known = ((est.sigmas() < self.params.flow_sigma_known) & steady).tolist()
-        clear = self._diagnose_path(now, known)
-        for side, name in ((0, LOAD_FLOW_LOW), (2, EXHAUST_FLOW_LOW)):
-            # the commanded side as a whole: what the data fix while its valves always open together
-            eff = est.side_efficiency(side)
-            if eff is not None and eff[1] < self.params.flow_sigma_known:
-                self._report(name, now, _verdict(eff[0] < self.params.theta_side))
-        # a lost supply reverses the load valves' flow: their factor goes to lost_supply_factor(p_ch) < 0
-        lost = min(est.lost_supply_factor(p_ch), -self.params.theta_closed)
-        supply = self._diagnose_supply(now, known, clear[0], lost)
-        self._diagnose_valves(now, known, clear, lost, supply)
-
-    def _diagnose_path(self, now: float, known: list[bool]) -> dict[int, bool]:
-        """The unexplained path: from the supply (a load valve stuck open), to ambient (an exhaust valve open, a
-        leak). Returns per side (0 load, 2 exhaust) whether its path is clear: known to be below a valve's area,
-        or (unknown) estimated below half that."""
-        par, est = self.params, self.flow
-        assert est is not None
-        path = float(est.theta[4])
-        clear = {side: (share < par.stuck_open_area if known[4] else abs(path) < 0.5 * par.stuck_open_area)
-                 for side, share in ((0, path), (2, -path))}
-        if known[4]:
-            for side, small, big in ((0, "sl", "bl"), (2, "se", "be")):
-                share = path if side == 0 else -path
-                split = 0.5 * (1.0 + est.areas[side + 1] / est.areas[side])  # between the small and the big valve
-                self._report(valve_code(small, "stuck_open"), now, _verdict(par.stuck_open_area <= share < split))
-                self._report(valve_code(big, "stuck_open"), now, _verdict(share >= split))
-            self._report(LEAK, now, _verdict(par.leak_area <= -path * est.areas[0] and clear[2]))
-        return clear
-
-    def _diagnose_supply(self, now: float, known: list[bool], clear: bool, lost: float) -> bool:
-        """Supply lost (a load factor below half of ``lost``, or both below theta_closed) or low (both in
-        [theta_closed, theta_clogged)); whether either is active or indicated now."""
-        assert self.flow is not None
-        par, theta = self.params, self.flow.theta
-        c, lo = par.theta_closed, par.theta_clogged
-        reversed_ = any(known[j] and theta[j] < 0.5 * lost for j in (0, 1)) and clear
-        no_load = known[0] and known[1] and theta[0] < c and theta[1] < c and clear
-        if reversed_ or no_load:
-            self._report(SUPPLY_LOST, now, Report.PREFAILED)
-        elif (known[0] or known[1]) and clear:
-            self._report(SUPPLY_LOST, now, Report.PREPASSED)
-        low = known[0] and known[1] and c <= min(theta[0], theta[1]) and max(theta[0], theta[1]) < lo
-        self._report(SUPPLY_LOW, now, _verdict(low) if known[0] and known[1] and clear else None)
-        return self.memory.active(SUPPLY_LOST) or self.memory.active(SUPPLY_LOW) or reversed_ or low
-
-    def _diagnose_valves(self, now: float, known: list[bool], clear: dict[int, bool], lost: float,
-                         supply: bool) -> None:
-        """Each valve's own factor: stuck closed, clogged. A valve stuck open passes nothing more when commanded
-        (factor 0), so a low factor counts only once its side's path is clear."""
-        assert self.flow is not None
-        par, theta = self.params, self.flow.theta
-        c, lo = par.theta_closed, par.theta_clogged
-        for j, v in enumerate(VALVES):
-            side = 0 if j < 2 else 2
-            if not known[j] or (side == 0 and supply):
-                continue
-            if not clear[side]:
-                if self.memory.active(valve_code(v, "stuck_open")):
-                    self._report(valve_code(v, "stuck_closed"), now, Report.PREPASSED)
-                    self._report(valve_code(v, "clogged"), now, Report.PREPASSED)
-                continue
-            closed = (0.5 * lost if side == 0 else -c) <= theta[j] < c
-            if side == 0 and not (known[1 - j] and theta[1 - j] >= lo) and (closed or theta[j] < lo):
-                continue  # one load valve low, the other not known to pass its flow: it may be the supply
-            self._report(valve_code(v, "stuck_closed"), now, _verdict(closed))
-            self._report(valve_code(v, "clogged"), now, _verdict(c <= theta[j] < lo))
 
     def _report(self, name: str, now: float, result: Report | None) -> None:
         if result is not None:
             self.memory.report(name, now, result)
-
-    def _any_active(self, names: tuple[str, ...]) -> bool:
-        codes = self.memory.codes
-        for n in names:
-            if codes[n].active:
-                return True
-        return False
 
     def check(self, now: float) -> None:
         """Timer: both timeouts (a stopped plant sends no samples to check on)."""
@@ -438,10 +363,9 @@ class EcuSupervisor:
 
     def override(self) -> tuple[float, float, float, float] | None:
         """Duty cycles that replace the law's now, or None."""
-        m = self.memory
-        if m.active(MEASUREMENT_TIMEOUT) or self._any_active(SENSOR_SIGNAL_CODES):
+        if self._measurement_code.active or _any_active(self._sensor_codes):
             return CLOSED
-        if m.active(SETPOINT_TIMEOUT) and self.params.timeout_reaction == "exhaust":
+        if self._setpoint_code.active and self.params.timeout_reaction == "exhaust":
             return EXHAUST
         return None
 
@@ -452,22 +376,28 @@ class EcuSupervisor:
         override = self.override()
         if override is not None:
             return override
-        u = [float(v) for v in duty_law]
-        if self.memory.active(SUPPLY_LOST):
-            u[0] = u[1] = 0.0
-        factors = [self._flow_factor(v) for v in VALVES]
-        if any(f < 1.0 for f in factors):
+        u0, u1, u2, u3 = (float(v) for v in duty_law)
+        if self._supply_lost_code.active:
+            u0 = u1 = 0.0
+        for closed, clogged in self._degraded:
+            if closed.active or clogged.active:
+                break
+        else:
+            return u0, u1, u2, u3
+        f = [self._flow_factor(j) for j in range(len(VALVES))]
+        if any(v < 1.0 for v in f):
             a = self._areas
-            for j in (0, 2):
-                u[j], u[j + 1] = reallocate(u[j], u[j + 1], a[j], a[j + 1], factors[j], factors[j + 1])
-        return u[0], u[1], u[2], u[3]
+            u0, u1 = reallocate(u0, u1, a[0], a[1], f[0], f[1])
+            u2, u3 = reallocate(u2, u3, a[2], a[3], f[2], f[3])
+        return u0, u1, u2, u3
 
-    def _flow_factor(self, valve: str) -> float:
-        """The share of its flow a valve passes as the codes say: 0 stuck closed, its estimate if clogged, else 1."""
-        if self.memory.active(valve_code(valve, "stuck_closed")):
+    def _flow_factor(self, j: int) -> float:
+        """The share of its flow valve ``j`` (of VALVES) passes as the codes say: 0 stuck closed, its estimate if
+        clogged, else 1."""
+        closed, clogged = self._degraded[j]
+        if closed.active:
             return 0.0
-        if self.memory.active(valve_code(valve, "clogged")) and self.flow is not None:
-            j = VALVES.index(valve)
+        if clogged.active and self.flow is not None:
             return min(max(float(self.flow.theta[j]), self.params.theta_closed), 1.0)
         return 1.0
 
@@ -477,8 +407,11 @@ class EcuSupervisor:
         return reset
 
 
-def _verdict(failed: bool) -> Report:
-    return Report.PREFAILED if failed else Report.PREPASSED
+def _any_active(codes: tuple[TroubleCode, ...]) -> bool:
+    for c in codes:
+        if c.active:
+            return True
+    return False
 
 
 def reallocate(u_small: float, u_big: float, A_small: float, A_big: float, f_small: float, f_big: float
