@@ -82,6 +82,59 @@ def failed_if(failed: bool) -> int:
     return PREFAILED if failed else PREPASSED
 
 
+# -- the signal monitors (epc_ros.ecu.monitors)
+@kernel
+def rate_check(state, i: int, bound: float, dt_min: float, t: float, y: float) -> int:
+    """|dy/dt| between two samples against ``bound`` [unit/s]: PREFAILED above, else PREPASSED (NONE: the first
+    sample). ``state[i]``, ``state[i + 1]``: the last sample's t [s] (NaN: none) and y, set to this one's. The
+    interval counts as at least ``dt_min`` [s]: samples received in a burst (their receipt times close
+    together) each still carry a plant step's change."""
+    t0, y0 = state[i], state[i + 1]
+    state[i], state[i + 1] = t, y
+    if math.isnan(t0):
+        return NONE
+    return PREFAILED if abs(y - y0) > bound * max(t - t0, dt_min) else PREPASSED
+
+
+@kernel
+def frozen_check(state, i: int, band: float, must_move: bool, y: float) -> tuple[int, bool]:
+    """A measurement that stays within ``band`` (0: bit-identical) of where it froze while it must move:
+    (PREFAILED when it did not leave the band although ``must_move``, PREPASSED when it left the band, NONE
+    otherwise: a hold, no evidence either way; whether it stayed within the band: frozen, or at rest, a sample
+    cannot tell). ``state[i]``: where the band is (NaN: nowhere yet), moved to ``y`` when it left."""
+    still = abs(y - state[i]) <= band  # False while NaN
+    if not still:
+        state[i] = y
+        return PREPASSED, still
+    return (PREFAILED if must_move else NONE), still
+
+
+@kernel
+def signal_monitors(state, limits, now: float, p_ch: float, x_pst: float, x_must_move: bool, p_must_move: bool,
+                    codes, fdc, active, step_failed, step_passed, jump, out) -> tuple[int, bool, bool]:
+    """Range, rate and frozen monitors of one sample at ``now`` [s] into ``out`` (by code index): (their number
+    of reports, x_pst still, p_ch still). ``state``: the last sample's t, x_pst, t, p_ch and the frozen bands of
+    x_pst, p_ch (NaN: none); ``limits``: x_plausible_min, _max [m], p_plausible_min, _max [Pa], the rate bounds
+    [m/s], [Pa/s], rate_dt_min [s], x_frozen_band [m], p_frozen_band [Pa]; ``codes``: the indices of
+    position_range, pressure_range, position_rate, pressure_rate, position_frozen, pressure_frozen."""
+    verdict(codes[0], failed_if(not (limits[0] <= x_pst <= limits[1])), fdc, active, step_failed, step_passed,
+            jump, out)
+    verdict(codes[1], failed_if(not (limits[2] <= p_ch <= limits[3])), fdc, active, step_failed, step_passed,
+            jump, out)
+    verdict(codes[2], rate_check(state, 0, limits[4], limits[6], now, x_pst), fdc, active, step_failed,
+            step_passed, jump, out)
+    verdict(codes[3], rate_check(state, 2, limits[5], limits[6], now, p_ch), fdc, active, step_failed,
+            step_passed, jump, out)
+    result, x_still = frozen_check(state, 4, limits[7], x_must_move, x_pst)
+    verdict(codes[4], result, fdc, active, step_failed, step_passed, jump, out)
+    result, p_still = frozen_check(state, 5, limits[8], p_must_move, p_ch)
+    verdict(codes[5], result, fdc, active, step_failed, step_passed, jump, out)
+    count = 0
+    for k in range(codes.size):
+        count += out[codes[k]] != NONE
+    return count, x_still, p_still
+
+
 # -- what the commanded valves must do
 @kernel
 def position_must_move(m, p_ch: float, x_pst: float, F_margin: float) -> bool:

@@ -1,5 +1,6 @@
 """Signal plausibility monitors of the ECU: rate of change beyond what the actuator can do, and a
-measurement frozen while the valves are commanded so that it must move. Pure Python, no ROS.
+measurement frozen while the valves are commanded so that it must move: their bounds here, their
+checks per sample compiled (:func:`~epc_ros.ecu._kernels.signal_monitors`). No ROS.
 
 The bounds come from the controller's model (M2 with M1's valves, EPC_MODEL.md):
 
@@ -24,7 +25,6 @@ from ..models.clutch import chamber_volume
 from ..models.m2 import load_pressure, reachable_speed
 from ..models.orifice import signed_flow
 from ..models.parameters import Disturbances, Parameters
-from .dtc import Report
 
 X_SAMPLES = 71
 """Positions over the stroke at which the speed bound is evaluated."""
@@ -55,47 +55,3 @@ def rate_bounds(p: Parameters, d: Disturbances, p_sup_max: float, margin: float)
                 A_exh * signed_flow(1.0, p_sup, T, d.p_amb, T, kappa, R))
     dp = p.n_pol * (R * T * sigma + p_sup * p.A_pst * v) / V_min
     return RateBounds(margin * v, margin * dp)
-
-
-class RateMonitor:
-    """|dy/dt| between two samples against ``bound`` [unit/s]: PREFAILED above, else PREPASSED.
-
-    The interval counts as at least ``dt_min`` [s]: samples received in a burst (their receipt
-    times close together) each still carry a plant step's change.
-    """
-
-    def __init__(self, bound: float, dt_min: float) -> None:
-        self.bound = bound
-        self.dt_min = dt_min
-        self._last: tuple[float, float] | None = None
-
-    def check(self, t: float, y: float) -> Report | None:
-        """The report for sample ``y`` at ``t`` [s] (None: the first sample)."""
-        last, self._last = self._last, (t, y)
-        if last is None:
-            return None
-        dt = max(t - last[0], self.dt_min)
-        return Report.PREFAILED if abs(y - last[1]) > self.bound * dt else Report.PREPASSED
-
-
-class FrozenMonitor:
-    """A measurement that stays within ``band`` (0: bit-identical) of where it froze while it must move.
-
-    :meth:`check` per sample: PREFAILED when it did not leave the band although :attr:`must_move`
-    (set by the caller from the commanded valves and the model before the sample), PREPASSED when
-    it left the band (the band restarts there), None otherwise (a hold: no evidence either way).
-    """
-
-    def __init__(self, band: float) -> None:
-        self.band = band
-        self.must_move = False
-        self.still = False
-        """The last sample stayed within the band (frozen, or at rest: a sample cannot tell)."""
-        self._ref: float | None = None
-
-    def check(self, y: float) -> Report | None:
-        self.still = self._ref is not None and abs(y - self._ref) <= self.band
-        if not self.still:
-            self._ref = y
-            return Report.PREPASSED
-        return Report.PREFAILED if self.must_move else None

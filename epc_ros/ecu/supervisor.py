@@ -47,9 +47,9 @@ import numpy as np
 
 from ..models.parameters import VALVES, Disturbances, Parameters
 from ..schema import ParameterError, spec, validate_settings
-from ._kernels import commanded_pressure_rate, flow_diagnose, model_constants, position_must_move
+from ._kernels import commanded_pressure_rate, flow_diagnose, model_constants, position_must_move, signal_monitors
 from .dtc import CodeSpec, Debounce, EventMemory, Report, TroubleCode
-from .monitors import FrozenMonitor, RateMonitor, rate_bounds
+from .monitors import rate_bounds
 from .residuals import FlowEstimator
 
 Duty = Sequence[float] | np.ndarray
@@ -78,6 +78,8 @@ _VALVE_FTB = {"stuck_closed": 0x73, "stuck_open": 0x72, "clogged": 0x92}
 _VALVE_TEXT = {"stuck_closed": "passes (almost) nothing when commanded open (flow factor < theta_closed)",
                "stuck_open": "passes its flow when commanded closed (an unexplained path of its area)",
                "clogged": "passes less than theta_clogged of its flow (flow factor in [theta_closed, theta_clogged))"}
+SIGNAL_CODES = (POSITION_RANGE, PRESSURE_RANGE, POSITION_RATE, PRESSURE_RATE, POSITION_FROZEN, PRESSURE_FROZEN)
+"""The signal monitors' codes, in the order :func:`~epc_ros.ecu._kernels.signal_monitors` takes them."""
 SENSOR_SIGNAL_CODES = (POSITION_RANGE, POSITION_RATE, POSITION_FROZEN)
 """The position sensor's codes: each closes the valves (the law has no usable x_pst)."""
 PRESSURE_SIGNAL_CODES = (PRESSURE_RANGE, PRESSURE_RATE, PRESSURE_FROZEN)
@@ -197,8 +199,9 @@ class EcuSupervisor:
         self._sensor_codes = tuple(codes[n] for n in SENSOR_SIGNAL_CODES)
         self._pressure_codes = tuple(codes[n] for n in PRESSURE_SIGNAL_CODES)
         self._degraded = tuple((codes[valve_code(v, "stuck_closed")], codes[valve_code(v, "clogged")]) for v in VALVES)
+        self._signal_index = np.array([m.index[n] for n in SIGNAL_CODES], dtype=np.int64)
         self._flow_index = np.array([m.index[n] for n in FLOW_CODES], dtype=np.int64)
-        self._reports = np.zeros(len(CODES), dtype=np.int64)  # the flow monitors' reports by code index
+        self._reports = np.zeros(len(CODES), dtype=np.int64)  # the compiled monitors' reports by code index
         self.p, self.d = p or Parameters(), d or Disturbances()
         self.flow: FlowEstimator | None = None
         self.reconfigure(params or EcuParams())
@@ -237,8 +240,14 @@ class EcuSupervisor:
         self._model = model_constants(p, d)
         par = self.params
         bounds = rate_bounds(p, d, par.p_sup_max, par.rate_margin)
-        self.rate = {"x": RateMonitor(bounds.v_max, par.rate_dt_min), "p": RateMonitor(bounds.dp_max, par.rate_dt_min)}
-        self.frozen = {"x": FrozenMonitor(par.x_frozen_band), "p": FrozenMonitor(par.p_frozen_band)}
+        self._signal_limits = np.array((par.x_plausible_min, par.x_plausible_max, par.p_plausible_min,
+                                        par.p_plausible_max, bounds.v_max, bounds.dp_max, par.rate_dt_min,
+                                        par.x_frozen_band, par.p_frozen_band))
+        self._signals = np.full(6, np.nan)  # the rate and frozen monitors' state (signal_monitors)
+        self.x_must_move = self.p_must_move = False
+        """What the frozen monitors expect of the next sample (set by :meth:`update`): x_pst, p_ch must move."""
+        self.x_still = self.p_still = False
+        """The last sample's x_pst, p_ch stayed within their frozen bands (frozen, or at rest)."""
         self.flow = FlowEstimator(p, d, par.flow_q, par.flow_r) if par.flow_monitors == "on" else None
         self._theta = np.zeros((par.residual_samples, 5))  # the flow factors over the debouncing window
         self._n = 0
@@ -274,26 +283,22 @@ class EcuSupervisor:
     def sample(self, now: float, p_ch: float, x_pst: float) -> None:
         """A plant sample arrived at ``now``: range, rate and frozen monitors, and the set-point timeout."""
         self._activate(now)
-        p, m = self.params, self.memory
-        if self.timeouts and m.active(MEASUREMENT_TIMEOUT):
+        m = self.memory
+        if self.timeouts and self._measurement_code.active:
             m.report(MEASUREMENT_TIMEOUT, now, Report.PREPASSED)
-            self.needs_reset |= not m.active(MEASUREMENT_TIMEOUT)
+            self.needs_reset |= not self._measurement_code.active
         self.last_sample = now
         self._measured = (p_ch, x_pst)
-        was_x = _any_active(self._sensor_codes)
-        was_p = _any_active(self._pressure_codes)
-        m.report(POSITION_RANGE, now, Report.PREPASSED if p.x_plausible_min <= x_pst <= p.x_plausible_max
-                 else Report.PREFAILED)
-        m.report(PRESSURE_RANGE, now, Report.PREPASSED if p.p_plausible_min <= p_ch <= p.p_plausible_max
-                 else Report.PREFAILED)
-        for key, name, y in (("x", POSITION_RATE, x_pst), ("p", PRESSURE_RATE, p_ch)):
-            self._report(name, now, self.rate[key].check(now, y))
-        for key, name, y in (("x", POSITION_FROZEN, x_pst), ("p", PRESSURE_FROZEN, p_ch)):
-            self._report(name, now, self.frozen[key].check(y))
-        self.needs_reset |= was_x and not _any_active(self._sensor_codes)
-        if was_p and not _any_active(self._pressure_codes) and self.flow is not None:
-            self.flow.reset()  # its last interval spans the bad samples
-            self._n = 0
+        n, self.x_still, self.p_still = signal_monitors(
+            self._signals, self._signal_limits, now, p_ch, x_pst, self.x_must_move, self.p_must_move,
+            self._signal_index, m.fdc, m.active_flags, m.step_failed, m.step_passed, m.jump, self._reports)
+        if n:  # a code changes
+            was_x, was_p = _any_active(self._sensor_codes), _any_active(self._pressure_codes)
+            m.apply(now, self._reports)
+            self.needs_reset |= was_x and not _any_active(self._sensor_codes)
+            if was_p and not _any_active(self._pressure_codes) and self.flow is not None:
+                self.flow.reset()  # its last interval spans the bad samples
+                self._n = 0
         self._check_setpoint(now, x_pst)
 
     def update(self, now: float, duty: Duty, status: Any) -> None:
@@ -306,17 +311,17 @@ class EcuSupervisor:
         p_ch, x_pst = self._measured
         par, model = self.params, self._model
         u = u0, u1, u2, u3 = tuple(float(v) for v in duty)
-        self.frozen["x"].must_move = position_must_move(model, p_ch, x_pst, par.frozen_force)
+        self.x_must_move = position_must_move(model, p_ch, x_pst, par.frozen_force)
         v_hat, x_hat = (0.0, x_pst) if status is None else (float(status.v_hat), float(status.x_hat))
         rate = commanded_pressure_rate(model, p_ch, v_hat, x_hat, u0, u1, u2, u3)
-        self.frozen["p"].must_move = abs(rate) > par.frozen_dp
+        self.p_must_move = abs(rate) > par.frozen_dp
         if self.flow is None:
             return
         if _any_active(self._pressure_codes) or _any_active(self._sensor_codes):
             self.flow.reset()
             self._n = 0
             return
-        if self.frozen["x"].still or self.frozen["p"].still:
+        if self.x_still or self.p_still:
             self.flow.skip(now, p_ch, x_pst, u)  # a frozen sensor would upset the mass balance
             return
         est, m = self.flow, self.memory
@@ -326,10 +331,6 @@ class EcuSupervisor:
                          self._flow_index, m.fdc, m.active_flags, m.step_failed, m.step_passed, m.jump, self._reports):
             m.apply(now, self._reports)
         self._n += 1
-
-    def _report(self, name: str, now: float, result: Report | None) -> None:
-        if result is not None:
-            self.memory.report(name, now, result)
 
     def check(self, now: float) -> None:
         """Timer: both timeouts (a stopped plant sends no samples to check on)."""

@@ -11,8 +11,9 @@ from ecu_loop import manifested, operating_point, random_profile, run_loop
 from epc_ros.control.closed_loop import speed_curves
 from epc_ros.control.profiles import from_knots
 from epc_ros.ecu import EcuParams, EcuSupervisor
+from epc_ros.ecu._kernels import NONE, PREFAILED, PREPASSED, frozen_check, rate_check
 from epc_ros.ecu.dtc import Report
-from epc_ros.ecu.monitors import FrozenMonitor, RateMonitor, rate_bounds
+from epc_ros.ecu.monitors import rate_bounds
 from epc_ros.ecu.supervisor import (
     CLOSED,
     EXHAUST_FLOW_LOW,
@@ -59,17 +60,15 @@ def test_the_rate_bounds_hold_the_open_loop_stroke_at_full_supply():
 def test_rate_and_frozen_monitors_report_per_sample():
     """A step beyond the bound is PREFAILED, within it PREPASSED (over at least dt_min: a burst of samples);
     a frozen value is PREFAILED only while it must move and PREPASSED once it moves."""
-    rate = RateMonitor(0.1, 1e-3)
-    assert rate.check(0.0, 0.0) is None
-    assert rate.check(1e-3, 0.5e-4) is Report.PREPASSED
-    assert rate.check(2e-3, 0.5e-4 + 2e-4) is Report.PREFAILED
-    assert rate.check(2.1e-3, 0.5e-4 + 2e-4 + 0.9e-4) is Report.PREPASSED  # a burst: one step's change
-    frozen = FrozenMonitor(0.0)
-    assert frozen.check(1.0) is Report.PREPASSED
-    assert frozen.check(1.0) is None
-    frozen.must_move = True
-    assert frozen.check(1.0) is Report.PREFAILED
-    assert frozen.check(1.0 + 1e-12) is Report.PREPASSED
+    state = np.full(2, np.nan)
+    checks = [(0.0, 0.0, NONE), (1e-3, 0.5e-4, PREPASSED), (2e-3, 0.5e-4 + 2e-4, PREFAILED),
+              (2.1e-3, 0.5e-4 + 2e-4 + 0.9e-4, PREPASSED)]  # the last: a burst, one step's change
+    for t, y, expected in checks:
+        assert rate_check(state, 0, 0.1, 1e-3, t, y) == expected
+    state = np.full(1, np.nan)
+    for y, must_move, expected in [(1.0, False, (PREPASSED, False)), (1.0, False, (NONE, True)),
+                                   (1.0, True, (PREFAILED, True)), (1.0 + 1e-12, True, (PREPASSED, False))]:
+        assert frozen_check(state, 0, 0.0, must_move, y) == expected
 
 
 def test_three_implausible_rates_close_the_valves_and_the_law_restarts_after():
