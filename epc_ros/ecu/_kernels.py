@@ -160,6 +160,16 @@ def commanded_pressure_rate(m, p_ch: float, v_pst: float, x_pst: float, u0: floa
     return m[N_POL] * (R * T * sigma - p_ch * m[A_PST] * v_pst) / V
 
 
+@kernel
+def must_move(m, p_ch: float, x_pst: float, v_hat: float, x_hat: float, u0: float, u1: float, u2: float, u3: float,
+              F_margin: float, dp_min: float) -> tuple[bool, bool]:
+    """What the frozen monitors expect of the next sample at ``p_ch`` [Pa], ``x_pst`` [m] under the duty cycles
+    (sl, bl, se, be), the observer's ``v_hat`` [m/s], ``x_hat`` [m]: (x_pst must move: beyond the friction
+    bound by ``F_margin`` [N]; p_ch must move: M2's rate beyond ``dp_min`` [Pa/s])."""
+    rate = commanded_pressure_rate(m, p_ch, v_hat, x_hat, u0, u1, u2, u3)
+    return position_must_move(m, p_ch, x_pst, F_margin), abs(rate) > dp_min
+
+
 # -- the mass-balance Kalman filter (epc_ros.ecu.residuals)
 @kernel
 def dot(a, b) -> float:

@@ -47,7 +47,7 @@ import numpy as np
 
 from ..models.parameters import VALVES, Disturbances, Parameters
 from ..schema import ParameterError, spec, validate_settings
-from ._kernels import commanded_pressure_rate, flow_diagnose, model_constants, position_must_move, signal_monitors
+from ._kernels import flow_diagnose, model_constants, must_move, signal_monitors
 from .dtc import CodeSpec, Debounce, EventMemory, Report, TroubleCode
 from .monitors import rate_bounds
 from .residuals import FlowEstimator
@@ -310,11 +310,10 @@ class EcuSupervisor:
             return
         p_ch, x_pst = self._measured
         par, model = self.params, self._model
-        u = u0, u1, u2, u3 = tuple(float(v) for v in duty)
-        self.x_must_move = position_must_move(model, p_ch, x_pst, par.frozen_force)
+        u = u0, u1, u2, u3 = duty if type(duty) is tuple else tuple(float(v) for v in duty)
         v_hat, x_hat = (0.0, x_pst) if status is None else (float(status.v_hat), float(status.x_hat))
-        rate = commanded_pressure_rate(model, p_ch, v_hat, x_hat, u0, u1, u2, u3)
-        self.p_must_move = abs(rate) > par.frozen_dp
+        self.x_must_move, self.p_must_move = must_move(model, p_ch, x_pst, v_hat, x_hat, u0, u1, u2, u3,
+                                                       par.frozen_force, par.frozen_dp)
         if self.flow is None:
             return
         if _any_active(self._pressure_codes) or _any_active(self._sensor_codes):
@@ -375,9 +374,12 @@ class EcuSupervisor:
         law's with the degraded modes applied (docs/ecu.md): a lost supply closes the load valves; a valve
         stuck closed or clogged has its flow moved to the other valve of its side."""
         override = self.override()
-        if override is not None:
-            return override
-        u0, u1, u2, u3 = (float(v) for v in duty_law)
+        return self.degraded(duty_law) if override is None else override
+
+    def degraded(self, duty_law: Duty) -> tuple[float, float, float, float]:
+        """The law's duty cycles (sl, bl, se, be) with the degraded modes applied (:meth:`command` without the
+        override)."""
+        u0, u1, u2, u3 = duty_law.tolist() if isinstance(duty_law, np.ndarray) else (float(v) for v in duty_law)
         if self._supply_lost_code.active:
             u0 = u1 = 0.0
         for closed, clogged in self._degraded:

@@ -11,6 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from .dtc import EventMemory
 from .supervisor import Duty, EcuSupervisor, dtc_text
 
@@ -64,10 +66,10 @@ class EcuTask:
             self.started = True
         x_ref = self.x_ref = sup.x_ref(now, x_pst)
         duty_law = law.update(t, p_ch, x_pst, x_ref) if x_ahead is None else law.update(t, p_ch, x_pst, x_ref, x_ahead)
-        duty = sup.command(duty_law)
+        duty = sup.degraded(duty_law)  # (no override: checked above)
         sup.update(now, duty, law.last)  # what the valves were told: the frozen and flow monitors' expectation
         self.law_ran = True
-        self.reacting = ((duty is not duty_law and tuple(duty) != tuple(duty_law))
+        self.reacting = (duty != tuple(duty_law.tolist() if isinstance(duty_law, np.ndarray) else duty_law)
                          or (self.received is not None and x_ref != self.received))
         return duty
 
