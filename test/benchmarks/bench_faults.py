@@ -4,7 +4,8 @@ Prints:
 
 1. **Per scenario, in this process** (kernels warm, one core): the closed loop with the ECU on
    the campaign's first group, the nominal run and each fault case: wall and CPU ms per
-   scenario, CPU us per step (the controller's update is most of it).
+   scenario, CPU us per step; then the ECU's own cost per sample: the same scenarios with the
+   flow monitors on, off, and without the ECU (the plain loop), CPU us per sample.
 2. **The whole campaign** (default ``launch_scripts/campaigns/faults.yaml``: 2040 scenarios of
    0.8 s on M1) through ``epc-faults`` as a user starts it, on the embedded cluster of
    ``--workers`` (default 2): wall time of the process (interpreter, cluster, results file,
@@ -25,6 +26,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from epc_ros.campaign import load_spec, run_campaign
@@ -54,6 +56,31 @@ def per_scenario(spec_path: Path) -> None:
     mean = sum(c for *_, c in times) / len(times)
     print(f"per scenario ({spec.duration:g} s, {steps} steps, {spec.model}): mean CPU {1e3 * mean:.1f} ms, "
           f"{1e6 * mean / steps:.1f} us/step; {len(spec)} scenarios: {mean * len(spec):.0f} s of CPU")
+
+
+def ecu_cost(spec_path: Path, repeats: int = 3) -> None:
+    """CPU us per sample of the first group's scenarios (but the set-point loss) with the ECU (flow monitors
+    on, off) and without it; the difference is the ECU's."""
+    spec = load_spec(spec_path)
+    group = spec.groups()[0]
+    cases = [c for c in (spec.case(i) for i in range(1 + len(spec.faults))) if not c.setpoint_lost]
+    variants = {"flow monitors on": replace(spec, ecu=replace(spec.ecu, flow_monitors="on")),
+                "flow monitors off": replace(spec, ecu=replace(spec.ecu, flow_monitors="off")),
+                "no ECU": replace(spec, ecu=None)}
+    for s in variants.values():  # warm
+        run_case(s, group, cases[0])
+    cpu, samples = dict.fromkeys(variants, 0.0), 0
+    for _ in range(repeats):
+        for name, s in variants.items():  # interleaved: the same machine load for each
+            start = time.process_time()
+            n = sum(run_case(s, group, case).t.size for case in cases)
+            cpu[name] += time.process_time() - start
+        samples += n
+    plain = cpu["no ECU"] / samples
+    print(f"per sample ({len(cases)} scenarios x {repeats}):")
+    for name, total in cpu.items():
+        extra = "" if name == "no ECU" else f", the ECU {1e6 * (total / samples - plain):.1f} us"
+        print(f"  {name:<18} {1e6 * total / samples:6.1f} us/sample{extra}")
 
 
 def campaign(spec_path: Path, workers: int) -> None:
@@ -97,6 +124,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     per_scenario(args.spec)
+    ecu_cost(args.spec)
     campaign(args.spec, args.workers)
     compute_phase(args.spec, args.workers)
 
