@@ -272,7 +272,7 @@ class EcuSupervisor:
     def setpoint(self, now: float, x_ref: float) -> None:
         """A set-point arrived at ``now``."""
         self._activate(now)
-        if self.timeouts and self.memory.active(SETPOINT_TIMEOUT):
+        if self.timeouts and self._setpoint_code.active:
             self.memory.report(SETPOINT_TIMEOUT, now, Report.PREPASSED)
             if not self.memory.active(SETPOINT_TIMEOUT):
                 self._fallback = None

@@ -94,10 +94,11 @@ class ControllerNode(StoppableNode):
         self.params = self.declare_config(ControllerParams)
         self.task = EcuTask(PositionController(self.params),
                             EcuSupervisor(self.declare_config(EcuParams), timeouts=not cfg.lockstep))
-        warm = PositionController(self.params)  # first calls load compiled code: not on the first sample
-        warm.reset(0.0, 1e5, 0.0)
-        for k in (1, 2):
-            warm.update(k * 1e-3, 1e5 + 1e5 * k, 1e-4 * k, 8e-3)
+        # first calls load compiled code (the law's, every ECU monitor's): not on the first sample
+        warm = EcuTask(PositionController(self.params), EcuSupervisor(EcuParams(flow_monitors="on"), timeouts=False))
+        warm.setpoint(0.0, 8e-3)
+        for k in (0, 1, 2):
+            warm.step(k * 1e-3, k * 1e-3, 1e5 + 1e5 * k, 1e-4 * k)
         self.lockstep = cfg.lockstep
         self.rate_hz = cfg.rate_hz
         self.republish_period = cfg.republish_period
