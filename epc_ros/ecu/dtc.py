@@ -1,5 +1,5 @@
 """Diagnostic trouble codes: counter-based debouncing as AUTOSAR's DEM does it, and the
-ISO 14229-1 status byte of each code. Pure Python, no ROS.
+ISO 14229-1 status byte of each code. No ROS.
 
 A monitor reports one of :class:`Report` per check. ``PREFAILED`` / ``PREPASSED`` move the
 code's fault detection counter (FDC, -128..127) by ``step_failed`` / ``step_passed``; reaching

@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from ..models.parameters import VALVES, Disturbances, Parameters
-from ._kernels import AREAS, P_MAX, flow_update, lost_supply_factor, model_constants
+from ._kernels import P_MAX, flow_update, model_constants
 
 FACTORS = (*VALVES, "path")
 """The estimated factors, in the order of theta."""
@@ -54,9 +54,7 @@ class FlowEstimator:
 
     def set_model(self, p: Parameters, d: Disturbances) -> None:
         """The controller's model of the plant (its valve areas and disturbances)."""
-        self.p, self.d = p, d
         self.model = model_constants(p, d)
-        self.areas = tuple(self.model[AREAS:AREAS + len(VALVES)].tolist())
 
     def reset(self) -> None:
         """Nominal factors, variances at their bound; the next update starts a new interval."""
@@ -82,12 +80,3 @@ class FlowEstimator:
         if status:
             self.residual = residual
             self.jumps += status == 2
-
-    def sigmas(self) -> np.ndarray:
-        """Standard deviations of the factors' estimates."""
-        return np.sqrt(np.maximum(self.P.diagonal(), 0.0))
-
-    def lost_supply_factor(self, p_ch: float) -> float:
-        """The load valves' flow factor [-] with the supply vented to p_amb at ``p_ch`` [Pa]: their flow
-        reversed, chamber to ambient, over the nominal supply's (0 at p_ch = p_amb)."""
-        return lost_supply_factor(self.model, p_ch)
