@@ -270,7 +270,7 @@ def flow_diagnose(theta, P, phi, window, n: int, p_ch: float, m, limits, codes, 
     reset) at ``p_ch`` [Pa] into ``out`` (by code index); their number. ``window``: the factors of the last
     updates (row ``n`` mod its length written here; no report until it is full). ``limits``: flow_sigma_known,
     theta_side, theta_closed, theta_clogged, stuck_open_area, leak_area. ``codes``: the flow codes' indices in
-    the order of :func:`epc_ros.ecu.supervisor.flow_codes`."""
+    the order of :data:`epc_ros.ecu.supervisor.FLOW_CODES`."""
     N, nf = window.shape
     for j in range(nf):
         window[n % N, j] = theta[j]
