@@ -28,7 +28,7 @@ from numba.core import caching
 
 PACKAGE = Path(__file__).resolve().parents[1]
 KERNEL_SOURCES: tuple[str, ...] = (
-    "models/_jit.py", "models/orifice.py", "models/clutch.py", "models/m0.py", "models/m1.py",
+    "models/_jit.py", "models/base.py", "models/orifice.py", "models/clutch.py", "models/m0.py", "models/m1.py",
     "simulation/rosenbrock.py", "simulation/problems.py", "control/_kernels.py", "io/float_text.py",
 )
 """Files (relative to the package) that define kernels: their contents name the cache."""

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
+from ._jit import copy_into, kernel
 from .parameters import Disturbances, Parameters
 
 Mode = tuple[int, ...]
@@ -33,6 +34,50 @@ class Structure:
     relative_degree: int
 
 
+# ---------------------------------------------------------------------- the kernel contract
+@kernel
+def no_mode(x, u, P, q) -> None:
+    """mode kernel of a smooth model: no discrete mode (``q`` is empty)."""
+
+
+@kernel
+def no_guards(x, u, q, P, g) -> None:
+    """guards kernel of a smooth model: no guards (``g`` is empty)."""
+
+
+@kernel
+def keep_state(x, u, q, P, out) -> None:
+    """reset kernel of a smooth model: out = x (never called: nothing switches)."""
+    copy_into(out, x)
+
+
+@dataclass(frozen=True)
+class Kernels:
+    """What a model gives the compiled solver: its family of numba kernels (scipy's
+    ``OdeSolver`` takes ``fun`` and ``jac`` the same way), all on the model's constants
+    array ``P`` and an int mode array ``q`` of ``n_mode`` entries, writing into their last
+    argument:
+
+    - ``rhs(x, u, q, P, out)``: dx/dt for the frozen mode q;
+    - ``jac(x, u, q, P, J)``: d rhs / dx;
+    - ``mode(x, u, P, q)``: the discrete mode at (x, u);
+    - ``guards(x, u, q, P, g)``: guard values for the frozen mode (``len(guard_tol)``);
+    - ``reset(x, u, q, P, out)``: the state snapped onto a located switching surface.
+
+    ``name`` keys the solver compiled for the family
+    (:func:`epc_ros.simulation.rosenbrock.solver_for`): one name, one set of kernels.
+    A smooth model gives only rhs and jac.
+    """
+
+    name: str
+    rhs: Any
+    jac: Any
+    mode: Any = no_mode
+    guards: Any = no_guards
+    reset: Any = keep_state
+    n_mode: int = 0
+
+
 class Model(Protocol):
     """A hybrid ODE ``dx/dt = rhs(x, u, mode)`` with inputs ``u`` (4 duty cycles) held.
 
@@ -41,9 +86,11 @@ class Model(Protocol):
     changes mark mode switches that must be located in time (tolerances ``guard_tol``);
     ``reset`` snaps the state onto the switching surface once a crossing is located.
 
-    The compiled stepper does not call these methods: it calls the model's compiled
-    kernels (the same functions the methods call), chosen by ``kind``, with the model's
-    constants array ``P``. ``output_index`` gives the states that are the outputs.
+    The compiled stepper does not call these methods: it calls the model's ``kernels``
+    (the same functions the methods call) with the model's constants array ``P``.
+    ``output_index`` gives the states that are the outputs. Valve dead-times
+    (``dead_times``) and coils (``valve_coils``), where a model has them, act in the input
+    stage in front of it (:func:`epc_ros.models.input_stage.input_stage`).
     """
 
     name: str
@@ -53,7 +100,7 @@ class Model(Protocol):
     atol: np.ndarray
     guard_tol: np.ndarray
     structure: Structure
-    kind: int
+    kernels: Kernels
     P: np.ndarray
     output_index: tuple[int, int]
 

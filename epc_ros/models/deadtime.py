@@ -86,3 +86,11 @@ class CommandDelay:
     def next_change(self) -> float:
         """Time [s] of the next pending change of any valve (inf if none)."""
         return min((q[0][0] for q in self._pending if q), default=math.inf)
+
+    def span(self, t: float, t_end: float) -> float:
+        """Apply the changes due by ``t`` [s]; the end of the span from ``t`` over which
+        ``effective`` holds: the next change, or ``t_end`` if none is due before
+        ``t_end - T_SNAP`` (a change that close waits for the next span)."""
+        self.advance(t)
+        t_next = self.next_change
+        return t_end if t_next >= t_end - T_SNAP else t_next

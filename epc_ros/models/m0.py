@@ -27,10 +27,11 @@ and are evaluated directly; they only kink.
 The equations are written once, as plain scalar functions compiled with numba (``njit``,
 ``cache=True``): :func:`m0_mode`, :func:`m0_rhs`, :func:`m0_jac`, :func:`m0_guards` and
 :func:`m0_reset` are the kernels the compiled solver calls, and the :class:`M0` methods call
-the same functions from Python. Every kernel's ``.py_func`` is its readable, uncompiled
-reference. Constants come from a flat float array ``P`` (layout: the ``P_*`` indices, per
-valve ``j`` at ``P_VALVE + j * N_PV``), built once per model by :func:`pack`; the mode is an
-int array of 10 (per valve power stage and stop, then friction and piston stop).
+the same functions from Python (:data:`KERNELS` gives them to the solver). Every kernel's
+``.py_func`` is its readable, uncompiled reference. Constants come from a flat float array
+``P`` (layout: the ``G_*`` indices, per valve ``j`` at ``P_VALVE + j * N_PV``), built once
+per model by :func:`pack`; the mode is an int array of N_MODE (layout: the ``Q_*``
+indices), the guards a float array of N_GUARDS (the ``G_ARMATURE_STOPS`` ... indices).
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ from typing import ClassVar
 import numpy as np
 
 from ._jit import copy_into, fill, kernel
-from .base import Mode, Structure, as_vector
+from .base import Kernels, Mode, Structure, as_vector
 from .clutch import chamber_volume, clutch_load, friction_bound
 from .faults import NOMINAL, ModelFaults
 from .orifice import signed_flow
@@ -101,8 +102,6 @@ N_MODE = 10
 # piston's slip velocity, its stick margin and its two stops.
 G_ARMATURE_STOPS, G_DEMAG, G_SLIP, G_STICK, G_PISTON_STOPS = 0, 2, 12, 13, 14
 N_GUARDS = 16
-KIND_HYBRID = 0
-"""Kernel family of M0 in the compiled solver (see epc_ros.simulation.kernels)."""
 
 
 @dataclass(frozen=True)
@@ -436,6 +435,10 @@ def m0_jac(x, u, q, P, J) -> None:
                 J[12 + row, 3 * j + 2] = Jc[row, 4 if j < 2 else 5] * dA
 
 
+KERNELS = Kernels("M0", rhs=m0_rhs, jac=m0_jac, mode=m0_mode, guards=m0_guards, reset=m0_reset, n_mode=N_MODE)
+"""M0's kernel family (the compiled solver's view of the model)."""
+
+
 # ---------------------------------------------------------------------- the model
 def _x(x) -> np.ndarray:
     return as_vector(x, 16, "x")
@@ -467,7 +470,7 @@ class M0:
     structure: Structure = STRUCTURE
     P: np.ndarray = field(init=False, repr=False, compare=False)  # constants array (pack)
     _valves: np.ndarray = field(init=False, repr=False, compare=False)  # per-valve constants
-    kind: ClassVar[int] = KIND_HYBRID
+    kernels: ClassVar[Kernels] = KERNELS
     output_index: ClassVar[tuple[int, int]] = (I_P_CH, I_X_PST)
 
     def __post_init__(self) -> None:

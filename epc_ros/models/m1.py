@@ -11,8 +11,8 @@ Friction is the sigmoid of A5, ``tanh(u_fr v / 2)``, with bound ``mu_pst |p_ch -
 
 The equations are written once, as plain scalar functions compiled with numba (``njit``,
 ``cache=True``): :func:`m1_rhs` and :func:`m1_jac` are the kernels the compiled solver
-calls; the :class:`M1` methods and :func:`sigma_v` call the same functions from Python.
-Every kernel's ``.py_func`` is its readable, uncompiled reference. The kernels read the
+calls (:data:`KERNELS`); the :class:`M1` methods and :func:`sigma_v` call the same functions
+from Python. Every kernel's ``.py_func`` is its readable, uncompiled reference. The kernels read the
 model's constants from a flat float array ``P`` (layout: the ``P_*`` indices below), built
 once per model by :func:`pack`.
 """
@@ -27,7 +27,7 @@ from typing import ClassVar
 import numpy as np
 
 from ._jit import kernel
-from .base import Mode, Structure, as_vector
+from .base import Kernels, Mode, Structure, as_vector
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .deadtime import SYMBOLS as DEAD_TIME_SYMBOLS
 from .deadtime import dead_times
@@ -191,6 +191,20 @@ def m1_jac(x, u, P, J) -> None:
     J[2, 2] = 0.0
 
 
+@kernel
+def _frozen_rhs(x, u, q, P, out) -> None:
+    m1_rhs(x, u, P, out)
+
+
+@kernel
+def _frozen_jac(x, u, q, P, J) -> None:
+    m1_jac(x, u, P, J)
+
+
+KERNELS = Kernels("M1", rhs=_frozen_rhs, jac=_frozen_jac)
+"""M1's and M2's kernel family (smooth: no mode, no guards; M2 is M1 without friction in P)."""
+
+
 # ---------------------------------------------------------------------- Python API
 def valve_mass_flows(p: Parameters, d: Disturbances, u, p_ch: float) -> tuple[float, float]:
     """(mdot_l, mdot_e) [kg/s] of ideal valves with duty cycles ``u`` (eq. 42-43).
@@ -214,8 +228,6 @@ def sigma_v_bounds(p: Parameters, d: Disturbances, p_ch: float) -> tuple[float, 
     return sigma_v(p, d, (0, 0, 1, 1), p_ch), sigma_v(p, d, (1, 1, 0, 0), p_ch)
 
 
-KIND_SMOOTH = 1
-"""Kernel family of M1 and M2 in the compiled solver (see epc_ros.simulation.kernels)."""
 
 
 @dataclass(frozen=True)
@@ -241,7 +253,7 @@ class M1:
     guard_tol: np.ndarray = field(default_factory=lambda: _NO_GUARDS, repr=False)
     P: np.ndarray = field(init=False, repr=False, compare=False)  # constants array (pack)
     friction: ClassVar[bool] = True
-    kind: ClassVar[int] = KIND_SMOOTH
+    kernels: ClassVar[Kernels] = KERNELS
     output_index: ClassVar[tuple[int, int]] = (0, 2)
 
     def __post_init__(self) -> None:

@@ -1,9 +1,10 @@
 """Problems with known answers for the hybrid stepper (test/simulation/test_solver.py).
 
-They run through the same compiled stepper as the EPC models, as kernel families of
-their own (``kind``), and expose what :class:`~epc_ros.simulation.solver.Stepper` reads
-from a model (``name``, ``state_names``, ``kind``, ``P``, ``atol``, ``guard_tol``,
-``initial_state``, ``outputs``):
+They run through the same compiled stepper as the EPC models, each with a kernel family of
+its own (:class:`~epc_ros.models.base.Kernels`: ``LINEAR``, ``BALL``, ``RELAY``, compiled
+into a solver of their own on first use; production code never imports this module), and
+expose what :class:`~epc_ros.simulation.solver.Stepper` reads from a model (``name``,
+``state_names``, ``kernels``, ``P``, ``atol``, ``guard_tol``, ``initial_state``, ``outputs``):
 
 - :class:`Linear`: ``dx/dt = A x + b``, e.g. a stiff system whose exact solution is
   ``expm(A t)``;
@@ -22,13 +23,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..models._jit import kernel
-
-KIND_LINEAR, KIND_BALL, KIND_RELAY = 2, 3, 4
+from ..models.base import Kernels
 
 
 # ---------------------------------------------------------------------- linear
 @kernel
-def linear_rhs(x, P, out):
+def linear_rhs(x, u, q, P, out):
     """out = A x + b with P = [A (n*n, row-major), b (n)]."""
     n = x.size
     for i in range(n):
@@ -39,11 +39,14 @@ def linear_rhs(x, P, out):
 
 
 @kernel
-def linear_jac(x, P, J):
+def linear_jac(x, u, q, P, J):
     n = x.size
     for i in range(n):
         for j in range(n):
             J[i, j] = P[i * n + j]
+
+
+LINEAR = Kernels("linear", rhs=linear_rhs, jac=linear_jac)
 
 
 @dataclass(frozen=True)
@@ -55,7 +58,7 @@ class Linear:
     x0: np.ndarray
     atol_value: float = 1e-10
     name: str = "linear"
-    kind: int = KIND_LINEAR
+    kernels: Kernels = LINEAR
 
     def __post_init__(self) -> None:
         n = len(self.x0)
@@ -72,35 +75,39 @@ class Linear:
 
 
 # ---------------------------------------------------------------------- bouncing ball
-B_G, B_E = 0, 1  # gravity [m/s^2], restitution [-]
+B_G, B_E = 0, 1  # P: gravity [m/s^2], restitution [-]
+BELOW = 1  # mode q[0]: below the floor (else 0)
 
 
 @kernel
-def ball_mode(x, P, q):
-    q[0] = 1 if x[0] < 0.0 else 0  # 1: below the floor
+def ball_mode(x, u, P, q):
+    q[0] = BELOW if x[0] < 0.0 else 0
 
 
 @kernel
-def ball_rhs(x, P, out):
+def ball_rhs(x, u, q, P, out):
     out[0] = x[1]
     out[1] = -P[B_G]
 
 
 @kernel
-def ball_jac(x, P, J):
+def ball_jac(x, u, q, P, J):
     J[0, 0], J[0, 1], J[1, 0], J[1, 1] = 0.0, 1.0, 0.0, 0.0
 
 
 @kernel
-def ball_guards(x, P, g):
+def ball_guards(x, u, q, P, g):
     g[0] = x[0]
 
 
 @kernel
-def ball_reset(x, P, out):
+def ball_reset(x, u, q, P, out):
     """On the floor: h = 0, v -> -e v."""
     out[0] = 0.0
     out[1] = -P[B_E] * x[1]
+
+
+BALL = Kernels("ball", rhs=ball_rhs, jac=ball_jac, mode=ball_mode, guards=ball_guards, reset=ball_reset, n_mode=1)
 
 
 @dataclass(frozen=True)
@@ -111,7 +118,7 @@ class BouncingBall:
     g: float = 9.81
     e: float = 0.5
     name: str = "ball"
-    kind: int = KIND_BALL
+    kernels: Kernels = BALL
     state_names: tuple[str, ...] = ("h", "v")
     atol: np.ndarray = field(default_factory=lambda: np.array([1e-9, 1e-9]))
     guard_tol: np.ndarray = field(default_factory=lambda: np.array([1e-9]))
@@ -137,7 +144,7 @@ class BouncingBall:
 
 # ---------------------------------------------------------------------- relay with sticking
 @kernel
-def relay_mode(x, u, q):
+def relay_mode(x, u, P, q):
     """+1 / -1 sliding toward 0 from above / below, 0 stuck at x = 0 while |a| <= 1."""
     if x[0] > 0.0:
         q[0] = 1
@@ -149,19 +156,28 @@ def relay_mode(x, u, q):
 
 
 @kernel
-def relay_rhs(x, u, q, out):
+def relay_rhs(x, u, q, P, out):
     out[0] = 0.0 if q[0] == 0 else -q[0] + u[0]
 
 
 @kernel
-def relay_guards(x, u, q, g):
+def relay_guards(x, u, q, P, g):
     g[0] = x[0] * q[0] if q[0] != 0 else 1.0 - abs(u[0])
 
 
 @kernel
-def relay_reset(x, u, q, out):
+def relay_reset(x, u, q, P, out):
     """A located crossing of x = 0 ends exactly on it."""
     out[0] = 0.0 if q[0] != 0 and x[0] * q[0] <= 0.0 else x[0]
+
+
+@kernel
+def relay_jac(x, u, q, P, J):
+    J[0, 0] = 0.0
+
+
+RELAY = Kernels("relay", rhs=relay_rhs, jac=relay_jac, mode=relay_mode, guards=relay_guards, reset=relay_reset,
+                n_mode=1)
 
 
 @dataclass(frozen=True)
@@ -170,7 +186,7 @@ class Relay:
 
     x0: float = 1.0
     name: str = "relay"
-    kind: int = KIND_RELAY
+    kernels: Kernels = RELAY
     state_names: tuple[str, ...] = ("x",)
     atol: np.ndarray = field(default_factory=lambda: np.array([1e-9]))
     guard_tol: np.ndarray = field(default_factory=lambda: np.array([1e-9]))

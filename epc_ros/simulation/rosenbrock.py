@@ -9,7 +9,7 @@ Split the way scipy's ``OdeSolver`` splits, as plain scalar Python compiled with
 - :func:`find_event`: the event finder: the first guard crossing is bracketed in the step
   size and rooted by secant (aimed half a guard tolerance past the surface), falling back
   to bisection;
-- the model's reset (``m0_reset``), applied once a crossing is located;
+- the model's reset (e.g. ``m0_reset``), applied once a crossing is located;
 - :func:`step` and :func:`run`: one accepted step, and steps up to a time with dense output
   on a grid.
 
@@ -19,34 +19,23 @@ the first-same-as-last record (``f_last``, ``u_last``, ``q_last``: f at the step
 while the mode and inputs stay those it was computed with). Work arrays live in ``ws``
 (rows ``W_*``), the Jacobian and its LU factors in ``J``/``LU``, guard values in ``gs``.
 
-Model dispatch: ``kind`` (``KIND_HYBRID`` = M0, ``KIND_SMOOTH`` = M1/M2, and the test
-problems of :mod:`epc_ros.simulation.problems`) and the model's constants array ``P``.
+Model dispatch: the solver is compiled once per model family. :func:`attempt`, :func:`step`
+and :func:`run` are templates calling the model's kernels by the names ``model_mode``,
+``model_rhs``, ``model_jac``, ``model_guards`` and ``model_reset``; :func:`solver_for`
+binds them to one :class:`~epc_ros.models.base.Kernels` and compiles the copies (cached on
+disk as ``run__M0``, ``run__M1``, ...), keeping one :data:`Solver` per family name. The
+calls are static, as direct calls are: no dispatch at run time, and a process compiles or
+loads only the families it steps.
 """
 
 from __future__ import annotations
 
 import math
+import types
 from collections import namedtuple
 
 from ..models._jit import copy_into, kernel
-from ..models.m0 import KIND_HYBRID, m0_guards, m0_jac, m0_mode, m0_reset, m0_rhs
-from ..models.m1 import m1_jac, m1_rhs
-from .problems import (
-    KIND_BALL,
-    KIND_LINEAR,
-    KIND_RELAY,
-    ball_guards,
-    ball_jac,
-    ball_mode,
-    ball_reset,
-    ball_rhs,
-    linear_jac,
-    linear_rhs,
-    relay_guards,
-    relay_mode,
-    relay_reset,
-    relay_rhs,
-)
+from ..models.base import Kernels
 
 D = 1.0 / (2.0 + math.sqrt(2.0))
 E32 = 6.0 + math.sqrt(2.0)
@@ -70,65 +59,9 @@ Attempt = namedtuple("Attempt", ["x1", "k1", "k2", "f2", "err"])
 (inf if x1 is not finite, NaN if the error is)."""
 
 
-# ---------------------------------------------------------------------- model dispatch
-@kernel
-def model_mode(kind, x, u, P, q):
-    if kind == KIND_HYBRID:
-        m0_mode(x, u, P, q)
-    elif kind == KIND_BALL:
-        ball_mode(x, P, q)
-    elif kind == KIND_RELAY:
-        relay_mode(x, u, q)
-
-
-@kernel
-def model_rhs(kind, x, u, q, P, out):
-    if kind == KIND_HYBRID:
-        m0_rhs(x, u, q, P, out)
-    elif kind == KIND_LINEAR:
-        linear_rhs(x, P, out)
-    elif kind == KIND_BALL:
-        ball_rhs(x, P, out)
-    elif kind == KIND_RELAY:
-        relay_rhs(x, u, q, out)
-    else:
-        m1_rhs(x, u, P, out)
-
-
-@kernel
-def model_jac(kind, x, u, q, P, J):
-    if kind == KIND_HYBRID:
-        m0_jac(x, u, q, P, J)
-    elif kind == KIND_LINEAR:
-        linear_jac(x, P, J)
-    elif kind == KIND_BALL:
-        ball_jac(x, P, J)
-    elif kind == KIND_RELAY:
-        J[0, 0] = 0.0
-    else:
-        m1_jac(x, u, P, J)
-
-
-@kernel
-def model_guards(kind, x, u, q, P, g):
-    if kind == KIND_HYBRID:
-        m0_guards(x, u, q, P, g)
-    elif kind == KIND_BALL:
-        ball_guards(x, P, g)
-    elif kind == KIND_RELAY:
-        relay_guards(x, u, q, g)
-
-
-@kernel
-def model_reset(kind, x, u, q, P, out):
-    if kind == KIND_HYBRID:
-        m0_reset(x, u, q, P, out)
-    elif kind == KIND_BALL:
-        ball_reset(x, P, out)
-    elif kind == KIND_RELAY:
-        relay_reset(x, u, q, out)
-    else:
-        copy_into(out, x)
+# ---------------------------------------------------------------------- the model's kernels
+# Bound per family by solver_for (the templates below call them by these names).
+model_mode = model_rhs = model_jac = model_guards = model_reset = None
 
 
 # ---------------------------------------------------------------------- linear algebra
@@ -184,8 +117,7 @@ def lu_solve(LU, piv, b, out) -> None:
 
 
 # ---------------------------------------------------------------------- the method
-@kernel
-def attempt(kind, P, q0, u, h, rtol, atol, J, LU, piv, ws):
+def attempt(P, q0, u, h, rtol, atol, J, LU, piv, ws):
     """One Rosenbrock-W 2(3) attempt of size h from ws[W_X0] with f0 = ws[W_F0] and the
     Jacobian J frozen (ode23s, Shampine & Reichelt 1997): W = I - h d J, then
     ``W k1 = f0``, ``W (k2 - k1) = f(x0 + h/2 k1) - k1``, ``x1 = x0 + h k2``,
@@ -202,7 +134,7 @@ def attempt(kind, P, q0, u, h, rtol, atol, J, LU, piv, ws):
     lu_solve(LU, piv, f0, k1)
     for i in range(n):
         tmp[i] = x0[i] + 0.5 * h * k1[i]
-    model_rhs(kind, tmp, u, q0, P, f1)
+    model_rhs(tmp, u, q0, P, f1)
     for i in range(n):
         tmp[i] = f1[i] - k1[i]
     lu_solve(LU, piv, tmp, k2)
@@ -214,7 +146,7 @@ def attempt(kind, P, q0, u, h, rtol, atol, J, LU, piv, ws):
             finite = False
     if not finite:
         return Attempt(x1, k1, k2, f2, math.inf)
-    model_rhs(kind, x1, u, q0, P, f2)
+    model_rhs(x1, u, q0, P, f2)
     for i in range(n):
         tmp[i] = f2[i] - E32 * (k2[i] - f1[i]) - 2.0 * (k1[i] - f0[i])
     lu_solve(LU, piv, tmp, k3)
@@ -300,8 +232,7 @@ def _equal(a, b) -> bool:
     return True
 
 
-@kernel
-def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws, J, LU, piv, gs, q0, q1):
+def step(P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws, J, LU, piv, gs, q0, q1):
     """Take one accepted step from (sf[S_T], x), not beyond t_limit; returns (status, h).
 
     After it: ws[W_X0] holds the step start, ws[W_K1], ws[W_K2] the accepted stages (for
@@ -309,19 +240,19 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
     t0 = sf[S_T]
     x0, f0 = ws[W_X0], ws[W_F0]
     copy_into(x0, x)
-    model_mode(kind, x0, u, P, q0)
+    model_mode(x0, u, P, q0)
     if si[C_FSAL] != 0 and _equal(q0, q_last) and _equal(u, u_last):
         copy_into(f0, f_last)  # f(x1) of the last step, same mode and inputs: first same as last
     else:
-        model_rhs(kind, x0, u, q0, P, f0)
-    model_jac(kind, x0, u, q0, P, J)
+        model_rhs(x0, u, q0, P, f0)
+    model_jac(x0, u, q0, P, J)
     remaining = t_limit - t0
     h = min(sf[S_H], sf[S_HMAX], remaining)
     if remaining - h < 1e-12 * max(1.0, abs(t_limit)):
         h = remaining
     located = False
     g0, g1, lo_g, hi_g = gs[G_G0], gs[G_G1], gs[G_LO], gs[G_HI]
-    model_guards(kind, x0, u, q0, P, g0)
+    model_guards(x0, u, q0, P, g0)
     lo_h, hi_h = 0.0, 0.0  # bracket of the first guard crossing: [lo_h, hi_h]
     copy_into(lo_g, g0)
     copy_into(hi_g, g0)
@@ -334,7 +265,7 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
     for _ in range(200):
         if h <= 1e-14 * max(1.0, abs(t0)):
             return UNDERFLOW, h
-        res = attempt(kind, P, q0, u, h, rtol, atol, J, LU, piv, ws)
+        res = attempt(P, q0, u, h, rtol, atol, J, LU, piv, ws)
         err = res.err
         if not err <= 1.0:  # also catches NaN
             si[C_REJECTED] += 1
@@ -342,15 +273,15 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
             lo_h, hi_h, last_side = 0.0, 0.0, 0  # restart the bracket
             copy_into(lo_g, g0)
             continue
-        model_mode(kind, res.x1, u, P, q1)
+        model_mode(res.x1, u, P, q1)
         if _equal(q1, q0):
             if not hi_h:
                 ok = True
                 break
             lo_h, side = h, -1  # short of the crossing
-            model_guards(kind, res.x1, u, q0, P, lo_g)
+            model_guards(res.x1, u, q0, P, lo_g)
         else:
-            model_guards(kind, res.x1, u, q0, P, g1)
+            model_guards(res.x1, u, q0, P, g1)
             if exhausted or within_tolerance(g0, g1, gtol):
                 si[C_EVENTS] += 1
                 reset = True
@@ -368,7 +299,7 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
         return NO_STEP, h
     x1 = ws[W_X1]
     if reset:
-        model_reset(kind, x1, u, q0, P, x)
+        model_reset(x1, u, q0, P, x)
         si[C_FSAL] = 0
     else:
         copy_into(x, x1)
@@ -390,8 +321,7 @@ def step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_limit, ws,
     return OK, h
 
 
-@kernel
-def run(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J, LU, piv, gs, q0, q1,
+def run(P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J, LU, piv, gs, q0, q1,
         grid, k, out, max_steps):
     """Step until sf[S_T] >= t_end with inputs u held, at most max_steps steps (then
     status BUDGET, x and sf[S_T] at the last accepted step); returns (status, k).
@@ -406,7 +336,7 @@ def run(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J,
             return BUDGET, k
         n_taken += 1
         t0 = sf[S_T]
-        status, h = step(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J, LU,
+        status, h = step(P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J, LU,
                          piv, gs, q0, q1)
         if status != OK:
             return status, k
@@ -421,3 +351,31 @@ def run(kind, P, atol, gtol, x, sf, si, f_last, u_last, q_last, u, t_end, ws, J,
                 copy_into(out[k_end - 1], x)  # exact end point (after any reset)
             k = k_end
     return OK, k
+
+
+# ---------------------------------------------------------------------- the registry
+Solver = namedtuple("Solver", ["kernels", "attempt", "step", "run"])
+"""The compiled :func:`attempt`, :func:`step` and :func:`run` of one kernel family."""
+
+_TEMPLATES = (attempt, step, run)
+_SOLVERS: dict[str, Solver] = {}
+
+
+def solver_for(kernels: Kernels) -> Solver:
+    """The solver compiled for ``kernels`` (built on the family's first use, then looked up
+    by ``kernels.name``); ValueError if that name is taken by other kernels."""
+    solver = _SOLVERS.get(kernels.name)
+    if solver is not None:
+        if solver.kernels != kernels:
+            raise ValueError(f"kernel family {kernels.name!r}: registered with other kernels")
+        return solver
+    ns = dict(globals(), model_mode=kernels.mode, model_rhs=kernels.rhs, model_jac=kernels.jac,
+              model_guards=kernels.guards, model_reset=kernels.reset)
+    for fn in _TEMPLATES:
+        copy = types.FunctionType(fn.__code__, ns, fn.__name__, fn.__defaults__)
+        copy.__qualname__ = f"{fn.__qualname__}__{kernels.name}"  # names its numba cache files
+        copy.__doc__ = fn.__doc__
+        ns[fn.__name__] = kernel(copy)
+    solver = Solver(kernels, ns["attempt"], ns["step"], ns["run"])
+    _SOLVERS[kernels.name] = solver
+    return solver

@@ -13,8 +13,9 @@ Why this and not ``solve_ivp``: M0 has contact eigenvalues near 1e9 1/s and swit
   ``guard_tol``), then the model's ``reset`` snaps the state onto it.
 
 The method, the event finder and the stepping loop are compiled with numba
-(:mod:`epc_ros.simulation.rosenbrock`) and call the models' compiled kernels directly: one
-:meth:`Stepper.advance_to` is one call into compiled code, whatever the number of steps.
+(:mod:`epc_ros.simulation.rosenbrock`), once per model family, and call the model's compiled
+kernels (its :class:`~epc_ros.models.base.Kernels`) directly: one :meth:`Stepper.advance_to`
+is one call into compiled code per span of held inputs, whatever the number of steps.
 :class:`Stepper` advances one model with the inputs held; it keeps its step size across
 calls, so a plant timer calling ``advance_to(now, u)`` every tick loses no simulated time.
 """
@@ -26,9 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..models.base import Model, as_vector
-from ..models.deadtime import T_SNAP, CommandDelay
-from ..models.m0 import N_MODE
-from ..models.valve_coil import ValveCoils
+from ..models.deadtime import CommandDelay
+from ..models.input_stage import input_stage
 from . import rosenbrock as rb
 
 
@@ -79,9 +79,10 @@ class SolverState:
     q1: np.ndarray
 
     @classmethod
-    def new(cls, x: np.ndarray, n_guards: int, t0: float, h: float, rtol: float, h_max: float) -> SolverState:
+    def new(cls, x: np.ndarray, n_mode: int, n_guards: int, t0: float, h: float, rtol: float,
+            h_max: float) -> SolverState:
         n = x.size
-        n_q = N_MODE
+        n_q = n_mode
         sf = np.zeros(rb.N_SF)
         sf[rb.S_T], sf[rb.S_H], sf[rb.S_RTOL], sf[rb.S_HMAX] = t0, h, rtol, h_max
         return cls(
@@ -103,11 +104,9 @@ class Stepper:
     rtol: relative tolerance; the model's ``atol`` gives the absolute ones per state.
     h_max: largest step [s]. Statistics: ``n_steps``, ``n_rejected``, ``n_events``.
     ``model`` may be replaced between calls by one with the same states (the plant swaps
-    in a model with new disturbances). A model with valve dead-times (``dead_times``, M1/M2)
-    gets its commands delayed by a :class:`~epc_ros.models.deadtime.CommandDelay`, one with
-    valve coils (``valve_coils``) opened and shut by a
-    :class:`~epc_ros.models.valve_coil.ValveCoils`: each call records its ``u`` as commanded
-    from ``t`` on, and the steps split where a valve's flow changes.
+    in a model with new disturbances). A model with valve dead-times or coils gets an input
+    stage in front of it (:mod:`epc_ros.models.input_stage`): each call records its ``u`` as
+    commanded from ``t`` on, and the steps split where a valve's flow changes.
     """
 
     def __init__(
@@ -123,8 +122,9 @@ class Stepper:
         x = np.array(model.initial_state() if x0 is None else x0, dtype=float).ravel()
         if x.size != len(model.state_names):
             raise ValueError(f"x0 has {x.size} values, {model.name} has {len(model.state_names)} states")
-        self._s = SolverState.new(x, len(model.guard_tol), float(t0), h_init, rtol, h_max)
-        self._delay: CommandDelay | None = None
+        self._s = SolverState.new(x, model.kernels.n_mode, len(model.guard_tol), float(t0), h_init, rtol,
+                                  h_max)
+        self._stage: CommandDelay | None = None
         self._u_cmd = np.zeros(4)  # the duty commands of the last call
         self.model = model
 
@@ -138,31 +138,17 @@ class Stepper:
         if len(model.state_names) != self._s.x.size:
             raise ValueError(f"{model.name} has {len(model.state_names)} states, the stepper {self._s.x.size}")
         self._model = model
-        self._kind = int(model.kind)
+        self._solver = rb.solver_for(model.kernels)
         self._P = np.ascontiguousarray(model.P, dtype=float)
         self._atol = np.ascontiguousarray(model.atol, dtype=float)
         self._gtol = np.ascontiguousarray(model.guard_tol, dtype=float)
-        if self._gtol.size != self._s.gs.shape[1]:
-            self._s.gs = np.zeros((rb.N_GS, self._gtol.size))
-        self._s.si[rb.C_FSAL] = 0  # f(x) of the old model does not carry over
-        td = getattr(model, "dead_times", None)
-        coil = getattr(model, "valve_coils", None)
-        if td is None and coil is None:
-            self._delay = None
-            return
-        on, off = td if td is not None else ((0.0,) * 4, (0.0,) * 4)
-        delay = self._delay
-        if coil is None:
-            if type(delay) is not CommandDelay:  # (a swap mid-run: the valves are where commanded)
-                delay = CommandDelay(on, off)
-                delay.commanded = [float(v) for v in self._u_cmd]
-                delay.effective = self._u_cmd.copy()
-        elif not isinstance(delay, ValveCoils):
-            delay = ValveCoils(coil, on, off)
-        else:
-            delay.set_coils(coil)
-        delay.set_dead_times(on, off)  # pending commands stay pending
-        self._delay = delay
+        s = self._s
+        if self._gtol.size != s.gs.shape[1]:
+            s.gs = np.zeros((rb.N_GS, self._gtol.size))
+        if model.kernels.n_mode != s.q0.size:
+            s.q0, s.q1, s.q_last = (np.zeros(model.kernels.n_mode, np.int64) for _ in range(3))
+        s.si[rb.C_FSAL] = 0  # f(x) of the old model does not carry over
+        self._stage = input_stage(model, self._stage, self._u_cmd)
 
     @property
     def x(self) -> np.ndarray:
@@ -235,27 +221,26 @@ class Stepper:
             raise ValueError(f"out must have shape ({grid.size}, {s.x.size}) and 0 <= k <= {grid.size}")
         budget = _NO_BUDGET if max_steps is None else int(max_steps)
         self._u_cmd = u
-        delay = self._delay
-        if delay is None:
-            return self._run(float(t_end), u, grid, k, out, budget, max_steps)
-        delay.command(self.t, u)
-        n0 = self.n_steps
+        stage = self._stage
         t_end = float(t_end)
+        if stage is None:
+            return self._run(t_end, u, grid, k, out, budget, max_steps)
+        stage.command(self.t, u)
+        n0 = self.n_steps
         while True:
-            delay.advance(self.t)
-            t_next = delay.next_change  # a change due within T_SNAP of t_end waits for the next call
+            t_stop = stage.span(self.t, t_end)
             left = budget if max_steps is None else max(budget - (self.n_steps - n0), 0)
-            if t_next >= t_end - T_SNAP:
-                return self._run(t_end, delay.effective, grid, k, out, left, max_steps)
-            k = self._run(t_next, delay.effective, grid, k, out, left, max_steps)
+            k = self._run(t_stop, stage.effective, grid, k, out, left, max_steps)
+            if t_stop == t_end:
+                return k
 
     def _run(self, t_end: float, u: np.ndarray, grid: np.ndarray, k: int, out: np.ndarray,
              budget: int, max_steps: int | None) -> int:
-        """One ``rb.run`` with ``u`` held, at most ``budget`` steps (``max_steps``: for the message)."""
+        """One compiled ``run`` with ``u`` held, at most ``budget`` steps (``max_steps``: for the message)."""
         s = self._s
-        status, k = rb.run(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
-                           s.u_last, s.q_last, u, t_end, s.ws, s.J, s.LU, s.piv, s.gs,
-                           s.q0, s.q1, grid, k, out, budget)
+        status, k = self._solver.run(self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last, s.u_last,
+                                     s.q_last, u, t_end, s.ws, s.J, s.LU, s.piv, s.gs, s.q0, s.q1, grid, k,
+                                     out, budget)
         if status != rb.OK:
             self._fail(status, max_steps)
         return k
@@ -268,15 +253,12 @@ class Stepper:
         t0 = self.t
         t_limit = float(t_limit)
         self._u_cmd = u
-        if self._delay is not None:
-            self._delay.command(t0, u)
-            self._delay.advance(t0)
-            u, t_next = self._delay.effective.copy(), self._delay.next_change
-            if t_next < t_limit - T_SNAP:
-                t_limit = t_next
-        status, h = rb.step(self._kind, self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last,
-                            s.u_last, s.q_last, u, t_limit, s.ws, s.J, s.LU, s.piv, s.gs,
-                            s.q0, s.q1)
+        if self._stage is not None:
+            self._stage.command(t0, u)
+            t_limit = self._stage.span(t0, t_limit)
+            u = self._stage.effective.copy()
+        status, h = self._solver.step(self._P, self._atol, self._gtol, s.x, s.sf, s.si, s.f_last, s.u_last,
+                                      s.q_last, u, t_limit, s.ws, s.J, s.LU, s.piv, s.gs, s.q0, s.q1)
         if status != rb.OK:
             self._fail(status, None)
         return Step(t0, h, s.ws[rb.W_X0].copy(), s.ws[rb.W_K1].copy(), s.ws[rb.W_K2].copy(), self.x)
