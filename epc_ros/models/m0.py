@@ -31,7 +31,7 @@ the same functions from Python (:data:`KERNELS` gives them to the solver). Every
 ``.py_func`` is its readable, uncompiled reference. Constants come from a flat float array
 ``P`` (layout: the ``G_*`` indices, per valve ``j`` at ``P_VALVE + j * N_PV``), built once
 per model by :func:`pack`; the mode is an int array of N_MODE (layout: the ``Q_*``
-indices), the guards a float array of N_GUARDS (the ``G_ARMATURE_STOPS`` ... indices).
+indices), the guards a float array of N_GUARDS (the ``GUARD_*`` indices).
 """
 
 from __future__ import annotations
@@ -50,6 +50,7 @@ from .orifice import signed_flow
 from .parameters import DISTURBANCES, VALVES, Disturbances, ParameterError, Parameters
 
 I_M_CH, I_P_CH, I_V_PST, I_X_PST = 12, 13, 14, 15
+N_X = 16  # states: 3 per valve (i, v, x), then the four above
 PWM, DEMAG, OFF = 0, 1, 2
 FREE, SEAT, LIMIT = 0, 1, 2
 STICK = 0
@@ -97,10 +98,10 @@ N_P = P_LEAK + 1
 # stop (FREE, SEAT, LIMIT).
 Q_POWER, Q_ARMATURE, Q_FRICTION, Q_PISTON_STOP = 0, 1, 8, 9
 N_MODE = 10
-# Layout of the guard array g (N_GUARDS): per valve j, g[G_ARMATURE_STOPS + 3 j] and the next
-# (the armature's two stops), g[G_DEMAG + 3 j] (the current while demagnetising); then the
+# Layout of the guard array g (N_GUARDS): per valve j, g[GUARD_ARMATURE_STOPS + 3 j] and the
+# next (the armature's two stops), g[GUARD_DEMAG + 3 j] (the current while demagnetising); then the
 # piston's slip velocity, its stick margin and its two stops.
-G_ARMATURE_STOPS, G_DEMAG, G_SLIP, G_STICK, G_PISTON_STOPS = 0, 2, 12, 13, 14
+GUARD_ARMATURE_STOPS, GUARD_DEMAG, GUARD_SLIP, GUARD_STICK, GUARD_PISTON_STOPS = 0, 2, 12, 13, 14
 N_GUARDS = 16
 
 
@@ -216,19 +217,19 @@ def m0_guards(x, u, q, P, g) -> None:
     fill(g, 1.0)
     for j in range(4):
         b = P_VALVE + j * N_PV
-        g[G_ARMATURE_STOPS + 3 * j], g[G_ARMATURE_STOPS + 3 * j + 1] = stop_guards(
+        g[GUARD_ARMATURE_STOPS + 3 * j], g[GUARD_ARMATURE_STOPS + 3 * j + 1] = stop_guards(
             x[3 * j + 2], x[3 * j + 1], P[G_X_LIM1], P[b + V_X_LIM2], P[G_C1], P[G_K1])
         if q[Q_POWER + 2 * j] == DEMAG:
-            g[G_DEMAG + 3 * j] = x[3 * j]
+            g[GUARD_DEMAG + 3 * j] = x[3 * j]
     fr, pst = q[Q_FRICTION], q[Q_PISTON_STOP]
     v, xp = x[I_V_PST], x[I_X_PST]
     if fr != STICK:
-        g[G_SLIP] = v * fr
+        g[GUARD_SLIP] = v * fr
     else:
         F_other, F_max = piston_forces(x[I_M_CH], x[I_P_CH], 0.0, xp, pst, P)
-        g[G_STICK] = F_max - abs(F_other)
-    g[G_PISTON_STOPS], g[G_PISTON_STOPS + 1] = stop_guards(xp, v, P[G_X_PST_LIM1], P[G_X_PST_LIM2], P[G_C_PST],
-                                                           P[G_K_PST_LIM])
+        g[GUARD_STICK] = F_max - abs(F_other)
+    g[GUARD_PISTON_STOPS], g[GUARD_PISTON_STOPS + 1] = stop_guards(xp, v, P[G_X_PST_LIM1], P[G_X_PST_LIM2],
+                                                                   P[G_C_PST], P[G_K_PST_LIM])
 
 
 @kernel
@@ -375,8 +376,8 @@ def m0_rhs(x, u, q, P, out) -> None:
                              P_VALVE + j * N_PV)
         out[3 * j], out[3 * j + 1], out[3 * j + 2] = di, dv, v
     A_l, A_e = _areas(x, P)
-    out[12], out[13], out[14], out[15] = chamber(x[12], x[13], x[14], x[15], A_l, A_e, q[Q_FRICTION],
-                                                 q[Q_PISTON_STOP], P)
+    out[I_M_CH], out[I_P_CH], out[I_V_PST], out[I_X_PST] = chamber(
+        x[I_M_CH], x[I_P_CH], x[I_V_PST], x[I_X_PST], A_l, A_e, q[Q_FRICTION], q[Q_PISTON_STOP], P)
 
 
 @kernel
@@ -411,7 +412,7 @@ def m0_jac(x, u, q, P, J) -> None:
     A_l, A_e = _areas(x, P)
     z = np.empty(6)  # the chamber block's arguments (m_ch, p_ch, v_pst, x_pst, A_l, A_e)
     for col in range(4):
-        z[col] = x[12 + col]
+        z[col] = x[I_M_CH + col]
     z[4], z[5] = A_l, A_e
     f0 = np.empty(4)
     f0[0], f0[1], f0[2], f0[3] = chamber(z[0], z[1], z[2], z[3], z[4], z[5], fr, pst, P)
@@ -427,12 +428,12 @@ def m0_jac(x, u, q, P, J) -> None:
             Jc[row, col] = (fj[row] - f0[row]) / h
     for row in range(4):
         for col in range(4):
-            J[12 + row, 12 + col] = Jc[row, col]
+            J[I_M_CH + row, I_M_CH + col] = Jc[row, col]
     for j in range(4):
         _, dA = valve_area(x[3 * j + 2], P, P_VALVE + j * N_PV)
         if dA:
             for row in range(4):
-                J[12 + row, 3 * j + 2] = Jc[row, 4 if j < 2 else 5] * dA
+                J[I_M_CH + row, 3 * j + 2] = Jc[row, 4 if j < 2 else 5] * dA
 
 
 KERNELS = Kernels("M0", rhs=m0_rhs, jac=m0_jac, mode=m0_mode, guards=m0_guards, reset=m0_reset, n_mode=N_MODE)
@@ -441,7 +442,7 @@ KERNELS = Kernels("M0", rhs=m0_rhs, jac=m0_jac, mode=m0_mode, guards=m0_guards, 
 
 # ---------------------------------------------------------------------- the model
 def _x(x) -> np.ndarray:
-    return as_vector(x, 16, "x")
+    return as_vector(x, N_X, "x")
 
 
 def _u(u) -> np.ndarray:
@@ -502,7 +503,7 @@ class M0:
         spring carries the return-spring pretension (x = x_lim1 - s x_0 / c1).
         """
         p, d = self.p, self.d
-        x = np.zeros(16)
+        x = np.zeros(N_X)
         for j, vd in enumerate(self._valves):
             x[3 * j + 2] = p.x_lim1 - vd.s * (vd.x_0 + p.x_lim1) / (p.c1 + vd.s)
         x[I_M_CH] = d.p_amb * p.V_d / (p.R * d.T_amb)
@@ -535,17 +536,17 @@ class M0:
     def reset(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
         """Snap onto located switching surfaces (``mode`` is the mode before the event);
         see :func:`m0_reset`."""
-        out = np.empty(16)
+        out = np.empty(N_X)
         m0_reset(_x(x), _u(u), _q(mode), self.P, out)
         return out
 
     def rhs(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
-        out = np.empty(16)
+        out = np.empty(N_X)
         m0_rhs(_x(x), _u(u), _q(mode), self.P, out)
         return out
 
     def jac(self, x: np.ndarray, u: np.ndarray, mode: Mode) -> np.ndarray:
         """Jacobian for the frozen mode; see :func:`m0_jac`."""
-        J = np.empty((16, 16))
+        J = np.empty((N_X, N_X))
         m0_jac(_x(x), _u(u), _q(mode), self.P, J)
         return J

@@ -37,6 +37,7 @@ from .parameters import VALVES, Disturbances, Parameters
 from .valve_coil import COIL_SYMBOLS, coils
 
 STATE_NAMES: tuple[str, ...] = ("p_ch", "v_pst", "x_pst")
+I_P_CH, I_V_PST, I_X_PST = 0, 1, 2
 ATOL = np.array([10.0, 1e-5, 1e-7])
 _NO_GUARDS = np.zeros(0)
 
@@ -155,14 +156,14 @@ def drift(p_ch: float, v: float, xp: float, sigma: float, P) -> tuple[float, flo
 @kernel
 def m1_rhs(x, u, P, out) -> None:
     """Right-hand side of M1/M2 into ``out``."""
-    p_ch = x[0]
-    out[0], out[1], out[2] = drift(p_ch, x[1], x[2], _sigma(u, p_ch, P), P)
+    p_ch = x[I_P_CH]
+    out[I_P_CH], out[I_V_PST], out[I_X_PST] = drift(p_ch, x[I_V_PST], x[I_X_PST], _sigma(u, p_ch, P), P)
 
 
 @kernel
 def m1_jac(x, u, P, J) -> None:
     """Analytic Jacobian d rhs / d [p_ch, v_pst, x_pst] into ``J``."""
-    p_ch, v, xp = x[0], x[1], x[2]
+    p_ch, v, xp = x[I_P_CH], x[I_V_PST], x[I_X_PST]
     A_l, A_e = _areas(u, P)
     p_sup, p_amb, T_amb, kappa, R = P[P_P_SUP], P[P_P_AMB], P[P_T_AMB], P[P_KAPPA], P[P_R]
     A_pst, m_pst = P[P_A_PST], P[P_M_PST]
@@ -254,7 +255,7 @@ class M1:
     P: np.ndarray = field(init=False, repr=False, compare=False)  # constants array (pack)
     friction: ClassVar[bool] = True
     kernels: ClassVar[Kernels] = KERNELS
-    output_index: ClassVar[tuple[int, int]] = (0, 2)
+    output_index: ClassVar[tuple[int, int]] = (I_P_CH, I_X_PST)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "P", pack(self.p, self.d, self.friction, self.faults))
@@ -285,7 +286,7 @@ class M1:
         return np.array([self.d.p_amb, 0.0, 0.0])
 
     def outputs(self, x: np.ndarray) -> tuple[float, float]:
-        return float(x[0]), float(x[2])
+        return float(x[I_P_CH]), float(x[I_X_PST])
 
     def mode(self, x: np.ndarray, u: np.ndarray) -> Mode:
         return ()

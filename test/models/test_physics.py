@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from epc_ros.models import M0, M1, M2, make_model
-from epc_ros.models.m0 import I_M_CH, I_P_CH, I_V_PST, I_X_PST, STICK, area
+from epc_ros.models.m0 import I_M_CH, I_P_CH, I_V_PST, I_X_PST, Q_FRICTION, STICK, area
 from epc_ros.models.m1 import sigma_v
 from epc_ros.models.parameters import Disturbances, Parameters, replace
 from epc_ros.simulation import DutySchedule, Stepper, reference_clutch_cycle, simulate
@@ -145,7 +145,7 @@ def test_m0_piston_sticks_inside_friction_band():
     u = np.zeros(4)
     for x in tr.states[hold_][::20]:
         F_other, F_max = model._piston_forces(x[I_M_CH], x[I_P_CH], 0.0, x[I_X_PST], 0)
-        assert abs(F_other) <= F_max and model.mode(x, u)[8] == STICK
+        assert abs(F_other) <= F_max and model.mode(x, u)[Q_FRICTION] == STICK
 
 
 def test_m0_reference_cycle_shape():
