@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -70,11 +71,11 @@ class Kernels:
     """
 
     name: str
-    rhs: Any
-    jac: Any
-    mode: Any = no_mode
-    guards: Any = no_guards
-    reset: Any = keep_state
+    rhs: Callable[..., None]
+    jac: Callable[..., None]
+    mode: Callable[..., None] = no_mode
+    guards: Callable[..., None] = no_guards
+    reset: Callable[..., None] = keep_state
     n_mode: int = 0
 
 
