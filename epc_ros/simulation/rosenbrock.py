@@ -60,8 +60,12 @@ Attempt = namedtuple("Attempt", ["x1", "k1", "k2", "f2", "err"])
 
 
 # ---------------------------------------------------------------------- the model's kernels
+def _unbound(*args: object) -> None:
+    raise RuntimeError("attempt, step and run are templates: call those of solver_for(kernels)")
+
+
 # Bound per family by solver_for (the templates below call them by these names).
-model_mode = model_rhs = model_jac = model_guards = model_reset = None
+model_mode = model_rhs = model_jac = model_guards = model_reset = _unbound
 
 
 # ---------------------------------------------------------------------- linear algebra
