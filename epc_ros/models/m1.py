@@ -11,8 +11,8 @@ Friction is the sigmoid of A5, ``tanh(u_fr v / 2)``, with bound ``mu_pst |p_ch -
 
 The equations are written once, as plain scalar functions compiled with numba (``njit``,
 ``cache=True``): :func:`m1_rhs` and :func:`m1_jac` are the kernels the compiled solver
-calls; the :class:`M1` methods and :func:`sigma_v` call the same functions from Python.
-Every kernel's ``.py_func`` is its readable, uncompiled reference. The kernels read the
+calls (:data:`KERNELS`); the :class:`M1` methods and :func:`sigma_v` call the same functions
+from Python. Every kernel's ``.py_func`` is its readable, uncompiled reference. The kernels read the
 model's constants from a flat float array ``P`` (layout: the ``P_*`` indices below), built
 once per model by :func:`pack`.
 """
@@ -27,7 +27,7 @@ from typing import ClassVar
 import numpy as np
 
 from ._jit import kernel
-from .base import Mode, Structure, as_vector
+from .base import Kernels, Mode, Structure, as_vector
 from .clutch import chamber_volume, friction_bound, merged_load, merged_load_slope
 from .deadtime import SYMBOLS as DEAD_TIME_SYMBOLS
 from .deadtime import dead_times
@@ -37,6 +37,7 @@ from .parameters import VALVES, Disturbances, Parameters
 from .valve_coil import COIL_SYMBOLS, coils
 
 STATE_NAMES: tuple[str, ...] = ("p_ch", "v_pst", "x_pst")
+I_P_CH, I_V_PST, I_X_PST = 0, 1, 2
 ATOL = np.array([10.0, 1e-5, 1e-7])
 _NO_GUARDS = np.zeros(0)
 
@@ -155,14 +156,14 @@ def drift(p_ch: float, v: float, xp: float, sigma: float, P) -> tuple[float, flo
 @kernel
 def m1_rhs(x, u, P, out) -> None:
     """Right-hand side of M1/M2 into ``out``."""
-    p_ch = x[0]
-    out[0], out[1], out[2] = drift(p_ch, x[1], x[2], _sigma(u, p_ch, P), P)
+    p_ch = x[I_P_CH]
+    out[I_P_CH], out[I_V_PST], out[I_X_PST] = drift(p_ch, x[I_V_PST], x[I_X_PST], _sigma(u, p_ch, P), P)
 
 
 @kernel
 def m1_jac(x, u, P, J) -> None:
     """Analytic Jacobian d rhs / d [p_ch, v_pst, x_pst] into ``J``."""
-    p_ch, v, xp = x[0], x[1], x[2]
+    p_ch, v, xp = x[I_P_CH], x[I_V_PST], x[I_X_PST]
     A_l, A_e = _areas(u, P)
     p_sup, p_amb, T_amb, kappa, R = P[P_P_SUP], P[P_P_AMB], P[P_T_AMB], P[P_KAPPA], P[P_R]
     A_pst, m_pst = P[P_A_PST], P[P_M_PST]
@@ -191,6 +192,20 @@ def m1_jac(x, u, P, J) -> None:
     J[2, 2] = 0.0
 
 
+@kernel
+def _frozen_rhs(x, u, q, P, out) -> None:
+    m1_rhs(x, u, P, out)
+
+
+@kernel
+def _frozen_jac(x, u, q, P, J) -> None:
+    m1_jac(x, u, P, J)
+
+
+KERNELS = Kernels("M1", rhs=_frozen_rhs, jac=_frozen_jac)
+"""M1's and M2's kernel family (smooth: no mode, no guards; M2 is M1 without friction in P)."""
+
+
 # ---------------------------------------------------------------------- Python API
 def valve_mass_flows(p: Parameters, d: Disturbances, u, p_ch: float) -> tuple[float, float]:
     """(mdot_l, mdot_e) [kg/s] of ideal valves with duty cycles ``u`` (eq. 42-43).
@@ -214,8 +229,6 @@ def sigma_v_bounds(p: Parameters, d: Disturbances, p_ch: float) -> tuple[float, 
     return sigma_v(p, d, (0, 0, 1, 1), p_ch), sigma_v(p, d, (1, 1, 0, 0), p_ch)
 
 
-KIND_SMOOTH = 1
-"""Kernel family of M1 and M2 in the compiled solver (see epc_ros.simulation.kernels)."""
 
 
 @dataclass(frozen=True)
@@ -241,8 +254,8 @@ class M1:
     guard_tol: np.ndarray = field(default_factory=lambda: _NO_GUARDS, repr=False)
     P: np.ndarray = field(init=False, repr=False, compare=False)  # constants array (pack)
     friction: ClassVar[bool] = True
-    kind: ClassVar[int] = KIND_SMOOTH
-    output_index: ClassVar[tuple[int, int]] = (0, 2)
+    kernels: ClassVar[Kernels] = KERNELS
+    output_index: ClassVar[tuple[int, int]] = (I_P_CH, I_X_PST)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "P", pack(self.p, self.d, self.friction, self.faults))
@@ -273,7 +286,7 @@ class M1:
         return np.array([self.d.p_amb, 0.0, 0.0])
 
     def outputs(self, x: np.ndarray) -> tuple[float, float]:
-        return float(x[0]), float(x[2])
+        return float(x[I_P_CH]), float(x[I_X_PST])
 
     def mode(self, x: np.ndarray, u: np.ndarray) -> Mode:
         return ()
