@@ -18,8 +18,8 @@ targets: plant M1 <= 25 %, M0 <= 35 %, controller <= 15 %.
 ``--variant LABEL=SPEC`` (repeatable) measures alternatives in the same run, alternating round by
 round with the defaults (``--rounds``): SPEC is comma-separated ``ENV=VALUE`` (an environment
 variable of both nodes, e.g. ``RMW_FASTRTPS_PUBLICATION_MODE=ASYNCHRONOUS``),
-``plant.NAME=VALUE`` / ``controller.NAME=VALUE`` (a parameter) or ``rev=REV`` (the ``epc_ros`` of
-git revision REV). The runs hold /tmp/epc_measure.lock (``flock``) at most ~150 s at a time.
+``plant.NAME=VALUE`` / ``controller.NAME=VALUE`` (a parameter), ``rev=REV`` (the ``epc_ros`` of
+git revision REV), ``readers=N`` or ``reader_qos=reliable|best_effort``. The runs hold /tmp/epc_measure.lock (``flock``) at most ~150 s at a time.
 
     python test/benchmarks/bench_node_cpu.py [--models M1 M0] [--readers 3] [--seconds 8]
         [--reader-qos reliable|best_effort] [--variant LABEL=SPEC ...] [--rounds 1]
@@ -43,7 +43,7 @@ from pathlib import Path
 from tempfile import TemporaryDirectory
 from typing import Any
 
-from bench_realtime import bare_timer, cpu_seconds
+from bench_realtime import bare_timer, cpu_seconds, log_figures
 from bench_realtime_load import MeasureLock
 
 from epc_ros import topics
@@ -54,6 +54,8 @@ OUTPUTS = (*PLANT_OUT, *topics.DUTY.values())
 TARGETS = {"M1": 25.0, "M0": 35.0, "controller": 15.0}
 """Issue 20's budget [% of one core] at 1 kHz with three readers on each output."""
 DRIVER_HZ = 200.0
+MIN_RATE = 990.0
+"""[msg/s] a run whose reader 0 saw fewer of a plant output was disturbed (not at 1 kHz): not tabled."""
 CLK = os.sysconf("SC_CLK_TCK")
 
 
@@ -139,13 +141,16 @@ class Variant:
     env: dict[str, str] = field(default_factory=dict)
     params: dict[str, dict[str, str]] = field(default_factory=lambda: {"plant": {}, "controller": {}})
     rev: str = ""
+    readers: int | None = None
+    reader_qos: str = ""
 
     @classmethod
     def parse(cls, text: str) -> Variant:
         label, _, spec = text.partition("=")
         env: dict[str, str] = {}
         params: dict[str, dict[str, str]] = {"plant": {}, "controller": {}}
-        rev = ""
+        rev, qos = "", ""
+        readers: int | None = None
         for item in filter(None, spec.split(",")):
             key, sep, value = item.partition("=")
             node, dot, name = key.partition(".")
@@ -153,14 +158,18 @@ class Variant:
                 raise SystemExit(f"bench_node_cpu: --variant {text!r}: LABEL=KEY=VALUE[,KEY=VALUE...]")
             if key == "rev":
                 rev = value
+            elif key == "readers" and value.isdigit():
+                readers = int(value)
+            elif key == "reader_qos" and value in ("reliable", "best_effort"):
+                qos = value
             elif dot and node in params:
                 params[node][name] = value
             elif key.isupper():
                 env[key] = value
             else:
                 raise SystemExit(f"bench_node_cpu: --variant {text!r}: {key!r} is not ENV, plant.NAME, "
-                                 "controller.NAME or rev")
-        return cls(label, env, params, rev)
+                                 "controller.NAME, rev, readers (a count) or reader_qos (reliable|best_effort)")
+        return cls(label, env, params, rev, readers, qos)
 
 
 def threads(pid: int) -> dict[int, tuple[str, float]]:
@@ -225,27 +234,31 @@ def processes() -> Iterator[list[subprocess.Popen]]:
                 p.wait()
 
 
-def measure(model: str, variant: Variant, tree: Path, args: argparse.Namespace) -> dict[str, Any]:
+def measure(model: str, variant: Variant, tree: Path, args: argparse.Namespace, logs: Path) -> dict[str, Any]:
     """One run: plant ``model`` and controller with ``variant``, the readers and the driver; CPU [%]
-    per process and per thread, messages/s at reader 0."""
+    per process and per thread, messages/s at reader 0, the nodes' shutdown figures (their logs
+    in ``logs``: lateness [ms], update cost [us])."""
     from epc_ros.testing import free_domain_id, ros_args
 
     env = {**os.environ, "ROS_DOMAIN_ID": str(free_domain_id()), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
            "PYTHONUNBUFFERED": "1", "PYTHONPATH": str(ROOT)}
     node_env = {**env, **variant.env, "PYTHONPATH": str(tree)}
     me = [sys.executable, __file__]
-    with processes() as procs:
+    log = {name: open(logs / f"{name}.log", "w") for name in ("plant", "controller")}
+    with processes() as procs, log["plant"], log["controller"]:
         def start(cmd: list[str], environ: dict[str, str], **kw: Any) -> subprocess.Popen:
             procs.append(subprocess.Popen(cmd, env=environ, text=True, **kw))
             return procs[-1]
         quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
         plant = start([sys.executable, "-m", "epc_ros.nodes.plant",
-                       *ros_args({"model": model, **variant.params["plant"]})], node_env, **quiet)
+                       *ros_args({"model": model, **variant.params["plant"]})], node_env,
+                      stdout=log["plant"], stderr=subprocess.STDOUT)
         ctl = start([sys.executable, "-m", "epc_ros.nodes.controller", *ros_args(variant.params["controller"])],
-                    node_env, **quiet)
-        readers = [start([*me, "--reader", str(i), "--reader-qos", args.reader_qos], env,
+                    node_env, stdout=log["controller"], stderr=subprocess.STDOUT)
+        n_readers = args.readers if variant.readers is None else variant.readers
+        readers = [start([*me, "--reader", str(i), "--reader-qos", variant.reader_qos or args.reader_qos], env,
                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
-                   for i in range(args.readers)]
+                   for i in range(n_readers)]
         start([*me, "--driver"], env, **quiet)
         for r in readers:
             if (line := read_line(r, 90.0)) != "ready":
@@ -273,21 +286,32 @@ def measure(model: str, variant: Variant, tree: Path, args: argparse.Namespace) 
             if p.poll() is not None:
                 raise RuntimeError(f"{name} exited ({p.returncode})")
     rates = {t: (n1[t] - n0[t]) / wall for t in n1} if n1 else {}
+    text = "".join((logs / f"{name}.log").read_text() for name in ("plant", "controller"))
     return {"model": model, "variant": variant.label, "cpu": cpu, "threads": per_thread, "rates": rates,
-            "load_avg": os.getloadavg()[0]}
+            "load_avg": os.getloadavg()[0], **log_figures(text)}
 
 
 # ------------------------------------------------------------------ report
 def print_run(r: dict[str, Any]) -> None:
     cpu, rates = r["cpu"], r["rates"]
     readers = [v for k, v in cpu.items() if k.startswith("reader")]
-    print(f"{r['model']} [{r['variant']}]: plant {cpu['plant']:5.1f} %, controller {cpu['controller']:5.1f} %, "
+    print(f"{time.strftime('%H:%M:%S')} {r['model']} [{r['variant']}]: plant {cpu['plant']:5.1f} %, controller {cpu['controller']:5.1f} %, "
           f"readers {', '.join(f'{v:.1f}' for v in readers)} %; load average {r['load_avg']:.2f}", flush=True)
     for name in ("plant", "controller"):
         top = ", ".join(f"{k} {v:.1f}" for k, v in r["threads"][name].items() if v >= 0.5)
         print(f"    {name} threads [%]: {top}")
+    print(f"    plant lateness p99 {r.get('late_p99', float('nan')):.2f} ms, {r.get('overruns', float('nan')):.0f} "
+          f"overruns; controller update p50 {r.get('cost_p50', float('nan')):.0f} us, p99 "
+          f"{r.get('cost_p99', float('nan')):.0f} us (over the whole run)")
     if rates:
         print("    reader 0 [msg/s]: " + ", ".join(f"{t.removeprefix('/epc/')} {v:.0f}" for t, v in rates.items()))
+    if not valid(r):
+        print(f"    DISTURBED: a plant output below {MIN_RATE:g} msg/s at reader 0; left out of the table")
+
+
+def valid(r: dict[str, Any]) -> bool:
+    """Whether reader 0 saw every plant output at 1 kHz (no readers: not checked)."""
+    return all(r["rates"].get(t, MIN_RATE) >= MIN_RATE for t in PLANT_OUT)
 
 
 def median(values: list[float]) -> float:
@@ -302,6 +326,7 @@ def print_table(runs: list[dict[str, Any]], baseline: list[float], readers: int)
           f"publishes: {base}")
     print("| model | variant | plant | target | controller | target | load average |")
     print("|---|---|---|---|---|---|---|")
+    runs = [r for r in runs if valid(r)]
     for key in dict.fromkeys((r["model"], r["variant"]) for r in runs):
         rs = [r for r in runs if (r["model"], r["variant"]) == key]
         plant, ctl = median([r["cpu"]["plant"] for r in rs]), median([r["cpu"]["controller"] for r in rs])
@@ -343,7 +368,7 @@ def main() -> None:
             for model in args.models:
                 for v in variants:
                     lock.take()
-                    r = measure(model, v, trees[v.label], args)
+                    r = measure(model, v, trees[v.label], args, Path(tmp))
                     runs.append(r)
                     print_run(r)
                     lock.turn()
