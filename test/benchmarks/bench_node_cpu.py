@@ -29,13 +29,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import io
 import json
 import os
 import select
 import subprocess
 import sys
-import tarfile
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -43,6 +41,7 @@ from pathlib import Path
 from tempfile import TemporaryDirectory
 from typing import Any
 
+from bench_controller import _extract as extract  # the same git archive of epc_ros
 from bench_realtime import bare_timer, cpu_seconds, log_figures
 from bench_realtime_load import MeasureLock
 
@@ -204,16 +203,6 @@ def read_line(proc: subprocess.Popen, timeout: float) -> str:
     if not line:
         raise RuntimeError("ended")
     return line.strip()
-
-
-def extract(rev: str, into: Path) -> Path:
-    """``epc_ros`` of git revision ``rev`` below ``into``; returns ``into``."""
-    archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "epc_ros"], capture_output=True, check=False)
-    if archive.returncode:
-        raise SystemExit(f"bench_node_cpu: rev={rev}: {archive.stderr.decode().strip()}")
-    with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
-        tar.extractall(into, filter="data")
-    return into
 
 
 @contextlib.contextmanager
