@@ -7,7 +7,7 @@ processes (default 3) each subscribing every plant and controller output (``/epc
 ``/epc/x_pst``, ``/epc/state``, ``/epc/joint_states``, ``/epc/chamber_pressure``, the four
 ``/epc/duty/*``; raw, reliable depth 1000 as the recorder, or ``--reader-qos best_effort`` as
 rviz), and a set-point driver process (``/epc/x_ref`` at 200 Hz, a 0-16 mm triangle, 2 s
-period). Once every reader has a message on every topic, ``--warmup`` s later, each process's
+period). Once the plant steps and every reader has a message on every topic, ``--warmup`` s later, each process's
 CPU (utime + stime from /proc, [% of one core]) over ``--seconds``; per thread for plant and
 controller (``/proc/PID/task``: ``main`` is the executor's thread, ``python`` other Python
 threads such as the plant's stepping thread, the rest Fast DDS's by their names), and the
@@ -205,6 +205,15 @@ def read_line(proc: subprocess.Popen, timeout: float) -> str:
     return line.strip()
 
 
+def wait_log(path: Path, text: str, proc: subprocess.Popen, timeout: float) -> None:
+    """Wait until ``text`` is in the log file ``path`` of ``proc``; RuntimeError if it ends or ``timeout`` [s] passes."""
+    end = time.monotonic() + timeout
+    while text not in path.read_text():
+        if proc.poll() is not None or time.monotonic() > end:
+            raise RuntimeError(f"{path.name}: no {text!r} ({'exited' if proc.poll() is not None else 'timeout'})")
+        time.sleep(0.05)
+
+
 @contextlib.contextmanager
 def processes() -> Iterator[list[subprocess.Popen]]:
     """A list to start processes into; each stopped (SIGINT, then SIGKILL) at the end."""
@@ -249,6 +258,7 @@ def measure(model: str, variant: Variant, tree: Path, args: argparse.Namespace, 
                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
                    for i in range(n_readers)]
         start([*me, "--driver"], env, **quiet)
+        wait_log(logs / "plant.log", "start condition met", plant, 90.0)  # stepping (also without readers)
         for r in readers:
             if (line := read_line(r, 90.0)) != "ready":
                 raise RuntimeError(f"reader: {line!r}")
