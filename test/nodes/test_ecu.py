@@ -156,7 +156,9 @@ def test_clear_on_a_healthy_ecu_leaves_every_code_untested(graph):
     assert graph.wait_for(lambda: sorted(codes.last()) == every, timeout=60), sorted(codes.last())
     client = codes.node.create_client(Trigger, "/epc_controller/clear_dtc")
     assert client.wait_for_service(timeout_sec=10)
-    assert clear(graph, client) == "cleared 0 confirmed trouble codes"
+    before = codes.last()
+    confirmed = {k: v for k, (_, v) in before.items() if int(v["status"], 16) & 0x08}
+    assert clear(graph, client) == "cleared 0 confirmed trouble codes", (confirmed, before)
     n = len(codes.items)
     assert graph.wait_for(lambda: len(codes.items) > n, timeout=5)
     got = codes.last()

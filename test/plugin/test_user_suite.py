@@ -33,6 +33,8 @@ def test_a_dropped_position_sensor_is_detected_and_the_valves_close(epc_graph, t
     epc_graph.spawn("controller", {"measurement_timeout": 0.05})
     events, codes = epc_graph.fault_events(), epc_graph.trouble_codes()
     assert epc_graph.wait_for(lambda: probe.count(topics.X_PST) > 200, timeout=60)
+    # the probe's duty readers match the controller's writers on their own (discovery: 0-3 s)
+    assert epc_graph.wait_for(lambda: all(probe.count(topics.DUTY[v]) for v in ("sl", "bl", "se", "be")), timeout=30)
     for _ in range(50):  # a set-point stream (100 Hz) to a held 6 mm
         probe.publish_x_ref(0.006)
         time.sleep(0.01)
